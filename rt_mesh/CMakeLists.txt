@@ -1,0 +1,22 @@
+# rt_mesh: the geometry library. No Vulkan, no GLFW. CGAL, CLP and Eigen are
+# private dependencies, each confined to a few translation units.
+add_library(rt_mesh
+  src/triangulation.cpp
+  src/compare.cpp
+  src/weights.cpp
+  src/lift.cpp
+  src/lp_clp.cpp
+  src/regular_cgal.cpp
+  src/mesh_obj.cpp
+  src/parameterize.cpp
+  src/triangulation_json.cpp
+)
+add_library(rtmesh::rt_mesh ALIAS rt_mesh)
+target_include_directories(rt_mesh PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_compile_features(rt_mesh PUBLIC cxx_std_20)
+target_link_libraries(rt_mesh
+  PRIVATE CGAL::CGAL Eigen3::Eigen rtmesh::clp nlohmann_json::nlohmann_json rtmesh_warnings
+  PUBLIC Threads::Threads)
+set_target_properties(rt_mesh PROPERTIES POSITION_INDEPENDENT_CODE ON)

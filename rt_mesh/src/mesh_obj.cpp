@@ -1,0 +1,84 @@
+// Wavefront OBJ reading and writing.
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <system_error>
+
+#include "rt_mesh/mesh.h"
+
+namespace rtm {
+
+Result<Mesh> load_obj(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) return make_error(path.string() + ": cannot open (" + std::generic_category().message(errno) + ")");
+  Mesh mesh;
+  std::string line;
+  std::size_t line_no = 0;
+  std::vector<long> face;
+  auto where = [&] { return path.string() + ":" + std::to_string(line_no) + ": "; };
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.size() < 2) continue;
+    if (line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) {
+      std::istringstream s(line.substr(2));
+      Vec3 p;
+      if (!(s >> p.x >> p.y >> p.z)) return make_error(where() + "malformed vertex");
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        return make_error(where() + "vertex " + std::to_string(mesh.positions.size()) + " is not finite");
+      mesh.positions.push_back(p);
+    } else if (line[0] == 'f' && (line[1] == ' ' || line[1] == '\t')) {
+      face.clear();
+      std::istringstream s(line.substr(2));
+      std::string tok;
+      while (s >> tok) {
+        long idx = 0;
+        const auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), idx);
+        if (ec != std::errc() || (ptr != tok.data() + tok.size() && *ptr != '/'))
+          return make_error(where() + "malformed face index '" + tok + "'");
+        const long n = static_cast<long>(mesh.positions.size());
+        if (idx < 0) idx = n + idx + 1;  // relative index
+        if (idx < 1 || idx > n)
+          return make_error(where() + "face index " + tok + " out of range (" + std::to_string(n) +
+                            " vertices so far)");
+        face.push_back(idx - 1);
+      }
+      if (face.size() < 3) return make_error(where() + "face with fewer than 3 vertices");
+      for (std::size_t k = 1; k + 1 < face.size(); ++k)
+        mesh.triangles.push_back({static_cast<std::uint32_t>(face[0]), static_cast<std::uint32_t>(face[k]),
+                                  static_cast<std::uint32_t>(face[k + 1])});
+    }
+  }
+  if (in.bad()) return make_error(path.string() + ": read error");
+  if (mesh.positions.empty()) return make_error(path.string() + ": no vertices");
+  if (mesh.triangles.empty()) return make_error(path.string() + ": no faces");
+  return mesh;
+}
+
+Status save_obj(const std::filesystem::path& path, const Mesh& mesh) {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) return make_error(path.string() + ": cannot write (" + std::generic_category().message(errno) + ")");
+    bool ok = true;
+    for (const Vec3& p : mesh.positions) ok &= std::fprintf(f, "v %.9g %.9g %.9g\n", p.x, p.y, p.z) > 0;
+    for (const Tri& t : mesh.triangles) ok &= std::fprintf(f, "f %u %u %u\n", t[0] + 1, t[1] + 1, t[2] + 1) > 0;
+    ok &= std::fclose(f) == 0;
+    if (!ok) {
+      std::filesystem::remove(tmp);
+      return make_error(path.string() + ": write failed");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp);
+    return make_error(path.string() + ": cannot rename into place (" + ec.message() + ")");
+  }
+  return {};
+}
+
+}  // namespace rtm

@@ -1,0 +1,131 @@
+#include "cli.h"
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+namespace cli {
+
+Args::Args(std::string command, std::string synopsis, std::string description)
+    : command_(std::move(command)), synopsis_(std::move(synopsis)), description_(std::move(description)) {
+  flag("--help", "show this help and exit");
+}
+
+Args& Args::positional(const std::string& name, const std::string& help) {
+  positionals_.emplace_back(name, help);
+  return *this;
+}
+
+Args& Args::option(const std::string& name, const std::string& value_name, const std::string& help,
+                   std::optional<std::string> default_value, bool repeatable) {
+  options_.push_back({name, value_name, help, std::move(default_value), false, repeatable});
+  return *this;
+}
+
+Args& Args::flag(const std::string& name, const std::string& help) {
+  options_.push_back({name, "", help, std::nullopt, true, false});
+  return *this;
+}
+
+bool Args::parse(const std::vector<std::string>& argv) {
+  std::size_t next_positional = 0;
+  for (std::size_t i = 0; i < argv.size(); ++i) {
+    const std::string& a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::cout << help();
+      return false;
+    }
+    if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))) {
+      std::string name = a, inline_value;
+      bool has_inline = false;
+      if (auto eq = a.find('='); eq != std::string::npos) {
+        name = a.substr(0, eq), inline_value = a.substr(eq + 1), has_inline = true;
+      }
+      const Opt* opt = nullptr;
+      for (const Opt& o : options_)
+        if (o.name == name) opt = &o;
+      if (!opt) throw UsageError{command_ + ": unknown option " + name + " (see " + command_ + " --help)"};
+      if (opt->is_flag) {
+        flags_[name] = true;
+        continue;
+      }
+      std::string value;
+      if (has_inline) {
+        value = inline_value;
+      } else {
+        if (i + 1 >= argv.size()) throw UsageError{command_ + ": " + name + " needs a value"};
+        value = argv[++i];
+      }
+      if (!opt->repeatable && values_.count(name))
+        throw UsageError{command_ + ": " + name + " given twice"};
+      values_[name].push_back(value);
+      // Repeatable options take following bare values too (--roi a b c).
+      if (opt->repeatable)
+        while (i + 1 < argv.size() && !(argv[i + 1].size() > 1 && argv[i + 1][0] == '-' &&
+                                        std::isalpha(static_cast<unsigned char>(argv[i + 1][1]))))
+          values_[name].push_back(argv[++i]);
+      continue;
+    }
+    if (next_positional >= positionals_.size())
+      throw UsageError{command_ + ": unexpected argument '" + a + "'"};
+    values_[positionals_[next_positional++].first].push_back(a);
+  }
+  if (next_positional < positionals_.size())
+    throw UsageError{command_ + ": missing " + positionals_[next_positional].first + " (see " + command_ +
+                     " --help)"};
+  for (const Opt& o : options_)
+    if (!o.is_flag && o.default_value && !values_.count(o.name)) values_[o.name].push_back(*o.default_value);
+  return true;
+}
+
+const std::string& Args::get(const std::string& name) const {
+  static const std::string empty;
+  auto it = values_.find(name);
+  return it == values_.end() || it->second.empty() ? empty : it->second.front();
+}
+
+bool Args::has(const std::string& name) const { return values_.count(name) > 0; }
+
+const std::vector<std::string>& Args::all(const std::string& name) const {
+  static const std::vector<std::string> none;
+  auto it = values_.find(name);
+  return it == values_.end() ? none : it->second;
+}
+
+bool Args::flag_set(const std::string& name) const {
+  auto it = flags_.find(name);
+  return it != flags_.end() && it->second;
+}
+
+double Args::number(const std::string& name) const {
+  const std::string& s = get(name);
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(s, &used);
+    if (used != s.size() || !std::isfinite(v)) throw std::invalid_argument(s);
+    return v;
+  } catch (const std::exception&) {
+    throw UsageError{command_ + ": " + name + " expects a number, got '" + s + "'"};
+  }
+}
+
+std::string Args::help() const {
+  std::ostringstream o;
+  o << "usage: " << synopsis_ << "\n\n" << description_ << "\n";
+  if (!positionals_.empty()) {
+    o << "\narguments:\n";
+    for (const auto& [n, h] : positionals_) o << "  " << n << "\n      " << h << "\n";
+  }
+  o << "\noptions:\n";
+  for (const Opt& opt : options_) {
+    o << "  " << opt.name << (opt.value_name.empty() ? "" : " " + opt.value_name) << "\n      " << opt.help;
+    if (opt.default_value) o << " (default: " << *opt.default_value << ")";
+    o << "\n";
+  }
+  return o.str();
+}
+
+void print_json(const nlohmann::json& j) { std::cout << j.dump() << std::endl; }
+
+}  // namespace cli

@@ -1,0 +1,61 @@
+// Shared plumbing of the rtmesh subcommands: argument parsing, --help, --json,
+// one-line errors.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace cli {
+
+/// A tiny declarative argument parser: options with values, flags, positionals.
+class Args {
+ public:
+  Args(std::string command, std::string synopsis, std::string description);
+  Args& positional(const std::string& name, const std::string& help);
+  Args& option(const std::string& name, const std::string& value_name, const std::string& help,
+               std::optional<std::string> default_value = std::nullopt, bool repeatable = false);
+  Args& flag(const std::string& name, const std::string& help);
+
+  /// Parses argv; on --help prints the help and returns false with exit 0;
+  /// on an error throws UsageError.
+  bool parse(const std::vector<std::string>& argv);
+
+  const std::string& get(const std::string& positional_or_option) const;
+  bool has(const std::string& name) const;
+  const std::vector<std::string>& all(const std::string& option) const;
+  bool flag_set(const std::string& name) const;
+  double number(const std::string& name) const;  ///< throws UsageError if not a number
+  std::string help() const;
+
+ private:
+  struct Opt {
+    std::string name, value_name, help;
+    std::optional<std::string> default_value;
+    bool is_flag = false, repeatable = false;
+  };
+  std::string command_, synopsis_, description_;
+  std::vector<std::pair<std::string, std::string>> positionals_;
+  std::vector<Opt> options_;
+  std::map<std::string, std::vector<std::string>> values_;
+  std::map<std::string, bool> flags_;
+};
+
+struct UsageError {
+  std::string message;
+};
+
+/// Runtime failure with a one-line reason (bad input, I/O).
+struct Failure {
+  std::string message;
+  int code = 1;
+};
+
+/// Prints one JSON object on stdout.
+void print_json(const nlohmann::json& j);
+
+}  // namespace cli

@@ -1,0 +1,63 @@
+// rtmesh — command-line front end of the rt_mesh library (DESIGN.md "Command line").
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "cli.h"
+#include "commands.h"
+
+namespace {
+
+struct Command {
+  const char* name;
+  const char* summary;
+  int (*run)(const std::vector<std::string>&);
+};
+
+const Command kCommands[] = {
+    {"regularize", "weights that make a 2D triangulation regular (LP or lifting), verified", cmd_regularize},
+};
+
+void usage(std::FILE* to) {
+  std::fprintf(to, "usage: rtmesh <command> [options]   (rtmesh <command> --help for details)\n\ncommands:\n");
+  for (const Command& c : kCommands) std::fprintf(to, "  %-12s %s\n", c.name, c.summary);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    usage(stderr);
+    return 2;
+  }
+  const std::string name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    usage(stdout);
+    return 0;
+  }
+  std::vector<std::string> args(argv + 2, argv + argc);
+  bool json = false;
+  for (const std::string& a : args) json |= a == "--json";
+  for (const Command& c : kCommands) {
+    if (name != c.name) continue;
+    try {
+      return c.run(args);
+    } catch (const cli::UsageError& e) {
+      std::fprintf(stderr, "rtmesh %s\n", e.message.c_str());
+      if (json) cli::print_json({{"error", e.message}});
+      return 2;
+    } catch (const cli::Failure& e) {
+      std::fprintf(stderr, "rtmesh %s: %s\n", c.name, e.message.c_str());
+      if (json) cli::print_json({{"error", e.message}});
+      return e.code;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "rtmesh %s: internal error: %s\n", c.name, e.what());
+      if (json) cli::print_json({{"error", std::string("internal error: ") + e.what()}});
+      return 3;
+    }
+  }
+  std::fprintf(stderr, "rtmesh: unknown command '%s'\n", name.c_str());
+  usage(stderr);
+  return 2;
+}

@@ -1,0 +1,22 @@
+#version 450
+layout(location = 0) in vec3 v_normal;
+layout(location = 1) flat in uint v_chart;
+layout(push_constant) uniform Push {
+  mat4 view_proj;
+  vec4 light_dir_t;
+  vec4 params;
+} pc;
+layout(location = 0) out vec4 out_color;
+
+vec3 chart_color(uint c) {
+  uint h = c * 2654435761u;
+  return vec3(float((h >> 8) & 255u), float((h >> 16) & 255u), float((h >> 24) & 255u)) / 255.0 * 0.6 + 0.3;
+}
+
+void main() {
+  vec3 n = normalize(v_normal);
+  if (!gl_FrontFacing) n = -n;
+  float diffuse = max(dot(n, normalize(-pc.light_dir_t.xyz)), 0.0);
+  vec3 base = pc.params.x > 0.5 ? chart_color(v_chart) : vec3(0.75, 0.72, 0.68);
+  out_color = vec4(base * (0.25 + 0.75 * diffuse), 1.0);
+}

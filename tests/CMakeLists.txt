@@ -1,0 +1,24 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(RTMESH_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data/meshes" CACHE PATH "the shared mesh data set")
+set(RTMESH_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+# rtmesh_test(NAME sources... [LIBS libs...]): one gtest executable, one ctest entry per test case.
+function(rtmesh_test name)
+  cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE rtmesh::rt_mesh GTest::gtest GTest::gtest_main rtmesh_warnings ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    RTMESH_DATA_DIR="${RTMESH_DATA_DIR}" RTMESH_TEST_DATA_DIR="${RTMESH_TEST_DATA_DIR}"
+    RTMESH_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+add_subdirectory(rt_mesh)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/engine/CMakeLists.txt)
+  add_subdirectory(engine)
+endif()
+if(RTMESH_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

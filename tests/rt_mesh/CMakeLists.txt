@@ -1,0 +1,1 @@
+rtmesh_test(triangulation_test triangulation_test.cpp)
