@@ -6,6 +6,8 @@
 #include <coin/CoinPackedMatrix.hpp>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 
@@ -33,7 +35,7 @@ enum class Outcome { optimal, infeasible, failed };
 Outcome solve(const Lp& lp, std::vector<double>& solution, std::string& why,
               std::vector<double>* row_duals = nullptr) {
   ClpSimplex model;
-  model.setLogLevel(0);
+  model.setLogLevel(std::getenv("RTM_CLP_LOG") ? 1 : 0);
   CoinPackedMatrix matrix(false, lp.row_index.data(), lp.col_index.data(), lp.element.data(),
                           static_cast<CoinBigIndex>(lp.element.size()));
   // The triplet constructor sizes the matrix by the largest index seen; make
@@ -45,9 +47,13 @@ Outcome solve(const Lp& lp, std::vector<double>& solution, std::string& why,
   // unscaled infeasibilities on these rows (measured, see DESIGN.md).
   model.scaling(1);
   ClpSolve options;
-  options.setSolveType(ClpSolve::useDual);
-  options.setPresolveType(ClpSolve::presolveOn);
+  const char* mode = std::getenv("RTM_CLP_MODE");
+  const int md = mode ? std::atoi(mode) : 0;
+  options.setSolveType(md & 1 ? ClpSolve::automatic : (md & 4 ? ClpSolve::usePrimal : ClpSolve::useDual));
+  options.setPresolveType(md & 2 ? ClpSolve::presolveOff : ClpSolve::presolveOn);
+  if (md & 8) model.scaling(3);
   model.initialSolve(options);
+  std::fprintf(stderr, "DEBUG status %d sumPrimalInf %g numPrimalInf %d iters %d\n", model.status(), model.sumPrimalInfeasibilities(), model.numberPrimalInfeasibilities(), model.numberIterations());
   if (model.isProvenOptimal()) {
     const double* x = model.primalColumnSolution();
     solution.assign(x, x + lp.columns);
@@ -119,6 +125,7 @@ Result<WeightResult> lp_weights(const Triangulation2& t, const TriangulationInfo
     for (int r = 0; r < m; ++r) lp.add(r, n, -1.0);
     const Outcome o = solve(lp, x, why);
     if (o != Outcome::optimal) return make_error("LP (margin objective): " + (why.empty() ? "infeasible" : why));
+    std::fprintf(stderr, "DEBUG t=%g obj=%g\n", x[n], 0.0);
     if (x[n] > 0) {
       result.regular = true;
       result.method = "lp-margin";

@@ -171,3 +171,81 @@ Result<WeightResult> regularize(const Triangulation2& t, const WeightOptions& op
 }
 
 }  // namespace rtm
+
+namespace rtm {
+
+std::vector<double> relative_margins(const Triangulation2& t, const TriangulationInfo& info,
+                                     std::span<const double> w) {
+  const detail::UnitFrame frame = detail::unit_frame(t.points);
+  const double s2 = frame.scale * frame.scale;
+  std::vector<double> out;
+  out.reserve(info.interior_edges.size());
+  auto area2 = [](Vec2 a, Vec2 b, Vec2 c) { return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x); };
+  for (const InteriorEdge& e : info.interior_edges) {
+    const Vec2 pi = frame.to_unit(t.points[e.i]), pj = frame.to_unit(t.points[e.j]),
+               pk = frame.to_unit(t.points[e.k]), pl = frame.to_unit(t.points[e.l]);
+    auto z = [&](Vec2 q, std::uint32_t v) { return q.x * q.x + q.y * q.y - w[v] / s2; };
+    const double terms[4] = {area2(pi, pj, pk) * z(pl, e.l), area2(pl, pk, pj) * z(pi, e.i),
+                             -area2(pi, pl, pk) * z(pj, e.j), -area2(pi, pj, pl) * z(pk, e.k)};
+    const double d = terms[0] + terms[1] + terms[2] + terms[3];
+    const double mag = std::abs(terms[0]) + std::abs(terms[1]) + std::abs(terms[2]) + std::abs(terms[3]);
+    out.push_back(mag > 0 ? d / mag : 0.0);
+  }
+  return out;
+}
+
+Result<Float32Weights> float32_weights(const Triangulation2& t, const WeightOptions& options) {
+  Triangulation2 rounded{std::vector<Vec2>(t.points.size()), t.triangles};
+  Float32Weights out;
+  out.uv.resize(2 * t.points.size());
+  for (std::size_t i = 0; i < t.points.size(); ++i) {
+    out.uv[2 * i] = static_cast<float>(t.points[i].x);
+    out.uv[2 * i + 1] = static_cast<float>(t.points[i].y);
+    rounded.points[i] = {double(out.uv[2 * i]), double(out.uv[2 * i + 1])};
+  }
+  auto analyzed = analyze_triangulation(rounded);
+  if (!analyzed) return make_error("after rounding uv to float32: " + analyzed.error().message);
+  const TriangulationInfo& info = *analyzed;
+
+  auto store_and_verify = [&](std::span<const double> w, const std::string& method) {
+    out.method = method;
+    out.weights.resize(w.size());
+    std::vector<double> stored(w.size());
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      out.weights[i] = static_cast<float>(w[i]);
+      stored[i] = out.weights[i];
+    }
+    const RegularTriangulation rt = regular_triangulation(out.uv, out.weights);
+    const TriangleComparison c = compare_triangles(info.triangles, rt.triangles);
+    out.exact = c.exact() && rt.hidden == 0;
+    out.mismatched_triangles = c.missing + c.extra;
+    out.hidden_vertices = rt.hidden;
+    out.min_margin_over_float_resolution = min_of(relative_margins(rounded, info, stored)) / 0x1p-24;
+    return out.exact;
+  };
+
+  std::string why;
+  if (options.method != WeightMethod::lp) {
+    std::vector<double> stress = options.edge_stress;
+    if (stress.empty()) stress.assign(info.interior_edges.size(), 1.0);
+    if (stress.size() != info.interior_edges.size()) return make_error("edge_stress: wrong count");
+    auto balanced = rebalance_stress(rounded, info, stress);
+    if (balanced) {
+      auto w = lift_weights(rounded, info, *balanced);
+      if (w && store_and_verify(*w, "lift")) return out;
+      why = w ? "lifting weights did not verify after rounding" : w.error().message;
+    } else {
+      why = balanced.error().message;
+    }
+    if (options.method == WeightMethod::lift) return out;  // exact == false: caller decides
+  }
+  auto solved = lp_weights(rounded, info, options);
+  if (!solved) return make_error(solved.error().message);
+  if (!solved->regular) return make_error("the rounded triangulation is not regular");
+  std::vector<double> w = solved->weights;
+  subtract_affine_fit(rounded.points, w);
+  store_and_verify(w, solved->method);
+  return out;
+}
+
+}  // namespace rtm

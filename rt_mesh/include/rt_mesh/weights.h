@@ -94,6 +94,35 @@ Result<std::vector<double>> rebalance_stress(const Triangulation2& t, const Tria
 /// (uniform or given stresses) first and falls back to the paper LP.
 Result<WeightResult> regularize(const Triangulation2& t, const WeightOptions& options = {});
 
+/// Weights for float32 storage (DESIGN.md "Verification is mandatory"): the
+/// points are rounded to float32 first, the weights are computed for the
+/// rounded points (lifting with the stresses rebalanced for the rounded
+/// points, or the LP), rounded in turn, and the regular triangulation of the
+/// stored float values is rebuilt with exact predicates and compared with T.
+struct Float32Weights {
+  std::vector<float> uv;       ///< 2 per point, as stored
+  std::vector<float> weights;  ///< 1 per point, as stored
+  std::string method;          ///< "lift" or "lp-paper"/"lp-margin"
+  bool exact = false;          ///< the stored values reproduce T exactly
+  std::size_t mismatched_triangles = 0;
+  std::size_t hidden_vertices = 0;
+  /// Smallest edge margin relative to the magnitude of the terms of its
+  /// lifted determinant, divided by float32's unit roundoff 2^-24: above 1,
+  /// no half-ulp change of the stored values can flip that edge.
+  double min_margin_over_float_resolution = 0;
+};
+
+/// `method` must be lift or lp (automatic: lift, then LP if the lift does not
+/// verify). `edge_stress` as for lift_weights (uniform when empty). Errors:
+/// rounding made T invalid (a degenerate triangle), or no method produced
+/// weights (then `exact` would be false: the caller decides to split/fail).
+Result<Float32Weights> float32_weights(const Triangulation2& t, const WeightOptions& options);
+
+/// Per interior edge: lifted determinant / sum of the magnitudes of its terms,
+/// computed in double from the given values (order of info.interior_edges).
+std::vector<double> relative_margins(const Triangulation2& t, const TriangulationInfo& info,
+                                     std::span<const double> weights);
+
 /// Removes the least-squares affine part a + b.x + c.y from the weights (the
 /// regular triangulation is unchanged by it).
 void subtract_affine_fit(std::span<const Vec2> points, std::span<double> weights);

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# rtmesh: the two README commands.
+#   ./run.sh demo   install what is missing, build, run the main job (writes out/)
+#   ./run.sh test   install what is missing, build, run the whole test suite (ctest)
+#   ./run.sh build  install what is missing, build only
+# Binaries go to build/bin/. Set RTMESH_BUILD_DIR to build elsewhere.
+set -euo pipefail
+cd "$(dirname "$0")"
+
+BUILD_DIR=${RTMESH_BUILD_DIR:-build}
+JOBS=${RTMESH_JOBS:-$(nproc)}
+
+# Debian 12 packages the build, the tests and the demo need.
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config
+  libcgal-dev libgmp-dev libmpfr-dev libeigen3-dev coinor-libclp-dev
+  libtinygltf-dev nlohmann-json3-dev libglm-dev libstb-dev
+  libvulkan-dev glslang-tools mesa-vulkan-drivers vulkan-validationlayers libglfw3-dev
+  libosd-dev libmeshoptimizer-dev
+  libgtest-dev libgmock-dev libbenchmark-dev topcom
+)
+
+install_missing() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  echo "run.sh: installing missing Debian packages: ${missing[*]}" >&2
+  local sudo=()
+  [ "$(id -u)" -ne 0 ] && sudo=(sudo)
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+}
+
+build() {
+  install_missing
+  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release ${RTMESH_CMAKE_ARGS:-} >/dev/null
+  cmake --build "$BUILD_DIR" -j "$JOBS"
+}
+
+run_tests() {
+  build
+  # ctest prints its summary line ("100% tests passed, 0 tests failed out of N").
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" ${RTMESH_CTEST_ARGS:-}
+}
+
+demo() {
+  build
+  mkdir -p out
+  local bin="$BUILD_DIR/bin"
+  echo "== rtmesh demo: the paper's weights on a planar triangulation" >&2
+  "$bin/rtmesh" regularize samples/data/twisted_prism.json --json > out/twisted_prism.json || true
+  "$bin/rtmesh" regularize samples/data/fan.json --json > out/fan.json
+  if "$bin/rtmesh" --help | grep -q '^  bake'; then
+    "$bin/rtmesh" bake ../shared/data/meshes/hand_lowres.obj -o out/hand.gltf --json > out/hand_bake.json
+    "$bin/rtmesh" verify out/hand.gltf --json > out/hand_verify.json
+  fi
+  echo "demo outputs are in $(pwd)/out/" >&2
+  ls -1 out >&2
+}
+
+case "${1:-}" in
+  demo) demo ;;
+  test) run_tests ;;
+  build) build ;;
+  *) echo "usage: ./run.sh demo|test|build" >&2; exit 2 ;;
+esac

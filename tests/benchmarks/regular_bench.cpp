@@ -1,0 +1,308 @@
+// regular_bench — weights and reconstruction on uniform Tutte disks.
+//
+// Inputs: random Delaunay disks (points uniform in the unit disk plus a ring of
+// boundary points, triangulated by rtm::regular_triangulation with zero
+// weights), lifted to a bumpy surface z = f(x, y), then flattened again by the
+// uniform Tutte embedding (rtm::tutte_disk). The Triangulation2 is {uv, mesh
+// triangles}; the stresses are uniform 1, so rtm::lift_weights applies. The
+// shared mountain.obj (a real disk mesh, 25.6k vertices) is a fourth input.
+//
+// Benchmarks, per input: the paper LP, the margin LP, the Maxwell–Cremona
+// lifting, CGAL's regular triangulation of the lifted weights, and
+// analyze_triangulation for reference. Counters: vertices, rows (interior
+// edges), verts/s (vertices per wall-clock second), exact (1 when the weights
+// reproduce T exactly with no hidden vertex; checked once per benchmark, after
+// the timed loop, on the weights the loop computed), min_margin (smallest
+// normalized edge row of those weights).
+//
+// The margin LP at 100k is slow (see the report printed at start); it is left
+// out unless --rtm_margin_100k is given.
+//
+// Not a test; never run by ctest.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <numbers>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "rt_mesh/mesh.h"
+#include "rt_mesh/parameterize.h"
+#include "rt_mesh/regular.h"
+#include "rt_mesh/triangulation.h"
+#include "rt_mesh/weights.h"
+
+namespace {
+
+struct InputSpec {
+  const char* name;
+  std::size_t vertices;  // 0: load mountain.obj
+  int lp_iterations;     // fixed iteration counts for the paper LP
+  int margin_iterations; // and for the (much slower) margin LP
+};
+
+constexpr InputSpec kSpecs[] = {
+    {"disk1k", 1000, 10, 3},
+    {"disk10k", 10000, 2, 1},
+    {"disk100k", 100000, 1, 1},
+    {"mountain", 0, 1, 1},
+};
+constexpr std::size_t kMountainVertices = 25600;
+// The margin LP runs only on inputs up to this many vertices unless
+// --rtm_margin_max_vertices=N says otherwise (see the header comment).
+constexpr std::size_t kDefaultMarginMax = 1000;
+
+struct Input {
+  std::string error;  // non-empty: the input could not be built
+  rtm::Triangulation2 t;
+  rtm::TriangulationInfo info;
+  std::vector<double> ones;       // uniform stress, one per interior edge
+  std::vector<double> lift;       // lifting weights (input of the CGAL benchmark)
+};
+
+// A random Delaunay disk: a ring of boundary points on the unit circle and
+// uniform points inside, triangulated with zero weights; z is a bump.
+rtm::Result<rtm::Mesh> random_disk(std::size_t n, std::uint64_t seed) {
+  const double pi = std::numbers::pi;
+  const std::size_t ring = std::max<std::size_t>(8, std::lround(2.0 * std::sqrt(pi * double(n))));
+  const double spacing = std::sqrt(pi / double(n));
+  const double r_max = 1.0 - 0.5 * spacing;
+  std::vector<rtm::Vec2> pts;
+  pts.reserve(n);
+  for (std::size_t k = 0; k < ring; ++k) {
+    const double a = 2.0 * pi * double(k) / double(ring);
+    pts.push_back({std::cos(a), std::sin(a)});
+  }
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  while (pts.size() < n) {
+    const rtm::Vec2 p{u(rng), u(rng)};
+    if (p.x * p.x + p.y * p.y < r_max * r_max) pts.push_back(p);
+  }
+  const std::vector<double> zero(pts.size(), 0.0);
+  rtm::RegularTriangulation rt = rtm::regular_triangulation(pts, zero);
+  if (rt.hidden != 0)
+    return rtm::make_error("random disk: " + std::to_string(rt.hidden) + " hidden points");
+  rtm::Mesh mesh;
+  mesh.positions.reserve(pts.size());
+  for (const rtm::Vec2& p : pts)
+    mesh.positions.push_back({p.x, p.y, 0.15 * std::sin(3.0 * p.x) * std::cos(2.0 * p.y)});
+  mesh.triangles = std::move(rt.triangles);
+  return mesh;
+}
+
+std::unique_ptr<Input> build_input(int which) {
+  auto in = std::make_unique<Input>();
+  const InputSpec& spec = kSpecs[which];
+  std::optional<rtm::Result<rtm::Mesh>> mesh;
+  if (spec.vertices == 0)
+    mesh.emplace(rtm::load_obj(std::string(RTMESH_DATA_DIR) + "/mountain.obj"));
+  else
+    mesh.emplace(random_disk(spec.vertices, 0x5eed0000u + spec.vertices));
+  if (!*mesh) {
+    in->error = std::string(spec.name) + ": " + mesh->error().message;
+    return in;
+  }
+  auto map = rtm::tutte_disk(**mesh, rtm::EdgeWeighting::uniform);
+  if (!map) {
+    in->error = std::string(spec.name) + ": tutte_disk: " + map.error().message;
+    return in;
+  }
+  in->t.points = std::move(map->uv);
+  in->t.triangles = (*mesh)->triangles;
+  auto info = rtm::analyze_triangulation(in->t);
+  if (!info) {
+    in->error = std::string(spec.name) + ": analyze_triangulation: " + info.error().message;
+    return in;
+  }
+  in->info = std::move(*info);
+  in->ones.assign(in->info.interior_edges.size(), 1.0);
+  auto lift = rtm::lift_weights(in->t, in->info, in->ones);
+  if (!lift) {
+    in->error = std::string(spec.name) + ": lift_weights: " + lift.error().message;
+    return in;
+  }
+  in->lift = std::move(*lift);
+  return in;
+}
+
+// Inputs are built once, on first use (the 100k Tutte solve takes a while).
+const Input& input(int which) {
+  static std::mutex mutex;
+  static std::map<int, std::unique_ptr<Input>> cache;
+  std::lock_guard lock(mutex);
+  auto& slot = cache[which];
+  if (!slot) slot = build_input(which);
+  return *slot;
+}
+
+struct Check {
+  bool exact = false;
+  double min_margin = 0;
+};
+
+// Rebuild with CGAL and compare with T (oriented triangles, up to rotation).
+Check check_weights(const Input& in, const std::vector<double>& w) {
+  Check c;
+  if (w.size() != in.t.points.size()) return c;
+  const rtm::RegularTriangulation rt = rtm::regular_triangulation(in.t.points, w);
+  const rtm::TriangleComparison cmp = rtm::compare_triangles(in.info.triangles, rt.triangles);
+  c.exact = cmp.exact() && rt.hidden == 0;
+  const std::vector<double> m = rtm::edge_margins(in.t, in.info, w);
+  c.min_margin = m.empty() ? 0.0 : *std::min_element(m.begin(), m.end());
+  return c;
+}
+
+void set_size_counters(benchmark::State& state, const Input& in) {
+  const double n = double(in.t.points.size());
+  state.counters["vertices"] = benchmark::Counter(n);
+  state.counters["rows"] = benchmark::Counter(double(in.info.interior_edges.size()));
+  state.counters["verts/s"] = benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void set_check_counters(benchmark::State& state, const Check& c) {
+  state.counters["exact"] = benchmark::Counter(c.exact ? 1.0 : 0.0);
+  state.counters["min_margin"] = benchmark::Counter(c.min_margin);
+}
+
+void bm_lp(benchmark::State& state, int which, rtm::LpObjective objective) {
+  const Input& in = input(which);
+  if (!in.error.empty()) {
+    state.SkipWithError(in.error.c_str());
+    return;
+  }
+  rtm::WeightOptions opts;
+  opts.method = rtm::WeightMethod::lp;
+  opts.objective = objective;
+  std::optional<rtm::Result<rtm::WeightResult>> r;
+  for (auto _ : state) {
+    r.emplace(rtm::lp_weights(in.t, in.info, opts));
+    benchmark::DoNotOptimize(*r);
+  }
+  set_size_counters(state, in);
+  if (!r || !*r) {
+    state.SkipWithError(r ? ("lp_weights: " + (*r).error().message).c_str() : "no iteration");
+    return;
+  }
+  const rtm::WeightResult& wr = **r;
+  Check c;
+  if (wr.regular) c = check_weights(in, wr.weights);
+  set_check_counters(state, c);
+  if (!wr.regular) state.SetLabel("LP says not regular (" + std::to_string(wr.failed_edges.size()) + " failed edges)");
+}
+
+void bm_lift(benchmark::State& state, int which) {
+  const Input& in = input(which);
+  if (!in.error.empty()) {
+    state.SkipWithError(in.error.c_str());
+    return;
+  }
+  std::optional<rtm::Result<std::vector<double>>> r;
+  for (auto _ : state) {
+    r.emplace(rtm::lift_weights(in.t, in.info, in.ones));
+    benchmark::DoNotOptimize(*r);
+  }
+  set_size_counters(state, in);
+  if (!r || !*r) {
+    state.SkipWithError(r ? ("lift_weights: " + (*r).error().message).c_str() : "no iteration");
+    return;
+  }
+  set_check_counters(state, check_weights(in, **r));
+}
+
+void bm_regular(benchmark::State& state, int which) {
+  const Input& in = input(which);
+  if (!in.error.empty()) {
+    state.SkipWithError(in.error.c_str());
+    return;
+  }
+  rtm::RegularTriangulation rt;
+  for (auto _ : state) {
+    rt = rtm::regular_triangulation(in.t.points, in.lift);
+    benchmark::DoNotOptimize(rt);
+  }
+  set_size_counters(state, in);
+  const rtm::TriangleComparison cmp = rtm::compare_triangles(in.info.triangles, rt.triangles);
+  state.counters["exact"] = benchmark::Counter(cmp.exact() && rt.hidden == 0 ? 1.0 : 0.0);
+}
+
+void bm_analyze(benchmark::State& state, int which) {
+  const Input& in = input(which);
+  if (!in.error.empty()) {
+    state.SkipWithError(in.error.c_str());
+    return;
+  }
+  bool ok = true;
+  for (auto _ : state) {
+    auto info = rtm::analyze_triangulation(in.t);
+    ok = ok && info.ok();
+    benchmark::DoNotOptimize(info);
+  }
+  set_size_counters(state, in);
+  state.counters["valid"] = benchmark::Counter(ok ? 1.0 : 0.0);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Our own flag, removed before Google Benchmark sees the arguments.
+  std::size_t margin_max = kDefaultMarginMax;
+  int kept = 1;
+  for (int a = 1; a < argc; ++a) {
+    const char* flag = "--rtm_margin_max_vertices=";
+    if (std::strncmp(argv[a], flag, std::strlen(flag)) == 0)
+      margin_max = std::strtoull(argv[a] + std::strlen(flag), nullptr, 10);
+    else
+      argv[kept++] = argv[a];
+  }
+  argc = kept;
+
+  constexpr int kInputs = int(std::size(kSpecs));
+  for (int w = 0; w < kInputs; ++w) {
+    const std::string n = kSpecs[w].name;
+    const int it = kSpecs[w].lp_iterations;
+    benchmark::RegisterBenchmark(("lp_paper/" + n).c_str(), bm_lp, w, rtm::LpObjective::paper)
+        ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(it);
+  }
+  for (int w = 0; w < kInputs; ++w) {
+    const std::size_t v = kSpecs[w].vertices ? kSpecs[w].vertices : kMountainVertices;
+    if (v > margin_max) {
+      // Listed in the table as skipped, so the gap is visible in every format.
+      const std::string why = "skipped: above " + std::to_string(margin_max) +
+                              " vertices one margin-LP solve takes minutes;"
+                              " enable with --rtm_margin_max_vertices=N";
+      benchmark::RegisterBenchmark(("lp_margin/" + std::string(kSpecs[w].name)).c_str(),
+                                   [why](benchmark::State& state) { state.SkipWithError(why.c_str()); })
+          ->Iterations(1);
+      continue;
+    }
+    const std::string n = kSpecs[w].name;
+    const int it = kSpecs[w].margin_iterations;
+    benchmark::RegisterBenchmark(("lp_margin/" + n).c_str(), bm_lp, w, rtm::LpObjective::margin)
+        ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(it);
+  }
+  for (int w = 0; w < kInputs; ++w)
+    benchmark::RegisterBenchmark(("lift/" + std::string(kSpecs[w].name)).c_str(), bm_lift, w)
+        ->Unit(benchmark::kMillisecond)->UseRealTime();
+  for (int w = 0; w < kInputs; ++w)
+    benchmark::RegisterBenchmark(("regular_cgal/" + std::string(kSpecs[w].name)).c_str(), bm_regular, w)
+        ->Unit(benchmark::kMillisecond)->UseRealTime();
+  for (int w = 0; w < kInputs; ++w)
+    benchmark::RegisterBenchmark(("analyze/" + std::string(kSpecs[w].name)).c_str(), bm_analyze, w)
+        ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
