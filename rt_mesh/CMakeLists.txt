@@ -10,6 +10,8 @@ add_library(rt_mesh
   src/mesh_obj.cpp
   src/parameterize.cpp
   src/triangulation_json.cpp
+  src/charts.cpp
+  src/bake.cpp
 )
 add_library(rtmesh::rt_mesh ALIAS rt_mesh)
 target_include_directories(rt_mesh PUBLIC

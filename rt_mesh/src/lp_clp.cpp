@@ -6,8 +6,6 @@
 #include <coin/CoinPackedMatrix.hpp>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 
@@ -23,6 +21,7 @@ struct Lp {
   std::vector<int> row_index, col_index;
   std::vector<double> element, col_lower, col_upper, objective, row_lower, row_upper;
   int columns = 0;
+  bool primal = false;  ///< primal simplex instead of dual
 
   void add(int row, int col, double value) {
     if (value == 0) return;
@@ -35,7 +34,7 @@ enum class Outcome { optimal, infeasible, failed };
 Outcome solve(const Lp& lp, std::vector<double>& solution, std::string& why,
               std::vector<double>* row_duals = nullptr) {
   ClpSimplex model;
-  model.setLogLevel(std::getenv("RTM_CLP_LOG") ? 1 : 0);
+  model.setLogLevel(0);
   CoinPackedMatrix matrix(false, lp.row_index.data(), lp.col_index.data(), lp.element.data(),
                           static_cast<CoinBigIndex>(lp.element.size()));
   // The triplet constructor sizes the matrix by the largest index seen; make
@@ -47,13 +46,13 @@ Outcome solve(const Lp& lp, std::vector<double>& solution, std::string& why,
   // unscaled infeasibilities on these rows (measured, see DESIGN.md).
   model.scaling(1);
   ClpSolve options;
-  const char* mode = std::getenv("RTM_CLP_MODE");
-  const int md = mode ? std::atoi(mode) : 0;
-  options.setSolveType(md & 1 ? ClpSolve::automatic : (md & 4 ? ClpSolve::usePrimal : ClpSolve::useDual));
-  options.setPresolveType(md & 2 ? ClpSolve::presolveOff : ClpSolve::presolveOn);
-  if (md & 8) model.scaling(3);
+  // The margin LP is highly degenerate (at the optimum most rows are tight);
+  // with geometric scaling CLP's dual simplex returned a "optimal" point
+  // violating rows by orders of magnitude on hand_lowres, its primal simplex
+  // did not. The paper LP solves cleanly with the dual.
+  options.setSolveType(lp.primal ? ClpSolve::usePrimal : ClpSolve::useDual);
+  options.setPresolveType(ClpSolve::presolveOn);
   model.initialSolve(options);
-  std::fprintf(stderr, "DEBUG status %d sumPrimalInf %g numPrimalInf %d iters %d\n", model.status(), model.sumPrimalInfeasibilities(), model.numberPrimalInfeasibilities(), model.numberIterations());
   if (model.isProvenOptimal()) {
     const double* x = model.primalColumnSolution();
     solution.assign(x, x + lp.columns);
@@ -119,13 +118,13 @@ Result<WeightResult> lp_weights(const Triangulation2& t, const TriangulationInfo
     // Maximize the smallest row value t: min -t, rows - t >= -const.
     Lp lp;
     lp.columns = n + 1;
+    lp.primal = true;
     lp.col_lower.assign(n, 0.0), lp.col_upper.assign(n, options.weight_bound), lp.objective.assign(n, 0.0);
     lp.col_lower.push_back(-kInf), lp.col_upper.push_back(kInf), lp.objective.push_back(-1.0);
     fill_rows(lp, 0.0);
     for (int r = 0; r < m; ++r) lp.add(r, n, -1.0);
     const Outcome o = solve(lp, x, why);
     if (o != Outcome::optimal) return make_error("LP (margin objective): " + (why.empty() ? "infeasible" : why));
-    std::fprintf(stderr, "DEBUG t=%g obj=%g\n", x[n], 0.0);
     if (x[n] > 0) {
       result.regular = true;
       result.method = "lp-margin";

@@ -1,0 +1,72 @@
+// rt_mesh/asset.h — mesh input (.obj/.gltf/.glb) and the baked asset (glTF 2.0
+// with extras.rtmesh), DESIGN.md "Asset format". tinygltf stays inside
+// asset_gltf.cpp.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rt_mesh/bake.h"
+#include "rt_mesh/mesh.h"
+#include "rt_mesh/result.h"
+
+namespace rtm {
+
+/// One triangle primitive of the input, in its own attribute-vertex ids.
+struct SourcePrimitive {
+  std::string name;  ///< "mesh 0 (Truck) primitive 1", or the OBJ file name
+  Mesh mesh;         ///< positions and triangles as in the file (attribute vertices)
+  /// Per attribute vertex: its topological representative — the smallest
+  /// attribute vertex id with exactly the same position (glTF splits
+  /// vertices at uv seams; topology welds them).
+  std::vector<std::uint32_t> weld;
+  int gltf_mesh = -1, gltf_primitive = -1;  ///< -1 for OBJ input
+};
+
+struct SourceScene {
+  std::filesystem::path path;
+  std::vector<SourcePrimitive> primitives;
+  std::vector<std::string> notes;  ///< e.g. "mesh 2 primitive 0: mode LINES skipped"
+  std::shared_ptr<void> document;  ///< the parsed glTF document (opaque), null for OBJ
+};
+
+/// Limits for reading untrusted files.
+struct LoadLimits {
+  std::uint64_t max_buffer_bytes = 1ull << 30;  ///< refuse larger declared buffers
+};
+
+/// Reads every triangle primitive of every mesh (.gltf/.glb) or the OBJ.
+/// Other primitive modes are skipped with a note. Errors name the file and
+/// element: "truck.glb: accessors[7]: count 90 exceeds its buffer view".
+Result<SourceScene> load_source(const std::filesystem::path& path, const LoadLimits& limits = {});
+
+/// The whole mesh of the scene with positions welded: the input of the bake
+/// (topological vertices only), per primitive.
+Mesh welded_mesh(const SourcePrimitive& primitive);
+
+struct AssetPrimitive {
+  SourcePrimitive source;  ///< positions and full-detail indices as stored
+  BakedMesh baked;         ///< charts, corners (in attribute vertex ids)
+};
+
+struct Asset {
+  std::filesystem::path path;
+  std::vector<AssetPrimitive> primitives;
+};
+
+/// Writes the baked asset: the input's glTF document (or a new one for OBJ)
+/// with full-detail indices, POSITION/NORMAL (computed if absent) and
+/// TEXCOORD_0 kept, and primitive.extras.rtmesh with all bulk data in
+/// buffers. Written to a temporary file next to `out`, then renamed.
+/// `baked[i]` belongs to scene.primitives[i], its ids are attribute ids.
+Status write_asset(const SourceScene& scene, std::span<const BakedMesh> baked, const std::filesystem::path& out);
+
+/// Reads a baked asset, rejecting unknown extras versions, out-of-range
+/// accessor indices, wrong component types, NaN/inf values and inconsistent
+/// counts with an error that names the element.
+Result<Asset> load_asset(const std::filesystem::path& path, const LoadLimits& limits = {});
+
+}  // namespace rtm

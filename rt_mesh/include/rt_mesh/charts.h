@@ -1,0 +1,70 @@
+// rt_mesh/charts.h — cutting a mesh into disk-like charts (paper §IV, §V.A.1).
+//
+// Charts are grown from seeds over the faces (multi-source Dijkstra on face
+// centroids), so they are compact; every chart is then checked to be a
+// topological disk (one boundary loop, Euler characteristic 1, at least three
+// boundary vertices, every vertex a single fan) and split until it is.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rt_mesh/mesh.h"
+#include "rt_mesh/result.h"
+
+namespace rtm {
+
+struct ChartOptions {
+  /// Number of charts to aim for; 0 means derive it from target_faces.
+  std::uint32_t charts = 0;
+  /// Target faces per chart when `charts` is 0.
+  std::uint32_t target_faces = 1500;
+  /// Seeds given as 3D points (nearest face to each); empty: farthest-point.
+  std::vector<Vec3> seeds;
+};
+
+/// Result: one chart id per face, ids 0..count-1, each chart a topological disk.
+struct Charting {
+  std::vector<std::uint32_t> face_chart;
+  std::uint32_t count = 0;
+};
+
+/// Requires an edge-manifold, consistently oriented mesh (check_manifold()).
+Result<Charting> grow_charts(const Mesh& mesh, const ChartOptions& options);
+
+/// Splits chart `chart` in two (region growing from two far-apart seeds of
+/// the chart), then splits further until every piece is a disk. New charts
+/// get new ids at the end; returns them. Fails for a single-face chart.
+Result<std::vector<std::uint32_t>> split_chart(const Mesh& mesh, Charting& charting, std::uint32_t chart);
+
+/// The faces of a chart as a sub-mesh: local vertex ids, `global` maps back.
+struct ChartMesh {
+  Mesh mesh;                          ///< local positions and triangles
+  std::vector<std::uint32_t> global;  ///< local vertex -> mesh vertex
+  std::vector<std::uint32_t> faces;   ///< local triangle -> mesh face
+};
+ChartMesh extract_chart(const Mesh& mesh, const Charting& charting, std::uint32_t chart);
+
+/// Empty when the chart is a topological disk with at least three boundary
+/// vertices; else why not.
+std::string chart_disk_problem(const ChartMesh& chart);
+
+/// Checks that the mesh is edge-manifold (no edge in more than two faces),
+/// consistently oriented, has no degenerate (repeated-vertex) or duplicate
+/// face, and every vertex is a single fan. Errors name the element:
+/// "edge (12,40): shared by 3 faces".
+Status check_manifold(const Mesh& mesh);
+
+/// Repairs what check_manifold() rejects where it can: drops duplicate and
+/// repeated-vertex faces, splits non-manifold edges and vertices by giving
+/// each fan its own copy of the vertex. `source` maps each output vertex to
+/// its input vertex. Orientation is made consistent per component.
+struct Repaired {
+  Mesh mesh;
+  std::vector<std::uint32_t> source;
+  std::size_t split_vertices = 0, dropped_faces = 0, flipped_faces = 0;
+};
+Result<Repaired> repair_manifold(const Mesh& mesh);
+
+}  // namespace rtm

@@ -1,0 +1,424 @@
+// Charts: region growing from seeds, disk checks and splitting, manifold
+// checks and repair (paper §IV; §V.A.1 "charts are created by a region growing
+// algorithm using control points as seeds").
+#include "rt_mesh/charts.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <queue>
+#include <string>
+#include <unordered_map>
+
+namespace rtm {
+namespace {
+
+std::uint64_t ukey(std::uint32_t a, std::uint32_t b) {
+  if (a > b) std::swap(a, b);
+  return (std::uint64_t(a) << 32) | b;
+}
+std::uint64_t dkey(std::uint32_t a, std::uint32_t b) { return (std::uint64_t(a) << 32) | b; }
+
+Vec3 centroid(const Mesh& m, const Tri& t) {
+  const Vec3 a = m.positions[t[0]], b = m.positions[t[1]], c = m.positions[t[2]];
+  return {(a.x + b.x + c.x) / 3, (a.y + b.y + c.y) / 3, (a.z + b.z + c.z) / 3};
+}
+double dist(Vec3 a, Vec3 b) { return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z)); }
+
+std::vector<Vec3> centroids(const Mesh& mesh) {
+  std::vector<Vec3> c(mesh.triangles.size());
+  for (std::size_t f = 0; f < c.size(); ++f) c[f] = centroid(mesh, mesh.triangles[f]);
+  return c;
+}
+
+/// Faces adjacent across edges shared by exactly two faces.
+std::vector<std::array<std::uint32_t, 3>> face_adjacency(const Mesh& mesh) {
+  std::unordered_map<std::uint64_t, std::uint32_t> first;
+  first.reserve(mesh.triangles.size() * 3);
+  std::vector<std::array<std::uint32_t, 3>> adj(mesh.triangles.size(), {UINT32_MAX, UINT32_MAX, UINT32_MAX});
+  for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f) {
+    const Tri& t = mesh.triangles[f];
+    for (int e = 0; e < 3; ++e) {
+      auto [it, inserted] = first.emplace(ukey(t[e], t[(e + 1) % 3]), f * 3 + e);
+      if (!inserted) {
+        const std::uint32_t g = it->second / 3, ge = it->second % 3;
+        adj[f][e] = g, adj[g][ge] = f;
+      }
+    }
+  }
+  return adj;
+}
+
+/// Multi-source Dijkstra over face centroids restricted to faces with
+/// `allowed(face)`; label[face] = index of the nearest seed.
+void grow(const Mesh& mesh, const std::vector<std::array<std::uint32_t, 3>>& adj, const std::vector<Vec3>& cen,
+          const std::vector<std::uint32_t>& seeds, const std::function<bool(std::uint32_t)>& allowed,
+          std::vector<double>& d, std::vector<std::uint32_t>& label, std::uint32_t first_label) {
+  using Item = std::pair<double, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+  for (std::size_t s = 0; s < seeds.size(); ++s) {
+    d[seeds[s]] = 0, label[seeds[s]] = first_label + std::uint32_t(s);
+    q.push({0.0, seeds[s]});
+  }
+  while (!q.empty()) {
+    auto [df, f] = q.top();
+    q.pop();
+    if (df > d[f]) continue;
+    for (std::uint32_t g : adj[f]) {
+      if (g == UINT32_MAX || !allowed(g)) continue;
+      const double nd = df + dist(cen[f], cen[g]);
+      if (nd < d[g]) d[g] = nd, label[g] = label[f], q.push({nd, g});
+    }
+  }
+  (void)mesh;
+}
+
+}  // namespace
+
+Status check_manifold(const Mesh& mesh) {
+  const std::size_t n = mesh.positions.size();
+  std::unordered_map<std::uint64_t, std::uint32_t> directed, count;
+  std::map<std::array<std::uint32_t, 3>, std::uint32_t> seen;
+  directed.reserve(mesh.triangles.size() * 3);
+  for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f) {
+    const Tri& t = mesh.triangles[f];
+    for (std::uint32_t v : t)
+      if (v >= n) return make_error("faces[" + std::to_string(f) + "]: vertex " + std::to_string(v) + " out of range");
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+      return make_error("faces[" + std::to_string(f) + "]: repeated vertex (degenerate face)");
+    std::array<std::uint32_t, 3> s = t;
+    std::sort(s.begin(), s.end());
+    auto [it, fresh] = seen.emplace(s, f);
+    if (!fresh)
+      return make_error("faces[" + std::to_string(f) + "]: duplicate of faces[" + std::to_string(it->second) + "]");
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t a = t[e], b = t[(e + 1) % 3];
+      if (++count[ukey(a, b)] > 2)
+        return make_error("edge (" + std::to_string(std::min(a, b)) + "," + std::to_string(std::max(a, b)) +
+                          "): shared by more than two faces (non-manifold)");
+      auto [d, ok] = directed.emplace(dkey(a, b), f);
+      if (!ok)
+        return make_error("edge (" + std::to_string(a) + "," + std::to_string(b) + "): faces " +
+                          std::to_string(d->second) + " and " + std::to_string(f) +
+                          " are inconsistently oriented");
+    }
+  }
+  // Vertex fans: incident faces connected through edges at the vertex.
+  std::vector<std::vector<std::uint32_t>> incident(n);
+  for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f)
+    for (std::uint32_t v : mesh.triangles[f]) incident[v].push_back(f);
+  for (std::uint32_t v = 0; v < n; ++v) {
+    const auto& fs = incident[v];
+    if (fs.size() < 2) continue;
+    // Walk: faces around v linked when they share an edge (v, x).
+    std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> by_other;
+    for (std::uint32_t i = 0; i < fs.size(); ++i)
+      for (std::uint32_t x : mesh.triangles[fs[i]])
+        if (x != v) by_other[x].push_back(i);
+    std::vector<std::uint32_t> parent(fs.size());
+    std::iota(parent.begin(), parent.end(), 0u);
+    std::function<std::uint32_t(std::uint32_t)> find = [&](std::uint32_t i) {
+      return parent[i] == i ? i : parent[i] = find(parent[i]);
+    };
+    for (const auto& [x, list] : by_other)
+      for (std::size_t k = 1; k < list.size(); ++k) parent[find(list[k])] = find(list[0]);
+    std::size_t fans = 0;
+    for (std::uint32_t i = 0; i < fs.size(); ++i) fans += find(i) == i;
+    if (fans > 1)
+      return make_error("vertex " + std::to_string(v) + ": not manifold (" + std::to_string(fans) +
+                        " separate fans of faces meet there)");
+  }
+  return {};
+}
+
+Result<Repaired> repair_manifold(const Mesh& input) {
+  Repaired r;
+  r.mesh.positions = input.positions;
+  r.source.resize(input.positions.size());
+  std::iota(r.source.begin(), r.source.end(), 0u);
+  std::map<std::array<std::uint32_t, 3>, std::uint32_t> seen;
+  for (const Tri& t : input.triangles) {
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+      ++r.dropped_faces;
+      continue;
+    }
+    std::array<std::uint32_t, 3> s = t;
+    std::sort(s.begin(), s.end());
+    if (!seen.emplace(s, 0).second) {
+      ++r.dropped_faces;
+      continue;
+    }
+    r.mesh.triangles.push_back(t);
+  }
+  Mesh& m = r.mesh;
+  const std::size_t F = m.triangles.size();
+  // Adjacency across edges with exactly two faces.
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> edge_faces;
+  edge_faces.reserve(F * 3);
+  for (std::uint32_t f = 0; f < F; ++f)
+    for (int e = 0; e < 3; ++e) edge_faces[ukey(m.triangles[f][e], m.triangles[f][(e + 1) % 3])].push_back(f);
+  // Orient consistently by BFS; conflicting links (non-orientable) are cut.
+  std::vector<int> flip(F, -1);
+  std::unordered_map<std::uint64_t, bool> cut;
+  auto has_directed = [&](std::uint32_t f, std::uint32_t a, std::uint32_t b) {
+    const Tri& t = m.triangles[f];
+    bool flipped = flip[f] == 1;
+    for (int e = 0; e < 3; ++e) {
+      std::uint32_t x = t[e], y = t[(e + 1) % 3];
+      if (flipped) std::swap(x, y);
+      if (x == a && y == b) return true;
+    }
+    return false;
+  };
+  for (std::uint32_t s = 0; s < F; ++s) {
+    if (flip[s] != -1) continue;
+    flip[s] = 0;
+    std::queue<std::uint32_t> q;
+    q.push(s);
+    while (!q.empty()) {
+      const std::uint32_t f = q.front();
+      q.pop();
+      const Tri& t = m.triangles[f];
+      for (int e = 0; e < 3; ++e) {
+        std::uint32_t a = t[e], b = t[(e + 1) % 3];
+        if (flip[f] == 1) std::swap(a, b);
+        const auto& fs = edge_faces[ukey(a, b)];
+        if (fs.size() != 2) continue;
+        const std::uint32_t g = fs[0] == f ? fs[1] : fs[0];
+        if (flip[g] == -1) {
+          flip[g] = 0;
+          if (has_directed(g, a, b)) flip[g] = 1;  // g must hold b->a
+          q.push(g);
+        } else if (has_directed(g, a, b)) {
+          cut[ukey(a, b)] = true;
+        }
+      }
+    }
+  }
+  for (std::uint32_t f = 0; f < F; ++f)
+    if (flip[f] == 1) std::swap(m.triangles[f][1], m.triangles[f][2]), ++r.flipped_faces;
+  // Split vertices into fans: faces around v linked across manifold, uncut edges (v,x).
+  const std::size_t n = m.positions.size();
+  std::vector<std::vector<std::uint32_t>> incident(n);
+  for (std::uint32_t f = 0; f < F; ++f)
+    for (std::uint32_t v : m.triangles[f]) incident[v].push_back(f);
+  for (std::uint32_t v = 0; v < n; ++v) {
+    const auto fs = incident[v];
+    if (fs.size() < 2) continue;
+    std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> by_other;
+    for (std::uint32_t i = 0; i < fs.size(); ++i)
+      for (std::uint32_t x : m.triangles[fs[i]])
+        if (x != v) by_other[x].push_back(i);
+    std::vector<std::uint32_t> parent(fs.size());
+    std::iota(parent.begin(), parent.end(), 0u);
+    std::function<std::uint32_t(std::uint32_t)> find = [&](std::uint32_t i) {
+      return parent[i] == i ? i : parent[i] = find(parent[i]);
+    };
+    for (const auto& [x, list] : by_other)
+      if (list.size() == 2 && !cut.count(ukey(v, x))) parent[find(list[1])] = find(list[0]);
+    std::unordered_map<std::uint32_t, std::uint32_t> copy_of_root;
+    for (std::uint32_t i = 0; i < fs.size(); ++i) {
+      const std::uint32_t root = find(i);
+      if (copy_of_root.empty()) copy_of_root[root] = v;
+      auto it = copy_of_root.find(root);
+      if (it == copy_of_root.end()) {
+        const std::uint32_t nv = std::uint32_t(m.positions.size());
+        m.positions.push_back(m.positions[v]);
+        r.source.push_back(r.source[v]);
+        ++r.split_vertices;
+        it = copy_of_root.emplace(root, nv).first;
+      }
+      if (it->second != v)
+        for (std::uint32_t& x : m.triangles[fs[i]])
+          if (x == v) x = it->second;
+    }
+  }
+  if (auto s = check_manifold(m); !s) return make_error("repair left the mesh non-manifold: " + s.error().message);
+  return r;
+}
+
+ChartMesh extract_chart(const Mesh& mesh, const Charting& charting, std::uint32_t chart) {
+  ChartMesh c;
+  std::unordered_map<std::uint32_t, std::uint32_t> local;
+  for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f) {
+    if (charting.face_chart[f] != chart) continue;
+    Tri t{};
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t g = mesh.triangles[f][k];
+      auto [it, fresh] = local.emplace(g, std::uint32_t(c.global.size()));
+      if (fresh) c.global.push_back(g), c.mesh.positions.push_back(mesh.positions[g]);
+      t[k] = it->second;
+    }
+    c.mesh.triangles.push_back(t);
+    c.faces.push_back(f);
+  }
+  return c;
+}
+
+std::string chart_disk_problem(const ChartMesh& chart) {
+  const Mesh& m = chart.mesh;
+  if (m.triangles.empty()) return "empty chart";
+  if (auto s = check_manifold(m); !s) return s.error().message;
+  std::unordered_map<std::uint64_t, int> count;
+  for (const Tri& t : m.triangles)
+    for (int e = 0; e < 3; ++e) ++count[ukey(t[e], t[(e + 1) % 3])];
+  std::vector<std::uint32_t> next(m.positions.size(), UINT32_MAX);
+  std::size_t boundary = 0;
+  for (const Tri& t : m.triangles)
+    for (int e = 0; e < 3; ++e)
+      if (count[ukey(t[e], t[(e + 1) % 3])] == 1) next[t[e]] = t[(e + 1) % 3], ++boundary;
+  const long euler = long(m.positions.size()) - long(count.size()) + long(m.triangles.size());
+  if (boundary < 3) return "no boundary (a closed piece)";
+  if (euler != 1) return "Euler characteristic " + std::to_string(euler) + " (not a disk)";
+  std::uint32_t s = 0;
+  while (next[s] == UINT32_MAX) ++s;
+  std::size_t loop = 0;
+  for (std::uint32_t v = s;;) {
+    ++loop;
+    v = next[v];
+    if (v == s || v == UINT32_MAX || loop > boundary) break;
+  }
+  if (loop != boundary) return "more than one boundary loop";
+  return {};
+}
+
+
+namespace {
+
+void split_with(const Mesh& mesh, const std::vector<std::array<std::uint32_t, 3>>& adj,
+                const std::vector<Vec3>& cen, Charting& charting, std::uint32_t chart) {
+  const std::size_t F = mesh.triangles.size();
+  std::vector<std::uint32_t> faces;
+  for (std::uint32_t f = 0; f < F; ++f)
+    if (charting.face_chart[f] == chart) faces.push_back(f);
+  if (faces.size() < 2) return;
+  auto in_chart = [&](std::uint32_t f) { return charting.face_chart[f] == chart; };
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> d(F, inf);
+  std::vector<std::uint32_t> label(F, UINT32_MAX);
+  auto farthest_from = [&](std::uint32_t seed) {
+    for (std::uint32_t f : faces) d[f] = inf;
+    grow(mesh, adj, cen, {seed}, in_chart, d, label, 0);
+    std::uint32_t best = seed;
+    for (std::uint32_t f : faces)
+      if (d[f] != inf && d[f] > d[best]) best = f;
+    return best;
+  };
+  const std::uint32_t a = farthest_from(faces[0]);
+  std::uint32_t b = farthest_from(a);
+  if (b == a) b = faces[0] == a ? faces[1] : faces[0];
+  for (std::uint32_t f : faces) d[f] = inf;
+  grow(mesh, adj, cen, {a, b}, in_chart, d, label, 0);
+  const std::uint32_t fresh = charting.count++;
+  for (std::uint32_t f : faces)
+    if (label[f] == 1) charting.face_chart[f] = fresh;
+}
+
+}  // namespace
+
+namespace {
+
+/// Splits `chart` until it and every piece split off are disks; returns the
+/// new chart ids.
+Result<std::vector<std::uint32_t>> make_disk(const Mesh& mesh, const std::vector<std::array<std::uint32_t, 3>>& adj,
+                                             const std::vector<Vec3>& cen, Charting& charting, std::uint32_t chart,
+                                             bool split_first) {
+  std::vector<std::uint32_t> fresh;
+  std::vector<std::uint32_t> todo{chart};
+  bool force = split_first;
+  while (!todo.empty()) {
+    const std::uint32_t c = todo.back();
+    todo.pop_back();
+    for (int guard = 0;; ++guard) {
+      const ChartMesh cm = extract_chart(mesh, charting, c);
+      const std::string why = force ? std::string("split requested") : chart_disk_problem(cm);
+      force = false;
+      if (why.empty()) break;
+      if (cm.faces.size() < 2 || guard == 64)
+        return make_error("faces[" + std::to_string(cm.faces.empty() ? 0 : cm.faces[0]) +
+                          "]: cannot form a disk chart: " + why);
+      split_with(mesh, adj, cen, charting, c);
+      fresh.push_back(charting.count - 1);
+      todo.push_back(charting.count - 1);
+    }
+  }
+  return fresh;
+}
+
+}  // namespace
+
+Result<std::vector<std::uint32_t>> split_chart(const Mesh& mesh, Charting& charting, std::uint32_t chart) {
+  return make_disk(mesh, face_adjacency(mesh), centroids(mesh), charting, chart, true);
+}
+
+Result<Charting> grow_charts(const Mesh& mesh, const ChartOptions& options) {
+  const std::size_t F = mesh.triangles.size();
+  if (F == 0) return make_error("mesh: no faces");
+  const auto adj = face_adjacency(mesh);
+  const auto cen = centroids(mesh);
+  const double inf = std::numeric_limits<double>::infinity();
+
+  // Connected components of the face graph: each needs at least one seed.
+  std::vector<std::uint32_t> comp(F, UINT32_MAX);
+  std::vector<std::uint32_t> comp_first;
+  for (std::uint32_t s = 0; s < F; ++s) {
+    if (comp[s] != UINT32_MAX) continue;
+    const std::uint32_t c = std::uint32_t(comp_first.size());
+    comp_first.push_back(s);
+    std::queue<std::uint32_t> q;
+    q.push(s), comp[s] = c;
+    while (!q.empty()) {
+      const std::uint32_t f = q.front();
+      q.pop();
+      for (std::uint32_t g : adj[f])
+        if (g != UINT32_MAX && comp[g] == UINT32_MAX) comp[g] = c, q.push(g);
+    }
+  }
+
+  std::vector<std::uint32_t> seeds;
+  std::vector<bool> comp_seeded(comp_first.size(), false);
+  for (const Vec3& p : options.seeds) {
+    std::uint32_t best = 0;
+    double bd = inf;
+    for (std::uint32_t f = 0; f < F; ++f)
+      if (const double dd = dist(cen[f], p); dd < bd) bd = dd, best = f;
+    if (std::find(seeds.begin(), seeds.end(), best) == seeds.end()) seeds.push_back(best);
+    comp_seeded[comp[best]] = true;
+  }
+  for (std::size_t c = 0; c < comp_first.size(); ++c)
+    if (!comp_seeded[c]) seeds.push_back(comp_first[c]);
+
+  const std::size_t wanted = std::max<std::size_t>(
+      seeds.size(), options.charts ? options.charts
+                                   : (F + std::max<std::uint32_t>(options.target_faces, 1) - 1) /
+                                         std::max<std::uint32_t>(options.target_faces, 1));
+  std::vector<double> d(F, inf);
+  std::vector<std::uint32_t> label(F, UINT32_MAX);
+  auto all = [](std::uint32_t) { return true; };
+  grow(mesh, adj, cen, seeds, all, d, label, 0);
+  // Farthest-point seeding: each new seed is the face farthest from all
+  // seeds so far; growing from it only relabels faces that it is nearer to.
+  while (options.seeds.empty() && seeds.size() < wanted) {
+    std::uint32_t far = 0;
+    for (std::uint32_t f = 1; f < F; ++f)
+      if (d[f] > d[far]) far = f;
+    if (d[far] <= 0) break;
+    seeds.push_back(far);
+    grow(mesh, adj, cen, {far}, all, d, label, std::uint32_t(seeds.size() - 1));
+  }
+  Charting charting;
+  charting.face_chart = label;
+  charting.count = std::uint32_t(seeds.size());
+  // Make every chart a disk: split the ones that are not, until they are.
+  const std::uint32_t grown = charting.count;
+  for (std::uint32_t c = 0; c < grown; ++c) {
+    auto fresh = make_disk(mesh, adj, cen, charting, c, false);
+    if (!fresh) return fresh.error();
+  }
+  return charting;
+}
+
+}  // namespace rtm
