@@ -241,10 +241,17 @@ Result<Repaired> repair_manifold(const Mesh& input) {
 }
 
 ChartMesh extract_chart(const Mesh& mesh, const Charting& charting, std::uint32_t chart) {
+  std::vector<std::uint32_t> faces;
+  for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f)
+    if (charting.face_chart[f] == chart) faces.push_back(f);
+  return extract_faces(mesh, faces);
+}
+
+ChartMesh extract_faces(const Mesh& mesh, std::span<const std::uint32_t> faces) {
   ChartMesh c;
   std::unordered_map<std::uint32_t, std::uint32_t> local;
-  for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f) {
-    if (charting.face_chart[f] != chart) continue;
+  local.reserve(faces.size());
+  for (std::uint32_t f : faces) {
     Tri t{};
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t g = mesh.triangles[f][k];
@@ -288,70 +295,81 @@ std::string chart_disk_problem(const ChartMesh& chart) {
 
 namespace {
 
-void split_with(const Mesh& mesh, const std::vector<std::array<std::uint32_t, 3>>& adj,
-                const std::vector<Vec3>& cen, Charting& charting, std::uint32_t chart) {
-  const std::size_t F = mesh.triangles.size();
-  std::vector<std::uint32_t> faces;
-  for (std::uint32_t f = 0; f < F; ++f)
-    if (charting.face_chart[f] == chart) faces.push_back(f);
-  if (faces.size() < 2) return;
-  auto in_chart = [&](std::uint32_t f) { return charting.face_chart[f] == chart; };
-  const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> d(F, inf);
-  std::vector<std::uint32_t> label(F, UINT32_MAX);
-  auto farthest_from = [&](std::uint32_t seed) {
+/// Region growing inside one chart, with scratch arrays sized to the mesh
+/// allocated once and reset only on the chart's faces.
+struct Splitter {
+  const Mesh& mesh;
+  std::vector<std::array<std::uint32_t, 3>> adj;
+  std::vector<Vec3> cen;
+  Charting& charting;
+  std::vector<std::vector<std::uint32_t>> faces_of;
+  std::vector<double> d;
+  std::vector<std::uint32_t> label;
+
+  Splitter(const Mesh& m, Charting& c)
+      : mesh(m), adj(face_adjacency(m)), cen(centroids(m)), charting(c), faces_of(c.count),
+        d(m.triangles.size(), std::numeric_limits<double>::infinity()), label(m.triangles.size(), UINT32_MAX) {
+    for (std::uint32_t f = 0; f < m.triangles.size(); ++f) faces_of[c.face_chart[f]].push_back(f);
+  }
+
+  void split(std::uint32_t chart) {
+    const std::vector<std::uint32_t> faces = faces_of[chart];
+    if (faces.size() < 2) return;
+    auto in_chart = [&](std::uint32_t f) { return charting.face_chart[f] == chart; };
+    const double inf = std::numeric_limits<double>::infinity();
+    auto farthest_from = [&](std::uint32_t seed) {
+      for (std::uint32_t f : faces) d[f] = inf;
+      grow(mesh, adj, cen, {seed}, in_chart, d, label, 0);
+      std::uint32_t best = seed;
+      for (std::uint32_t f : faces)
+        if (d[f] != inf && d[f] > d[best]) best = f;
+      return best;
+    };
+    const std::uint32_t a = farthest_from(faces[0]);
+    std::uint32_t b = farthest_from(a);
+    if (b == a) b = faces[0] == a ? faces[1] : faces[0];
     for (std::uint32_t f : faces) d[f] = inf;
-    grow(mesh, adj, cen, {seed}, in_chart, d, label, 0);
-    std::uint32_t best = seed;
-    for (std::uint32_t f : faces)
-      if (d[f] != inf && d[f] > d[best]) best = f;
-    return best;
-  };
-  const std::uint32_t a = farthest_from(faces[0]);
-  std::uint32_t b = farthest_from(a);
-  if (b == a) b = faces[0] == a ? faces[1] : faces[0];
-  for (std::uint32_t f : faces) d[f] = inf;
-  grow(mesh, adj, cen, {a, b}, in_chart, d, label, 0);
-  const std::uint32_t fresh = charting.count++;
-  for (std::uint32_t f : faces)
-    if (label[f] == 1) charting.face_chart[f] = fresh;
-}
-
-}  // namespace
-
-namespace {
-
-/// Splits `chart` until it and every piece split off are disks; returns the
-/// new chart ids.
-Result<std::vector<std::uint32_t>> make_disk(const Mesh& mesh, const std::vector<std::array<std::uint32_t, 3>>& adj,
-                                             const std::vector<Vec3>& cen, Charting& charting, std::uint32_t chart,
-                                             bool split_first) {
-  std::vector<std::uint32_t> fresh;
-  std::vector<std::uint32_t> todo{chart};
-  bool force = split_first;
-  while (!todo.empty()) {
-    const std::uint32_t c = todo.back();
-    todo.pop_back();
-    for (int guard = 0;; ++guard) {
-      const ChartMesh cm = extract_chart(mesh, charting, c);
-      const std::string why = force ? std::string("split requested") : chart_disk_problem(cm);
-      force = false;
-      if (why.empty()) break;
-      if (cm.faces.size() < 2 || guard == 64)
-        return make_error("faces[" + std::to_string(cm.faces.empty() ? 0 : cm.faces[0]) +
-                          "]: cannot form a disk chart: " + why);
-      split_with(mesh, adj, cen, charting, c);
-      fresh.push_back(charting.count - 1);
-      todo.push_back(charting.count - 1);
+    grow(mesh, adj, cen, {a, b}, in_chart, d, label, 0);
+    const std::uint32_t fresh = charting.count++;
+    faces_of.emplace_back();
+    faces_of[chart].clear();
+    for (std::uint32_t f : faces) {
+      if (label[f] == 1) charting.face_chart[f] = fresh;
+      faces_of[charting.face_chart[f]].push_back(f);
     }
   }
-  return fresh;
-}
+
+  /// Splits `chart` until it and every piece split off are disks; returns
+  /// the new chart ids.
+  Result<std::vector<std::uint32_t>> make_disk(std::uint32_t chart, bool split_first) {
+    std::vector<std::uint32_t> fresh;
+    std::vector<std::uint32_t> todo{chart};
+    bool force = split_first;
+    while (!todo.empty()) {
+      const std::uint32_t c = todo.back();
+      todo.pop_back();
+      for (int guard = 0;; ++guard) {
+        const ChartMesh cm = extract_faces(mesh, faces_of[c]);
+        const std::string why = force ? std::string("split requested") : chart_disk_problem(cm);
+        force = false;
+        if (why.empty()) break;
+        if (cm.faces.size() < 2 || guard == 64)
+          return make_error("faces[" + std::to_string(cm.faces.empty() ? 0 : cm.faces[0]) +
+                            "]: cannot form a disk chart: " + why);
+        split(c);
+        fresh.push_back(charting.count - 1);
+        todo.push_back(charting.count - 1);
+      }
+    }
+    return fresh;
+  }
+};
 
 }  // namespace
 
 Result<std::vector<std::uint32_t>> split_chart(const Mesh& mesh, Charting& charting, std::uint32_t chart) {
-  return make_disk(mesh, face_adjacency(mesh), centroids(mesh), charting, chart, true);
+  Splitter splitter(mesh, charting);
+  return splitter.make_disk(chart, true);
 }
 
 Result<Charting> grow_charts(const Mesh& mesh, const ChartOptions& options) {
@@ -413,9 +431,10 @@ Result<Charting> grow_charts(const Mesh& mesh, const ChartOptions& options) {
   charting.face_chart = label;
   charting.count = std::uint32_t(seeds.size());
   // Make every chart a disk: split the ones that are not, until they are.
+  Splitter splitter(mesh, charting);
   const std::uint32_t grown = charting.count;
   for (std::uint32_t c = 0; c < grown; ++c) {
-    auto fresh = make_disk(mesh, adj, cen, charting, c, false);
+    auto fresh = splitter.make_disk(c, false);
     if (!fresh) return fresh.error();
   }
   return charting;

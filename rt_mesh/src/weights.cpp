@@ -157,17 +157,21 @@ Result<WeightResult> regularize(const Triangulation2& t, const WeightOptions& op
   larger.objective = LpObjective::paper;
   larger.eps = options.eps * 100;
   attempts.push_back(larger);
+  std::string last_error;
   for (const WeightOptions& attempt : attempts) {
     auto solved = lp_weights(t, info, attempt);
-    if (!solved) return solved.error();
+    if (!solved) {  // numerical trouble in this attempt: try the next one
+      last_error = solved.error().message;
+      continue;
+    }
     if (!solved->regular) return solved;  // infeasible: a verdict with failed edges
     if (reproduces(t, info, solved->weights)) {
       solved->min_margin = min_of(edge_margins(t, info, solved->weights));
       return solved;
     }
+    last_error = "the LP reported feasible weights that did not reproduce the triangulation exactly";
   }
-  return make_error("the LP reported feasible weights but none reproduced the triangulation exactly "
-                    "(numerical trouble; the triangulation may be regular only with a tiny margin)");
+  return make_error(last_error + " (numerical trouble; the triangulation may be regular only with a tiny margin)");
 }
 
 }  // namespace rtm

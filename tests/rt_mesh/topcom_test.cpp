@@ -1,10 +1,11 @@
 // Regularity verdicts cross-checked against TOPCOM (topcom-checkregularity).
 //
 // Random triangulations (Delaunay, then random edge flips, so many of them are
-// not regular) over integer points, in convex and in general position. TOPCOM
-// decides regularity in exact rational arithmetic; rtm::regularize() must reach
-// the same verdict with every method, its weights must rebuild the input
-// exactly, and a non-regular verdict must name interior edges.
+// not regular) over integer points: in convex position, random in a square,
+// and on nested polygons. TOPCOM decides regularity in exact rational
+// arithmetic; rtm::regularize() must reach the same verdict with every method,
+// its weights must rebuild the input exactly, and a non-regular verdict must
+// name interior edges. Plus the classic six-point non-regular example.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -158,12 +159,12 @@ std::vector<Vec2> square_points(std::size_t n, std::mt19937& rng) {
   return points;
 }
 
-// n distinct integer points on nested, slightly rotated polygons (m corners
-// each) with jittered corners, the rest random in the innermost one: the
+// n distinct integer points on up to five nested, slightly rotated polygons
+// (m corners each, jittered), the rest random near the centre: the
 // configuration behind the "mother of all examples", where flips between two
-// rings produce non-regular twists.
+// rings produce non-regular twists. Random points in a square rarely do.
 std::vector<Vec2> ring_points(std::size_t n, std::mt19937& rng) {
-  const int m = std::uniform_int_distribution<int>(3, 6)(rng);
+  const int m = std::uniform_int_distribution<int>(3, std::clamp(static_cast<int>(n) / 2, 3, 6))(rng);
   const std::size_t rings = std::max<std::size_t>(1, std::min<std::size_t>(n / m, 5));
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   std::set<std::pair<int, int>> seen;
@@ -206,7 +207,7 @@ std::set<Edge> interior_edges(const Triangulation2& t) {
   return out;
 }
 
-// The vertex of counter-clockwise triangle `tri` opposite edge {a, b}.
+// The vertex of triangle `tri` opposite its edge `e`.
 std::uint32_t opposite(const Tri& tri, Edge e) {
   for (std::uint32_t v : tri)
     if (v != e.first && v != e.second) return v;
@@ -413,7 +414,7 @@ Tally run_random_cases(std::vector<Bucket>& buckets, std::uint32_t seed) {
       const int kind = c % 3;
       const std::size_t n = std::uniform_int_distribution<std::size_t>(bucket.lo, bucket.hi)(rng);
       Triangulation2 t = delaunay(place_points(kPlacements[kind], n, rng));
-      const int wanted = std::uniform_int_distribution<int>(0, 4 * static_cast<int>(n))(rng);
+      const int wanted = std::uniform_int_distribution<int>(static_cast<int>(n) / 2, 6 * static_cast<int>(n))(rng);
       const int flips = random_flips(t, wanted, 0.8, rng);
 
       SCOPED_TRACE("case " + std::to_string(tally.cases) + ": " + std::to_string(n) + " points, " +
@@ -449,16 +450,17 @@ Tally run_random_cases(std::vector<Bucket>& buckets, std::uint32_t seed) {
 
 // TOPCOM preprocesses all n^3/6 simplices, which grows like n^4 in time
 // (about 7 s and 0.4 GB at n = 100, 46 s and 2 GB at n = 150), so the default
-// run stops at 100 points; many small cases, where both verdicts are common.
+// run stops at 80 points. Most cases have 11..30 points, where both verdicts
+// are common; with 6..10 points almost every triangulation is regular.
 TEST(Topcom, RandomFlippedTriangulationsAgreeWithTopcom) {
   if (!topcom_available()) GTEST_SKIP() << kTopcom << " not found (Debian package topcom)";
-  std::vector<Bucket> buckets{{6, 10, 12}, {11, 30, 36}, {31, 60, 10}, {61, 100, 2}};
+  std::vector<Bucket> buckets{{6, 10, 12}, {11, 30, 45}, {31, 50, 5}, {51, 80, 1}};
   const Tally tally = run_random_cases(buckets, 20240611);
   EXPECT_GE(tally.regular, tally.cases / 5) << "too few regular cases for a meaningful comparison";
   EXPECT_GE(tally.non_regular, tally.cases / 5) << "too few non-regular cases for a meaningful comparison";
 }
 
-// Up to 200 points: minutes and several GB in TOPCOM, so opt-in
+// 101..200 points: minutes and several GB per case in TOPCOM, so opt-in
 // (--gtest_also_run_disabled_tests).
 TEST(Topcom, DISABLED_LargeRandomFlippedTriangulationsAgreeWithTopcom) {
   if (!topcom_available()) GTEST_SKIP() << kTopcom << " not found (Debian package topcom)";

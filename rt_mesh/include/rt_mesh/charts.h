@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,8 @@ struct ChartMesh {
   std::vector<std::uint32_t> faces;   ///< local triangle -> mesh face
 };
 ChartMesh extract_chart(const Mesh& mesh, const Charting& charting, std::uint32_t chart);
+/// Same, for an explicit list of faces.
+ChartMesh extract_faces(const Mesh& mesh, std::span<const std::uint32_t> faces);
 
 /// Empty when the chart is a topological disk with at least three boundary
 /// vertices; else why not.

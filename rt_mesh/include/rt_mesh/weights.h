@@ -41,8 +41,11 @@ struct WeightOptions {
   /// Row margin for the paper objective, in stress units of the unit-scaled
   /// triangulation. Any eps > 0 is feasible for a regular T (weights scale).
   double eps = 1e-3;
-  /// Upper bound on the unit-scaled weights for the margin objective.
-  double weight_bound = 1.0;
+  /// Upper bound on the unit-scaled weights (lower bound 0) for the margin
+  /// objective. Any regular T is feasible with a positive margin once the
+  /// bound exceeds the spread of |q|^2 over the unit box (2): w = |q|^2 -
+  /// lambda*h + c for a small lambda. Hence the default 4.
+  double weight_bound = 4.0;
   /// Per interior edge stress (same order as TriangulationInfo::interior_edges)
   /// for the lifting; empty means uniform stress 1 (a uniform Tutte embedding).
   std::vector<double> edge_stress;
