@@ -10,6 +10,7 @@ add_library(rt_mesh
   src/mesh_obj.cpp
   src/parameterize.cpp
   src/triangulation_json.cpp
+  src/asset_gltf.cpp
   src/charts.cpp
   src/bake.cpp
 )
@@ -19,6 +20,6 @@ target_include_directories(rt_mesh PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_compile_features(rt_mesh PUBLIC cxx_std_20)
 target_link_libraries(rt_mesh
-  PRIVATE CGAL::CGAL Eigen3::Eigen rtmesh::clp nlohmann_json::nlohmann_json rtmesh_warnings
+  PRIVATE CGAL::CGAL Eigen3::Eigen rtmesh::clp nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF rtmesh_warnings
   PUBLIC Threads::Threads)
 set_target_properties(rt_mesh PROPERTIES POSITION_INDEPENDENT_CODE ON)

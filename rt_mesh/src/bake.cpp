@@ -162,7 +162,7 @@ VerifyReport verify_charts(std::span<const BakedChart> charts, std::span<const T
 }
 
 Result<BakedMesh> bake_mesh(const Mesh& input, const BakeOptions& options) {
-  if (auto s = check_manifold(input); !s) return s.error();
+  if (auto s = check_manifold(input, /*allow_pinched_vertices=*/true); !s) return s.error();
   // Only referenced vertices take part (welded inputs leave the others unused).
   BakedMesh out;
   auto t0 = Clock::now();

@@ -78,7 +78,7 @@ void grow(const Mesh& mesh, const std::vector<std::array<std::uint32_t, 3>>& adj
 
 }  // namespace
 
-Status check_manifold(const Mesh& mesh) {
+Status check_manifold(const Mesh& mesh, bool allow_pinched_vertices) {
   const std::size_t n = mesh.positions.size();
   std::unordered_map<std::uint64_t, std::uint32_t> directed, count;
   std::map<std::array<std::uint32_t, 3>, std::uint32_t> seen;
@@ -106,6 +106,7 @@ Status check_manifold(const Mesh& mesh) {
                           " are inconsistently oriented");
     }
   }
+  if (allow_pinched_vertices) return {};
   // Vertex fans: incident faces connected through edges at the vertex.
   std::vector<std::vector<std::uint32_t>> incident(n);
   for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f)

@@ -3,3 +3,6 @@
 #include <vector>
 
 int cmd_regularize(const std::vector<std::string>& args);
+int cmd_bake(const std::vector<std::string>& args);
+int cmd_verify(const std::vector<std::string>& args);
+int cmd_info(const std::vector<std::string>& args);

@@ -16,6 +16,9 @@ struct Command {
 };
 
 const Command kCommands[] = {
+    {"bake", "mesh (.obj/.gltf/.glb) -> verified glTF asset with per-chart uv and weights", cmd_bake},
+    {"verify", "rebuild every chart of an asset from its stored values and compare", cmd_verify},
+    {"info", "summary of a baked asset", cmd_info},
     {"regularize", "weights that make a 2D triangulation regular (LP or lifting), verified", cmd_regularize},
 };
 

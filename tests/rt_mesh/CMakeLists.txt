@@ -1,4 +1,5 @@
 rtmesh_test(triangulation_test triangulation_test.cpp)
 rtmesh_test(disk_mesh_test disk_mesh_test.cpp)
 rtmesh_test(topcom_test topcom_test.cpp)
+rtmesh_test(asset_test asset_test.cpp)
 rtmesh_test(bake_test bake_test.cpp)

@@ -60,7 +60,9 @@ struct BakedMesh {
   std::size_t splits = 0;  ///< charts split for crowding or failed verification
 };
 
-/// Bakes a mesh that passes check_manifold(). Errors name the chart or face.
+/// Bakes a mesh that passes check_manifold(mesh, true): edge-manifold and
+/// consistently oriented; pinched vertices become chart corners. Errors name
+/// the chart or face.
 Result<BakedMesh> bake_mesh(const Mesh& mesh, const BakeOptions& options);
 
 /// The regular triangulation of a chart's stored values, in mesh vertex ids.

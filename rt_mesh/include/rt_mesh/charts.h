@@ -31,7 +31,7 @@ struct Charting {
   std::uint32_t count = 0;
 };
 
-/// Requires an edge-manifold, consistently oriented mesh (check_manifold()).
+/// Requires an edge-manifold, consistently oriented mesh (check_manifold(mesh, true)).
 Result<Charting> grow_charts(const Mesh& mesh, const ChartOptions& options);
 
 /// Splits chart `chart` in two (region growing from two far-apart seeds of
@@ -57,7 +57,10 @@ std::string chart_disk_problem(const ChartMesh& chart);
 /// consistently oriented, has no degenerate (repeated-vertex) or duplicate
 /// face, and every vertex is a single fan. Errors name the element:
 /// "edge (12,40): shared by 3 faces".
-Status check_manifold(const Mesh& mesh);
+/// With `allow_pinched_vertices`, a vertex where several fans meet is
+/// accepted (the bake gives each fan to a different chart and keeps the vertex
+/// as a chart corner); edges must still be manifold.
+Status check_manifold(const Mesh& mesh, bool allow_pinched_vertices = false);
 
 /// Repairs what check_manifold() rejects where it can: drops duplicate and
 /// repeated-vertex faces, splits non-manifold edges and vertices by giving

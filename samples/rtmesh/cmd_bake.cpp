@@ -1,0 +1,231 @@
+// rtmesh bake / verify / info — the offline pipeline and its checks.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "cli.h"
+#include "commands.h"
+#include "rt_mesh/asset.h"
+#include "rt_mesh/bake.h"
+
+namespace {
+
+/// A progress bar on stderr, only when stderr is a terminal and not --json.
+class Progress {
+ public:
+  Progress(bool enabled, std::string label) : enabled_(enabled && isatty(2)), label_(std::move(label)) {}
+  ~Progress() {
+    if (enabled_ && shown_) std::fprintf(stderr, "\n");
+  }
+  void operator()(double fraction) {
+    if (!enabled_) return;
+    const int width = 30, filled = int(fraction * width + 0.5);
+    std::fprintf(stderr, "\r%s [%.*s%*s] %3d%%", label_.c_str(), filled, "##############################",
+                 width - filled, "", int(fraction * 100 + 0.5));
+    shown_ = true;
+  }
+
+ private:
+  bool enabled_, shown_ = false;
+  std::string label_;
+};
+
+std::vector<rtm::Vec3> read_seeds(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw cli::Failure{path + ": cannot open"};
+  std::vector<rtm::Vec3> seeds;
+  std::string line;
+  std::size_t no = 0;
+  while (std::getline(in, line)) {
+    ++no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
+    std::istringstream s(line);
+    rtm::Vec3 p;
+    if (!(s >> p.x >> p.y >> p.z) || !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      throw cli::Failure{path + ":" + std::to_string(no) + ": expected three finite numbers x y z"};
+    seeds.push_back(p);
+  }
+  return seeds;
+}
+
+}  // namespace
+
+int cmd_bake(const std::vector<std::string>& argv) {
+  cli::Args args("bake", "rtmesh bake IN -o OUT.gltf [--charts N] [--param tutte|cotan] [--weights lift|lp|auto] [--json]",
+                 "Cuts every triangle primitive of IN (.obj, .gltf, .glb) into disk charts, maps each chart onto\n"
+                 "the unit disk, computes weights that make each chart's triangulation regular, verifies every\n"
+                 "chart from its float32 values as written, and writes a glTF asset with extras.rtmesh.");
+  args.positional("IN", "input mesh: .obj, .gltf or .glb")
+      .option("-o", "OUT.gltf", "output asset (.gltf, or .glb); never the input file")
+      .option("--charts", "N", "number of charts per primitive (0: from --chart-faces)", "0")
+      .option("--chart-faces", "F", "target faces per chart", "1500")
+      .option("--seeds", "FILE", "chart seeds: one 3D point 'x y z' per line")
+      .option("--param", "tutte|cotan", "parameterization: uniform Tutte or clamped cotangent weights", "tutte")
+      .option("--weights", "lift|lp|auto", "weights: Maxwell-Cremona lifting, the paper's LP, or lift then LP", "auto")
+      .option("--objective", "paper|margin", "LP objective", "paper")
+      .flag("--repair", "split non-manifold vertices/edges, drop duplicate faces, fix orientation")
+      .flag("--force", "overwrite OUT if it exists")
+      .flag("--json", "print one JSON object on stdout");
+  if (!args.parse(argv)) return 0;
+  const bool json = args.flag_set("--json");
+  const std::filesystem::path in = args.get("IN"), out = args.get("-o");
+  if (out.empty()) throw cli::UsageError{"bake: -o OUT.gltf is required"};
+  if (std::filesystem::exists(out) && !args.flag_set("--force"))
+    throw cli::Failure{out.string() + ": exists (use --force to overwrite)"};
+  std::error_code ec;
+  if (std::filesystem::exists(in) && std::filesystem::equivalent(in, out, ec))
+    throw cli::Failure{out.string() + ": is the input file"};
+
+  rtm::BakeOptions opt;
+  const double charts = args.number("--charts"), faces = args.number("--chart-faces");
+  if (charts < 0 || faces < 1) throw cli::UsageError{"bake: --charts must be >= 0 and --chart-faces >= 1"};
+  opt.charts.charts = std::uint32_t(charts);
+  opt.charts.target_faces = std::uint32_t(faces);
+  if (args.has("--seeds")) opt.charts.seeds = read_seeds(args.get("--seeds"));
+  const std::string param = args.get("--param"), weights = args.get("--weights"), objective = args.get("--objective");
+  if (param == "tutte") opt.parameterization = rtm::EdgeWeighting::uniform;
+  else if (param == "cotan") opt.parameterization = rtm::EdgeWeighting::cotan_clamped;
+  else throw cli::UsageError{"bake: --param must be tutte or cotan"};
+  if (weights == "lift") opt.weights = rtm::WeightMethod::lift;
+  else if (weights == "lp") opt.weights = rtm::WeightMethod::lp;
+  else if (weights == "auto") opt.weights = rtm::WeightMethod::automatic;
+  else throw cli::UsageError{"bake: --weights must be lift, lp or auto"};
+  if (objective == "paper") opt.objective = rtm::LpObjective::paper;
+  else if (objective == "margin") opt.objective = rtm::LpObjective::margin;
+  else throw cli::UsageError{"bake: --objective must be paper or margin"};
+
+  const auto t0 = std::chrono::steady_clock::now();
+  auto scene = rtm::load_source(in);
+  if (!scene) throw cli::Failure{scene.error().message};
+  if (scene->primitives.empty()) throw cli::Failure{in.string() + ": no triangle primitives"};
+  for (const std::string& note : scene->notes)
+    if (!json) std::fprintf(stderr, "rtmesh bake: note: %s\n", note.c_str());
+
+  std::vector<rtm::BakedMesh> baked;
+  std::size_t n_charts = 0, vertices = 0, triangles = 0, exact = 0, splits = 0, repaired = 0;
+  rtm::BakeTimings timings;
+  for (std::size_t p = 0; p < scene->primitives.size(); ++p) {
+    rtm::SourcePrimitive& prim = scene->primitives[p];
+    rtm::Mesh mesh = rtm::welded_mesh(prim);
+    if (args.flag_set("--repair")) {
+      if (!rtm::check_manifold(mesh, true)) {
+        if (prim.gltf_mesh >= 0)
+          throw cli::Failure{in.string() + ": " + prim.name +
+                             ": --repair is supported for .obj input only (it adds vertices)"};
+        auto r = rtm::repair_manifold(mesh);
+        if (!r) throw cli::Failure{in.string() + ": " + prim.name + ": " + r.error().message};
+        // Split copies become new attribute vertices of the primitive.
+        prim.mesh.positions = r->mesh.positions;
+        prim.mesh.triangles = r->mesh.triangles;
+        prim.weld.resize(r->mesh.positions.size());
+        for (std::size_t v = 0; v < prim.weld.size(); ++v) prim.weld[v] = std::uint32_t(v);
+        mesh = r->mesh;
+        ++repaired;
+      }
+    }
+    Progress progress(!json, "baking " + prim.name);
+    opt.progress = [&](double f) { progress(f); };
+    auto b = rtm::bake_mesh(mesh, opt);
+    if (!b) {
+      std::string msg = b.error().message;
+      if (!args.flag_set("--repair") && !rtm::check_manifold(mesh, true)) msg += " (try --repair)";
+      throw cli::Failure{in.string() + ": " + prim.name + ": " + msg};
+    }
+    n_charts += b->charts.size();
+    exact += b->charts.size();  // bake_mesh returns only verified charts
+    splits += b->splits;
+    std::size_t used = 0;
+    std::vector<bool> seen(mesh.positions.size(), false);
+    for (const rtm::Tri& t : mesh.triangles)
+      for (auto v : t) used += !seen[v], seen[v] = true;
+    vertices += used;
+    triangles += mesh.triangles.size();
+    timings.charts += b->timings.charts, timings.parameterization += b->timings.parameterization;
+    timings.weights += b->timings.weights, timings.verification += b->timings.verification;
+    baked.push_back(std::move(b).value());
+  }
+  const auto tw = std::chrono::steady_clock::now();
+  if (auto s = rtm::write_asset(*scene, baked, out); !s) throw cli::Failure{s.error().message};
+  const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tw).count();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (json) {
+    cli::print_json({{"charts", n_charts}, {"vertices", vertices}, {"triangles", triangles}, {"exact_charts", exact},
+                     {"primitives", baked.size()}, {"splits", splits}, {"repaired_primitives", repaired},
+                     {"seconds", seconds},
+                     {"stages", {{"charts", timings.charts}, {"parameterization", timings.parameterization},
+                                 {"weights", timings.weights}, {"verification", timings.verification},
+                                 {"writing", write_s}}},
+                     {"output", out.string()}});
+  } else {
+    std::printf("%s: %zu primitive(s), %zu vertices, %zu triangles, %zu charts, all verified exact (%.2f s)\n",
+                out.string().c_str(), baked.size(), vertices, triangles, n_charts, seconds);
+  }
+  return 0;
+}
+
+int cmd_verify(const std::vector<std::string>& argv) {
+  cli::Args args("verify", "rtmesh verify ASSET [--json]",
+                 "Rebuilds every chart of a baked asset from the stored float32 uv and weights alone and\n"
+                 "compares the triangles with the asset's full-detail indices. Exit 0 iff every chart is exact.");
+  args.positional("ASSET", "a baked .gltf/.glb").flag("--json", "print one JSON object on stdout");
+  if (!args.parse(argv)) return 0;
+  auto asset = rtm::load_asset(args.get("ASSET"));
+  if (!asset) throw cli::Failure{asset.error().message};
+  std::size_t charts = 0, exact = 0, mismatched = 0, hidden = 0;
+  nlohmann::json bad = nlohmann::json::array();
+  for (const auto& p : asset->primitives) {
+    const rtm::VerifyReport r = rtm::verify_charts(p.baked.charts, p.source.mesh.triangles, p.source.weld);
+    charts += r.charts, exact += r.exact_charts, mismatched += r.mismatched_triangles, hidden += r.hidden_vertices;
+    for (auto c : r.bad_charts) bad.push_back({{"primitive", p.source.name}, {"chart", c}});
+  }
+  const bool ok = exact == charts && mismatched == 0 && hidden == 0;
+  if (args.flag_set("--json")) {
+    cli::print_json({{"charts", charts}, {"exact_charts", exact}, {"mismatched_triangles", mismatched},
+                     {"hidden_vertices", hidden}, {"bad_charts", bad}, {"exact", ok}});
+  } else {
+    std::printf("%s: %zu/%zu charts exact, %zu mismatched triangles, %zu hidden vertices\n",
+                args.get("ASSET").c_str(), exact, charts, mismatched, hidden);
+  }
+  if (!ok && !args.flag_set("--json"))
+    std::fprintf(stderr, "rtmesh verify: %s: %zu chart(s) do not rebuild exactly\n", args.get("ASSET").c_str(),
+                 charts - exact);
+  return ok ? 0 : 1;
+}
+
+int cmd_info(const std::vector<std::string>& argv) {
+  cli::Args args("info", "rtmesh info ASSET [--json]", "Summarizes a baked asset: primitives, charts, corners, sizes.");
+  args.positional("ASSET", "a baked .gltf/.glb").flag("--json", "print one JSON object on stdout");
+  if (!args.parse(argv)) return 0;
+  auto asset = rtm::load_asset(args.get("ASSET"));
+  if (!asset) throw cli::Failure{asset.error().message};
+  nlohmann::json prims = nlohmann::json::array();
+  for (const auto& p : asset->primitives) {
+    std::size_t largest = 0, lift = 0;
+    double worst = std::numeric_limits<double>::infinity();
+    for (const auto& c : p.baked.charts) {
+      largest = std::max(largest, c.vertices.size());
+      lift += c.method == "lift";
+      worst = std::min(worst, c.margin_over_float);
+    }
+    prims.push_back({{"name", p.source.name}, {"vertices", p.source.mesh.positions.size()},
+                     {"triangles", p.source.mesh.triangles.size()}, {"charts", p.baked.charts.size()},
+                     {"largest_chart_vertices", largest}, {"lift_charts", lift},
+                     {"corners", p.baked.corners.size()}});
+  }
+  if (args.flag_set("--json")) {
+    cli::print_json({{"asset", args.get("ASSET")}, {"primitives", prims}});
+  } else {
+    std::printf("%s\n", args.get("ASSET").c_str());
+    for (const auto& p : prims)
+      std::printf("  %s: %zu vertices, %zu triangles, %zu charts (largest %zu vertices, %zu lifted), %zu corners\n",
+                  p["name"].get<std::string>().c_str(), p["vertices"].get<std::size_t>(),
+                  p["triangles"].get<std::size_t>(), p["charts"].get<std::size_t>(),
+                  p["largest_chart_vertices"].get<std::size_t>(), p["lift_charts"].get<std::size_t>(),
+                  p["corners"].get<std::size_t>());
+  }
+  return 0;
+}
