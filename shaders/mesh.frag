@@ -4,7 +4,7 @@ layout(location = 1) flat in uint v_chart;
 layout(push_constant) uniform Push {
   mat4 view_proj;
   vec4 light_dir_t;
-  vec4 params;
+  vec4 params;        // x: 1 = chart colors, y: 1 = wireframe overlay
 } pc;
 layout(location = 0) out vec4 out_color;
 
@@ -14,6 +14,11 @@ vec3 chart_color(uint c) {
 }
 
 void main() {
+  // params.y: wireframe overlay pass (VK_POLYGON_MODE_LINE pipeline) draws dark lines.
+  if (pc.params.y > 0.5) {
+    out_color = vec4(0.06, 0.06, 0.08, 1.0);
+    return;
+  }
   vec3 n = normalize(v_normal);
   if (!gl_FrontFacing) n = -n;
   float diffuse = max(dot(n, normalize(-pc.light_dir_t.xyz)), 0.0);

@@ -11,7 +11,7 @@ layout(location = 4) in uint in_chart;
 layout(push_constant) uniform Push {
   mat4 view_proj;
   vec4 light_dir_t;   // xyz light direction, w morph t
-  vec4 params;        // x: 1 = chart colors
+  vec4 params;        // x: 1 = chart colors, y: 1 = wireframe overlay (mesh.frag)
 } pc;
 
 layout(location = 0) out vec3 v_normal;

@@ -1,0 +1,64 @@
+// engine/buffer.h — a GPU buffer with its own memory, made by Device::create_buffer.
+//
+// Move-only. Destroying (or reset()) retires the VkBuffer and its memory through
+// the Device's per-frame deletion list; see device.h.
+#pragma once
+
+#include <vulkan/vulkan.h>
+
+#include <cstddef>
+#include <cstdint>
+
+namespace rtm::engine {
+
+class Device;
+
+/// Where the memory lives. One allocation per buffer (simple, enough here).
+enum class MemoryUsage {
+  gpu_only,  // DEVICE_LOCAL; not mapped
+  upload,    // HOST_VISIBLE (coherent preferred), persistently mapped; CPU writes, GPU reads
+  readback,  // HOST_VISIBLE (cached preferred), persistently mapped; GPU writes, CPU reads
+};
+
+struct BufferCreateInfo {
+  VkDeviceSize size = 0;  // > 0
+  VkBufferUsageFlags usage = 0;
+  MemoryUsage memory = MemoryUsage::upload;
+  /// When set (and memory is mappable), the first `size` bytes are copied in.
+  const void* initial_data = nullptr;
+};
+
+class Buffer {
+ public:
+  Buffer() = default;
+  Buffer(const Buffer&) = delete;
+  Buffer& operator=(const Buffer&) = delete;
+  Buffer(Buffer&& o) noexcept;
+  Buffer& operator=(Buffer&& o) noexcept;
+  ~Buffer() { reset(); }
+
+  VkBuffer vk() const { return buffer_; }
+  VkDeviceSize size() const { return size_; }
+  explicit operator bool() const { return buffer_ != VK_NULL_HANDLE; }
+  /// Mapped pointer; nullptr for gpu_only.
+  void* mapped() const { return mapped_; }
+  /// Copies bytes into a mapped buffer and flushes them if the memory is not
+  /// coherent. Precondition: mapped(), offset + bytes <= size().
+  void write(const void* data, std::size_t bytes, std::size_t offset = 0);
+  /// Makes GPU writes visible to mapped() reads on non-coherent memory; call
+  /// after the frame that wrote it has completed (Device::wait).
+  void invalidate();
+  /// Retires the buffer now (deferred destruction).
+  void reset();
+
+ private:
+  friend class Device;
+  Device* device_ = nullptr;
+  VkBuffer buffer_ = VK_NULL_HANDLE;
+  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  VkDeviceSize size_ = 0;
+  void* mapped_ = nullptr;
+  bool coherent_ = true;
+};
+
+}  // namespace rtm::engine

@@ -1,0 +1,77 @@
+// engine/renderer.h — draws a GpuMesh into an OffscreenTarget and reads it back.
+//
+// The Renderer owns the offscreen render pass and the mesh pipelines (filled,
+// and wireframe when the device has fillModeNonSolid). Each draw_indexed() is
+// one frame of the Device: clear, draw, optional wireframe overlay, copy to the
+// target's readback buffer, submit. read_back() waits only for that frame.
+//
+// Threads: all calls from the render thread.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include "engine/device.h"
+#include "engine/mesh.h"
+#include "engine/pipeline.h"
+#include "engine/target.h"
+#include "rt_mesh/result.h"
+
+namespace rtm::engine {
+
+struct RendererOptions {
+  /// Folder with mesh.vert.spv / mesh.frag.spv; empty = default_shader_dir().
+  std::string shader_dir;
+};
+
+struct DrawParams {
+  glm::mat4 view_proj{1.0f};  // see view_projection()
+  /// Direction the light travels (world space); need not be normalized.
+  glm::vec3 light_dir{-0.4f, -0.5f, -0.75f};
+  float morph_t = 0.0f;       // 0 = source positions, 1 = morph target
+  glm::vec4 clear_color{0.08f, 0.09f, 0.11f, 1.0f};
+  bool chart_colors = false;  // color by chart id instead of one base color
+  bool wireframe = false;     // dark edge overlay; skipped (see DrawResult) without fillModeNonSolid
+};
+
+struct DrawResult {
+  FrameTicket frame = 0;
+  bool wireframe_drawn = false;
+  /// Wireframe was asked for but the device lacks fillModeNonSolid.
+  bool wireframe_skipped = false;
+};
+
+class Renderer {
+ public:
+  static Result<std::unique_ptr<Renderer>> create(Device& device, const RendererOptions& options = {});
+
+  /// A color + depth target of this size (> 0, within device limits).
+  Result<OffscreenTarget> create_target(uint32_t width, uint32_t height);
+
+  /// Renders `mesh` (all of its index_count indices) into `target`.
+  /// Precondition: no Device frame is open.
+  Result<DrawResult> draw_indexed(OffscreenTarget& target, const GpuMesh& mesh, const DrawParams& params);
+
+  /// Waits for the last frame drawn into `target` and returns its pixels.
+  Result<CpuImage> read_back(OffscreenTarget& target);
+
+  bool wireframe_supported() const { return static_cast<bool>(wire_); }
+  Device& device() const { return device_; }
+
+ private:
+  explicit Renderer(Device& device) : device_(device) {}
+  Device& device_;
+  Unique<VkRenderPass> render_pass_;
+  Pipeline fill_;
+  Pipeline wire_;
+};
+
+/// Right-handed look-at camera with a Vulkan depth range [0, 1]. The renderer
+/// flips y in the viewport, so the image is upright with +y up.
+glm::mat4 view_projection(const glm::vec3& eye, const glm::vec3& center, const glm::vec3& up, float fovy_radians,
+                          float aspect, float z_near, float z_far);
+
+}  // namespace rtm::engine

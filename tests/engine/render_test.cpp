@@ -1,0 +1,195 @@
+// Offscreen frames on lavapipe with validation: an icosphere drawn, read back,
+// checked and written as PNG; zero validation messages required.
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "engine/context.h"
+#include "engine/device.h"
+#include "engine/mesh.h"
+#include "engine/renderer.h"
+#include "engine/target.h"
+#include "test_scene.h"
+
+namespace rtm::engine {
+namespace {
+
+using test::luminance;
+using test::near_color;
+
+constexpr uint32_t kSize = 256;
+
+class RenderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ContextOptions opt;
+    opt.validation = true;
+    opt.synchronization_validation = true;  // hazards in the frame and readback barriers
+    auto ctx = Context::create(opt);
+    ASSERT_TRUE(ctx.ok()) << ctx.error().message;
+    context_ = std::move(ctx).value();
+    auto dev = Device::create(*context_);
+    ASSERT_TRUE(dev.ok()) << dev.error().message;
+    device_ = std::move(dev).value();
+    auto ren = Renderer::create(*device_);
+    ASSERT_TRUE(ren.ok()) << ren.error().message;
+    renderer_ = std::move(ren).value();
+  }
+
+  void TearDown() override {
+    renderer_.reset();
+    if (device_) {
+      ASSERT_TRUE(device_->wait_idle().ok());
+      EXPECT_EQ(device_->live_objects(), 0) << "objects outlived the test";
+    }
+    device_.reset();
+    if (context_) {
+      // The requirement of every frame test: the validation layer said nothing.
+      EXPECT_EQ(context_->debug_messages().count(), 0u)
+          << "validation messages:\n" << context_->debug_messages().to_string();
+    }
+    context_.reset();
+  }
+
+  std::unique_ptr<Context> context_;
+  std::unique_ptr<Device> device_;
+  std::unique_ptr<Renderer> renderer_;
+};
+
+// Inside the silhouette (a disc of 0.8 of its radius): never the clear color.
+// Corners: exactly the clear color.
+::testing::AssertionResult sphere_frame_ok(const CpuImage& img, const glm::vec4& clear) {
+  const auto bg = test::to_rgba8(clear);
+  const float c = (static_cast<float>(img.width) - 1) / 2;
+  // Unit sphere at distance 3, fovy 45: silhouette radius tan(asin(1/3))/tan(22.5) of half-height.
+  const float radius = std::tan(std::asin(1.0f / 3.0f)) / std::tan(glm::radians(22.5f)) * img.height / 2;
+  int inside = 0;
+  for (uint32_t y = 0; y < img.height; ++y)
+    for (uint32_t x = 0; x < img.width; ++x) {
+      const float r = std::hypot(static_cast<float>(x) - c, static_cast<float>(y) - c);
+      if (r < 0.8f * radius) {
+        ++inside;
+        if (near_color(img.pixel(x, y), bg))
+          return ::testing::AssertionFailure() << "background at (" << x << "," << y << ") inside the silhouette";
+      }
+      if (r > 1.1f * radius && !near_color(img.pixel(x, y), bg))
+        return ::testing::AssertionFailure() << "non-background at (" << x << "," << y << ") outside the silhouette";
+    }
+  for (auto [x, y] : {std::pair{0u, 0u}, {img.width - 1, 0u}, {0u, img.height - 1}, {img.width - 1, img.height - 1}})
+    if (!near_color(img.pixel(x, y), bg)) return ::testing::AssertionFailure() << "corner not clear color";
+  if (inside < 1000) return ::testing::AssertionFailure() << "silhouette too small";
+  return ::testing::AssertionSuccess();
+}
+
+TEST_F(RenderTest, IcosphereLitFromUpperLeft) {
+  const test::Mesh m = test::icosphere(3);
+  auto mesh = upload_mesh(*device_, m.vertices, m.indices);
+  ASSERT_TRUE(mesh.ok()) << mesh.error().message;
+  auto target = renderer_->create_target(kSize, kSize);
+  ASSERT_TRUE(target.ok()) << target.error().message;
+
+  DrawParams p;
+  p.view_proj = test::front_camera();
+  p.light_dir = {1.0f, -1.0f, -1.0f};  // light comes from the upper left, in front
+  p.clear_color = {0.1f, 0.2f, 0.3f, 1.0f};
+  auto drawn = renderer_->draw_indexed(*target, *mesh, p);
+  ASSERT_TRUE(drawn.ok()) << drawn.error().message;
+  auto img = renderer_->read_back(*target);
+  ASSERT_TRUE(img.ok()) << img.error().message;
+  ASSERT_TRUE(write_png(*img, test::output_path("icosphere_lit.png")).ok());
+
+  EXPECT_TRUE(sphere_frame_ok(*img, p.clear_color));
+  // Orientation (y up, outward normals, front faces): the upper-left quadrant
+  // faces the light and is the brightest; the lower-right the darkest.
+  const int ul = luminance(img->pixel(88, 88)), ur = luminance(img->pixel(168, 88));
+  const int ll = luminance(img->pixel(88, 168)), lr = luminance(img->pixel(168, 168));
+  EXPECT_GT(ul, ur);
+  EXPECT_GT(ul, ll);
+  EXPECT_GT(ur, lr);
+  EXPECT_GT(ll, lr);
+  EXPECT_EQ(img->pixel(128, 128)[3], 255);
+}
+
+TEST_F(RenderTest, WireframeOverlayAndChartColors) {
+  const test::Mesh m = test::icosphere(2);
+  auto mesh = upload_mesh(*device_, m.vertices, m.indices);
+  ASSERT_TRUE(mesh.ok()) << mesh.error().message;
+  auto target = renderer_->create_target(kSize, kSize);
+  ASSERT_TRUE(target.ok()) << target.error().message;
+  DrawParams p;
+  p.view_proj = test::front_camera();
+  p.chart_colors = true;
+  p.wireframe = true;
+  auto drawn = renderer_->draw_indexed(*target, *mesh, p);
+  ASSERT_TRUE(drawn.ok()) << drawn.error().message;
+  auto img = renderer_->read_back(*target);
+  ASSERT_TRUE(img.ok()) << img.error().message;
+  ASSERT_TRUE(write_png(*img, test::output_path("icosphere_wire_charts.png")).ok());
+  EXPECT_TRUE(sphere_frame_ok(*img, p.clear_color));
+  if (!renderer_->wireframe_supported()) {
+    EXPECT_TRUE(drawn->wireframe_skipped);
+    GTEST_SKIP() << "device has no fillModeNonSolid: wireframe overlay skipped";
+  }
+  EXPECT_TRUE(drawn->wireframe_drawn);
+  // Line pixels are the overlay's dark color (0.06, 0.06, 0.08).
+  int dark = 0;
+  for (uint32_t y = 64; y < 192; ++y)
+    for (uint32_t x = 64; x < 192; ++x)
+      if (near_color(img->pixel(x, y), test::to_rgba8({0.06f, 0.06f, 0.08f, 1.0f}), 1)) ++dark;
+  EXPECT_GT(dark, 500) << "no wireframe lines visible";
+}
+
+TEST_F(RenderTest, ManyFramesWithIndexSwapsAndMorph) {
+  // Exercises the frames in flight: new index lists every frame (the rebuild's
+  // publish path) retire old buffers while earlier frames may still run.
+  const test::Mesh fine = test::icosphere(3);
+  const test::Mesh coarse_src = test::icosphere(1);  // its vertices are the first ones of `fine`
+  auto mesh = upload_mesh(*device_, fine.vertices, fine.indices);
+  ASSERT_TRUE(mesh.ok()) << mesh.error().message;
+  auto target = renderer_->create_target(kSize, kSize);
+  ASSERT_TRUE(target.ok()) << target.error().message;
+  DrawParams p;
+  p.view_proj = test::front_camera();
+  for (int frame = 0; frame < 8; ++frame) {
+    const auto& idx = (frame % 2) ? coarse_src.indices : fine.indices;
+    ASSERT_TRUE(replace_indices(*device_, *mesh, idx).ok());
+    p.morph_t = static_cast<float>(frame) / 7.0f;
+    auto drawn = renderer_->draw_indexed(*target, *mesh, p);
+    ASSERT_TRUE(drawn.ok()) << drawn.error().message;
+  }
+  auto img = renderer_->read_back(*target);
+  ASSERT_TRUE(img.ok()) << img.error().message;
+  ASSERT_TRUE(write_png(*img, test::output_path("ellipsoid_morph_t1.png")).ok());
+  // t = 1: the ellipsoid is 1.3 wide and 0.6 tall: center covered, top center not.
+  const auto bg = test::to_rgba8(p.clear_color);
+  EXPECT_FALSE(near_color(img->pixel(128, 128), bg));
+  EXPECT_FALSE(near_color(img->pixel(128 + 100, 128), bg));  // beyond the unit sphere's silhouette
+  EXPECT_TRUE(near_color(img->pixel(128, 128 - 90), bg));
+}
+
+TEST_F(RenderTest, BadInputIsAnError) {
+  const test::Mesh m = test::icosphere(0);
+  std::vector<uint32_t> bad = m.indices;
+  bad[7] = 1000;
+  auto mesh = upload_mesh(*device_, m.vertices, bad);
+  ASSERT_FALSE(mesh.ok());
+  EXPECT_NE(mesh.error().message.find("indices[7]"), std::string::npos) << mesh.error().message;
+  std::vector<uint32_t> two = {0, 1};
+  EXPECT_FALSE(upload_mesh(*device_, m.vertices, two).ok());
+  EXPECT_FALSE(upload_mesh(*device_, {}, m.indices).ok());
+
+  auto missing = Renderer::create(*device_, {"/nonexistent/shaders"});
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("mesh.vert.spv"), std::string::npos) << missing.error().message;
+
+  auto target = renderer_->create_target(0, 16);
+  EXPECT_FALSE(target.ok());
+  auto fresh = renderer_->create_target(8, 8);
+  ASSERT_TRUE(fresh.ok());
+  EXPECT_FALSE(renderer_->read_back(*fresh).ok());  // nothing rendered yet
+  CpuImage empty;
+  EXPECT_FALSE(write_png(empty, test::output_path("empty.png")).ok());
+}
+
+}  // namespace
+}  // namespace rtm::engine
