@@ -13,6 +13,7 @@ add_library(rt_mesh
   src/asset_gltf.cpp
   src/charts.cpp
   src/bake.cpp
+  src/select.cpp
 )
 add_library(rtmesh::rt_mesh ALIAS rt_mesh)
 target_include_directories(rt_mesh PUBLIC
