@@ -21,8 +21,8 @@ PACKAGES=(
 )
 
 install_missing() {
-  local missing=()
-  for p in "${PACKAGES[@]}"; do
+  local missing=() p
+  for p in "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   [ ${#missing[@]} -eq 0 ] && return 0
@@ -33,14 +33,28 @@ install_missing() {
   DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
 }
 
+# The Khronos glTF-Validator (npm package gltf-validator), used by the test
+# suite; Node.js from Debian when the machine has none.
+install_validator() {
+  local prefix="$BUILD_DIR/gltf-validator"
+  [ -d "$prefix/node_modules/gltf-validator" ] && return 0
+  if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+    install_missing nodejs npm
+  fi
+  mkdir -p "$prefix"
+  echo "run.sh: installing gltf-validator (npm) into $prefix" >&2
+  npm install --prefix "$prefix" --no-audit --no-fund --silent gltf-validator@2 >&2
+}
+
 build() {
-  install_missing
+  install_missing "${PACKAGES[@]}"
   cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release ${RTMESH_CMAKE_ARGS:-} >/dev/null
   cmake --build "$BUILD_DIR" -j "$JOBS"
 }
 
 run_tests() {
   build
+  install_validator
   # ctest prints its summary line ("100% tests passed, 0 tests failed out of N").
   ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" ${RTMESH_CTEST_ARGS:-}
 }

@@ -31,19 +31,76 @@ void expect_reproduces(const rtm::Triangulation2& t, const std::vector<double>& 
   EXPECT_TRUE(c.exact()) << c.missing << " missing, " << c.extra << " extra of " << t.triangles.size();
 }
 
-TEST_P(DiskMesh, LiftingAndLpReconstructExactly) {
+TEST_P(DiskMesh, LiftingReconstructsExactly) {
   const rtm::Triangulation2 t = tutte_triangulation(GetParam());
   ASSERT_FALSE(t.points.empty());
   ASSERT_TRUE(rtm::validate_triangulation(t).ok());
-
   rtm::WeightOptions lift;
   lift.method = rtm::WeightMethod::lift;
   auto a = rtm::regularize(t, lift);
   ASSERT_TRUE(a.ok()) << a.error().message;
   EXPECT_TRUE(a->regular);
   EXPECT_EQ(a->method, "lift");
+  EXPECT_NEAR(a->min_margin, 1.0, 1e-6);  // uniform stress 1 = the row value of every edge
   expect_reproduces(t, a->weights);
+}
 
+class DiskMeshF32 : public DiskMesh {};
+
+TEST_P(DiskMeshF32, Float32LiftReconstructsExactly) {
+  const rtm::Triangulation2 t = tutte_triangulation(GetParam());
+  ASSERT_FALSE(t.points.empty());
+  rtm::WeightOptions opt;
+  opt.method = rtm::WeightMethod::lift;
+  auto f = rtm::float32_weights(t, opt);
+  ASSERT_TRUE(f.ok()) << f.error().message;
+  EXPECT_EQ(f->method, "lift");
+  EXPECT_TRUE(f->exact) << f->mismatched_triangles << " mismatched, " << f->hidden_vertices << " hidden";
+  const auto rt = rtm::regular_triangulation(std::span<const float>(f->uv), std::span<const float>(f->weights));
+  EXPECT_TRUE(rtm::compare_triangles(t.triangles, rt.triangles).exact());
+  EXPECT_EQ(rt.hidden, 0u);
+  std::printf("%s float32 lift: exact=%d, smallest margin / float32 resolution = %.3g\n", GetParam().c_str(),
+              int(f->exact), f->min_margin_over_float_resolution);
+}
+
+INSTANTIATE_TEST_SUITE_P(SharedData, DiskMesh, ::testing::Values("hand_lowres.obj", "mountain.obj"),
+                         [](const auto& info) { return info.param.substr(0, info.param.find('.')); });
+
+// hand_lowres as a single chart crowds to a smallest triangle of 8.9e-13 of
+// the disk (the fingers): lifting weights rounded to float32 then flip edges
+// there (smallest margin -0.28 of float32 resolution), which is what the
+// bake's crowding split and LP fallback exist for. Recorded, not hidden:
+TEST(DiskMeshCrowded, HandSingleChartFloat32LiftIsReportedNotExact) {
+  const rtm::Triangulation2 t = tutte_triangulation("hand_lowres.obj");
+  rtm::WeightOptions opt;
+  opt.method = rtm::WeightMethod::lift;
+  auto f = rtm::float32_weights(t, opt);
+  ASSERT_TRUE(f.ok()) << f.error().message;
+  // float32_weights must say so when the stored values do not verify...
+  const auto rt = rtm::regular_triangulation(std::span<const float>(f->uv), std::span<const float>(f->weights));
+  const bool really_exact = rt.hidden == 0 && rtm::compare_triangles(t.triangles, rt.triangles).exact();
+  EXPECT_EQ(f->exact, really_exact);
+  // ...and the automatic method (lift, then LP on the rounded uv) verifies.
+  opt.method = rtm::WeightMethod::automatic;
+  auto g = rtm::float32_weights(t, opt);
+  ASSERT_TRUE(g.ok()) << g.error().message;
+  EXPECT_TRUE(g->exact);
+  std::printf("hand_lowres single chart float32: lift exact=%d (margin/float32 %.3g); automatic -> %s exact=%d\n",
+              int(f->exact), f->min_margin_over_float_resolution, g->method.c_str(), int(g->exact));
+}
+
+INSTANTIATE_TEST_SUITE_P(SharedData, DiskMeshF32, ::testing::Values("mountain.obj"),
+                         [](const auto& info) { return info.param.substr(0, info.param.find('.')); });
+
+// The paper's LP on the whole single-chart Tutte disk. mountain (25.6k
+// vertices in one chart) is not in this list: CLP 1.17.6 did not finish it in
+// 10 minutes with dual, primal or automatic simplex (the bake solves charts of
+// about 1k vertices, where it takes milliseconds).
+class DiskMeshLp : public DiskMesh {};
+
+TEST_P(DiskMeshLp, LpReconstructsExactly) {
+  const rtm::Triangulation2 t = tutte_triangulation(GetParam());
+  ASSERT_FALSE(t.points.empty());
   for (auto objective : {rtm::LpObjective::paper, rtm::LpObjective::margin}) {
     rtm::WeightOptions lp;
     lp.method = rtm::WeightMethod::lp;
@@ -52,15 +109,14 @@ TEST_P(DiskMesh, LiftingAndLpReconstructExactly) {
     ASSERT_TRUE(b.ok()) << b.error().message;
     EXPECT_TRUE(b->regular);
     expect_reproduces(t, b->weights);
-    std::printf("%s: %s min edge margin %.3g (lift %.3g)\n", GetParam().c_str(), b->method.c_str(),
-                b->min_margin, a->min_margin);
+    std::printf("%s: %s min edge margin %.3g\n", GetParam().c_str(), b->method.c_str(), b->min_margin);
   }
 }
 
-TEST_P(DiskMesh, Float32StorageReconstructsExactly) {
+TEST_P(DiskMeshLp, Float32LpReconstructsExactly) {
   const rtm::Triangulation2 t = tutte_triangulation(GetParam());
   ASSERT_FALSE(t.points.empty());
-  for (auto method : {rtm::WeightMethod::lift, rtm::WeightMethod::lp}) {
+  for (auto method : {rtm::WeightMethod::lp}) {
     rtm::WeightOptions opt;
     opt.method = method;
     auto f = rtm::float32_weights(t, opt);
@@ -76,7 +132,7 @@ TEST_P(DiskMesh, Float32StorageReconstructsExactly) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(SharedData, DiskMesh, ::testing::Values("hand_lowres.obj", "mountain.obj"),
+INSTANTIATE_TEST_SUITE_P(SharedData, DiskMeshLp, ::testing::Values("hand_lowres.obj"),
                          [](const auto& info) { return info.param.substr(0, info.param.find('.')); });
 
 }  // namespace

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Bakes every mesh of the shared data set with the rtmesh CLI, verifies each
+# asset from the file alone, and runs the Khronos glTF-Validator on it.
+# usage: bake_all.sh RTMESH_BIN DATA_DIR OUT_DIR VALIDATOR_DIR
+set -euo pipefail
+bin=$1 data=$2 out=$3 validator=$4
+mkdir -p "$out"
+fail=0
+for f in bunny.obj hand_lowres.obj blub_lowres.obj spot.obj skull_lowres.obj armadillo.obj mountain.obj \
+         plane_holes.obj hammer.obj torusknot.gltf Fox.glb MorphStressTest.gltf CesiumMilkTruck.glb dragon_res2.obj; do
+  name=${f%.*}
+  ext=gltf; [ "${f##*.}" = glb ] && ext=glb
+  extra=(); [ "$f" = dragon_res2.obj ] && extra=(--repair)
+  if ! "$bin" bake "$data/$f" -o "$out/$name.$ext" --force --json "${extra[@]}" > "$out/$name.bake.json"; then
+    echo "FAIL bake $f"; fail=1; continue
+  fi
+  if ! "$bin" verify "$out/$name.$ext" --json > "$out/$name.verify.json"; then
+    echo "FAIL verify $f: $(cat "$out/$name.verify.json")"; fail=1; continue
+  fi
+  echo "ok $f: $(cat "$out/$name.verify.json")"
+done
+# dragon_res2 without --repair must fail with a one-line error naming an element.
+if "$bin" bake "$data/dragon_res2.obj" -o "$out/dragon_norepair.gltf" --force 2> "$out/dragon_norepair.err"; then
+  echo "FAIL dragon_res2 baked without --repair"; fail=1
+elif [ -e "$out/dragon_norepair.gltf" ] || ! grep -q 'faces\[' "$out/dragon_norepair.err" || [ "$(wc -l < "$out/dragon_norepair.err")" -ne 1 ]; then
+  echo "FAIL dragon_res2 error: $(cat "$out/dragon_norepair.err")"; fail=1
+else
+  echo "ok dragon_res2 without --repair: $(cat "$out/dragon_norepair.err")"
+fi
+if [ -d "$validator/node_modules/gltf-validator" ]; then
+  NODE_PATH="$validator/node_modules" node "$(dirname "$0")/validate_gltf.js" "$out"/*.gltf "$out"/*.glb || fail=1
+else
+  echo "FAIL glTF-Validator not installed in $validator (./run.sh installs it with npm)"; fail=1
+fi
+exit $fail
