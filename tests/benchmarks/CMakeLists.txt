@@ -7,3 +7,8 @@ find_package(benchmark REQUIRED)
 add_executable(regular_bench regular_bench.cpp)
 target_link_libraries(regular_bench PRIVATE rtmesh::rt_mesh benchmark::benchmark rtmesh_warnings)
 target_compile_definitions(regular_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}")
+
+# bake_bench: time per bake stage and vertices per second (armadillo, dragon_res2).
+add_executable(bake_bench bake_bench.cpp)
+target_link_libraries(bake_bench PRIVATE rtmesh::rt_mesh benchmark::benchmark rtmesh_warnings)
+target_compile_definitions(bake_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}")

@@ -15,8 +15,13 @@
 // the timed loop, on the weights the loop computed), min_margin (smallest
 // normalized edge row of those weights).
 //
-// The margin LP at 100k is slow (see the report printed at start); it is left
-// out unless --rtm_margin_100k is given.
+// The margin LP (one extra column in every row) is far slower than the paper
+// LP: about 1 s at 1k vertices and more than 10 minutes at 10k on the 2-core
+// dev machine. By default it runs only on inputs of up to 1000 vertices; the
+// larger ones appear in the table as skipped. --rtm_margin_max_vertices=N
+// (our own flag, taken out before Google Benchmark parses the rest) raises
+// the cap. The LPs on mountain (uniform Tutte of a real mesh: crowded) ran
+// over 9 minutes for one paper solve; they are skipped unless --rtm_mountain_lp.
 //
 // Not a test; never run by ctest.
 #include <benchmark/benchmark.h>
@@ -88,6 +93,14 @@ rtm::Result<rtm::Mesh> random_disk(std::size_t n, std::uint64_t seed) {
     const rtm::Vec2 p{u(rng), u(rng)};
     if (p.x * p.x + p.y * p.y < r_max * r_max) pts.push_back(p);
   }
+  if (std::getenv("XSORT")) {
+    const double h = 4.0 * spacing;
+    auto key = [&](const rtm::Vec2& p) {
+      const long row = std::lround(std::floor((p.y + 1.0) / h));
+      return std::pair<long, double>(row, (row & 1) ? -p.x : p.x);
+    };
+    std::sort(pts.begin(), pts.end(), [&](const rtm::Vec2& a, const rtm::Vec2& b) { return key(a) < key(b); });
+  }
   const std::vector<double> zero(pts.size(), 0.0);
   rtm::RegularTriangulation rt = rtm::regular_triangulation(pts, zero);
   if (rt.hidden != 0)
@@ -148,17 +161,26 @@ const Input& input(int which) {
 struct Check {
   bool exact = false;
   double min_margin = 0;
+  std::string detail;  // when not exact: what differed
 };
 
 // Rebuild with CGAL and compare with T (oriented triangles, up to rotation).
 Check check_weights(const Input& in, const std::vector<double>& w) {
   Check c;
-  if (w.size() != in.t.points.size()) return c;
+  if (w.size() != in.t.points.size()) {
+    c.detail = "weights: wrong size";
+    return c;
+  }
   const rtm::RegularTriangulation rt = rtm::regular_triangulation(in.t.points, w);
   const rtm::TriangleComparison cmp = rtm::compare_triangles(in.info.triangles, rt.triangles);
   c.exact = cmp.exact() && rt.hidden == 0;
   const std::vector<double> m = rtm::edge_margins(in.t, in.info, w);
   c.min_margin = m.empty() ? 0.0 : *std::min_element(m.begin(), m.end());
+  if (!c.exact) {
+    const auto negative = std::count_if(m.begin(), m.end(), [](double v) { return v <= 0; });
+    c.detail = "NOT EXACT: missing=" + std::to_string(cmp.missing) + " extra=" + std::to_string(cmp.extra) +
+               " hidden=" + std::to_string(rt.hidden) + " rows<=0: " + std::to_string(negative);
+  }
   return c;
 }
 
@@ -172,6 +194,7 @@ void set_size_counters(benchmark::State& state, const Input& in) {
 void set_check_counters(benchmark::State& state, const Check& c) {
   state.counters["exact"] = benchmark::Counter(c.exact ? 1.0 : 0.0);
   state.counters["min_margin"] = benchmark::Counter(c.min_margin);
+  if (!c.detail.empty()) state.SetLabel(c.detail);
 }
 
 void bm_lp(benchmark::State& state, int which, rtm::LpObjective objective) {
@@ -183,6 +206,7 @@ void bm_lp(benchmark::State& state, int which, rtm::LpObjective objective) {
   rtm::WeightOptions opts;
   opts.method = rtm::WeightMethod::lp;
   opts.objective = objective;
+  if (std::getenv("XEPS")) opts.eps = std::atof(std::getenv("XEPS"));
   std::optional<rtm::Result<rtm::WeightResult>> r;
   for (auto _ : state) {
     r.emplace(rtm::lp_weights(in.t, in.info, opts));
@@ -195,9 +219,11 @@ void bm_lp(benchmark::State& state, int which, rtm::LpObjective objective) {
   }
   const rtm::WeightResult& wr = **r;
   Check c;
-  if (wr.regular) c = check_weights(in, wr.weights);
+  if (wr.regular)
+    c = check_weights(in, wr.weights);
+  else
+    c.detail = "LP says not regular (" + std::to_string(wr.failed_edges.size()) + " failed edges)";
   set_check_counters(state, c);
-  if (!wr.regular) state.SetLabel("LP says not regular (" + std::to_string(wr.failed_edges.size()) + " failed edges)");
 }
 
 void bm_lift(benchmark::State& state, int which) {
@@ -232,7 +258,11 @@ void bm_regular(benchmark::State& state, int which) {
   }
   set_size_counters(state, in);
   const rtm::TriangleComparison cmp = rtm::compare_triangles(in.info.triangles, rt.triangles);
-  state.counters["exact"] = benchmark::Counter(cmp.exact() && rt.hidden == 0 ? 1.0 : 0.0);
+  const bool exact = cmp.exact() && rt.hidden == 0;
+  state.counters["exact"] = benchmark::Counter(exact ? 1.0 : 0.0);
+  if (!exact)
+    state.SetLabel("NOT EXACT: missing=" + std::to_string(cmp.missing) + " extra=" + std::to_string(cmp.extra) +
+                   " hidden=" + std::to_string(rt.hidden));
 }
 
 void bm_analyze(benchmark::State& state, int which) {
@@ -256,33 +286,50 @@ void bm_analyze(benchmark::State& state, int which) {
 int main(int argc, char** argv) {
   // Our own flag, removed before Google Benchmark sees the arguments.
   std::size_t margin_max = kDefaultMarginMax;
+  bool mountain_lp = false;
   int kept = 1;
   for (int a = 1; a < argc; ++a) {
     const char* flag = "--rtm_margin_max_vertices=";
     if (std::strncmp(argv[a], flag, std::strlen(flag)) == 0)
       margin_max = std::strtoull(argv[a] + std::strlen(flag), nullptr, 10);
+    else if (std::strcmp(argv[a], "--rtm_mountain_lp") == 0)
+      mountain_lp = true;
     else
       argv[kept++] = argv[a];
   }
   argc = kept;
 
+  // A skipped benchmark is still listed (as an error row), so the gap shows
+  // in every output format.
+  auto register_skipped = [](const std::string& name, const std::string& why) {
+    benchmark::RegisterBenchmark(name.c_str(), [why](benchmark::State& state) {
+      state.SkipWithError(why.c_str());
+    })->Iterations(1);
+  };
+
   constexpr int kInputs = int(std::size(kSpecs));
   for (int w = 0; w < kInputs; ++w) {
     const std::string n = kSpecs[w].name;
     const int it = kSpecs[w].lp_iterations;
+    if (kSpecs[w].vertices == 0 && !mountain_lp) {
+      register_skipped("lp_paper/" + n, "skipped: one solve ran over 9 minutes; enable with --rtm_mountain_lp");
+      continue;
+    }
     benchmark::RegisterBenchmark(("lp_paper/" + n).c_str(), bm_lp, w, rtm::LpObjective::paper)
         ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(it);
   }
   for (int w = 0; w < kInputs; ++w) {
     const std::size_t v = kSpecs[w].vertices ? kSpecs[w].vertices : kMountainVertices;
+    if (kSpecs[w].vertices == 0 && !mountain_lp) {
+      register_skipped("lp_margin/" + std::string(kSpecs[w].name),
+                       "skipped: LPs on mountain take many minutes; enable with --rtm_mountain_lp");
+      continue;
+    }
     if (v > margin_max) {
-      // Listed in the table as skipped, so the gap is visible in every format.
-      const std::string why = "skipped: above " + std::to_string(margin_max) +
-                              " vertices one margin-LP solve takes minutes;"
-                              " enable with --rtm_margin_max_vertices=N";
-      benchmark::RegisterBenchmark(("lp_margin/" + std::string(kSpecs[w].name)).c_str(),
-                                   [why](benchmark::State& state) { state.SkipWithError(why.c_str()); })
-          ->Iterations(1);
+      register_skipped("lp_margin/" + std::string(kSpecs[w].name),
+                       "skipped: above " + std::to_string(margin_max) +
+                           " vertices one margin-LP solve takes over 10 minutes;"
+                           " enable with --rtm_margin_max_vertices=N");
       continue;
     }
     const std::string n = kSpecs[w].name;
