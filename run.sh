@@ -63,14 +63,21 @@ demo() {
   build
   mkdir -p out
   local bin="$BUILD_DIR/bin"
-  echo "== rtmesh demo: the paper's weights on a planar triangulation" >&2
-  "$bin/rtmesh" regularize samples/data/twisted_prism.json --json > out/twisted_prism.json || true
+  echo "== 2D: the paper's weights (LP) on a regular fan and on the twisted prism (not regular)" >&2
   "$bin/rtmesh" regularize samples/data/fan.json --json > out/fan.json
-  if "$bin/rtmesh" --help | grep -q '^  bake'; then
-    "$bin/rtmesh" bake ../shared/data/meshes/hand_lowres.obj -o out/hand.gltf --json > out/hand_bake.json
-    "$bin/rtmesh" verify out/hand.gltf --json > out/hand_verify.json
+  "$bin/rtmesh" regularize samples/data/twisted_prism.json --json > out/twisted_prism.json || true
+  echo "== bake the bundled mesh (spot.obj): charts, Tutte maps, weights, verified asset" >&2
+  "$bin/rtmesh" bake samples/data/spot.obj -o out/spot.gltf --force
+  "$bin/rtmesh" verify out/spot.gltf
+  "$bin/rtmesh" info out/spot.gltf
+  "$bin/rtmesh" bench out/spot.gltf
+  if "$bin/rtmesh" --help | grep -q '^  render'; then
+    echo "== render a LOD sequence with lavapipe" >&2
+    for level in 0.05 0.2 0.5 1; do
+      "$bin/rtmesh" render out/spot.gltf -o "out/spot_lod_$level.png" --level "$level" --wireframe --force
+    done
   fi
-  echo "demo outputs are in $(pwd)/out/" >&2
+  echo "demo outputs are in $(pwd)/out/:" >&2
   ls -1 out >&2
 }
 
