@@ -6,6 +6,8 @@
 #include <coin/CoinPackedMatrix.hpp>
 
 #include <algorithm>
+#include <cstdio>
+#include <iterator>
 #include <cmath>
 #include <limits>
 
@@ -31,40 +33,74 @@ struct Lp {
 
 enum class Outcome { optimal, infeasible, failed };
 
+/// Largest violation of the unscaled rows and column bounds by `x`.
+double violation(const Lp& lp, const std::vector<double>& x) {
+  std::vector<double> activity(lp.row_lower.size(), 0.0);
+  for (std::size_t e = 0; e < lp.element.size(); ++e) activity[lp.row_index[e]] += lp.element[e] * x[lp.col_index[e]];
+  double worst = 0;
+  for (std::size_t r = 0; r < activity.size(); ++r) worst = std::max(worst, lp.row_lower[r] - activity[r]);
+  for (int c = 0; c < lp.columns; ++c) {
+    worst = std::max(worst, lp.col_lower[c] - x[c]);
+    if (lp.col_upper[c] < kInf) worst = std::max(worst, x[c] - lp.col_upper[c]);
+  }
+  return worst;
+}
+
 Outcome solve(const Lp& lp, std::vector<double>& solution, std::string& why,
-              std::vector<double>* row_duals = nullptr) {
-  ClpSimplex model;
-  model.setLogLevel(0);
+              std::vector<double>* row_duals = nullptr, double allowed_violation = 0) {
   CoinPackedMatrix matrix(false, lp.row_index.data(), lp.col_index.data(), lp.element.data(),
                           static_cast<CoinBigIndex>(lp.element.size()));
   // The triplet constructor sizes the matrix by the largest index seen; make
   // sure columns without entries still exist.
   matrix.setDimensions(static_cast<int>(lp.row_lower.size()), lp.columns);
-  model.loadProblem(matrix, lp.col_lower.data(), lp.col_upper.data(), lp.objective.data(),
-                    lp.row_lower.data(), lp.row_upper.data());
-  // Geometric scaling: with CLP's default scaling the optimum can carry small
-  // unscaled infeasibilities on these rows (measured, see DESIGN.md).
-  model.scaling(1);
-  ClpSolve options;
-  // The margin LP is highly degenerate (at the optimum most rows are tight);
-  // with geometric scaling CLP's dual simplex returned a "optimal" point
-  // violating rows by orders of magnitude on hand_lowres, its primal simplex
-  // did not. The paper LP solves cleanly with the dual.
-  options.setSolveType(lp.primal ? ClpSolve::usePrimal : ClpSolve::useDual);
-  options.setPresolveType(ClpSolve::presolveOn);
-  model.initialSolve(options);
-  if (model.isProvenOptimal()) {
+  // CLP judges feasibility on the scaled model. Rows of crowded triangles
+  // have coefficients up to ~1e7, and an "optimal" answer of the scaled
+  // model violated such rows by more than the margin (100k-vertex Tutte
+  // disk). So the unscaled answer is checked, and on violation the solve is
+  // repeated with tighter tolerances and without scaling.
+  struct Attempt {
+    int scaling;
+    double tolerance;
+  };
+  const Attempt attempts[] = {{1, 1e-7}, {1, 1e-10}, {0, 1e-10}};
+  double worst = 0;
+  for (const Attempt& at : attempts) {
+    ClpSimplex model;
+    model.setLogLevel(0);
+    model.loadProblem(matrix, lp.col_lower.data(), lp.col_upper.data(), lp.objective.data(),
+                      lp.row_lower.data(), lp.row_upper.data());
+    // Geometric scaling: with CLP's default scaling the optimum can carry
+    // small unscaled infeasibilities on these rows (measured, DESIGN.md).
+    model.scaling(at.scaling);
+    model.setPrimalTolerance(at.tolerance);
+    ClpSolve options;
+    // The margin LP is highly degenerate (at the optimum most rows are
+    // tight); CLP's dual simplex returned an "optimal" point violating rows
+    // by orders of magnitude on hand_lowres, its primal simplex did not.
+    options.setSolveType(lp.primal ? ClpSolve::usePrimal : ClpSolve::useDual);
+    options.setPresolveType(ClpSolve::presolveOn);
+    model.initialSolve(options);
+    if (model.isProvenPrimalInfeasible()) return Outcome::infeasible;
+    if (!model.isProvenOptimal()) {
+      why = "CLP stopped with status " + std::to_string(model.status()) + " (secondary " +
+            std::to_string(model.secondaryStatus()) + ")";
+      return Outcome::failed;
+    }
     const double* x = model.primalColumnSolution();
     solution.assign(x, x + lp.columns);
-    if (row_duals) {
-      const double* y = model.dualRowSolution();
-      row_duals->assign(y, y + lp.row_lower.size());
+    worst = violation(lp, solution);
+    if (worst <= allowed_violation) {
+      if (row_duals) {
+        const double* y = model.dualRowSolution();
+        row_duals->assign(y, y + lp.row_lower.size());
+      }
+      return Outcome::optimal;
     }
-    return Outcome::optimal;
   }
-  if (model.isProvenPrimalInfeasible()) return Outcome::infeasible;
-  why = "CLP stopped with status " + std::to_string(model.status()) + " (secondary " +
-        std::to_string(model.secondaryStatus()) + ")";
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "CLP's optimum violates the unscaled rows or bounds by %.3g after %zu attempts",
+                worst, std::size(attempts));
+  why = buf;
   return Outcome::failed;
 }
 
@@ -104,7 +140,7 @@ Result<WeightResult> lp_weights(const Triangulation2& t, const TriangulationInfo
     lp.columns = n;
     lp.col_lower.assign(n, 0.0), lp.col_upper.assign(n, kInf), lp.objective.assign(n, 1.0);
     fill_rows(lp, options.eps);
-    const Outcome o = solve(lp, x, why);
+    const Outcome o = solve(lp, x, why, nullptr, 0.5 * options.eps);
     if (o == Outcome::failed) return make_error("LP (paper objective): " + why);
     if (o == Outcome::optimal) {
       result.regular = true;
@@ -123,7 +159,7 @@ Result<WeightResult> lp_weights(const Triangulation2& t, const TriangulationInfo
     lp.col_lower.push_back(-kInf), lp.col_upper.push_back(kInf), lp.objective.push_back(-1.0);
     fill_rows(lp, 0.0);
     for (int r = 0; r < m; ++r) lp.add(r, n, -1.0);
-    const Outcome o = solve(lp, x, why);
+    const Outcome o = solve(lp, x, why, nullptr, 1e-9);
     if (o != Outcome::optimal) return make_error("LP (margin objective): " + (why.empty() ? "infeasible" : why));
     if (x[n] > 0) {
       result.regular = true;
@@ -147,7 +183,7 @@ Result<WeightResult> lp_weights(const Triangulation2& t, const TriangulationInfo
   fill_rows(lp, margin);
   for (int r = 0; r < m; ++r) lp.add(r, n + r, 1.0);
   std::vector<double> duals;
-  const Outcome o = solve(lp, x, why, &duals);
+  const Outcome o = solve(lp, x, why, &duals, 1e-6 * margin);
   if (o != Outcome::optimal) return make_error("phase-1 LP: " + (why.empty() ? "infeasible" : why));
   result.regular = false;
   result.method = options.objective == LpObjective::paper ? "lp-paper" : "lp-margin";

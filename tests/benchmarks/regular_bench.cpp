@@ -1,9 +1,11 @@
 // regular_bench — weights and reconstruction on uniform Tutte disks.
 //
-// Inputs: random Delaunay disks (points uniform in the unit disk plus a ring of
-// boundary points, triangulated by rtm::regular_triangulation with zero
-// weights), lifted to a bumpy surface z = f(x, y), then flattened again by the
-// uniform Tutte embedding (rtm::tutte_disk). The Triangulation2 is {uv, mesh
+// Inputs: Delaunay disks of about 1k, 10k and 100k vertices (a ring of
+// boundary points on the unit circle plus interior points, triangulated by
+// rtm::regular_triangulation with zero weights): "disk*" with uniform random
+// interior points, "hex*" with a jittered triangular lattice. They are lifted
+// to a bumpy surface z = f(x, y) and flattened again by the uniform Tutte
+// embedding (rtm::tutte_disk). The Triangulation2 is {uv, mesh
 // triangles}; the stresses are uniform 1, so rtm::lift_weights applies. The
 // shared mountain.obj (a real disk mesh, 25.6k vertices) is a fourth input.
 //
@@ -48,20 +50,25 @@
 
 namespace {
 
+enum class Kind { random, hex, mountain };
+
 struct InputSpec {
   const char* name;
-  std::size_t vertices;  // 0: load mountain.obj
+  Kind kind;
+  std::size_t vertices;  // target size (mountain: its own)
   int lp_iterations;     // fixed iteration counts for the paper LP
   int margin_iterations; // and for the (much slower) margin LP
 };
 
 constexpr InputSpec kSpecs[] = {
-    {"disk1k", 1000, 10, 3},
-    {"disk10k", 10000, 2, 1},
-    {"disk100k", 100000, 1, 1},
-    {"mountain", 0, 1, 1},
+    {"disk1k", Kind::random, 1000, 10, 3},
+    {"disk10k", Kind::random, 10000, 2, 1},
+    {"disk100k", Kind::random, 100000, 1, 1},
+    {"hex1k", Kind::hex, 1000, 10, 3},
+    {"hex10k", Kind::hex, 10000, 2, 1},
+    {"hex100k", Kind::hex, 100000, 1, 1},
+    {"mountain", Kind::mountain, 25600, 1, 1},
 };
-constexpr std::size_t kMountainVertices = 25600;
 // The margin LP runs only on inputs up to this many vertices unless
 // --rtm_margin_max_vertices=N says otherwise (see the header comment).
 constexpr std::size_t kDefaultMarginMax = 1000;
@@ -74,37 +81,48 @@ struct Input {
   std::vector<double> lift;       // lifting weights (input of the CGAL benchmark)
 };
 
-// A random Delaunay disk: a ring of boundary points on the unit circle and
-// uniform points inside, triangulated with zero weights; z is a bump.
-rtm::Result<rtm::Mesh> random_disk(std::size_t n, std::uint64_t seed) {
+// A Delaunay disk: a ring of boundary points on the unit circle and about
+// n - ring points inside, triangulated with zero weights; z is a bump.
+// Kind::random: uniform random interior points (irregular degrees, some very
+// small and skinny triangles). Kind::hex: a triangular lattice, jittered by 5 %
+// of its spacing (well-shaped triangles, degree about 6).
+rtm::Result<rtm::Mesh> delaunay_disk(Kind kind, std::size_t n, std::uint64_t seed) {
   const double pi = std::numbers::pi;
-  const std::size_t ring = std::max<std::size_t>(8, std::lround(2.0 * std::sqrt(pi * double(n))));
-  const double spacing = std::sqrt(pi / double(n));
-  const double r_max = 1.0 - 0.5 * spacing;
-  std::vector<rtm::Vec2> pts;
-  pts.reserve(n);
-  for (std::size_t k = 0; k < ring; ++k) {
-    const double a = 2.0 * pi * double(k) / double(ring);
-    pts.push_back({std::cos(a), std::sin(a)});
-  }
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  while (pts.size() < n) {
-    const rtm::Vec2 p{u(rng), u(rng)};
-    if (p.x * p.x + p.y * p.y < r_max * r_max) pts.push_back(p);
-  }
-  if (std::getenv("XSORT")) {
-    const double h = 4.0 * spacing;
-    auto key = [&](const rtm::Vec2& p) {
-      const long row = std::lround(std::floor((p.y + 1.0) / h));
-      return std::pair<long, double>(row, (row & 1) ? -p.x : p.x);
-    };
-    std::sort(pts.begin(), pts.end(), [&](const rtm::Vec2& a, const rtm::Vec2& b) { return key(a) < key(b); });
+  std::vector<rtm::Vec2> pts;
+  pts.reserve(n + n / 10);
+  auto add_ring = [&](double spacing) {
+    const std::size_t ring = std::max<std::size_t>(8, std::lround(2.0 * pi / spacing));
+    for (std::size_t k = 0; k < ring; ++k) {
+      const double a = 2.0 * pi * double(k) / double(ring);
+      pts.push_back({std::cos(a), std::sin(a)});
+    }
+  };
+  if (kind == Kind::random) {
+    const double spacing = std::sqrt(pi / double(n));
+    add_ring(spacing);
+    const double r_max = 1.0 - 0.5 * spacing;
+    while (pts.size() < n) {
+      const rtm::Vec2 p{u(rng), u(rng)};
+      if (p.x * p.x + p.y * p.y < r_max * r_max) pts.push_back(p);
+    }
+  } else {
+    const double a = std::sqrt(2.0 * pi / (std::sqrt(3.0) * double(n)));  // lattice spacing
+    add_ring(a);
+    const double r_max = 1.0 - 0.6 * a, dy = a * std::sqrt(3.0) / 2.0;
+    const long rows = long(std::ceil(1.0 / dy)) + 1, cols = long(std::ceil(1.0 / a)) + 1;
+    for (long r = -rows; r <= rows; ++r)
+      for (long c = -cols; c <= cols; ++c) {
+        rtm::Vec2 p{(double(c) + ((r & 1) ? 0.5 : 0.0)) * a, double(r) * dy};
+        p.x += 0.05 * a * u(rng), p.y += 0.05 * a * u(rng);
+        if (p.x * p.x + p.y * p.y < r_max * r_max) pts.push_back(p);
+      }
   }
   const std::vector<double> zero(pts.size(), 0.0);
   rtm::RegularTriangulation rt = rtm::regular_triangulation(pts, zero);
   if (rt.hidden != 0)
-    return rtm::make_error("random disk: " + std::to_string(rt.hidden) + " hidden points");
+    return rtm::make_error("Delaunay disk: " + std::to_string(rt.hidden) + " hidden points");
   rtm::Mesh mesh;
   mesh.positions.reserve(pts.size());
   for (const rtm::Vec2& p : pts)
@@ -117,10 +135,10 @@ std::unique_ptr<Input> build_input(int which) {
   auto in = std::make_unique<Input>();
   const InputSpec& spec = kSpecs[which];
   std::optional<rtm::Result<rtm::Mesh>> mesh;
-  if (spec.vertices == 0)
+  if (spec.kind == Kind::mountain)
     mesh.emplace(rtm::load_obj(std::string(RTMESH_DATA_DIR) + "/mountain.obj"));
   else
-    mesh.emplace(random_disk(spec.vertices, 0x5eed0000u + spec.vertices));
+    mesh.emplace(delaunay_disk(spec.kind, spec.vertices, 0x5eed0000u + spec.vertices));
   if (!*mesh) {
     in->error = std::string(spec.name) + ": " + mesh->error().message;
     return in;
@@ -206,7 +224,6 @@ void bm_lp(benchmark::State& state, int which, rtm::LpObjective objective) {
   rtm::WeightOptions opts;
   opts.method = rtm::WeightMethod::lp;
   opts.objective = objective;
-  if (std::getenv("XEPS")) opts.eps = std::atof(std::getenv("XEPS"));
   std::optional<rtm::Result<rtm::WeightResult>> r;
   for (auto _ : state) {
     r.emplace(rtm::lp_weights(in.t, in.info, opts));
@@ -284,7 +301,7 @@ void bm_analyze(benchmark::State& state, int which) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Our own flag, removed before Google Benchmark sees the arguments.
+  // Our own flags, removed before Google Benchmark sees the arguments.
   std::size_t margin_max = kDefaultMarginMax;
   bool mountain_lp = false;
   int kept = 1;
@@ -311,7 +328,7 @@ int main(int argc, char** argv) {
   for (int w = 0; w < kInputs; ++w) {
     const std::string n = kSpecs[w].name;
     const int it = kSpecs[w].lp_iterations;
-    if (kSpecs[w].vertices == 0 && !mountain_lp) {
+    if (kSpecs[w].kind == Kind::mountain && !mountain_lp) {
       register_skipped("lp_paper/" + n, "skipped: one solve ran over 9 minutes; enable with --rtm_mountain_lp");
       continue;
     }
@@ -319,8 +336,8 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(it);
   }
   for (int w = 0; w < kInputs; ++w) {
-    const std::size_t v = kSpecs[w].vertices ? kSpecs[w].vertices : kMountainVertices;
-    if (kSpecs[w].vertices == 0 && !mountain_lp) {
+    const std::size_t v = kSpecs[w].vertices;
+    if (kSpecs[w].kind == Kind::mountain && !mountain_lp) {
       register_skipped("lp_margin/" + std::string(kSpecs[w].name),
                        "skipped: LPs on mountain take many minutes; enable with --rtm_mountain_lp");
       continue;
