@@ -9,7 +9,7 @@
 #include <Eigen/SparseCholesky>
 
 #include <cmath>
-#include <deque>
+#include <array>
 #include <limits>
 #include <unordered_map>
 
@@ -68,18 +68,15 @@ Result<std::vector<double>> lift_weights(const Triangulation2& t, const Triangul
                       "]: not in equilibrium under the edge stresses (relative residual " +
                       std::to_string(worst) + "), so the lifting does not apply");
 
-  // Neighbour triangles across each interior edge, with the edge's stress and
-  // direction (j->k as seen from tri_left).
-  struct Crossing {
-    std::uint32_t to, j, k;
-    double stress;
-    bool from_left;
+  // Interior edges of each triangle (at most three), as edge indices.
+  std::vector<std::array<std::uint32_t, 3>> tri_edges(info.triangles.size(), {UINT32_MAX, UINT32_MAX, UINT32_MAX});
+  auto attach = [&](std::uint32_t f, std::uint32_t e) {
+    for (auto& slot : tri_edges[f])
+      if (slot == UINT32_MAX) return void(slot = e);
   };
-  std::vector<std::vector<Crossing>> across(info.triangles.size());
-  for (std::size_t e = 0; e < info.interior_edges.size(); ++e) {
-    const auto& ed = info.interior_edges[e];
-    across[ed.tri_left].push_back({ed.tri_right, ed.j, ed.k, stress[e], true});
-    across[ed.tri_right].push_back({ed.tri_left, ed.j, ed.k, stress[e], false});
+  for (std::uint32_t e = 0; e < info.interior_edges.size(); ++e) {
+    attach(info.interior_edges[e].tri_left, e);
+    attach(info.interior_edges[e].tri_right, e);
   }
 
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -87,21 +84,25 @@ Result<std::vector<double>> lift_weights(const Triangulation2& t, const Triangul
   std::vector<double> h(n, nan);
   grad[0] = {0, 0};
   for (std::uint32_t v : info.triangles[0]) h[v] = 0;
-  std::deque<std::uint32_t> queue{0};
-  while (!queue.empty()) {
-    const std::uint32_t f = queue.front();
-    queue.pop_front();
-    for (const Crossing& c : across[f]) {
-      if (!std::isnan(grad[c.to].x)) continue;
-      const double ex = q[c.k].x - q[c.j].x, ey = q[c.k].y - q[c.j].y;
-      const double sign = c.from_left ? -1.0 : 1.0;  // J(e) = (-ey, ex)
-      grad[c.to] = {grad[f].x + sign * c.stress * -ey, grad[f].y + sign * c.stress * ex};
-      const std::uint32_t base = c.j;
-      for (std::uint32_t v : info.triangles[c.to]) {
+  std::vector<std::uint32_t> queue{0};
+  queue.reserve(info.triangles.size());
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const std::uint32_t f = queue[head];
+    for (std::uint32_t e : tri_edges[f]) {
+      if (e == UINT32_MAX) continue;
+      const InteriorEdge& ed = info.interior_edges[e];
+      const bool from_left = ed.tri_left == f;
+      const std::uint32_t to = from_left ? ed.tri_right : ed.tri_left;
+      if (!std::isnan(grad[to].x)) continue;
+      const double ex = q[ed.k].x - q[ed.j].x, ey = q[ed.k].y - q[ed.j].y;
+      const double sign = from_left ? -1.0 : 1.0;  // J(e) = (-ey, ex)
+      grad[to] = {grad[f].x + sign * stress[e] * -ey, grad[f].y + sign * stress[e] * ex};
+      const std::uint32_t base = ed.j;
+      for (std::uint32_t v : info.triangles[to]) {
         if (std::isnan(h[v]))
-          h[v] = h[base] + grad[c.to].x * (q[v].x - q[base].x) + grad[c.to].y * (q[v].y - q[base].y);
+          h[v] = h[base] + grad[to].x * (q[v].x - q[base].x) + grad[to].y * (q[v].y - q[base].y);
       }
-      queue.push_back(c.to);
+      queue.push_back(to);
     }
   }
   std::vector<double> w(n);
