@@ -14,6 +14,8 @@ add_library(rt_mesh
   src/charts.cpp
   src/bake.cpp
   src/select.cpp
+  src/lod.cpp
+  src/lod_subdiv.cpp
 )
 add_library(rtmesh::rt_mesh ALIAS rt_mesh)
 target_include_directories(rt_mesh PUBLIC
@@ -24,3 +26,17 @@ target_link_libraries(rt_mesh
   PRIVATE CGAL::CGAL Eigen3::Eigen rtmesh::clp nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF rtmesh_warnings
   PUBLIC Threads::Threads)
 set_target_properties(rt_mesh PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# OpenSubdiv (Loop refinement, limit-surface curvature): only in lod_subdiv.cpp.
+# Debian's OpenSubdivConfig.cmake names static libraries it does not ship (a
+# fatal error even with QUIET), so the shared library and header are found
+# directly.
+find_library(RTMESH_OSD_LIB osdCPU)
+find_path(RTMESH_OSD_INCLUDE opensubdiv/far/topologyRefiner.h)
+if(RTMESH_OSD_LIB AND RTMESH_OSD_INCLUDE)
+  target_link_libraries(rt_mesh PRIVATE ${RTMESH_OSD_LIB})
+  target_include_directories(rt_mesh SYSTEM PRIVATE ${RTMESH_OSD_INCLUDE})
+  set_source_files_properties(src/lod_subdiv.cpp PROPERTIES COMPILE_DEFINITIONS RTMESH_HAVE_OPENSUBDIV)
+else()
+  message(STATUS "rt_mesh: OpenSubdiv not found, --subdiv disabled")
+endif()

@@ -1,1 +1,2 @@
 add_subdirectory(rtmesh)
+add_subdirectory(lod_strip)

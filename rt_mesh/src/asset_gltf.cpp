@@ -45,6 +45,7 @@
 #include <vector>
 
 #include "rt_mesh/asset.h"
+#include "rt_mesh/lod.h"
 
 namespace rtm {
 namespace {
@@ -933,6 +934,15 @@ Status check_baked(const SourcePrimitive& sp, const BakedMesh& b, const std::str
   }
   for (std::uint32_t v : b.corners)
     if (v >= nv) return make_error(where + ": corner " + std::to_string(v) + " out of range (" + str(nv) + " vertices)");
+  for (const auto& [key, values] : {std::pair{"lod_curvature", &b.lod_curvature}, std::pair{"lod_roi", &b.lod_roi},
+                                    std::pair{"lod_subdiv", &b.lod_subdiv}}) {
+    if (values->empty()) continue;
+    if (values->size() != nv)
+      return make_error(where + ": " + key + " has " + str(values->size()) + " keys for " + str(nv) + " vertices");
+    for (std::size_t v = 0; v < nv; ++v)
+      if (!((*values)[v] >= 0.0f && (*values)[v] <= 1.0f))
+        return make_error(where + ": " + key + "[" + str(v) + "] not in [0, 1]");
+  }
   for (std::size_t f = 0; f < b.face_chart.size(); ++f)
     if (b.face_chart[f] >= b.charts.size())
       return make_error(where + ": face_chart[" + str(f) + "] = " + std::to_string(b.face_chart[f]) + " out of range (" +
@@ -967,6 +977,10 @@ tinygltf::Value rtmesh_extras(BulkWriter& w, const BakedMesh& b) {
   if (!bnd.empty()) o["boundary"] = tinygltf::Value(w.u32(bnd));
   if (!b.corners.empty()) o["corners"] = tinygltf::Value(w.u32(b.corners));
   if (!b.face_chart.empty()) o["face_chart"] = tinygltf::Value(w.u32(b.face_chart));
+  // Per-vertex LOD keys (FLOAT SCALAR, one per vertex), each only when present.
+  for (const auto& [key, values] : {std::pair{"lod_curvature", &b.lod_curvature}, std::pair{"lod_roi", &b.lod_roi},
+                                    std::pair{"lod_subdiv", &b.lod_subdiv}})
+    if (!values->empty()) o[key] = tinygltf::Value(w.f32(*values, TINYGLTF_TYPE_SCALAR));
   o["methods"] = tinygltf::Value(std::move(methods));
   return tinygltf::Value(std::move(o));
 }
@@ -1132,6 +1146,24 @@ Result<BakedMesh> read_rtmesh(const tinygltf::Model& m, const json& prim_json, c
   }
   b.corners = std::move(corners.value());
   b.face_chart = std::move(face_chart.value());
+  // LOD keys: optional, one FLOAT per vertex, each in [0, 1]. Curvature keys
+  // are computed from the mesh when the asset has none.
+  for (const auto& [key, values] : {std::pair{"lod_curvature", &b.lod_curvature}, std::pair{"lod_roi", &b.lod_roi},
+                                    std::pair{"lod_subdiv", &b.lod_subdiv}}) {
+    auto k = f32s(key, false, TINYGLTF_TYPE_SCALAR);
+    if (!k) return k.error();
+    if (k->empty()) continue;
+    if (k->size() != nv)
+      return make_error(X + "." + key + ": " + str(k->size()) + " entries for " + str(nv) + " vertices");
+    for (std::size_t v = 0; v < nv; ++v)
+      if (!((*k)[v] >= 0.0f && (*k)[v] <= 1.0f))
+        return make_error(X + "." + key + ": entry " + str(v) + " = " + std::to_string((*k)[v]) + " not in [0, 1]");
+    *values = std::move(k.value());
+  }
+  if (b.lod_curvature.empty()) {
+    b.lod_curvature = curvature_keys(welded_mesh(sp));
+    protect_keys(b, b.lod_curvature);
+  }
   return b;
 }
 

@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "rt_mesh/asset.h"
 #include "rt_mesh/bake.h"
+#include "rt_mesh/lod.h"
 
 namespace {
 
@@ -67,6 +68,9 @@ int cmd_bake(const std::vector<std::string>& argv) {
       .option("--param", "tutte|cotan", "parameterization: uniform Tutte or clamped cotangent weights", "tutte")
       .option("--weights", "lift|lp|auto", "weights: Maxwell-Cremona lifting, the paper's LP, or lift then LP", "auto")
       .option("--objective", "paper|margin", "LP objective", "paper")
+      .option("--roi", "x,y,z", "LOD: also store roi keys (geodesic distance to these points)", std::nullopt, true)
+      .option("--subdiv", "K", "LOD: Loop-subdivide the input K times (OpenSubdiv, limit surface) and bake that;\n"
+              "stores limit-curvature keys (lod --key subdiv); .obj input only", "0")
       .flag("--repair", "split non-manifold vertices/edges, drop duplicate faces, fix orientation")
       .flag("--force", "overwrite OUT if it exists")
       .flag("--json", "print one JSON object on stdout");
@@ -98,6 +102,12 @@ int cmd_bake(const std::vector<std::string>& argv) {
   else if (objective == "margin") opt.objective = rtm::LpObjective::margin;
   else throw cli::UsageError{"bake: --objective must be paper or margin"};
 
+  std::vector<rtm::Vec3> roi;
+  if (args.has("--roi")) roi = parse_roi_points(args.all("--roi"), "bake");
+  const double subdiv = args.number("--subdiv");
+  if (!(subdiv >= 0 && subdiv <= 6) || subdiv != std::floor(subdiv))
+    throw cli::UsageError{"bake: --subdiv must be an integer in [0, 6]"};
+
   const auto t0 = std::chrono::steady_clock::now();
   auto scene = rtm::load_source(in);
   if (!scene) throw cli::Failure{scene.error().message};
@@ -108,6 +118,7 @@ int cmd_bake(const std::vector<std::string>& argv) {
   std::vector<rtm::BakedMesh> baked;
   std::size_t n_charts = 0, vertices = 0, triangles = 0, exact = 0, splits = 0, repaired = 0;
   rtm::BakeTimings timings;
+  double lod_s = 0;
   for (std::size_t p = 0; p < scene->primitives.size(); ++p) {
     rtm::SourcePrimitive& prim = scene->primitives[p];
     rtm::Mesh mesh = rtm::welded_mesh(prim);
@@ -127,6 +138,19 @@ int cmd_bake(const std::vector<std::string>& argv) {
         ++repaired;
       }
     }
+    std::vector<float> subdiv_keys;
+    if (subdiv > 0) {
+      if (prim.gltf_mesh >= 0)
+        throw cli::Failure{in.string() + ": " + prim.name + ": --subdiv is supported for .obj input only (it adds vertices)"};
+      auto r = rtm::loop_subdivide(mesh, int(subdiv));
+      if (!r) throw cli::Failure{in.string() + ": " + prim.name + ": " + r.error().message};
+      // The refined limit mesh replaces the primitive (new attribute vertices).
+      prim.mesh = r->mesh;
+      prim.weld.resize(prim.mesh.positions.size());
+      for (std::size_t v = 0; v < prim.weld.size(); ++v) prim.weld[v] = std::uint32_t(v);
+      mesh = r->mesh;
+      subdiv_keys = std::move(r->keys);
+    }
     Progress progress(!json, "baking " + prim.name);
     opt.progress = [&](double f) { progress(f); };
     auto b = rtm::bake_mesh(mesh, opt);
@@ -135,6 +159,21 @@ int cmd_bake(const std::vector<std::string>& argv) {
       if (!args.flag_set("--repair") && !rtm::check_manifold(mesh, true)) msg += " (try --repair)";
       throw cli::Failure{in.string() + ": " + prim.name + ": " + msg};
     }
+    // LOD keys (lod.h), made crack-free for this bake's charts.
+    const auto tk = std::chrono::steady_clock::now();
+    b->lod_curvature = rtm::curvature_keys(mesh);
+    rtm::protect_keys(*b, b->lod_curvature);
+    if (!roi.empty()) {
+      auto k = rtm::roi_keys(mesh, roi);
+      if (!k) throw cli::Failure{k.error().message};
+      b->lod_roi = std::move(k.value());
+      rtm::protect_keys(*b, b->lod_roi);
+    }
+    if (!subdiv_keys.empty()) {
+      b->lod_subdiv = std::move(subdiv_keys);
+      rtm::protect_keys(*b, b->lod_subdiv);
+    }
+    lod_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - tk).count();
     n_charts += b->charts.size();
     exact += b->charts.size();  // bake_mesh returns only verified charts
     splits += b->splits;
@@ -158,7 +197,7 @@ int cmd_bake(const std::vector<std::string>& argv) {
                      {"seconds", seconds},
                      {"stages", {{"charts", timings.charts}, {"parameterization", timings.parameterization},
                                  {"weights", timings.weights}, {"verification", timings.verification},
-                                 {"writing", write_s}}},
+                                 {"lod_keys", lod_s}, {"writing", write_s}}},
                      {"output", out.string()}});
   } else {
     std::printf("%s: %zu primitive(s), %zu vertices, %zu triangles, %zu charts, all verified exact (%.2f s)\n",

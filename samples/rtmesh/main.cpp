@@ -19,6 +19,7 @@ const Command kCommands[] = {
     {"bake", "mesh (.obj/.gltf/.glb) -> verified glTF asset with per-chart uv and weights", cmd_bake},
     {"verify", "rebuild every chart of an asset from its stored values and compare", cmd_verify},
     {"info", "summary of a baked asset", cmd_info},
+    {"lod", "one level of detail of an asset (curvature/roi/subdiv keys) -> OBJ", cmd_lod},
     {"bench", "rebuild timings of a baked asset vs a CGAL baseline in the same run", cmd_bench},
     {"regularize", "weights that make a 2D triangulation regular (LP or lifting), verified", cmd_regularize},
 };

@@ -58,6 +58,11 @@ struct BakedMesh {
   std::vector<std::uint32_t> face_chart;  ///< per mesh face
   BakeTimings timings;
   std::size_t splits = 0;  ///< charts split for crowding or failed verification
+  /// Per-vertex LOD keys (lod.h; one per mesh vertex, in [0,1], empty = none):
+  /// curvature (written by `rtmesh bake`, computed at load when absent), distance
+  /// to the bake's regions of interest (`bake --roi`), and the limit-surface
+  /// curvature of a Loop-subdivided cage (`bake --subdiv K`).
+  std::vector<float> lod_curvature, lod_roi, lod_subdiv;
 };
 
 /// Bakes a mesh that passes check_manifold(mesh, true): edge-manifold and

@@ -1,0 +1,155 @@
+// rtmesh lod — one level of detail of a baked asset (paper §V.B, issue 4).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "cli.h"
+#include "commands.h"
+#include "rt_mesh/asset.h"
+#include "rt_mesh/lod.h"
+#include "rt_mesh/select.h"
+
+namespace {
+
+/// "x,y,z" (or "x y z") -> a finite point.
+rtm::Vec3 parse_point(const std::string& s, const std::string& what) {
+  std::string t = s;
+  for (char& c : t)
+    if (c == ',') c = ' ';
+  std::istringstream in(t);
+  rtm::Vec3 p;
+  std::string rest;
+  if (!(in >> p.x >> p.y >> p.z) || (in >> rest) || !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+    throw cli::UsageError{what + ": '" + s + "' is not a point x,y,z"};
+  return p;
+}
+
+}  // namespace
+
+std::vector<rtm::Vec3> parse_roi_points(const std::vector<std::string>& values, const std::string& command) {
+  std::vector<rtm::Vec3> points;
+  for (const std::string& v : values) points.push_back(parse_point(v, command + ": --roi"));
+  return points;
+}
+
+int cmd_lod(const std::vector<std::string>& argv) {
+  cli::Args args("lod",
+                 "rtmesh lod ASSET (--level L | --target-vertices N) [--key curvature|roi|subdiv] [--roi x,y,z ...] "
+                 "-o OUT.obj [--json]",
+                 "Selects the kept vertices of a baked asset for a level of detail (per-vertex keys: kept iff\n"
+                 "key >= 1 - L; chart corners always kept), rebuilds each chart's regular triangulation from its\n"
+                 "stored uv and weights, and writes the mesh as OBJ with every vertex in asset order.");
+  args.positional("ASSET", "a baked .gltf/.glb")
+      .option("--level", "L", "level in [0,1]: 1 = full detail, about a fraction L of the vertices kept")
+      .option("--target-vertices", "N", "choose the smallest level that keeps at least N vertices")
+      .option("--key", "curvature|roi|subdiv", "which per-vertex keys: stored in the asset, or roi from --roi",
+              "curvature")
+      .option("--roi", "x,y,z", "control points of the region of interest (geodesic distance keys)", std::nullopt,
+              true)
+      .option("-o", "OUT.obj", "output mesh")
+      .flag("--force", "overwrite OUT if it exists")
+      .flag("--json", "print one JSON object on stdout");
+  if (!args.parse(argv)) return 0;
+  const std::filesystem::path out = args.get("-o");
+  if (out.empty()) throw cli::UsageError{"lod: -o OUT.obj is required"};
+  if (args.has("--level") == args.has("--target-vertices"))
+    throw cli::UsageError{"lod: give exactly one of --level L and --target-vertices N"};
+  double level_arg = 1;
+  if (args.has("--level")) {
+    level_arg = args.number("--level");
+    if (!(level_arg >= 0 && level_arg <= 1)) throw cli::UsageError{"lod: --level must be in [0, 1]"};
+  }
+  double target_arg = 0;
+  if (args.has("--target-vertices")) {
+    target_arg = args.number("--target-vertices");
+    if (!(target_arg >= 0) || target_arg != std::floor(target_arg))
+      throw cli::UsageError{"lod: --target-vertices must be a non-negative integer"};
+  }
+  const std::string key = args.get("--key");
+  if (key != "curvature" && key != "roi" && key != "subdiv")
+    throw cli::UsageError{"lod: --key must be curvature, roi or subdiv"};
+  std::vector<rtm::Vec3> roi;
+  if (args.has("--roi")) {
+    roi = parse_roi_points(args.all("--roi"), "lod");
+    if (key != "roi") throw cli::UsageError{"lod: --roi needs --key roi"};
+  }
+  if (std::filesystem::exists(out) && !args.flag_set("--force"))
+    throw cli::Failure{out.string() + ": exists (use --force to overwrite)"};
+
+  const auto t0 = std::chrono::steady_clock::now();
+  auto asset = rtm::load_asset(args.get("ASSET"));
+  if (!asset) throw cli::Failure{asset.error().message};
+  const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  rtm::Mesh all;
+  std::size_t kept_total = 0, rebuilt = 0, charts = 0;
+  double select_s = 0, rebuild_s = 0;
+  float level_used = float(level_arg);
+  for (const rtm::AssetPrimitive& p : asset->primitives) {
+    const rtm::BakedMesh& b = p.baked;
+    rtm::LodKeys keys;
+    if (key == "curvature") {
+      keys = b.lod_curvature;
+    } else if (key == "subdiv") {
+      if (b.lod_subdiv.empty())
+        throw cli::Failure{args.get("ASSET") + ": " + p.source.name +
+                           ": no subdiv keys (bake a coarse cage with rtmesh bake --subdiv K)"};
+      keys = b.lod_subdiv;
+    } else if (!roi.empty()) {
+      auto k = rtm::roi_keys(rtm::welded_mesh(p.source), roi);
+      if (!k) throw cli::Failure{k.error().message};
+      keys = std::move(k.value());
+      rtm::protect_keys(b, keys);
+    } else {
+      if (b.lod_roi.empty())
+        throw cli::Failure{args.get("ASSET") + ": " + p.source.name +
+                           ": no roi keys stored (give --roi x,y,z or bake with --roi)"};
+      keys = b.lod_roi;
+    }
+    const auto ts = std::chrono::steady_clock::now();
+    float level = float(level_arg);
+    if (args.has("--target-vertices")) {
+      // Split a total target over primitives by their vertex share.
+      const double share = asset->primitives.size() == 1
+                               ? 1.0
+                               : double(p.source.mesh.positions.size()) / double([&] {
+                                   std::size_t n = 0;
+                                   for (const auto& q : asset->primitives) n += q.source.mesh.positions.size();
+                                   return n;
+                                 }());
+      level = rtm::level_for_vertex_count(b, keys, std::size_t(std::llround(target_arg * share)));
+    }
+    level_used = level;
+    const auto kept = rtm::lod_kept_vertices(b, keys, level);
+    const auto tr = std::chrono::steady_clock::now();
+    rtm::ChartRebuilder rebuilder(b);
+    const std::vector<rtm::Tri>& tris = rebuilder.rebuild(kept);
+    const auto te = std::chrono::steady_clock::now();
+    select_s += std::chrono::duration<double>(tr - ts).count();
+    rebuild_s += std::chrono::duration<double>(te - tr).count();
+    kept_total += rtm::kept_count(b, kept);
+    rebuilt += rebuilder.last_rebuilt_charts();
+    charts += b.charts.size();
+    const auto offset = std::uint32_t(all.positions.size());
+    all.positions.insert(all.positions.end(), p.source.mesh.positions.begin(), p.source.mesh.positions.end());
+    for (rtm::Tri t : tris) {
+      for (auto& v : t) v += offset;
+      all.triangles.push_back(t);
+    }
+  }
+  if (auto s = rtm::save_obj(out, all); !s) throw cli::Failure{s.error().message};
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (args.flag_set("--json")) {
+    cli::print_json({{"vertices", kept_total}, {"triangles", all.triangles.size()}, {"charts", charts},
+                     {"charts_rebuilt", rebuilt}, {"level", level_used}, {"key", key}, {"seconds", seconds},
+                     {"stages", {{"load", load_s}, {"select", select_s}, {"rebuild", rebuild_s}}},
+                     {"output", out.string()}});
+  } else {
+    std::printf("%s: level %.6g (%s keys): %zu vertices kept, %zu triangles, %zu charts rebuilt (%.3f s)\n",
+                out.string().c_str(), double(level_used), key.c_str(), kept_total, all.triangles.size(), rebuilt,
+                seconds);
+  }
+  return 0;
+}
