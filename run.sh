@@ -43,7 +43,7 @@ install_validator() {
   fi
   mkdir -p "$prefix"
   echo "run.sh: installing gltf-validator (npm) into $prefix" >&2
-  npm install --prefix "$prefix" --no-audit --no-fund --silent gltf-validator@2 >&2
+  npm install --prefix "$prefix" --no-audit --no-fund --loglevel=error gltf-validator@2.0.0-dev.3.10 >&2
 }
 
 build() {
