@@ -76,6 +76,37 @@ std::vector<std::uint32_t> find_corners(const Mesh& mesh, const std::vector<std:
     if (closed && loop.size() >= 3)
       for (int k = 0; k < 3; ++k) corner.insert(loop[loop.size() * std::size_t(k) / 3]);
   }
+  // Every boundary loop of the mesh (a hole, an open rim) keeps at least
+  // three vertices, so no hole closes up at coarse levels: add evenly spaced
+  // ones to loops with fewer corners.
+  {
+    std::unordered_map<std::uint32_t, std::uint32_t> rim_next;
+    for (const auto& [k, fs] : edge_faces) {
+      if (fs.size() != 1) continue;
+      const Tri& t = mesh.triangles[fs[0]];
+      const std::uint32_t a = std::uint32_t(k >> 32), b = std::uint32_t(k);
+      // Orient along the face: the face holds a->b or b->a.
+      bool ab = false;
+      for (int e = 0; e < 3; ++e) ab |= t[e] == a && t[(e + 1) % 3] == b;
+      rim_next[ab ? a : b] = ab ? b : a;
+    }
+    std::unordered_set<std::uint32_t> seen;
+    for (const auto& [v0, n0] : rim_next) {
+      if (seen.count(v0)) continue;
+      std::vector<std::uint32_t> loop;
+      for (std::uint32_t v = v0; !seen.count(v);) {
+        seen.insert(v);
+        loop.push_back(v);
+        auto it = rim_next.find(v);
+        if (it == rim_next.end()) break;
+        v = it->second;
+      }
+      std::size_t have = 0;
+      for (std::uint32_t v : loop) have += corner.count(v);
+      if (have < 3 && loop.size() >= 3)
+        for (int k = 0; k < 3; ++k) corner.insert(loop[loop.size() * std::size_t(k) / 3]);
+    }
+  }
   // Every chart keeps at least three boundary vertices: split its longest
   // run between corners until it has three. A curve is shared by both of its
   // charts, so the added corner is kept on both sides.
