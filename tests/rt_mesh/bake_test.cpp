@@ -114,3 +114,18 @@ TEST(Charts, NonManifoldEdgeIsNamed) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Bake, ClampedCotangentParameterizationVerifies) {
+  for (const char* name : {"bunny.obj", "armadillo.obj"}) {
+    const rtm::Mesh mesh = load(name);
+    rtm::BakeOptions opt;
+    opt.parameterization = rtm::EdgeWeighting::cotan_clamped;
+    auto b = rtm::bake_mesh(mesh, opt);
+    ASSERT_TRUE(b.ok()) << name << ": " << b.error().message;
+    expect_baked_exactly(mesh, *b);
+  }
+}
+
+}  // namespace
