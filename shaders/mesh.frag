@@ -5,6 +5,8 @@ layout(push_constant) uniform Push {
   mat4 view_proj;
   vec4 light_dir_t;
   vec4 params;        // x: 1 = chart colors, y: 1 = wireframe overlay
+  vec4 back_color;    // a > 0.5: back faces in flat rgb — seen through a crack
+                      // in a closed, consistently oriented mesh (crack test)
 } pc;
 layout(location = 0) out vec4 out_color;
 
@@ -17,6 +19,10 @@ void main() {
   // params.y: wireframe overlay pass (VK_POLYGON_MODE_LINE pipeline) draws dark lines.
   if (pc.params.y > 0.5) {
     out_color = vec4(0.06, 0.06, 0.08, 1.0);
+    return;
+  }
+  if (!gl_FrontFacing && pc.back_color.a > 0.5) {
+    out_color = vec4(pc.back_color.rgb, 1.0);
     return;
   }
   vec3 n = normalize(v_normal);

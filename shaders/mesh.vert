@@ -12,6 +12,7 @@ layout(push_constant) uniform Push {
   mat4 view_proj;
   vec4 light_dir_t;   // xyz light direction, w morph t
   vec4 params;        // x: 1 = chart colors, y: 1 = wireframe overlay (mesh.frag)
+  vec4 back_color;    // a > 0.5: back faces in flat rgb (mesh.frag)
 } pc;
 
 layout(location = 0) out vec3 v_normal;

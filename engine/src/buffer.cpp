@@ -101,7 +101,11 @@ void Buffer::reset() {
 void Buffer::write(const void* data, std::size_t bytes, std::size_t offset) {
   assert(mapped_ && offset + bytes <= size_);
   std::memcpy(static_cast<char*>(mapped_) + offset, data, bytes);
-  if (!coherent_) {
+  flush();
+}
+
+void Buffer::flush() {
+  if (!coherent_ && memory_) {
     VkMappedMemoryRange range{};
     range.sType = VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE;
     range.memory = memory_;

@@ -55,7 +55,11 @@ Status Device::wait_slot(PerFrame& f) {
 
 Result<VkCommandBuffer> Device::begin_frame() {
   assert(!recording_ && "begin_frame() twice without end_frame()");
-  ++frame_number_;
+  {
+    // retire() reads frame_number_ (through current()) from any thread.
+    std::lock_guard lock(deletion_mutex_);
+    ++frame_number_;
+  }
   PerFrame& f = current();
   if (Status s = wait_slot(f); !s) return s.error();
   {
@@ -99,6 +103,16 @@ Status Device::wait(FrameTicket ticket) {
   // A slot reused by a later frame was waited for before the reuse.
   if (f.submitted != ticket) return {};
   return wait_slot(f);
+}
+
+bool Device::is_complete(FrameTicket ticket) {
+  if (ticket == 0) return true;
+  if (ticket > frame_number_ || (ticket == frame_number_ && recording_)) return false;
+  PerFrame& f = frames_[ticket % kFramesInFlight];
+  if (f.submitted != ticket || !f.pending) return true;
+  if (vkGetFenceStatus(device_, f.fence) != VK_SUCCESS) return false;
+  f.pending = false;
+  return true;
 }
 
 Status Device::wait_idle() {

@@ -1,4 +1,4 @@
-// PNG output through stb_image_write; the one translation unit with its implementation.
+// PNG output and input through stb_image_write / stb_image; the one translation unit with their implementations.
 #include "engine/target.h"
 
 #if defined(__GNUC__)
@@ -11,6 +11,9 @@
 #endif
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb/stb_image_write.h>
+#define STBI_ONLY_PNG
+#define STB_IMAGE_IMPLEMENTATION
+#include <stb/stb_image.h>
 #if defined(__GNUC__)
 #pragma GCC diagnostic pop
 #endif
@@ -26,6 +29,18 @@ Status write_png(const CpuImage& image, const std::string& path) {
                       image.rgba.data(), stride))
     return make_error("write_png: cannot write " + path);
   return {};
+}
+
+Result<CpuImage> read_png(const std::string& path) {
+  int w = 0, h = 0, n = 0;
+  stbi_uc* data = stbi_load(path.c_str(), &w, &h, &n, 4);
+  if (!data) return make_error("read_png: " + path + ": " + (stbi_failure_reason() ? stbi_failure_reason() : "cannot read"));
+  CpuImage img;
+  img.width = static_cast<uint32_t>(w);
+  img.height = static_cast<uint32_t>(h);
+  img.rgba.assign(data, data + static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
+  stbi_image_free(data);
+  return img;
 }
 
 }  // namespace rtm::engine

@@ -28,6 +28,13 @@ Result<OffscreenTarget> Renderer::create_target(uint32_t width, uint32_t height)
 
 Result<DrawResult> Renderer::draw_indexed(OffscreenTarget& target, const GpuMesh& mesh, const DrawParams& params) {
   if (!mesh.vertices || !mesh.indices) return make_error("draw_indexed: mesh has no buffers");
+  const MeshDraw one{mesh.vertices.vk(), mesh.indices.vk(), mesh.index_count, params.morph_t};
+  return draw(target, std::span<const MeshDraw>(&one, 1), params);
+}
+
+Result<DrawResult> Renderer::draw(OffscreenTarget& target, std::span<const MeshDraw> meshes, const DrawParams& params) {
+  for (const MeshDraw& m : meshes)
+    if (!m.vertices || !m.indices) return make_error("draw: a mesh has no buffers");
   auto begun = device_.begin_frame();
   if (!begun) return begun.error();
   VkCommandBuffer cmd = *begun;
@@ -52,16 +59,18 @@ Result<DrawResult> Renderer::draw_indexed(OffscreenTarget& target, const GpuMesh
   vkCmdSetScissor(cmd, 0, 1, &scissor);
 
   DrawResult result;
-  if (mesh.index_count > 0) {
+  const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+  for (const MeshDraw& mesh : meshes) {
+    if (mesh.index_count == 0) continue;
     MeshPushConstants push;
     push.view_proj = params.view_proj;
-    push.light_dir_t = glm::vec4(params.light_dir, params.morph_t);
+    push.light_dir_t = glm::vec4(params.light_dir, mesh.morph_t);
     push.params = glm::vec4(params.chart_colors ? 1.0f : 0.0f, 0.0f, 0.0f, 0.0f);
-    const VkShaderStageFlags stages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
-    VkBuffer vb = mesh.vertices.vk();
+    push.back_color = params.back_face_color;
+    VkBuffer vb = mesh.vertices;
     VkDeviceSize offset = 0;
     vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
-    vkCmdBindIndexBuffer(cmd, mesh.indices.vk(), 0, VK_INDEX_TYPE_UINT32);
+    vkCmdBindIndexBuffer(cmd, mesh.indices, 0, VK_INDEX_TYPE_UINT32);
 
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fill_.vk());
     vkCmdPushConstants(cmd, fill_.layout(), stages, 0, sizeof(push), &push);

@@ -209,7 +209,7 @@ float level_for_vertex_count(const BakedMesh& baked, std::span<const float> keys
     while (level < 1.0f && 1.0f - level > k[i]) level = std::nextafter(level, 2.0f);
     return level;
   };
-  auto count = [&](float level) { return kept_count(baked, lod_kept_vertices(baked, keys, level)); };
+  auto count = [&](float level) { return kept_count(baked, kept_vertices(baked, keys, level)); };
   if (count(0.0f) >= target || k.empty()) return 0.0f;
   // The count grows with i (kept sets are nested): binary search the first i reaching the target.
   std::size_t lo = 0, hi = k.size() - 1;
@@ -275,11 +275,6 @@ std::size_t drop_outside_hull(const BakedMesh& baked, std::vector<std::uint8_t>&
   return dropped;
 }
 
-std::vector<std::uint8_t> lod_kept_vertices(const BakedMesh& baked, std::span<const float> keys, float level) {
-  std::vector<std::uint8_t> kept = kept_vertices(baked, keys, level);
-  drop_outside_hull(baked, kept);
-  return kept;
-}
 
 std::size_t kept_count(const BakedMesh& baked, std::span<const std::uint8_t> kept) {
   const auto held = held_vertices(baked, kept.size());
@@ -374,7 +369,7 @@ ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<cons
   std::unordered_map<std::uint64_t, int> count;
   std::unordered_map<std::uint32_t, std::uint32_t> local;
   for (float level : grid) {
-    std::vector<std::uint8_t> kept = lod_kept_vertices(baked, keys, level);
+    std::vector<std::uint8_t> kept = kept_vertices(baked, keys, level);
     const float raised_key = std::clamp(1.0f - std::clamp(level, 0.0f, 1.0f), 0.0f, 1.0f);
     for (std::uint32_t c = 0; c < baked.charts.size(); ++c) {
       const BakedChart& ch = baked.charts[c];

@@ -1,6 +1,8 @@
 // Kept-vertex selection and incremental per-chart rebuild.
 #include "rt_mesh/select.h"
 
+#include "rt_mesh/lod.h"
+
 #include <algorithm>
 
 namespace rtm {
@@ -12,6 +14,7 @@ std::vector<std::uint8_t> kept_vertices(const BakedMesh& baked, std::span<const 
   for (std::size_t v = 0; v < keys.size(); ++v) kept[v] = level >= 1.0f || keys[v] >= threshold;
   for (std::uint32_t c : baked.corners)
     if (c < kept.size()) kept[c] = 1;
+  drop_outside_hull(baked, kept);
   return kept;
 }
 

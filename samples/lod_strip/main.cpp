@@ -196,7 +196,7 @@ int main(int argc, char** argv) {
       p.chart_colors = true, p.wireframe = false;
     } else {
       const float level = float(levels[panel - 1]);
-      const auto kept = lod_kept_vertices(*baked, keys, level);
+      const auto kept = kept_vertices(*baked, keys, level);
       const auto& tris = rebuilder.rebuild(kept);
       for (const Tri& t : tris) idx.insert(idx.end(), {t[0], t[1], t[2]});
       p.chart_colors = false, p.wireframe = true;

@@ -122,7 +122,7 @@ int cmd_lod(const std::vector<std::string>& argv) {
       level = rtm::level_for_vertex_count(b, keys, std::size_t(std::llround(target_arg * share)));
     }
     level_used = level;
-    const auto kept = rtm::lod_kept_vertices(b, keys, level);
+    const auto kept = rtm::kept_vertices(b, keys, level);
     const auto tr = std::chrono::steady_clock::now();
     rtm::ChartRebuilder rebuilder(b);
     const std::vector<rtm::Tri>& tris = rebuilder.rebuild(kept);

@@ -20,6 +20,7 @@ const Command kCommands[] = {
     {"verify", "rebuild every chart of an asset from its stored values and compare", cmd_verify},
     {"info", "summary of a baked asset", cmd_info},
     {"lod", "one level of detail of an asset (curvature/roi/subdiv keys) -> OBJ", cmd_lod},
+    {"render", "one offscreen frame of an asset at a LOD level and morph t -> PNG (Vulkan)", cmd_render},
     {"bench", "rebuild timings of a baked asset vs a CGAL baseline in the same run", cmd_bench},
     {"regularize", "weights that make a 2D triangulation regular (LP or lifting), verified", cmd_regularize},
 };

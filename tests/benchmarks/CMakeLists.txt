@@ -24,3 +24,9 @@ if(TARGET meshoptimizer::meshoptimizer)
 else()
   message(STATUS "meshoptimizer not found: lod_bench not built")
 endif()
+
+# engine_bench: RT mesh instance vs static indexed draw (frame time ratio) and
+# frames from a selection change until shown, on the headless device. Pass
+# baked assets: engine_bench armadillo.gltf dragon.gltf
+add_executable(engine_bench engine_bench.cpp)
+target_link_libraries(engine_bench PRIVATE rtmesh::engine rtmesh_warnings)

@@ -237,7 +237,7 @@ Prepared prepare(const std::string& file) {
 
 std::vector<Tri> rebuild_level(const Prepared& p, const rtm::LodKeys& keys, float level) {
   rtm::ChartRebuilder r(p.baked);
-  return r.rebuild(rtm::lod_kept_vertices(p.baked, keys, level));
+  return r.rebuild(rtm::kept_vertices(p.baked, keys, level));
 }
 
 std::vector<Tri> simplify(const Prepared& p, std::size_t triangles) {
@@ -286,14 +286,14 @@ void BM_RebuildIncremental(benchmark::State& state, std::size_t mesh, float leve
   // Alternating between `level` and level + 0.01: only changed charts rebuild.
   const Prepared& p = (*g_prepared)[mesh];
   rtm::ChartRebuilder r(p.baked);
-  const auto a = rtm::lod_kept_vertices(p.baked, p.curvature, level);
-  const auto b = rtm::lod_kept_vertices(p.baked, p.curvature, level + 0.01f);
+  const auto a = rtm::kept_vertices(p.baked, p.curvature, level);
+  const auto b = rtm::kept_vertices(p.baked, p.curvature, level + 0.01f);
   bool flip = false;
   for (auto _ : state) benchmark::DoNotOptimize(r.rebuild((flip = !flip) ? a : b).size());
 }
 void BM_Select(benchmark::State& state, std::size_t mesh, float level) {
   const Prepared& p = (*g_prepared)[mesh];
-  for (auto _ : state) benchmark::DoNotOptimize(rtm::lod_kept_vertices(p.baked, p.curvature, level));
+  for (auto _ : state) benchmark::DoNotOptimize(rtm::kept_vertices(p.baked, p.curvature, level));
 }
 void BM_MeshoptSimplify(benchmark::State& state, std::size_t mesh, float level) {
   const Prepared& p = (*g_prepared)[mesh];

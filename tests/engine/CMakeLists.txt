@@ -3,7 +3,10 @@ rtmesh_test(engine_test
   context_test.cpp
   render_test.cpp
   external_test.cpp
+  rt_mesh_instance_test.cpp
+  rt_frame_test.cpp
   LIBS rtmesh::engine)
 # Frames the tests write (PNG), inside the build folder.
-target_compile_definitions(engine_test PRIVATE RTMESH_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
+target_compile_definitions(engine_test PRIVATE RTMESH_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output"
+  RTMESH_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden")
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/output)

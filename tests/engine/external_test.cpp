@@ -12,6 +12,8 @@
 #include "engine/device.h"
 #include "engine/mesh.h"
 #include "engine/renderer.h"
+#include "engine/rt_mesh_instance.h"
+#include "rt_scene.h"
 #include "test_scene.h"
 
 namespace rtm::engine {
@@ -156,6 +158,22 @@ TEST(External, HostOwnedInstanceAndDevice) {
       EXPECT_FALSE(test::near_color(img->pixel(128, 128), bg));
       EXPECT_TRUE(test::near_color(img->pixel(0, 0), bg));
       EXPECT_TRUE(test::near_color(img->pixel(255, 255), bg));
+
+      // An RT mesh instance on the host's device: worker rebuild, swap, draw.
+      auto prim = test::baked_primitive("spot.obj");
+      ASSERT_TRUE(prim.ok()) << prim.error().message;
+      auto inst = RtMeshInstance::create(**dev, std::move(prim).value(), {Selection{0.4f, 0.0f}});
+      ASSERT_TRUE(inst.ok()) << inst.error().message;
+      const uint64_t id = (*inst)->post({0.2f, 0.0f});
+      ASSERT_TRUE((*inst)->wait_shown(id).ok());
+      p.view_proj = test::fit_camera((*inst)->center(), (*inst)->radius(), {0.5f, 0.2f, 1.0f});
+      auto drawn2 = draw_instance(**ren, *target, **inst, p);
+      ASSERT_TRUE(drawn2.ok()) << drawn2.error().message;
+      auto img2 = (*ren)->read_back(*target);
+      ASSERT_TRUE(img2.ok()) << img2.error().message;
+      ASSERT_TRUE(write_png(*img2, test::output_path("external_device_rt_mesh.png")).ok());
+      EXPECT_FALSE(test::near_color(img2->pixel(128, 128), bg));
+      EXPECT_TRUE(test::near_color(img2->pixel(0, 0), bg));
     }
     EXPECT_EQ((*ctx)->debug_messages().count(), 0u) << (*ctx)->debug_messages().to_string();
   }  // engine gone: the host's handles must still be valid

@@ -143,7 +143,7 @@ TEST_P(LodMesh, CrackFreeAtEveryLevelForBothKeys) {
     std::vector<std::uint8_t> last_kept;
     for (float level : kLevels) {
       SCOPED_TRACE("L = " + std::to_string(level));
-      const auto kept = rtm::lod_kept_vertices(*baked, k, level);
+      const auto kept = rtm::kept_vertices(*baked, k, level);
       if (!last_kept.empty()) {
         for (std::size_t v = 0; v < kept.size(); ++v) {
           ASSERT_LE(last_kept[v], kept[v]) << "kept sets not nested";
@@ -199,12 +199,12 @@ TEST(LodKeys, RankKeysKeepAFractionAndTargetCountsAreExact) {
   }
   for (std::size_t target : {std::size_t(0), baked->corners.size() + 1, std::size_t(500), std::size_t(1000), n}) {
     const float level = rtm::level_for_vertex_count(*baked, k, target);
-    const std::size_t got = rtm::kept_count(*baked, rtm::lod_kept_vertices(*baked, k, level));
+    const std::size_t got = rtm::kept_count(*baked, rtm::kept_vertices(*baked, k, level));
     EXPECT_GE(got, std::min(target, n)) << "target " << target << " level " << level;
     EXPECT_LE(got, std::max(target, baked->corners.size()) + 2) << "target " << target << " level " << level;
     if (level > 0) {
       const float less = level - 0x1p-24f;  // the next level down on the keys' grid
-      EXPECT_LT(rtm::kept_count(*baked, rtm::lod_kept_vertices(*baked, k, less)), target) << "not the smallest level";
+      EXPECT_LT(rtm::kept_count(*baked, rtm::kept_vertices(*baked, k, less)), target) << "not the smallest level";
     }
   }
 }
@@ -285,7 +285,7 @@ TEST(LodSubdiv, LoopRefinementReachesBeyondTheCage) {
   rtm::ChartRebuilder rebuilder(*baked);
   std::size_t last = 0;
   for (float level : {0.1f, 0.25f, 0.5f, 1.0f}) {
-    const auto& tris = rebuilder.rebuild(rtm::lod_kept_vertices(*baked, r->keys, level));
+    const auto& tris = rebuilder.rebuild(rtm::kept_vertices(*baked, r->keys, level));
     const Topology lt = topology(tris);
     EXPECT_TRUE(lt.edge_manifold) << lt.problem;
     EXPECT_EQ(lt.boundary_edges, 0u);

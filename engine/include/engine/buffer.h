@@ -45,6 +45,10 @@ class Buffer {
   /// Copies bytes into a mapped buffer and flushes them if the memory is not
   /// coherent. Precondition: mapped(), offset + bytes <= size().
   void write(const void* data, std::size_t bytes, std::size_t offset = 0);
+  /// Makes CPU writes made through mapped() visible to the device on
+  /// non-coherent memory (no-op on coherent memory). Any thread that owns the
+  /// buffer's contents at the time.
+  void flush();
   /// Makes GPU writes visible to mapped() reads on non-coherent memory; call
   /// after the frame that wrote it has completed (Device::wait).
   void invalidate();

@@ -66,6 +66,11 @@ class Device {
   Result<FrameTicket> end_frame();
   /// Blocks until the frame with this ticket has completed on the GPU.
   Status wait(FrameTicket ticket);
+  /// Non-blocking: true when the frame with this ticket has completed (its
+  /// fence signalled, or its slot was reused, which waited for it). 0 = no
+  /// frame: true. A ticket not yet submitted: false. Fences signal in
+  /// submission order on the one queue, so every earlier frame is done too.
+  bool is_complete(FrameTicket ticket);
   /// Waits for every frame in flight and destroys every retired object.
   Status wait_idle();
   bool in_frame() const { return recording_; }

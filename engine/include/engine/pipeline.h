@@ -36,8 +36,9 @@ struct MeshPushConstants {
   glm::mat4 view_proj{1.0f};
   glm::vec4 light_dir_t{0.0f, 0.0f, -1.0f, 0.0f};  // xyz: direction the light travels, w: morph t
   glm::vec4 params{0.0f};  // x: 1 = chart colors, y: 1 = wireframe overlay color
+  glm::vec4 back_color{0.0f};  // a > 0.5: back faces drawn in flat rgb (crack probe)
 };
-static_assert(sizeof(MeshPushConstants) == 96, "push block is 96 bytes in GLSL std430");
+static_assert(sizeof(MeshPushConstants) == 112, "push block is 112 bytes in GLSL std430");
 
 struct MeshPipelineCreateInfo {
   /// Folder holding mesh.vert.spv and mesh.frag.spv; empty = the build's

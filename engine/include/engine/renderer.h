@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 
 #include <glm/glm.hpp>
@@ -35,6 +36,18 @@ struct DrawParams {
   glm::vec4 clear_color{0.08f, 0.09f, 0.11f, 1.0f};
   bool chart_colors = false;  // color by chart id instead of one base color
   bool wireframe = false;     // dark edge overlay; skipped (see DrawResult) without fillModeNonSolid
+  /// a > 0.5: back faces are drawn in this flat rgb. With the clear color, a
+  /// crack in a closed, consistently oriented mesh shows as background.
+  glm::vec4 back_face_color{0.0f};
+};
+
+/// The buffers of one indexed draw, not owned (a GpuMesh, or an RT mesh
+/// instance's shown index buffer). uint32 indices, MeshVertex vertices.
+struct MeshDraw {
+  VkBuffer vertices = VK_NULL_HANDLE;
+  VkBuffer indices = VK_NULL_HANDLE;
+  uint32_t index_count = 0;
+  float morph_t = 0.0f;  // this draw's morph t (the t its connectivity was built for)
 };
 
 struct DrawResult {
@@ -54,6 +67,10 @@ class Renderer {
   /// Renders `mesh` (all of its index_count indices) into `target`.
   /// Precondition: no Device frame is open.
   Result<DrawResult> draw_indexed(OffscreenTarget& target, const GpuMesh& mesh, const DrawParams& params);
+  /// One frame drawing several meshes (buffers owned elsewhere; they must
+  /// stay alive until the frame completes: retire them through the Device).
+  /// Each draw uses its own MeshDraw::morph_t; params.morph_t is ignored.
+  Result<DrawResult> draw(OffscreenTarget& target, std::span<const MeshDraw> meshes, const DrawParams& params);
 
   /// Waits for the last frame drawn into `target` and returns its pixels.
   Result<CpuImage> read_back(OffscreenTarget& target);

@@ -39,6 +39,9 @@ struct CpuImage {
 /// Writes an RGBA PNG (stb_image_write). Fails on an empty image or an
 /// unwritable path.
 Status write_png(const CpuImage& image, const std::string& path);
+/// Reads a PNG as RGBA8 (any channel count is expanded). Fails with the path
+/// and stb_image's reason.
+Result<CpuImage> read_png(const std::string& path);
 
 /// A render pass for (kColorFormat, kDepthFormat): clears both, stores color
 /// and leaves it in TRANSFER_SRC_OPTIMAL for the readback copy. Every

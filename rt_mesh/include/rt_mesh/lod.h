@@ -91,22 +91,13 @@ bool subdiv_available();
 LodKeys view_keys(const Vec3& camera, std::span<const Vec3> positions, std::span<const double> base = {},
                   std::span<const std::uint8_t> used = {});
 
-/// The smallest level whose kept set lod_kept_vertices() holds at least
+/// The smallest level whose kept set kept_vertices() holds at least
 /// `target` vertices that some chart holds (all of them if fewer): a binary
 /// search over the distinct keys, O(n log n). For rank keys the result is
 /// 1 - k for the key k of the last vertex needed (exact in float: keys are on
 /// the 2^-24 grid). The count can exceed `target` by the vertices that enter
 /// together (equal keys).
 float level_for_vertex_count(const BakedMesh& baked, std::span<const float> keys, std::size_t target);
-
-/// The kept set for `level`, made safe for the rebuild: kept_vertices(), then
-/// in every chart each kept interior vertex that does not lie strictly inside
-/// the convex polygon of the chart's kept boundary vertices (exact orientation
-/// on the stored float uv) is dropped. Such a vertex would become a hull
-/// vertex of the chart and open a crack along the neighbouring chart. Interior
-/// vertices belong to one chart only, so the drop is local; the kept boundary
-/// polygon only grows with L, so the kept set stays nested in L.
-std::vector<std::uint8_t> lod_kept_vertices(const BakedMesh& baked, std::span<const float> keys, float level);
 
 /// Same repair on a caller-made kept set (one flag per mesh vertex); returns
 /// how many vertices were dropped.

@@ -24,7 +24,12 @@ using LodKeys = std::vector<float>;
 
 /// Kept flag per mesh vertex for `level` (clamped to [0,1]). Corners are
 /// always kept. `keys` must hold one value per mesh vertex (vertices that no
-/// chart holds are ignored).
+/// chart holds are ignored). Then, in every chart, each kept interior vertex
+/// that does not lie strictly inside the convex polygon of the chart's kept
+/// boundary vertices is dropped (exact orientation on the stored float uv):
+/// it would become a hull vertex of the chart and open a crack along the
+/// neighbouring chart. Interior vertices belong to one chart only, so the
+/// drop is local, and the kept set stays nested in L.
 std::vector<std::uint8_t> kept_vertices(const BakedMesh& baked, std::span<const float> keys, float level);
 
 /// Rebuilds the charts of one primitive for a kept set and assembles the

@@ -1,0 +1,161 @@
+// rtmesh render — one offscreen frame of a baked asset on lavapipe: each
+// primitive an RT mesh instance, rebuilt by its worker for --level / --t.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+#include "cli.h"
+#include "commands.h"
+#include "engine/context.h"
+#include "engine/device.h"
+#include "engine/renderer.h"
+#include "engine/rt_mesh_instance.h"
+#include "engine/target.h"
+#include "rt_mesh/asset.h"
+
+namespace {
+
+void parse_size(const std::string& s, uint32_t& w, uint32_t& h) {
+  const auto x = s.find('x');
+  try {
+    if (x == std::string::npos) throw std::invalid_argument(s);
+    std::size_t used = 0;
+    const long a = std::stol(s.substr(0, x), &used);
+    if (used != x) throw std::invalid_argument(s);
+    const long b = std::stol(s.substr(x + 1), &used);
+    if (used != s.size() - x - 1) throw std::invalid_argument(s);
+    if (a < 1 || b < 1 || a > 16384 || b > 16384) throw std::invalid_argument(s);
+    w = uint32_t(a), h = uint32_t(b);
+  } catch (const std::exception&) {
+    throw cli::UsageError{"render: --size must be WxH with 1 <= W, H <= 16384 (got '" + s + "')"};
+  }
+}
+
+}  // namespace
+
+int cmd_render(const std::vector<std::string>& argv) {
+  cli::Args args("render",
+                 "rtmesh render ASSET -o OUT.png [--t T] [--level L] [--size WxH] [--wireframe] [--charts] [--json]",
+                 "Renders a baked asset offscreen (Vulkan, lavapipe when headless) with its connectivity rebuilt\n"
+                 "for LOD level L (1 = full detail) and morph t, the camera fitting the bounding sphere.\n"
+                 "glTF node transforms are not applied (primitives are drawn in mesh space).");
+  args.positional("ASSET", "baked asset (.gltf/.glb from rtmesh bake)")
+      .option("-o", "OUT.png", "output image")
+      .option("--level", "L", "LOD level in [0, 1]", "1")
+      .option("--t", "T", "morph parameter in [0, 1]", "0")
+      .option("--size", "WxH", "image size", "512x512")
+      .option("--view", "X,Y,Z", "direction from the center to the camera", "0.3,0.2,1")
+      .flag("--wireframe", "dark edge overlay")
+      .flag("--charts", "color by chart")
+      .flag("--validation", "enable VK_LAYER_KHRONOS_validation; fail on any message")
+      .flag("--force", "overwrite OUT if it exists")
+      .flag("--json", "print one JSON object on stdout");
+  if (!args.parse(argv)) return 0;
+  const std::filesystem::path in = args.get("ASSET"), out = args.get("-o");
+  if (out.empty()) throw cli::UsageError{"render: -o OUT.png is required"};
+  if (std::filesystem::exists(out) && !args.flag_set("--force"))
+    throw cli::Failure{out.string() + ": exists (use --force to overwrite)"};
+  const double level = args.number("--level"), t = args.number("--t");
+  if (!(level >= 0 && level <= 1)) throw cli::UsageError{"render: --level must be in [0, 1]"};
+  if (!(t >= 0 && t <= 1)) throw cli::UsageError{"render: --t must be in [0, 1]"};
+  uint32_t width = 0, height = 0;
+  parse_size(args.get("--size"), width, height);
+  glm::vec3 view{0.3f, 0.2f, 1.0f};
+  {
+    std::istringstream s(args.get("--view"));
+    char c1 = 0, c2 = 0;
+    if (!(s >> view.x >> c1 >> view.y >> c2 >> view.z) || c1 != ',' || c2 != ',' || glm::length(view) == 0.0f)
+      throw cli::UsageError{"render: --view must be X,Y,Z, not all zero"};
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  auto asset = rtm::load_asset(in);
+  if (!asset) throw cli::Failure{asset.error().message};
+  if (asset->primitives.empty()) throw cli::Failure{in.string() + ": no primitives"};
+
+  using namespace rtm::engine;
+  ContextOptions copt;
+  copt.validation = args.flag_set("--validation");
+  auto ctx = Context::create(copt);
+  if (!ctx) throw cli::Failure{ctx.error().message};
+  std::string result_error;
+  CpuImage image;
+  rtm::engine::RebuildStats stats_sum;
+  std::size_t triangles = 0;
+  bool wire_skipped = false;
+  {
+    auto dev = Device::create(**ctx);
+    if (!dev) throw cli::Failure{dev.error().message};
+    {
+      auto ren = Renderer::create(**dev);
+      if (!ren) throw cli::Failure{ren.error().message};
+      const Selection sel{float(level), float(t)};
+      std::vector<std::unique_ptr<RtMeshInstance>> instances;
+      for (std::size_t i = 0; i < asset->primitives.size(); ++i) {
+        auto inst = RtMeshInstance::create(**dev, std::move(asset->primitives[i]), {sel});
+        if (!inst) throw cli::Failure{in.string() + ": primitive " + std::to_string(i) + ": " + inst.error().message};
+        instances.push_back(std::move(inst).value());
+      }
+      // Camera: the union of the primitives' bounding spheres.
+      glm::vec3 lo(INFINITY), hi(-INFINITY);
+      for (const auto& inst : instances)
+        lo = glm::min(lo, inst->center() - inst->radius()), hi = glm::max(hi, inst->center() + inst->radius());
+      const glm::vec3 center = (lo + hi) * 0.5f;
+      float radius = 0.0f;
+      for (const auto& inst : instances)
+        radius = std::max(radius, glm::length(inst->center() - center) + inst->radius());
+      const float aspect = float(width) / float(height), fovy = glm::radians(40.0f);
+      float half = std::tan(fovy / 2);
+      if (aspect < 1.0f) half *= aspect;
+      const float dist = radius / std::sin(std::atan(half * 0.92f));
+      const glm::vec3 dir = glm::normalize(view);
+      const glm::vec3 up = std::abs(dir.y) > 0.99f ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
+      DrawParams p;
+      p.view_proj = view_projection(center + dir * dist, center, up, fovy, aspect, dist * 0.05f, dist + 2 * radius);
+      p.wireframe = args.flag_set("--wireframe");
+      p.chart_colors = args.flag_set("--charts");
+
+      auto target = (*ren)->create_target(width, height);
+      if (!target) throw cli::Failure{target.error().message};
+      std::vector<RtMeshInstance*> raw;
+      for (auto& inst : instances) raw.push_back(inst.get());
+      auto drawn = draw_instances(**ren, *target, raw, p);
+      if (!drawn) throw cli::Failure{drawn.error().message};
+      wire_skipped = drawn->wireframe_skipped;
+      auto img = (*ren)->read_back(*target);
+      if (!img) throw cli::Failure{img.error().message};
+      image = std::move(img).value();
+      for (auto& inst : instances) {
+        triangles += inst->shown().index_count / 3;
+        const auto s = inst->stats();
+        stats_sum.rebuilds += s.rebuilds;
+        stats_sum.total_seconds += s.total_seconds;
+      }
+    }
+    if (rtm::Status s = (*dev)->wait_idle(); !s) throw cli::Failure{s.error().message};
+  }
+  if ((*ctx)->debug_messages().count() > 0)
+    throw cli::Failure{"validation messages:\n" + (*ctx)->debug_messages().to_string()};
+  if (rtm::Status s = write_png(image, out.string()); !s) throw cli::Failure{s.error().message};
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (wire_skipped) std::fprintf(stderr, "rtmesh render: note: the device has no fillModeNonSolid; no wireframe\n");
+  if (args.flag_set("--json")) {
+    cli::print_json({{"output", out.string()},
+                     {"width", width},
+                     {"height", height},
+                     {"level", level},
+                     {"t", t},
+                     {"primitives", asset->primitives.size()},
+                     {"triangles", triangles},
+                     {"device", (*ctx)->properties().deviceName},
+                     {"rebuild_seconds", stats_sum.total_seconds},
+                     {"seconds", seconds}});
+  } else {
+    std::printf("%s: %ux%u, level %.3g, t %.3g, %zu triangles (%s)\n", out.string().c_str(), width, height, level, t,
+                triangles, (*ctx)->properties().deviceName);
+  }
+  return 0;
+}

@@ -1,0 +1,143 @@
+// engine_bench: frame time of an RT mesh instance vs the same mesh as a static
+// indexed draw, and the frames from a selection change until it is shown
+// (worker rebuild + swap at a frame boundary), on the headless device
+// (lavapipe). Not run by ctest.
+//   usage: engine_bench ASSET.gltf... [--frames N] [--changes K] [--size WxH]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "engine/context.h"
+#include "engine/device.h"
+#include "engine/mesh.h"
+#include "engine/renderer.h"
+#include "engine/rt_mesh_instance.h"
+#include "rt_mesh/asset.h"
+
+using namespace rtm::engine;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+[[noreturn]] void die(const std::string& m) {
+  std::fprintf(stderr, "engine_bench: %s\n", m.c_str());
+  std::exit(1);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> assets;
+  int frames = 200, changes = 30;
+  uint32_t width = 512, height = 512;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--frames" && i + 1 < argc) frames = std::atoi(argv[++i]);
+    else if (a == "--changes" && i + 1 < argc) changes = std::atoi(argv[++i]);
+    else if (a == "--size" && i + 1 < argc) std::sscanf(argv[++i], "%ux%u", &width, &height);
+    else assets.push_back(a);
+  }
+  if (assets.empty()) die("usage: engine_bench ASSET.gltf... [--frames N] [--changes K] [--size WxH]");
+
+  auto ctx = Context::create({});
+  if (!ctx) die(ctx.error().message);
+  auto dev = Device::create(**ctx);
+  if (!dev) die(dev.error().message);
+  Device& device = **dev;
+  std::printf("device: %s, %ux%u, %d frames per measurement, %d selection changes\n\n",
+              (*ctx)->properties().deviceName, width, height, frames, changes);
+  std::printf("%-16s %8s %9s | %10s %10s %7s | %10s %7s | %8s %8s %8s %9s\n", "asset", "verts", "tris", "static ms",
+              "rt L=1 ms", "ratio", "rt L=.5 ms", "ratio", "frames", "max", "ms", "rebuild");
+  std::printf("%-16s %8s %9s | %10s %10s %7s | %10s %7s | %8s %8s %8s %9s\n", "", "", "", "/frame", "/frame", "",
+              "/frame", "", "to show", "frames", "to show", "ms");
+  {
+    auto ren = Renderer::create(device);
+    if (!ren) die(ren.error().message);
+    auto target = (*ren)->create_target(width, height);
+    if (!target) die(target.error().message);
+    for (const std::string& path : assets) {
+      auto asset = rtm::load_asset(path);
+      if (!asset) die(asset.error().message);
+      rtm::AssetPrimitive prim = std::move(asset->primitives.at(0));
+      const std::vector<MeshVertex> vertices = rt_mesh_vertices(prim);
+      auto inst = RtMeshInstance::create(device, prim, {Selection{1.0f, 0.0f}});
+      if (!inst) die(inst.error().message);
+      RtMeshInstance& rt = **inst;
+      // The static draw: the same vertices and the full-detail indices as shown.
+      const std::vector<uint32_t> full(rt.shown().host_indices.begin(), rt.shown().host_indices.end());
+      auto mesh = upload_mesh(device, vertices, full);
+      if (!mesh) die(mesh.error().message);
+      DrawParams p;
+      const glm::vec3 dir = glm::normalize(glm::vec3(0.3f, 0.2f, 1.0f));
+      const float dist = rt.radius() / std::sin(glm::radians(18.0f));
+      p.view_proj = view_projection(rt.center() + dir * dist, rt.center(), {0, 1, 0}, glm::radians(40.0f),
+                                    float(width) / float(height), dist * 0.05f, dist + 2 * rt.radius());
+
+      auto time_frames = [&](auto&& one) {
+        for (int i = 0; i < 10; ++i) one();  // warm up
+        if (!device.wait_idle().ok()) die("wait_idle");
+        const auto t0 = Clock::now();
+        for (int i = 0; i < frames; ++i) one();
+        if (!device.wait_idle().ok()) die("wait_idle");
+        return ms_since(t0) / frames;
+      };
+      const double static_ms = time_frames([&] {
+        if (auto d = (*ren)->draw_indexed(*target, *mesh, p); !d) die(d.error().message);
+      });
+      const double rt_full_ms = time_frames([&] {
+        if (auto d = draw_instance(**ren, *target, rt, p); !d) die(d.error().message);
+      });
+      if (!rt.wait_shown(rt.post({0.5f, 0.0f})).ok()) die("wait_shown");
+      const double rt_half_ms = time_frames([&] {
+        if (auto d = draw_instance(**ren, *target, rt, p); !d) die(d.error().message);
+      });
+      // The static draw of the L = 0.5 indices, for the ratio at that level.
+      const std::vector<uint32_t> half(rt.shown().host_indices.begin(), rt.shown().host_indices.end());
+      if (!replace_indices(device, *mesh, half).ok()) die("replace_indices");
+      const double static_half_ms = time_frames([&] {
+        if (auto d = (*ren)->draw_indexed(*target, *mesh, p); !d) die(d.error().message);
+      });
+
+      // Latency: post a change, keep rendering, count frames until shown.
+      std::vector<int> lat_frames;
+      std::vector<double> lat_ms;
+      const double rebuild0 = rt.stats().total_seconds;
+      const uint64_t rebuilds0 = rt.stats().rebuilds;
+      for (int k = 0; k < changes; ++k) {
+        const float level = (k % 2) ? 0.7f : 0.3f;
+        const auto t0 = Clock::now();
+        const uint64_t id = rt.post({level, 0.0f});
+        int n = 0;
+        for (;;) {
+          if (auto d = draw_instance(**ren, *target, rt, p); !d) die(d.error().message);
+          if (rt.shown().request >= id) break;  // this frame drew it
+          ++n;
+          if (n > 100000) die("selection never shown");
+        }
+        lat_frames.push_back(n + 1);  // frames recorded from the post to the first that shows it, inclusive
+        lat_ms.push_back(ms_since(t0));
+      }
+      if (!device.wait_idle().ok()) die("wait_idle");
+      const auto st = rt.stats();
+      double mean_f = 0, mean_ms = 0;
+      for (int f : lat_frames) mean_f += f;
+      for (double m : lat_ms) mean_ms += m;
+      mean_f /= double(changes), mean_ms /= double(changes);
+      const double rebuild_ms = 1000.0 * (st.total_seconds - rebuild0) / double(std::max<uint64_t>(1, st.rebuilds - rebuilds0));
+      std::string name = path.substr(path.find_last_of('/') + 1);
+      std::printf("%-16s %8u %9zu | %10.3f %10.3f %7.3f | %10.3f %7.3f | %8.2f %8d %8.2f %9.2f\n", name.c_str(),
+                  rt.vertex_count(), full.size() / 3, static_ms, rt_full_ms, rt_full_ms / static_ms, rt_half_ms,
+                  rt_half_ms / static_half_ms, mean_f, *std::max_element(lat_frames.begin(), lat_frames.end()),
+                  mean_ms, rebuild_ms);
+      std::printf("%-16s %8s %9zu   (L=.5: static %.3f ms/frame)\n", "", "", half.size() / 3, static_half_ms);
+    }
+  }
+  if (!device.wait_idle().ok()) die("wait_idle");
+  return 0;
+}

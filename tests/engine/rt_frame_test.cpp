@@ -1,0 +1,226 @@
+// Offscreen frames of RT mesh instances on lavapipe (validation on, zero
+// messages): golden images (Filament renderdiff style: tolerance, actual and
+// diff written on failure, tests/golden/accept.sh accepts new ones) and the
+// image-space crack test (DESIGN.md "Tests").
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "engine/rt_mesh_instance.h"
+#include "rt_scene.h"
+
+namespace rtm::engine {
+namespace {
+
+using test::baked_primitive;
+
+class RtFrameTest : public test::ValidatedTest {
+ protected:
+  void release() override {
+    target_.reset();
+    instance_.reset();
+  }
+  void make(const std::string& mesh, uint32_t size) {
+    auto prim = baked_primitive(mesh);
+    ASSERT_TRUE(prim.ok()) << prim.error().message;
+    auto inst = RtMeshInstance::create(*device_, std::move(prim).value());
+    ASSERT_TRUE(inst.ok()) << inst.error().message;
+    instance_ = std::move(inst).value();
+    auto t = renderer_->create_target(size, size);
+    ASSERT_TRUE(t.ok()) << t.error().message;
+    target_ = std::make_unique<OffscreenTarget>(std::move(t).value());
+  }
+  CpuImage render(const Selection& sel, const DrawParams& p) {
+    const uint64_t id = instance_->post(sel);
+    EXPECT_TRUE(instance_->wait_shown(id).ok());
+    auto drawn = draw_instance(*renderer_, *target_, *instance_, p);
+    EXPECT_TRUE(drawn.ok()) << drawn.error().message;
+    auto img = renderer_->read_back(*target_);
+    EXPECT_TRUE(img.ok()) << img.error().message;
+    return img.ok() ? std::move(img).value() : CpuImage{};
+  }
+  std::unique_ptr<RtMeshInstance> instance_;
+  std::unique_ptr<OffscreenTarget> target_;
+};
+
+// ---------------------------------------------------------------- golden
+
+struct GoldenCase {
+  const char* name;
+  const char* mesh;
+  float level;
+  bool charts, wireframe;
+  glm::vec3 from;
+};
+
+// Per-channel tolerance and the largest fraction of pixels beyond it.
+constexpr int kChannelTolerance = 24;
+constexpr double kMaxDifferingFraction = 0.005;
+
+std::string golden_out(const std::string& file) {
+  std::filesystem::create_directories(test::output_path("golden"));
+  return test::output_path("golden/" + file);
+}
+
+class GoldenTest : public RtFrameTest, public ::testing::WithParamInterface<GoldenCase> {};
+
+TEST_P(GoldenTest, MatchesGolden) {
+  const GoldenCase& c = GetParam();
+  make(c.mesh, 256);
+  DrawParams p;
+  p.view_proj = test::fit_camera(instance_->center(), instance_->radius(), c.from);
+  p.chart_colors = c.charts;
+  p.wireframe = c.wireframe;
+  if (c.wireframe && !renderer_->wireframe_supported()) GTEST_SKIP() << "no fillModeNonSolid";
+  const CpuImage actual = render({c.level, 0.0f}, p);
+  ASSERT_FALSE(actual.rgba.empty());
+  // Always written, so tests/golden/accept.sh can take it.
+  const std::string actual_path = golden_out(std::string(c.name) + ".actual.png");
+  ASSERT_TRUE(write_png(actual, actual_path).ok());
+
+  const std::string golden_path = std::string(RTMESH_GOLDEN_DIR) + "/" + c.name + ".png";
+  auto golden = read_png(golden_path);
+  ASSERT_TRUE(golden.ok()) << golden.error().message << "\n  actual: " << actual_path
+                           << "\n  accept with tests/golden/accept.sh after checking it";
+  ASSERT_EQ(golden->width, actual.width);
+  ASSERT_EQ(golden->height, actual.height);
+  CpuImage diff{actual.width, actual.height, std::vector<uint8_t>(actual.rgba.size(), 255)};
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < actual.rgba.size(); i += 4) {
+    int worst = 0;
+    for (int k = 0; k < 4; ++k) worst = std::max(worst, std::abs(int(actual.rgba[i + k]) - int(golden->rgba[i + k])));
+    const bool bad = worst > kChannelTolerance;
+    differing += bad;
+    // Diff image: red where beyond tolerance, grey scaled difference elsewhere.
+    const uint8_t g = static_cast<uint8_t>(255 - std::min(255, worst * 4));
+    diff.rgba[i] = bad ? 255 : g;
+    diff.rgba[i + 1] = bad ? 0 : g;
+    diff.rgba[i + 2] = bad ? 0 : g;
+  }
+  const double fraction = double(differing) / double(actual.width * actual.height);
+  if (fraction > kMaxDifferingFraction) {
+    const std::string diff_path = golden_out(std::string(c.name) + ".diff.png");
+    (void)write_png(diff, diff_path);
+    FAIL() << c.name << ": " << differing << " pixels (" << fraction * 100 << " %) differ by more than "
+           << kChannelTolerance << "\n  actual: " << actual_path << "\n  diff:   " << diff_path
+           << "\n  golden: " << golden_path;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Frames, GoldenTest,
+                         ::testing::Values(GoldenCase{"bunny_full_lit", "bunny.obj", 1.0f, false, false, {0.2f, 0.15f, 1.0f}},
+                                           GoldenCase{"spot_l030_charts_wire", "spot.obj", 0.3f, true, true, {1.0f, 0.3f, 0.6f}},
+                                           GoldenCase{"armadillo_l050_wire", "armadillo.obj", 0.5f, false, true, {0.0f, 0.1f, 1.0f}}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+// ---------------------------------------------------------------- cracks
+
+struct CrackCase {
+  const char* mesh;
+  const char* view;
+  glm::vec3 from;
+};
+
+class CrackTest : public RtFrameTest, public ::testing::WithParamInterface<CrackCase> {};
+
+// A closed mesh on a pure magenta background (back-face culling off, both
+// sides shaded, so a pixel is background only where the view passes through
+// the surface): no background pixel inside its silhouette at 6 LOD levels and
+// 5 morph t. "Inside" is the full-detail (L = 1) silhouette eroded by 2 px
+// intersected with the level's own outer silhouette (its mask with enclosed
+// holes filled): a coarse level's contour moves by more than 2 px at 256 px
+// (chords cut across curved contours), which is not a crack, while a crack
+// is a background pixel enclosed by the surface. Background that is
+// enclosed at L = 1 too (a gap between legs) is outside the L = 1 mask.
+// Index-space watertightness is checked exactly in rt_mesh_instance_test.
+TEST_P(CrackTest, NoBackgroundInsideTheSilhouette) {
+  const CrackCase& c = GetParam();
+  make(c.mesh, 256);
+  const glm::vec4 magenta{1.0f, 0.0f, 1.0f, 1.0f};
+  const auto bg = test::to_rgba8(magenta);
+  DrawParams p;
+  p.view_proj = test::fit_camera(instance_->center(), instance_->radius(), c.from);
+  p.clear_color = magenta;
+  const CpuImage full = render({1.0f, 0.0f}, p);
+  const test::Mask full_inside = test::erode(test::not_color(full, bg), 2);
+  ASSERT_GT(full_inside.count(), 5000u) << "silhouette too small";
+
+  struct Step {
+    float level, t;
+  };
+  std::vector<Step> steps;
+  for (float l : {0.05f, 0.2f, 0.4f, 0.6f, 0.8f, 1.0f}) steps.push_back({l, 0.0f});
+  for (float t : {0.0f, 0.25f, 0.5f, 0.75f, 1.0f}) steps.push_back({0.3f, t});
+  for (const Step& s : steps) {
+    const CpuImage img = render({s.level, s.t}, p);
+    ASSERT_FALSE(img.rgba.empty());
+    const test::Mask mesh = test::not_color(img, bg);
+    const test::Mask inside = full_inside & test::fill_holes(mesh);
+    std::size_t holes = 0;
+    int hx = -1, hy = -1;
+    for (uint32_t y = 0; y < img.height; ++y)
+      for (uint32_t x = 0; x < img.width; ++x)
+        if (inside.at(int(x), int(y)) && !mesh.at(int(x), int(y)) && holes++ == 0) hx = int(x), hy = int(y);
+    // The level's silhouette stays close to the full one (sanity: it is drawn).
+    const double kept_area = double(inside.count()) / double(full_inside.count());
+    EXPECT_GT(kept_area, 0.2) << "level " << s.level << ": the level's silhouette lost most of the area";
+    char name[128];
+    std::snprintf(name, sizeof name, "crack_%s_%s_l%03d_t%03d.png", c.mesh, c.view, int(s.level * 100),
+                  int(s.t * 100));
+    if (holes > 0 || s.level == 0.05f) {
+      ASSERT_TRUE(write_png(img, test::output_path(name)).ok());
+    }
+    EXPECT_EQ(holes, 0u) << c.mesh << " " << c.view << " level " << s.level << " t " << s.t << ": " << holes
+                         << " background pixels inside the silhouette, first at (" << hx << "," << hy << "); see "
+                         << test::output_path(name);
+    EXPECT_EQ(instance_->shown().selection.morph_t, s.t);
+  }
+}
+
+// Diagnostic, not a requirement: with back faces drawn in the background
+// color, pixels inside the silhouette that show a back face are folds (the
+// 2D regular triangulation of a coarse kept set can flip triangles in 3D on
+// a distorted chart). Reported per level; asserted only at L = 1.
+TEST_P(CrackTest, BackFacingFoldsPerLevel) {
+  const CrackCase& c = GetParam();
+  make(c.mesh, 256);
+  const glm::vec4 magenta{1.0f, 0.0f, 1.0f, 1.0f};
+  const auto bg = test::to_rgba8(magenta);
+  DrawParams p;
+  p.view_proj = test::fit_camera(instance_->center(), instance_->radius(), c.from);
+  p.clear_color = magenta;
+  p.back_face_color = magenta;
+  std::string report;
+  for (float l : {0.05f, 0.2f, 0.4f, 0.6f, 0.8f, 1.0f}) {
+    const CpuImage img = render({l, 0.0f}, p);
+    p.back_face_color = glm::vec4(0.0f);
+    const CpuImage shaded = render({l, 0.0f}, p);
+    p.back_face_color = magenta;
+    const test::Mask inside = test::erode(test::not_color(shaded, bg), 2);
+    std::size_t back = 0;
+    for (uint32_t y = 0; y < img.height; ++y)
+      for (uint32_t x = 0; x < img.width; ++x) back += inside.at(int(x), int(y)) && test::near_color(img.pixel(x, y), bg, 2);
+    report += " L" + std::to_string(l).substr(0, 4) + ":" + std::to_string(back);
+    if (l == 1.0f) {
+      EXPECT_EQ(back, 0u) << "full detail must be consistently oriented";
+    }
+  }
+  std::printf("back-facing pixels inside the silhouette (%s %s):%s\n", c.mesh, c.view, report.c_str());
+}
+
+INSTANTIATE_TEST_SUITE_P(Closed, CrackTest,
+                         ::testing::Values(CrackCase{"spot.obj", "front", {0.4f, 0.2f, 1.0f}},
+                                           CrackCase{"spot.obj", "back", {-0.4f, -0.2f, -1.0f}},
+                                           CrackCase{"bunny.obj", "front", {0.0f, 0.2f, 1.0f}},
+                                           CrackCase{"bunny.obj", "back", {0.0f, -0.2f, -1.0f}}),
+                         [](const auto& info) {
+                           std::string n = std::string(info.param.mesh) + "_" + info.param.view;
+                           for (char& ch : n)
+                             if (ch == '.') ch = '_';
+                           return n;
+                         });
+
+}  // namespace
+}  // namespace rtm::engine

@@ -1,0 +1,262 @@
+// RtMeshInstance: the worker rebuild, coalescing, the double-buffered swap at
+// frame boundaries, morph t carried with the connectivity, shutdown, and the
+// 10,000-selection stress test (run it under ThreadSanitizer too).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <deque>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "engine/rt_mesh_instance.h"
+#include "rt_scene.h"
+
+namespace rtm::engine {
+namespace {
+
+using test::baked_primitive;
+using test::hash_indices;
+
+std::set<std::array<uint32_t, 3>> canonical(std::span<const uint32_t> idx, bool keep_orientation) {
+  std::set<std::array<uint32_t, 3>> out;
+  for (std::size_t i = 0; i + 2 < idx.size(); i += 3) {
+    std::array<uint32_t, 3> t{idx[i], idx[i + 1], idx[i + 2]};
+    if (keep_orientation) {
+      std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    } else {
+      std::sort(t.begin(), t.end());
+    }
+    out.insert(t);
+  }
+  return out;
+}
+
+class RtMeshInstanceTest : public test::ValidatedTest {
+ protected:
+  void release() override { instance_.reset(); }
+  void make(const std::string& mesh, Selection initial = {}) {
+    auto prim = baked_primitive(mesh);
+    ASSERT_TRUE(prim.ok()) << prim.error().message;
+    auto inst = RtMeshInstance::create(*device_, std::move(prim).value(), {initial});
+    ASSERT_TRUE(inst.ok()) << inst.error().message;
+    instance_ = std::move(inst).value();
+  }
+  std::unique_ptr<RtMeshInstance> instance_;
+};
+
+TEST_F(RtMeshInstanceTest, FullDetailIsTheInputMeshWithItsOrientation) {
+  make("spot.obj");
+  const ShownConnectivity& s = instance_->shown();
+  EXPECT_EQ(s.request, 1u);
+  EXPECT_EQ(s.selection, Selection{});
+  const auto ref = reference_indices(instance_->primitive(), instance_->keys(), Selection{});
+  ASSERT_EQ(s.host_indices.size(), ref.size());
+  EXPECT_TRUE(std::equal(ref.begin(), ref.end(), s.host_indices.begin()));
+  // L = 1 rebuilds exactly the input triangles, each with the input's winding
+  // (so front faces are front faces: the crack test relies on it).
+  const Mesh welded = welded_mesh(instance_->primitive().source);
+  std::vector<uint32_t> input;
+  for (const Tri& t : welded.triangles) input.insert(input.end(), t.begin(), t.end());
+  EXPECT_EQ(canonical(s.host_indices, false), canonical(input, false));
+  EXPECT_EQ(canonical(s.host_indices, true), canonical(input, true)) << "rebuilt winding differs from the input's";
+  EXPECT_LE(s.index_count, instance_->index_capacity());
+}
+
+TEST_F(RtMeshInstanceTest, LowerLevelsKeepFewerVerticesAndRebuildOnlyChangedCharts) {
+  make("armadillo.obj");
+  const auto count_vertices = [](std::span<const uint32_t> idx) { return std::set<uint32_t>(idx.begin(), idx.end()).size(); };
+  std::size_t prev = count_vertices(instance_->shown().host_indices);
+  for (float level : {0.6f, 0.3f, 0.1f}) {
+    const uint64_t id = instance_->post({level, 0.0f});
+    ASSERT_TRUE(instance_->wait_shown(id).ok());
+    EXPECT_EQ(instance_->shown().selection.level, level);
+    const std::size_t now = count_vertices(instance_->shown().host_indices);
+    EXPECT_LT(now, prev) << "level " << level;
+    prev = now;
+    const auto ref = reference_indices(instance_->primitive(), instance_->keys(), {level, 0.0f});
+    EXPECT_EQ(hash_indices(ref), hash_indices(instance_->shown().host_indices));
+  }
+  // The same selection again: no chart changed its kept set.
+  const uint64_t id = instance_->post({0.1f, 0.0f});
+  ASSERT_TRUE(instance_->wait_shown(id).ok());
+  EXPECT_EQ(instance_->stats().last_charts_rebuilt, 0u);
+  EXPECT_GE(instance_->stats().swaps, 5u);
+}
+
+// Index-space crack test: on a closed input every shown index list is
+// watertight and consistently oriented — each directed edge once, and its
+// reverse once — at every level (DESIGN.md "Crack-free boundaries").
+TEST_F(RtMeshInstanceTest, ShownConnectivityIsWatertightAtEveryLevel) {
+  for (const char* mesh : {"spot.obj", "bunny.obj"}) {
+    make(mesh);
+    for (float level : {0.05f, 0.2f, 0.4f, 0.6f, 0.8f, 1.0f}) {
+      const uint64_t id = instance_->post({level, 0.0f});
+      ASSERT_TRUE(instance_->wait_shown(id).ok());
+      const auto idx = instance_->shown().host_indices;
+      std::map<std::pair<uint32_t, uint32_t>, int> directed;
+      for (std::size_t i = 0; i < idx.size(); i += 3)
+        for (int k = 0; k < 3; ++k) ++directed[{idx[i + k], idx[i + (k + 1) % 3]}];
+      std::size_t open = 0, doubled = 0;
+      for (const auto& [e, n] : directed) {
+        doubled += n > 1;
+        open += !directed.count({e.second, e.first});
+      }
+      EXPECT_EQ(open, 0u) << mesh << " level " << level << ": edges without a twin (cracks)";
+      EXPECT_EQ(doubled, 0u) << mesh << " level " << level << ": directed edges used twice";
+    }
+    instance_.reset();
+  }
+}
+
+TEST_F(RtMeshInstanceTest, MorphTIsCarriedWithTheConnectivity) {
+  make("spot.obj");
+  auto target = renderer_->create_target(96, 96);
+  ASSERT_TRUE(target.ok());
+  DrawParams p;
+  p.view_proj = test::fit_camera(instance_->center(), instance_->radius(), {0, 0, 1});
+  p.morph_t = 0.9f;  // ignored: the instance draws at its shown t
+  std::vector<CpuImage> images;
+  for (float t : {0.0f, 0.7f}) {
+    const uint64_t id = instance_->post({0.5f, t});
+    ASSERT_TRUE(instance_->wait_shown(id).ok());
+    EXPECT_EQ(instance_->shown().selection.morph_t, t);
+    EXPECT_EQ(instance_->draw_view().morph_t, t);
+    ASSERT_TRUE(draw_instance(*renderer_, *target, *instance_, p).ok());
+    auto img = renderer_->read_back(*target);
+    ASSERT_TRUE(img.ok());
+    images.push_back(std::move(img).value());
+  }
+  // The asset has no morph target yet (target = source): t changes nothing.
+  EXPECT_EQ(images[0].rgba, images[1].rgba);
+}
+
+TEST_F(RtMeshInstanceTest, ShutdownWhileBusyJoinsTheWorker) {
+  make("armadillo.obj");
+  for (int i = 0; i < 50; ++i) instance_->post({0.05f + 0.9f * float(i % 7) / 6.0f, 0.0f});
+  const auto t0 = std::chrono::steady_clock::now();
+  instance_.reset();  // worker mid-rebuild or waiting for a slot
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+}
+
+TEST_F(RtMeshInstanceTest, BadPrimitiveIsAnError) {
+  auto prim = baked_primitive("spot.obj");
+  ASSERT_TRUE(prim.ok());
+  AssetPrimitive bad = *prim;
+  bad.baked.charts[0].vertices[0] = 1u << 30;
+  auto inst = RtMeshInstance::create(*device_, bad);
+  ASSERT_FALSE(inst.ok());
+  EXPECT_NE(inst.error().message.find("chart 0"), std::string::npos) << inst.error().message;
+  AssetPrimitive none = *prim;
+  none.baked.charts.clear();
+  EXPECT_FALSE(RtMeshInstance::create(*device_, none).ok());
+}
+
+// ---------------------------------------------------------------- stress
+
+// The selection of request `id`: a pure function, so the render thread knows
+// what any request id claims without sharing state with the poster.
+constexpr float kLevels[] = {0.05f, 0.12f, 0.25f, 0.4f, 0.55f, 0.7f, 0.85f, 1.0f};
+constexpr float kTs[] = {0.0f, 0.25f, 0.5f, 0.75f, 1.0f};
+Selection selection_of(uint64_t id) {
+  uint64_t h = id * 0x9E3779B97F4A7C15ull;
+  h ^= h >> 29;
+  return {kLevels[h % 8], kTs[(h >> 8) % 5]};
+}
+
+class RtMeshStressTest : public RtMeshInstanceTest {
+  bool sync_validation() const override { return false; }  // thousands of frames
+};
+
+TEST_F(RtMeshStressTest, TenThousandSelectionChangesWhileRendering) {
+  make("spot.obj", selection_of(1));
+  ASSERT_EQ(instance_->shown().request, 1u);
+  // Expected index hash per level, rebuilt from scratch on this thread.
+  std::map<float, uint64_t> expected;
+  for (float l : kLevels)
+    expected[l] = hash_indices(reference_indices(instance_->primitive(), instance_->keys(), {l, 0.0f}));
+
+  auto target = renderer_->create_target(64, 64);
+  ASSERT_TRUE(target.ok());
+  DrawParams p;
+  p.view_proj = test::fit_camera(instance_->center(), instance_->radius(), {0.3f, 0.2f, 1.0f});
+
+  constexpr int kPosts = 10000;
+  std::atomic<bool> posted_all{false};
+  std::thread poster([&] {
+    for (int i = 0; i < kPosts; ++i) {
+      const uint64_t id = instance_->latest_request() + 1;  // the only poster: post() returns exactly this
+      const uint64_t got = instance_->post(selection_of(id));
+      if (got != id) std::abort();
+      if (i % 4 == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    posted_all = true;
+  });
+
+  struct InFlight {
+    FrameTicket ticket;
+    const uint32_t* data;
+    std::size_t size;
+    uint64_t hash;
+  };
+  std::deque<InFlight> in_flight;
+  uint64_t frames = 0, distinct_shown = 0, last_request = 0, failures = 0;
+  std::string first_failure;
+  auto fail = [&](const std::string& what) {
+    if (failures++ == 0) first_failure = what;
+  };
+  // The contents a frame read must not change until that frame completed.
+  // Slots are freed only inside update(), so check before it: a slot that is
+  // not the front may be freed by this update(), so finish its frames first.
+  auto check_in_flight = [&] {
+    while (!in_flight.empty()) {
+      const InFlight& f = in_flight.front();
+      const bool front = f.data == instance_->shown().host_indices.data();
+      if (front && !device_->is_complete(f.ticket)) break;
+      if (!front) {
+        ASSERT_TRUE(device_->wait(f.ticket).ok());
+      }
+      if (hash_indices({f.data, f.size}) != f.hash) fail("frame " + std::to_string(f.ticket) + ": torn indices");
+      in_flight.pop_front();
+    }
+  };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
+  for (;;) {
+    check_in_flight();
+    auto u = instance_->update();
+    ASSERT_TRUE(u.ok()) << u.error().message;
+    const ShownConnectivity& s = instance_->shown();
+    if (s.request < last_request) fail("request went back from " + std::to_string(last_request));
+    if (s.request != last_request) ++distinct_shown;
+    last_request = s.request;
+    // What the frame claims must be what its indices are.
+    if (!(s.selection == selection_of(s.request))) fail("request " + std::to_string(s.request) + ": wrong selection");
+    const uint64_t h = hash_indices(s.host_indices);
+    if (h != expected.at(s.selection.level))
+      fail("request " + std::to_string(s.request) + " level " + std::to_string(s.selection.level) + ": stale indices");
+    const MeshDraw view = instance_->draw_view();
+    auto drawn = renderer_->draw(*target, std::span<const MeshDraw>(&view, 1), p);
+    ASSERT_TRUE(drawn.ok()) << drawn.error().message;
+    in_flight.push_back({drawn->frame, s.host_indices.data(), s.host_indices.size(), h});
+    ++frames;
+    if (posted_all && s.request == uint64_t(kPosts) + 1) break;
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "last request never shown";
+  }
+  poster.join();
+  ASSERT_TRUE(device_->wait_idle().ok());
+  check_in_flight();
+  EXPECT_EQ(failures, 0u) << first_failure;
+  EXPECT_EQ(instance_->shown().selection, selection_of(kPosts + 1));
+  const RebuildStats st = instance_->stats();
+  std::printf("stress: %llu frames, %llu distinct requests shown, %llu rebuilds, %llu swaps for %d posts\n",
+              (unsigned long long)frames, (unsigned long long)distinct_shown, (unsigned long long)st.rebuilds,
+              (unsigned long long)st.swaps, kPosts);
+  EXPECT_GT(distinct_shown, 20u);
+  EXPECT_LE(st.rebuilds, uint64_t(kPosts) + 1);
+  instance_.reset();  // clean shutdown: joins the worker; TearDown checks nothing is left
+}
+
+}  // namespace
+}  // namespace rtm::engine
