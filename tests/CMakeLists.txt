@@ -24,8 +24,10 @@ if(RTMESH_BUILD_BENCHMARKS)
 endif()
 
 # Every shared mesh through the CLI: bake, verify from the file, Khronos glTF-Validator.
+if(TARGET rtmesh)
 set(RTMESH_GLTF_VALIDATOR_DIR "${CMAKE_BINARY_DIR}/gltf-validator" CACHE PATH "npm prefix holding gltf-validator")
 add_test(NAME bake_all_shared_meshes
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/bake_all.sh $<TARGET_FILE:rtmesh> ${RTMESH_DATA_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/baked ${RTMESH_GLTF_VALIDATOR_DIR})
 set_tests_properties(bake_all_shared_meshes PROPERTIES TIMEOUT 900)
+endif()
