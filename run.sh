@@ -52,9 +52,25 @@ build() {
   cmake --build "$BUILD_DIR" -j "$JOBS"
 }
 
+# The threading code (the engine's rebuild worker, its index slots, the
+# device's deletion lists) under ThreadSanitizer: a second build of the engine
+# tests only. On by default in CI (CI=true), or with RTMESH_TSAN=1.
+run_tsan_tests() {
+  local dir="${RTMESH_TSAN_BUILD_DIR:-build-tsan}"
+  echo "run.sh: ThreadSanitizer build of the engine tests in $dir" >&2
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRTMESH_SANITIZE=thread \
+    -DRTMESH_BUILD_BENCHMARKS=OFF -DRTMESH_BUILD_SAMPLES=OFF >/dev/null
+  cmake --build "$dir" -j "$JOBS" --target engine_test
+  # Suppressions cover only Mesa's lavapipe and the validation layer's own
+  # threads (tests/engine/tsan.supp); everything of ours is checked.
+  TSAN_OPTIONS="suppressions=$(pwd)/tests/engine/tsan.supp halt_on_error=1 second_deadlock_stack=1" \
+    ctest --test-dir "$dir" --output-on-failure -j "$JOBS" -R '^(RtMesh|Render|External|Context)'
+}
+
 run_tests() {
   build
   install_validator
+  if [ "${CI:-}" = true ] || [ "${RTMESH_TSAN:-0}" = 1 ]; then run_tsan_tests; fi
   # ctest prints its summary line ("100% tests passed, 0 tests failed out of N").
   ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" ${RTMESH_CTEST_ARGS:-}
 }
