@@ -54,7 +54,7 @@ std::vector<std::array<std::uint32_t, 3>> face_adjacency(const Mesh& mesh) {
 
 /// Multi-source Dijkstra over face centroids restricted to faces with
 /// `allowed(face)`; label[face] = index of the nearest seed.
-void grow(const Mesh& mesh, const std::vector<std::array<std::uint32_t, 3>>& adj, const std::vector<Vec3>& cen,
+void grow(const std::vector<std::array<std::uint32_t, 3>>& adj, const std::vector<Vec3>& cen,
           const std::vector<std::uint32_t>& seeds, const std::function<bool(std::uint32_t)>& allowed,
           std::vector<double>& d, std::vector<std::uint32_t>& label, std::uint32_t first_label) {
   using Item = std::pair<double, std::uint32_t>;
@@ -73,7 +73,6 @@ void grow(const Mesh& mesh, const std::vector<std::array<std::uint32_t, 3>>& adj
       if (nd < d[g]) d[g] = nd, label[g] = label[f], q.push({nd, g});
     }
   }
-  (void)mesh;
 }
 
 }  // namespace
@@ -320,7 +319,7 @@ struct Splitter {
     const double inf = std::numeric_limits<double>::infinity();
     auto farthest_from = [&](std::uint32_t seed) {
       for (std::uint32_t f : faces) d[f] = inf;
-      grow(mesh, adj, cen, {seed}, in_chart, d, label, 0);
+      grow(adj, cen, {seed}, in_chart, d, label, 0);
       std::uint32_t best = seed;
       for (std::uint32_t f : faces)
         if (d[f] != inf && d[f] > d[best]) best = f;
@@ -330,7 +329,7 @@ struct Splitter {
     std::uint32_t b = farthest_from(a);
     if (b == a) b = faces[0] == a ? faces[1] : faces[0];
     for (std::uint32_t f : faces) d[f] = inf;
-    grow(mesh, adj, cen, {a, b}, in_chart, d, label, 0);
+    grow(adj, cen, {a, b}, in_chart, d, label, 0);
     const std::uint32_t fresh = charting.count++;
     faces_of.emplace_back();
     faces_of[chart].clear();
@@ -417,7 +416,7 @@ Result<Charting> grow_charts(const Mesh& mesh, const ChartOptions& options) {
   std::vector<double> d(F, inf);
   std::vector<std::uint32_t> label(F, UINT32_MAX);
   auto all = [](std::uint32_t) { return true; };
-  grow(mesh, adj, cen, seeds, all, d, label, 0);
+  grow(adj, cen, seeds, all, d, label, 0);
   // Farthest-point seeding: each new seed is the face farthest from all
   // seeds so far; growing from it only relabels faces that it is nearer to.
   while (options.seeds.empty() && seeds.size() < wanted) {
@@ -426,7 +425,7 @@ Result<Charting> grow_charts(const Mesh& mesh, const ChartOptions& options) {
       if (d[f] > d[far]) far = f;
     if (d[far] <= 0) break;
     seeds.push_back(far);
-    grow(mesh, adj, cen, {far}, all, d, label, std::uint32_t(seeds.size() - 1));
+    grow(adj, cen, {far}, all, d, label, std::uint32_t(seeds.size() - 1));
   }
   Charting charting;
   charting.face_chart = label;

@@ -138,13 +138,12 @@ std::vector<double> curvature_magnitude(const Mesh& mesh) {
     const bool obtuse = ang[0] > std::numbers::pi / 2 || ang[1] > std::numbers::pi / 2 || ang[2] > std::numbers::pi / 2;
     const double tri_area = a2 / 2;
     for (int k = 0; k < 3; ++k) {
-      const std::uint32_t i = t[k], j = t[(k + 1) % 3], l = t[(k + 2) % 3];
+      const std::uint32_t i = t[k];
       angle[i] += ang[k];
       // Edge (i,j) is opposite corner l; edge (i,l) opposite corner j.
       const Vec3 eij = sub(p[k], p[(k + 1) % 3]), eil = sub(p[k], p[(k + 2) % 3]);
       const double cj = cot[(k + 1) % 3], cl = cot[(k + 2) % 3];
       lap[i].x += cl * eij.x + cj * eil.x, lap[i].y += cl * eij.y + cj * eil.y, lap[i].z += cl * eij.z + cj * eil.z;
-      (void)j, (void)l;
       if (!obtuse) {
         area[i] += (dot(eij, eij) * cl + dot(eil, eil) * cj) / 8;
       } else {
