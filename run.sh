@@ -67,9 +67,23 @@ run_tsan_tests() {
     ctest --test-dir "$dir" --output-on-failure -j "$JOBS" -R '^(RtMesh|Render|External|Context)'
 }
 
+# The geometry tests (everything but the Vulkan engine's) under AddressSanitizer
+# and UndefinedBehaviorSanitizer. On by default in CI, or with RTMESH_ASAN=1.
+run_asan_tests() {
+  local dir="${RTMESH_ASAN_BUILD_DIR:-build-asan}"
+  echo "run.sh: ASan+UBSan build of the geometry tests in $dir" >&2
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRTMESH_SANITIZE=address,undefined \
+    -DRTMESH_BUILD_BENCHMARKS=OFF -DRTMESH_GLTF_VALIDATOR_DIR="$(pwd)/$BUILD_DIR/gltf-validator" >/dev/null
+  cmake --build "$dir" -j "$JOBS"
+  ASAN_OPTIONS="detect_leaks=1 abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1" \
+    ctest --test-dir "$dir" --output-on-failure -j "$JOBS" \
+      -E '^(Closed/CrackTest|Context|External|Frames/GoldenTest|RenderTest|RtMeshInstanceTest|RtMeshStressTest)\.'
+}
+
 run_tests() {
   build
   install_validator
+  if [ "${CI:-}" = true ] || [ "${RTMESH_ASAN:-0}" = 1 ]; then run_asan_tests; fi
   if [ "${CI:-}" = true ] || [ "${RTMESH_TSAN:-0}" = 1 ]; then run_tsan_tests; fi
   # ctest prints its summary line ("100% tests passed, 0 tests failed out of N").
   ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" ${RTMESH_CTEST_ARGS:-}
