@@ -75,6 +75,31 @@ void grow(const std::vector<std::array<std::uint32_t, 3>>& adj, const std::vecto
   }
 }
 
+/// The fans of faces around vertex v: fan id (a root index into `faces`) of
+/// every face in `faces` (the faces incident to v). Two faces are in one fan
+/// when they share an edge (v, x) that `links(x, count)` accepts, `count`
+/// being how many of v's faces hold that edge.
+template <class Links>
+std::vector<std::uint32_t> fans_around(const Mesh& mesh, std::uint32_t v, const std::vector<std::uint32_t>& faces,
+                                       Links&& links) {
+  std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> by_other;
+  for (std::uint32_t i = 0; i < faces.size(); ++i)
+    for (std::uint32_t x : mesh.triangles[faces[i]])
+      if (x != v) by_other[x].push_back(i);
+  std::vector<std::uint32_t> parent(faces.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  for (const auto& [x, list] : by_other)
+    if (links(x, list.size()))
+      for (std::size_t k = 1; k < list.size(); ++k) parent[find(list[k])] = find(list[0]);
+  std::vector<std::uint32_t> root(faces.size());
+  for (std::uint32_t i = 0; i < faces.size(); ++i) root[i] = find(i);
+  return root;
+}
+
 }  // namespace
 
 Status check_manifold(const Mesh& mesh, bool allow_pinched_vertices) {
@@ -113,20 +138,9 @@ Status check_manifold(const Mesh& mesh, bool allow_pinched_vertices) {
   for (std::uint32_t v = 0; v < n; ++v) {
     const auto& fs = incident[v];
     if (fs.size() < 2) continue;
-    // Walk: faces around v linked when they share an edge (v, x).
-    std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> by_other;
-    for (std::uint32_t i = 0; i < fs.size(); ++i)
-      for (std::uint32_t x : mesh.triangles[fs[i]])
-        if (x != v) by_other[x].push_back(i);
-    std::vector<std::uint32_t> parent(fs.size());
-    std::iota(parent.begin(), parent.end(), 0u);
-    std::function<std::uint32_t(std::uint32_t)> find = [&](std::uint32_t i) {
-      return parent[i] == i ? i : parent[i] = find(parent[i]);
-    };
-    for (const auto& [x, list] : by_other)
-      for (std::size_t k = 1; k < list.size(); ++k) parent[find(list[k])] = find(list[0]);
+    const std::vector<std::uint32_t> root = fans_around(mesh, v, fs, [](std::uint32_t, std::size_t) { return true; });
     std::size_t fans = 0;
-    for (std::uint32_t i = 0; i < fs.size(); ++i) fans += find(i) == i;
+    for (std::uint32_t i = 0; i < fs.size(); ++i) fans += root[i] == i;
     if (fans > 1)
       return make_error("vertex " + std::to_string(v) + ": not manifold (" + std::to_string(fans) +
                         " separate fans of faces meet there)");
@@ -208,20 +222,11 @@ Result<Repaired> repair_manifold(const Mesh& input) {
   for (std::uint32_t v = 0; v < n; ++v) {
     const auto fs = incident[v];
     if (fs.size() < 2) continue;
-    std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> by_other;
-    for (std::uint32_t i = 0; i < fs.size(); ++i)
-      for (std::uint32_t x : m.triangles[fs[i]])
-        if (x != v) by_other[x].push_back(i);
-    std::vector<std::uint32_t> parent(fs.size());
-    std::iota(parent.begin(), parent.end(), 0u);
-    std::function<std::uint32_t(std::uint32_t)> find = [&](std::uint32_t i) {
-      return parent[i] == i ? i : parent[i] = find(parent[i]);
-    };
-    for (const auto& [x, list] : by_other)
-      if (list.size() == 2 && !cut.count(ukey(v, x))) parent[find(list[1])] = find(list[0]);
+    const std::vector<std::uint32_t> fan = fans_around(
+        m, v, fs, [&](std::uint32_t x, std::size_t count) { return count == 2 && !cut.count(ukey(v, x)); });
     std::unordered_map<std::uint32_t, std::uint32_t> copy_of_root;
     for (std::uint32_t i = 0; i < fs.size(); ++i) {
-      const std::uint32_t root = find(i);
+      const std::uint32_t root = fan[i];
       if (copy_of_root.empty()) copy_of_root[root] = v;
       auto it = copy_of_root.find(root);
       if (it == copy_of_root.end()) {
