@@ -4,6 +4,8 @@
 // image-space crack test (DESIGN.md "Tests").
 #include <gtest/gtest.h>
 
+#include <ostream>
+
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -54,6 +56,8 @@ struct GoldenCase {
   bool charts, wireframe;
   glm::vec3 from;
 };
+
+[[maybe_unused]] void PrintTo(const GoldenCase& c, std::ostream* os) { *os << c.name; }
 
 // Per-channel tolerance and the largest fraction of pixels beyond it.
 constexpr int kChannelTolerance = 24;
@@ -122,6 +126,9 @@ struct CrackCase {
   const char* view;
   glm::vec3 from;
 };
+
+// Readable parameter names in gtest and ctest output.
+[[maybe_unused]] void PrintTo(const CrackCase& c, std::ostream* os) { *os << c.mesh << " " << c.view; }
 
 class CrackTest : public RtFrameTest, public ::testing::WithParamInterface<CrackCase> {};
 

@@ -6,6 +6,8 @@
 // triangle count never falls as L grows, and L = 1 is the input exactly.
 #include <gtest/gtest.h>
 
+#include <ostream>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -101,6 +103,8 @@ struct Case {
   std::string file;
   bool closed;
 };
+
+[[maybe_unused]] void PrintTo(const Case& c, std::ostream* os) { *os << c.file; }
 
 class LodMesh : public ::testing::TestWithParam<Case> {};
 
