@@ -9,6 +9,7 @@
 #include "engine/mesh.h"
 #include "engine/renderer.h"
 #include "engine/target.h"
+#include "rt_scene.h"
 #include "test_scene.h"
 
 namespace rtm::engine {
@@ -19,42 +20,9 @@ using test::near_color;
 
 constexpr uint32_t kSize = 256;
 
-class RenderTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    ContextOptions opt;
-    opt.validation = true;
-    opt.synchronization_validation = true;  // hazards in the frame and readback barriers
-    auto ctx = Context::create(opt);
-    ASSERT_TRUE(ctx.ok()) << ctx.error().message;
-    context_ = std::move(ctx).value();
-    auto dev = Device::create(*context_);
-    ASSERT_TRUE(dev.ok()) << dev.error().message;
-    device_ = std::move(dev).value();
-    auto ren = Renderer::create(*device_);
-    ASSERT_TRUE(ren.ok()) << ren.error().message;
-    renderer_ = std::move(ren).value();
-  }
-
-  void TearDown() override {
-    renderer_.reset();
-    if (device_) {
-      ASSERT_TRUE(device_->wait_idle().ok());
-      EXPECT_EQ(device_->live_objects(), 0) << "objects outlived the test";
-    }
-    device_.reset();
-    if (context_) {
-      // The requirement of every frame test: the validation layer said nothing.
-      EXPECT_EQ(context_->debug_messages().count(), 0u)
-          << "validation messages:\n" << context_->debug_messages().to_string();
-    }
-    context_.reset();
-  }
-
-  std::unique_ptr<Context> context_;
-  std::unique_ptr<Device> device_;
-  std::unique_ptr<Renderer> renderer_;
-};
+// Validation (and synchronization validation) on; TearDown requires zero
+// messages and zero live objects (test::ValidatedTest).
+class RenderTest : public test::ValidatedTest {};
 
 // Inside the silhouette (a disc of 0.8 of its radius): never the clear color.
 // Corners: exactly the clear color.
