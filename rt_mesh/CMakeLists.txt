@@ -16,6 +16,7 @@ add_library(rt_mesh
   src/select.cpp
   src/lod.cpp
   src/lod_subdiv.cpp
+  src/morph.cpp
 )
 add_library(rtmesh::rt_mesh ALIAS rt_mesh)
 target_include_directories(rt_mesh PUBLIC

@@ -408,11 +408,21 @@ Result<Charting> grow_charts(const Mesh& mesh, const ChartOptions& options) {
     double bd = inf;
     for (std::uint32_t f = 0; f < F; ++f)
       if (const double dd = dist(cen[f], p); dd < bd) bd = dd, best = f;
-    if (std::find(seeds.begin(), seeds.end(), best) == seeds.end()) seeds.push_back(best);
+    if (const auto it = std::find(seeds.begin(), seeds.end(), best); it != seeds.end()) {
+      if (options.exact_seeds)
+        return make_error("seed " + std::to_string(seeds.size()) + ": nearest face " + std::to_string(best) +
+                          " is also the face of seed " + std::to_string(it - seeds.begin()));
+    } else {
+      seeds.push_back(best);
+    }
     comp_seeded[comp[best]] = true;
   }
-  for (std::size_t c = 0; c < comp_first.size(); ++c)
-    if (!comp_seeded[c]) seeds.push_back(comp_first[c]);
+  for (std::size_t c = 0; c < comp_first.size(); ++c) {
+    if (comp_seeded[c]) continue;
+    if (options.exact_seeds)
+      return make_error("face " + std::to_string(comp_first[c]) + ": its connected component has no seed");
+    seeds.push_back(comp_first[c]);
+  }
 
   const std::size_t wanted = std::max<std::size_t>(
       seeds.size(), options.charts ? options.charts
@@ -435,6 +445,13 @@ Result<Charting> grow_charts(const Mesh& mesh, const ChartOptions& options) {
   Charting charting;
   charting.face_chart = label;
   charting.count = std::uint32_t(seeds.size());
+  if (options.exact_seeds) {
+    for (std::uint32_t c = 0; c < charting.count; ++c)
+      if (const std::string why = chart_disk_problem(extract_chart(mesh, charting, c)); !why.empty())
+        return make_error("chart " + std::to_string(c) + " (grown from seed " + std::to_string(c) +
+                          "): not a disk: " + why);
+    return charting;
+  }
   // Make every chart a disk: split the ones that are not, until they are.
   Splitter splitter(mesh, charting);
   const std::uint32_t grown = charting.count;

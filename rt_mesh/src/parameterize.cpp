@@ -24,7 +24,7 @@ double cot_at(Vec3 o, Vec3 a, Vec3 b) {
 
 }  // namespace
 
-Result<DiskMap> tutte_disk(const Mesh& mesh, EdgeWeighting weighting) {
+Result<std::vector<std::uint32_t>> disk_boundary_loop(const Mesh& mesh) {
   const std::size_t n = mesh.positions.size();
   std::unordered_map<std::uint64_t, std::uint32_t> directed;  // directed edge -> triangle
   directed.reserve(mesh.triangles.size() * 6);
@@ -54,15 +54,41 @@ Result<DiskMap> tutte_disk(const Mesh& mesh, EdgeWeighting weighting) {
   // Start from the smallest boundary id so the layout is deterministic.
   for (std::uint32_t v = 0; v < n; ++v)
     if (next[v] != UINT32_MAX) { start = v; break; }
-  DiskMap map;
+  std::vector<std::uint32_t> loop;
   for (std::uint32_t v = start;;) {
-    map.boundary.push_back(v);
+    loop.push_back(v);
     v = next[v];
-    if (v == start || map.boundary.size() > boundary_edges) break;
+    if (v == start || loop.size() > boundary_edges) break;
   }
-  if (map.boundary.size() != boundary_edges)
+  if (loop.size() != boundary_edges)
     return make_error("mesh: not a disk (more than one boundary loop)");
 
+  return loop;
+}
+
+Result<DiskMap> tutte_disk(const Mesh& mesh, EdgeWeighting weighting) {
+  auto loop = disk_boundary_loop(mesh);
+  if (!loop) return loop.error();
+  // Boundary on the unit circle by 3D arc length, counter-clockwise.
+  const std::size_t nb = loop->size();
+  std::vector<double> cum(nb + 1, 0.0);
+  for (std::size_t i = 0; i < nb; ++i)
+    cum[i + 1] = cum[i] + len(mesh.positions[(*loop)[i]], mesh.positions[(*loop)[(i + 1) % nb]]);
+  std::vector<Vec2> at(nb);
+  for (std::size_t i = 0; i < nb; ++i) {
+    const double a = 2 * std::numbers::pi * (cum[i] / cum[nb]);
+    at[i] = {std::cos(a), std::sin(a)};
+  }
+  return tutte_disk_fixed(mesh, *loop, at, weighting);
+}
+
+Result<DiskMap> tutte_disk_fixed(const Mesh& mesh, std::span<const std::uint32_t> loop,
+                                 std::span<const Vec2> loop_uv, EdgeWeighting weighting) {
+  const std::size_t n = mesh.positions.size();
+  if (loop.size() != loop_uv.size() || loop.size() < 3)
+    return make_error("mesh: boundary loop and its uv differ in size or have fewer than 3 vertices");
+  DiskMap map;
+  map.boundary.assign(loop.begin(), loop.end());
   // Edge weights.
   std::unordered_map<std::uint64_t, double> weight;
   for (const Tri& t : mesh.triangles) {
@@ -83,17 +109,12 @@ Result<DiskMap> tutte_disk(const Mesh& mesh, EdgeWeighting weighting) {
     for (auto& [k, w] : weight) w = std::max(w, 1e-2 * mean);  // clamp: symmetric, positive
   }
 
-  // Boundary on the unit circle by 3D arc length, counter-clockwise.
   map.uv.assign(n, Vec2{});
   std::vector<bool> fixed(n, false);
-  const std::size_t nb = map.boundary.size();
-  std::vector<double> cum(nb + 1, 0.0);
-  for (std::size_t i = 0; i < nb; ++i)
-    cum[i + 1] = cum[i] + len(mesh.positions[map.boundary[i]], mesh.positions[map.boundary[(i + 1) % nb]]);
-  for (std::size_t i = 0; i < nb; ++i) {
-    const double a = 2 * std::numbers::pi * (cum[i] / cum[nb]);
-    map.uv[map.boundary[i]] = {std::cos(a), std::sin(a)};
-    fixed[map.boundary[i]] = true;
+  for (std::size_t i = 0; i < loop.size(); ++i) {
+    if (loop[i] >= n) return make_error("boundary loop: vertex " + std::to_string(loop[i]) + " out of range");
+    map.uv[loop[i]] = loop_uv[i];
+    fixed[loop[i]] = true;
   }
   std::vector<int> col(n, -1);
   int m = 0;

@@ -23,6 +23,11 @@ struct ChartOptions {
   std::uint32_t target_faces = 1500;
   /// Seeds given as 3D points (nearest face to each); empty: farthest-point.
   std::vector<Vec3> seeds;
+  /// Chart i is grown from seeds[i] and nothing else (the morph bake needs
+  /// the same chart graph on two meshes): no extra seeds, no splitting. An
+  /// error names the seed when two seeds hit the same face, a connected
+  /// component has no seed, or a chart is not a disk.
+  bool exact_seeds = false;
 };
 
 /// Result: one chart id per face, ids 0..count-1, each chart a topological disk.

@@ -39,6 +39,19 @@ struct DiskMap {
 /// are counter-clockwise. Errors: not a disk, fewer than 3 boundary vertices.
 Result<DiskMap> tutte_disk(const Mesh& mesh, EdgeWeighting weighting = EdgeWeighting::uniform);
 
+/// The boundary loop of a disk-like mesh, counter-clockwise with respect to
+/// the faces (the faces lie to the left), starting at the smallest boundary
+/// vertex id. Errors: edges not manifold or inconsistently oriented, no
+/// boundary, more than one boundary loop.
+Result<std::vector<std::uint32_t>> disk_boundary_loop(const Mesh& mesh);
+
+/// Tutte embedding with the boundary loop placed by the caller (`loop_uv[i]`
+/// for `loop[i]`; a strictly convex polygon, counter-clockwise, e.g. points
+/// on the unit circle at increasing angles). The morph bake uses it to put
+/// corresponding corners at the same angle on both meshes.
+Result<DiskMap> tutte_disk_fixed(const Mesh& mesh, std::span<const std::uint32_t> loop,
+                                 std::span<const Vec2> loop_uv, EdgeWeighting weighting = EdgeWeighting::uniform);
+
 /// The stress of every interior edge of `info` (in its order) looked up in
 /// the map's edge weights: the input lift_weights() needs.
 std::vector<double> edge_stress(const DiskMap& map, const TriangulationInfo& info);
