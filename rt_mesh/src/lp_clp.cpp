@@ -7,9 +7,11 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <functional>
 #include <iterator>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "rows.h"
 #include "rt_mesh/weights.h"
@@ -18,6 +20,9 @@ namespace rtm {
 namespace {
 
 const double kInf = COIN_DBL_MAX;
+/// lp-margin: the unscaled weights must reach CLP's optimum up to this
+/// relative tolerance to count as optimal (CLP judges the scaled model).
+const double kMarginTolerance = 1e-3;
 
 struct Lp {
   std::vector<int> row_index, col_index;
@@ -104,6 +109,93 @@ Outcome solve(const Lp& lp, std::vector<double>& solution, std::string& why,
   return Outcome::failed;
 }
 
+/// Smallest row value of unit weights `w`.
+double min_row(const std::vector<detail::Row>& rows, const std::vector<double>& w) {
+  double m = std::numeric_limits<double>::infinity();
+  for (const detail::Row& r : rows) m = std::min(m, r.value(w));
+  return m;
+}
+
+/// Rows are homogeneous in the heights h = |q|^2 - w and blind to constants,
+/// so w(l) = |q|^2 + l (w - |q|^2) - c has every row l times larger. Takes the
+/// largest l >= 0 for which a constant c keeps w(l) in [0, bound] (the range
+/// of w(l) is convex in l and at most 2 < bound at l = 0 on unit points),
+/// replaces w by it and returns its smallest row (computed, not predicted).
+double stretch(const std::vector<Vec2>& q, const std::vector<detail::Row>& rows, double bound,
+               std::vector<double>& w) {
+  const std::size_t n = w.size();
+  auto range = [&](double l, double* low) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a = q[i].x * q[i].x + q[i].y * q[i].y, f = a + l * (w[i] - a);
+      lo = std::min(lo, f), hi = std::max(hi, f);
+    }
+    if (low) *low = lo;
+    return hi - lo;
+  };
+  double l0 = 0, l1 = 1;
+  while (range(l1, nullptr) <= bound && l1 < 0x1p60) l0 = l1, l1 *= 2;
+  for (int it = 0; it < 100 && l1 - l0 > 1e-12 * l1; ++it) {
+    const double mid = 0.5 * (l0 + l1);
+    (range(mid, nullptr) <= bound ? l0 : l1) = mid;
+  }
+  std::vector<double> s(n);
+  double low = 0;
+  range(l0, &low);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = q[i].x * q[i].x + q[i].y * q[i].y;
+    s[i] = std::clamp(a + l0 * (w[i] - a) - low, 0.0, bound);
+  }
+  w = std::move(s);
+  return min_row(rows, w);
+}
+
+/// The primal simplex's values pass from a feasible point `start` (all
+/// columns; the last one is t), stopped after `max_seconds` (0: no limit; CLP
+/// checks it only now and then). Each point CLP returns is scored by
+/// `reached` (the unscaled smallest row of its clamped weights); when that
+/// falls short of CLP's own t by more than kMarginTolerance (scaled optimal,
+/// unscaled infeasible: seen on 10k disks), CLP cleans up from its final basis
+/// and the better of the two points is kept. optimal: `solution` holds it and
+/// `proven` says CLP proved the LP optimal (false after the time limit).
+Outcome solve_from(const Lp& lp, const std::vector<double>& start, double max_seconds,
+                   const std::function<double(const std::vector<double>&)>& reached,
+                   std::vector<double>& solution, bool& proven) {
+  CoinPackedMatrix matrix(false, lp.row_index.data(), lp.col_index.data(), lp.element.data(),
+                          static_cast<CoinBigIndex>(lp.element.size()));
+  matrix.setDimensions(static_cast<int>(lp.row_lower.size()), lp.columns);
+  ClpSimplex model;
+  model.setLogLevel(0);
+  model.loadProblem(matrix, lp.col_lower.data(), lp.col_upper.data(), lp.objective.data(), lp.row_lower.data(),
+                    lp.row_upper.data());
+  model.scaling(1);
+  if (max_seconds > 0) model.setMaximumSeconds(max_seconds);
+  std::copy(start.begin(), start.end(), model.primalColumnSolution());
+  model.primal(1);
+  if (model.isProvenPrimalInfeasible() || model.isProvenDualInfeasible()) return Outcome::failed;
+  auto take = [&] {
+    const double* x = model.primalColumnSolution();
+    std::vector<double> v(x, x + lp.columns);
+    for (double e : v)
+      if (!std::isfinite(e)) return std::vector<double>{};
+    return v;
+  };
+  solution = take();
+  proven = model.isProvenOptimal();
+  if (solution.empty()) return Outcome::failed;
+  const double t = solution.back();
+  double best = reached(solution);
+  if (proven && best < t * (1 - kMarginTolerance) && model.secondaryStatus() == 2) {
+    model.cleanup(11);
+    std::vector<double> v = take();
+    if (!v.empty() && model.isProvenOptimal()) {
+      const double r = reached(v);
+      if (r > best) best = r, solution = std::move(v);
+    }
+  }
+  return Outcome::optimal;
+}
+
 }  // namespace
 
 Result<WeightResult> lp_weights(const Triangulation2& t, const TriangulationInfo& info,
@@ -151,22 +243,87 @@ Result<WeightResult> lp_weights(const Triangulation2& t, const TriangulationInfo
     }
   } else {
     if (!(options.weight_bound > 0)) return make_error("weight_bound: must be > 0");
-    // Maximize the smallest row value t: min -t, rows - t >= -const.
+    // Maximize the smallest row value t: min -t, rows - t >= -const, with
+    // 0 <= w <= bound. This LP is massively degenerate (at the optimum almost
+    // every row is tight): CLP's primal simplex from scratch took 1.3 s at 1k
+    // vertices and did not finish in 12 minutes at 10k; a bisection on t with
+    // warm-started dual feasibility LPs was no faster (thousands of pivots per
+    // step). What works is a feasible start close to the optimum, handed to
+    // the primal simplex's values pass: the lifting weights (uniform or the
+    // given stresses; every row equal to its stress) or, where the lifting
+    // does not apply, the paper LP's weights, stretched (see stretch()) until
+    // the weight bound binds. On uniform Tutte disks that start is within
+    // 0.05-1 % of the optimum.
+    const double bound = options.weight_bound;
+    std::vector<double> seed;
+    std::vector<double> stress = options.edge_stress;
+    if (stress.empty()) stress.assign(info.interior_edges.size(), 1.0);
+    if (stress.size() == info.interior_edges.size()) {
+      auto lifted = lift_weights(t, info, stress);
+      if (lifted) {
+        seed = std::move(*lifted);
+        for (double& v : seed) v /= s2;
+        if (!(min_row(rows, seed) > 0)) seed.clear();
+      }
+    }
+    bool paper_infeasible = false;
+    if (seed.empty()) {
+      Lp paper;
+      paper.columns = n;
+      paper.col_lower.assign(n, 0.0), paper.col_upper.assign(n, kInf), paper.objective.assign(n, 1.0);
+      fill_rows(paper, 1e-3);
+      const Outcome o = solve(paper, x, why, nullptr, 0.5e-3);
+      if (o == Outcome::failed) return make_error("LP (margin objective, start): " + why);
+      if (o == Outcome::optimal) seed = x;
+      paper_infeasible = o == Outcome::infeasible;
+    }
+    double t0 = 0;
+    if (!seed.empty() && 2 < bound) t0 = stretch(q, rows, bound, seed);
     Lp lp;
     lp.columns = n + 1;
     lp.primal = true;
-    lp.col_lower.assign(n, 0.0), lp.col_upper.assign(n, options.weight_bound), lp.objective.assign(n, 0.0);
+    lp.col_lower.assign(n, 0.0), lp.col_upper.assign(n, bound), lp.objective.assign(n, 0.0);
     lp.col_lower.push_back(-kInf), lp.col_upper.push_back(kInf), lp.objective.push_back(-1.0);
     fill_rows(lp, 0.0);
     for (int r = 0; r < m; ++r) lp.add(r, n, -1.0);
-    const Outcome o = solve(lp, x, why, nullptr, 1e-9);
-    if (o != Outcome::optimal) return make_error("LP (margin objective): " + (why.empty() ? "infeasible" : why));
-    if (x[n] > 0) {
+    if (t0 > 0) {
+      seed.push_back(t0);
+      bool proven = false;
+      auto reached_by = [&](const std::vector<double>& p) {
+        std::vector<double> v(p.begin(), p.begin() + n);
+        for (double& e : v) e = std::clamp(e, 0.0, bound);
+        return min_row(rows, v);
+      };
+      const Outcome o = solve_from(lp, seed, options.margin_max_seconds, reached_by, x, proven);
+      std::vector<double> w(seed.begin(), seed.end() - 1);
+      double reached = t0;
+      if (o == Outcome::optimal) {
+        std::vector<double> v(x.begin(), x.begin() + n);
+        for (double& e : v) e = std::clamp(e, 0.0, bound);
+        // The unscaled rows decide; never return less than the start.
+        const double r = std::max(min_row(rows, v), stretch(q, rows, bound, v));
+        if (r > reached) reached = r, w = std::move(v);
+      }
       result.regular = true;
       result.method = "lp-margin";
+      result.margin_optimal = proven && reached >= x[n] * (1 - kMarginTolerance);
+      result.margin_lp_value = o == Outcome::optimal ? x[n] : t0;
       result.weights.resize(n);
-      for (int i = 0; i < n; ++i) result.weights[i] = x[i] * s2;
+      for (int i = 0; i < n; ++i) result.weights[i] = w[i] * s2;
       return result;
+    }
+    if (!paper_infeasible) {  // (infeasible: not regular, phase 1 below)
+      const Outcome o = solve(lp, x, why, nullptr, 1e-9);
+      if (o != Outcome::optimal) return make_error("LP (margin objective): " + (why.empty() ? "infeasible" : why));
+      if (x[n] > 0) {
+        result.regular = true;
+        result.method = "lp-margin";
+        result.margin_optimal = true;
+        result.margin_lp_value = x[n];
+        result.weights.resize(n);
+        for (int i = 0; i < n; ++i) result.weights[i] = x[i] * s2;
+        return result;
+      }
     }
   }
 

@@ -17,10 +17,13 @@
 // the timed loop, on the weights the loop computed), min_margin (smallest
 // normalized edge row of those weights).
 //
-// The margin LP (one extra column in every row) is far slower than the paper
-// LP: about 1 s at 1k vertices and more than 10 minutes at 10k on the 2-core
-// dev machine. By default it runs only on inputs of up to 1000 vertices; the
-// larger ones appear in the table as skipped. --rtm_margin_max_vertices=N
+// The margin LP (one extra column in every row, massively degenerate) is far
+// slower than the paper LP. Started from the stretched lifting weights (CLP's
+// primal values pass, see lp_clp.cpp) it takes about 0.2 s at 1k and 20-40 s
+// at 10k vertices on the 2-core dev machine (from scratch: 1.3 s and more
+// than 12 minutes); 100k was not measured to the end. By default it runs only
+// on inputs of up to 20000 vertices; the larger ones appear in the table as
+// skipped. --rtm_margin_max_vertices=N
 // (our own flag, taken out before Google Benchmark parses the rest) raises
 // the cap. The LPs on mountain (uniform Tutte of a real mesh: crowded) ran
 // over 9 minutes for one paper solve; they are skipped unless --rtm_mountain_lp.
@@ -71,7 +74,7 @@ constexpr InputSpec kSpecs[] = {
 };
 // The margin LP runs only on inputs up to this many vertices unless
 // --rtm_margin_max_vertices=N says otherwise (see the header comment).
-constexpr std::size_t kDefaultMarginMax = 1000;
+constexpr std::size_t kDefaultMarginMax = 20000;
 
 struct Input {
   std::string error;  // non-empty: the input could not be built
@@ -235,6 +238,10 @@ void bm_lp(benchmark::State& state, int which, rtm::LpObjective objective) {
     return;
   }
   const rtm::WeightResult& wr = **r;
+  if (objective == rtm::LpObjective::margin) {
+    state.counters["lp_value"] = benchmark::Counter(wr.margin_lp_value);
+    state.counters["optimal"] = benchmark::Counter(wr.margin_optimal ? 1.0 : 0.0);
+  }
   Check c;
   if (wr.regular)
     c = check_weights(in, wr.weights);
@@ -345,7 +352,7 @@ int main(int argc, char** argv) {
     if (v > margin_max) {
       register_skipped("lp_margin/" + std::string(kSpecs[w].name),
                        "skipped: above " + std::to_string(margin_max) +
-                           " vertices one margin-LP solve takes over 10 minutes;"
+                           " vertices one margin-LP solve is expected to take well over 10 minutes;"
                            " enable with --rtm_margin_max_vertices=N");
       continue;
     }

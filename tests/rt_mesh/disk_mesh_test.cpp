@@ -94,8 +94,11 @@ INSTANTIATE_TEST_SUITE_P(SharedData, DiskMeshF32, ::testing::Values("mountain.ob
 
 // The paper's LP on the whole single-chart Tutte disk. mountain (25.6k
 // vertices in one chart) is not in this list: CLP 1.17.6 did not finish it in
-// 10 minutes with dual, primal or automatic simplex (the bake solves charts of
-// about 1k vertices, where it takes milliseconds).
+// 10 minutes with dual, primal or automatic simplex, nor in 60 s with the rows
+// written in heights h = |p|^2 - w or scaled to unit infinity norm (dual
+// simplex: primal infeasibilities grew from 9.4k to 18.7k rows in 42k
+// iterations); the bake solves charts of about 1k vertices, where it takes
+// milliseconds.
 class DiskMeshLp : public DiskMesh {};
 
 TEST_P(DiskMeshLp, LpReconstructsExactly) {

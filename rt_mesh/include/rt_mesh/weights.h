@@ -7,7 +7,8 @@
 //  * lp_weights(), objective `paper`: minimize sum(w), w >= 0, every edge row
 //    >= eps (the paper's LP, solved with CLP's simplex).
 //  * lp_weights(), objective `margin`: maximize the smallest row value with
-//    0 <= w <= bound (robust weights).
+//    0 <= w <= bound (robust weights); CLP's primal simplex started (values
+//    pass) from the lifting or paper-LP weights stretched to the bound.
 //  * lift_weights(): closed form (beyond the paper). If every interior vertex
 //    is in equilibrium under symmetric positive edge stresses (a Tutte
 //    embedding), the Maxwell–Cremona correspondence gives a convex lift by a
@@ -46,6 +47,10 @@ struct WeightOptions {
   /// bound exceeds the spread of |q|^2 over the unit box (2): w = |q|^2 -
   /// lambda*h + c for a small lambda. Hence the default 4.
   double weight_bound = 4.0;
+  /// Margin objective: stop CLP after this many seconds (0: no limit; CLP
+  /// checks it only now and then). The weights are then the best feasible
+  /// point reached, never worse than the start, and margin_optimal is false.
+  double margin_max_seconds = 0;
   /// Per interior edge stress (same order as TriangulationInfo::interior_edges)
   /// for the lifting; empty means uniform stress 1 (a uniform Tutte embedding).
   std::vector<double> edge_stress;
@@ -62,6 +67,10 @@ struct WeightResult {
   std::vector<FailedEdge> failed_edges;  ///< when not regular
   std::string method;                    ///< "lp-paper", "lp-margin", "lift"
   double min_margin = 0;                 ///< smallest edge row (stress units, unit scale)
+  /// lp-margin: CLP proved its max-min LP optimal and the unscaled weights
+  /// reach its value up to 1e-3 relative; false when the time limit stopped it.
+  bool margin_optimal = false;
+  double margin_lp_value = 0;            ///< lp-margin: CLP's optimum (or the start's margin)
 };
 
 /// The normalized local-convexity value of every interior edge (and each
