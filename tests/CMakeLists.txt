@@ -31,3 +31,18 @@ add_test(NAME bake_all_shared_meshes
           ${CMAKE_CURRENT_BINARY_DIR}/baked ${RTMESH_GLTF_VALIDATOR_DIR})
 set_tests_properties(bake_all_shared_meshes PROPERTIES TIMEOUT 900)
 endif()
+
+# Hardening (issue 8): every bad input of tests/data/bad/CASES.tsv through the CLI: non-zero exit,
+# one stderr line naming the file and element, no crash, no output or temp file left behind.
+if(TARGET rtmesh)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME bad_inputs
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/bad_inputs.py $<TARGET_FILE:rtmesh>
+              ${CMAKE_CURRENT_SOURCE_DIR}/data/bad ${CMAKE_CURRENT_BINARY_DIR}/bad_inputs ${PROJECT_SOURCE_DIR}/samples/data)
+    set_tests_properties(bad_inputs PROPERTIES TIMEOUT 600)
+  endif()
+endif()
+if(RTMESH_FUZZ)
+  add_subdirectory(fuzz)
+endif()

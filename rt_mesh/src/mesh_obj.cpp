@@ -13,6 +13,8 @@
 namespace rtm {
 
 Result<Mesh> load_obj(const std::filesystem::path& path) {
+  std::error_code dir_ec;
+  if (std::filesystem::is_directory(path, dir_ec)) return make_error(path.string() + ": cannot open (a directory)");
   std::ifstream in(path);
   if (!in) return make_error(path.string() + ": cannot open (" + std::generic_category().message(errno) + ")");
   Mesh mesh;
@@ -24,12 +26,25 @@ Result<Mesh> load_obj(const std::filesystem::path& path) {
     ++line_no;
     if (line.size() < 2) continue;
     if (line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) {
+      // Three numbers (an optional fourth, w, and vertex colours are ignored).
       std::istringstream s(line.substr(2));
-      Vec3 p;
-      if (!(s >> p.x >> p.y >> p.z)) return make_error(where() + "malformed vertex");
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-        return make_error(where() + "vertex " + std::to_string(mesh.positions.size()) + " is not finite");
-      mesh.positions.push_back(p);
+      double c[3];
+      std::string tok;
+      for (double& x : c) {
+        if (!(s >> tok)) return make_error(where() + "vertex " + std::to_string(mesh.positions.size()) +
+                                           ": expected three coordinates");
+        const char* b = tok.data() + (tok[0] == '+' ? 1 : 0);
+        const auto [ptr, ec] = std::from_chars(b, tok.data() + tok.size(), x);
+        if (ec == std::errc::result_out_of_range)
+          return make_error(where() + "vertex " + std::to_string(mesh.positions.size()) + ": coordinate '" +
+                            tok.substr(0, 40) + "' is out of the range of a double");
+        if (ec != std::errc() || ptr != tok.data() + tok.size())
+          return make_error(where() + "vertex " + std::to_string(mesh.positions.size()) + ": malformed coordinate '" +
+                            tok.substr(0, 40) + "'");
+        if (!std::isfinite(x))
+          return make_error(where() + "vertex " + std::to_string(mesh.positions.size()) + " is not finite");
+      }
+      mesh.positions.push_back({c[0], c[1], c[2]});
     } else if (line[0] == 'f' && (line[1] == ' ' || line[1] == '\t')) {
       face.clear();
       std::istringstream s(line.substr(2));
@@ -38,11 +53,11 @@ Result<Mesh> load_obj(const std::filesystem::path& path) {
         long idx = 0;
         const auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), idx);
         if (ec != std::errc() || (ptr != tok.data() + tok.size() && *ptr != '/'))
-          return make_error(where() + "malformed face index '" + tok + "'");
+          return make_error(where() + "malformed face index '" + tok.substr(0, 40) + "'");
         const long n = static_cast<long>(mesh.positions.size());
         if (idx < 0) idx = n + idx + 1;  // relative index
         if (idx < 1 || idx > n)
-          return make_error(where() + "face index " + tok + " out of range (" + std::to_string(n) +
+          return make_error(where() + "face index " + tok.substr(0, 40) + " out of range (" + std::to_string(n) +
                             " vertices so far)");
         face.push_back(idx - 1);
       }

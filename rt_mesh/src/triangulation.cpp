@@ -26,6 +26,10 @@ Result<TriangulationInfo> analyze_triangulation(const Triangulation2& t) {
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(t.points[i].x) || !std::isfinite(t.points[i].y))
       return make_error("points[" + std::to_string(i) + "]: not finite");
+    // The lift squares coordinates and the weights scale back by the extent
+    // squared: beyond 1e150 that overflows a double.
+    if (std::abs(t.points[i].x) > 1e150 || std::abs(t.points[i].y) > 1e150)
+      return make_error("points[" + std::to_string(i) + "]: coordinate magnitude above 1e150 (the lift would overflow)");
   }
 
   TriangulationInfo info;

@@ -14,6 +14,12 @@ Result<Triangulation2> parse_triangulation_json(std::string_view text, std::stri
     j = nlohmann::json::parse(text.begin(), text.end());
   } catch (const nlohmann::json::parse_error& e) {
     return make_error(where + ": malformed JSON at byte " + std::to_string(e.byte));
+  } catch (const nlohmann::json::exception& e) {
+    // out_of_range 406: a number too large for a double ("1e999").
+    std::string what = e.what();
+    if (const auto close = what.find("] "); close != std::string::npos) what = what.substr(close + 2);
+    if (what.size() > 200) what = what.substr(0, 200) + "...";
+    return make_error(where + ": malformed JSON: " + what);
   }
   if (!j.is_object()) return make_error(where + ": expected a JSON object with \"points\" and \"triangles\"");
   auto pts = j.find("points");

@@ -1,11 +1,14 @@
 // rtmesh bake / verify / info — the offline pipeline and its checks.
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
+#include <unordered_map>
 
 #include "cli.h"
 #include "commands.h"
@@ -53,6 +56,92 @@ std::vector<rtm::Vec3> read_seeds(const std::string& path) {
   return seeds;
 }
 
+/// Every chart's faces (by face_chart) must form a disk over exactly the
+/// chart's vertices, bounded by its stored boundary loop: one connected piece,
+/// every edge in at most two of its faces, Euler characteristic 1, and the
+/// boundary edges exactly the stored loop's. (The rebuild itself never reads
+/// face_chart, so verify_charts cannot see this.) Returns the first problem.
+std::optional<std::string> chart_disk_problem(const rtm::AssetPrimitive& p) {
+  const auto& charts = p.baked.charts;
+  const auto& face_chart = p.baked.face_chart;
+  const auto& tris = p.source.mesh.triangles;
+  if (face_chart.size() != tris.size())
+    return "face_chart has " + std::to_string(face_chart.size()) + " entries for " + std::to_string(tris.size()) +
+           " triangles";
+  std::vector<std::vector<std::uint32_t>> faces(charts.size());
+  for (std::uint32_t f = 0; f < face_chart.size(); ++f) {
+    if (face_chart[f] >= charts.size()) return "face_chart[" + std::to_string(f) + "] out of range";
+    faces[face_chart[f]].push_back(f);
+  }
+  const auto& wv = p.source.weld;
+  auto weld = [&](std::uint32_t v) { return v < wv.size() ? wv[v] : v; };
+  for (std::size_t c = 0; c < charts.size(); ++c) {
+    const rtm::BakedChart& ch = charts[c];
+    const std::string W = "chart " + std::to_string(c) + ": ";
+    const std::size_t nv = ch.vertices.size();
+    if (faces[c].empty() || nv < 3) return W + "no faces in face_chart or fewer than 3 vertices";
+    std::unordered_map<std::uint32_t, std::uint32_t> local;
+    local.reserve(nv);
+    for (std::uint32_t k = 0; k < nv; ++k)
+      if (!local.emplace(ch.vertices[k], k).second)
+        return W + "vertex " + std::to_string(ch.vertices[k]) + " listed twice in chart_vertices";
+    std::vector<std::uint32_t> parent(nv);
+    for (std::uint32_t k = 0; k < nv; ++k) parent[k] = k;
+    auto find = [&](std::uint32_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    std::vector<bool> used(nv, false);
+    std::unordered_map<std::uint64_t, std::uint32_t> edges;  // undirected local edge -> faces holding it
+    edges.reserve(faces[c].size() * 2);
+    for (std::uint32_t f : faces[c]) {
+      std::array<std::uint32_t, 3> l{};
+      for (std::size_t e = 0; e < 3; ++e) {
+        // Chart vertices are the bake's ids: the welded representative of a
+        // glTF vertex, or the vertex itself where the bake did not weld (an
+        // OBJ split by --repair, whose copies weld again by position on load).
+        const std::uint32_t raw = tris[f][e];
+        auto it = local.find(raw);
+        if (it == local.end()) it = local.find(weld(raw));
+        if (it == local.end())
+          return W + "face " + std::to_string(f) + " (face_chart) uses vertex " + std::to_string(weld(raw)) +
+                 ", which is not a vertex of the chart";
+        l[e] = it->second;
+        used[it->second] = true;
+      }
+      for (std::size_t e = 0; e < 3; ++e) {
+        std::uint32_t a = l[e], b = l[(e + 1) % 3];
+        if (a == b) return W + "face " + std::to_string(f) + " repeats a vertex";
+        parent[find(a)] = find(b);
+        if (a > b) std::swap(a, b);
+        if (++edges[(std::uint64_t(a) << 32) | b] > 2)
+          return W + "not a disk: edge (" + std::to_string(ch.vertices[a]) + "," + std::to_string(ch.vertices[b]) +
+                 ") is in more than two of its faces";
+      }
+    }
+    for (std::uint32_t k = 0; k < nv; ++k)
+      if (!used[k]) return W + "not a disk: vertex " + std::to_string(ch.vertices[k]) + " is in none of its faces";
+    for (std::uint32_t k = 0; k < nv; ++k)
+      if (find(k) != find(0)) return W + "not a disk: its faces (face_chart) are not connected";
+    const long long euler = (long long)nv - (long long)edges.size() + (long long)faces[c].size();
+    if (euler != 1) return W + "not a disk: its faces (face_chart) have Euler characteristic " + std::to_string(euler);
+    std::size_t boundary_edges = 0;
+    for (const auto& [e, count] : edges) boundary_edges += count == 1;
+    const std::size_t nb = ch.boundary.size();
+    bool matches = nb == boundary_edges && nb >= 3;
+    for (std::size_t k = 0; matches && k < nb; ++k) {
+      std::uint32_t a = ch.boundary[k], b = ch.boundary[(k + 1) % nb];
+      if (a > b) std::swap(a, b);
+      const auto it = edges.find((std::uint64_t(a) << 32) | b);
+      matches = it != edges.end() && it->second == 1;
+    }
+    if (!matches)
+      return W + "the stored boundary (" + std::to_string(nb) + " vertices) is not the boundary loop of its faces (" +
+             std::to_string(boundary_edges) + " boundary edges)";
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 int cmd_bake(const std::vector<std::string>& argv) {
@@ -78,8 +167,22 @@ int cmd_bake(const std::vector<std::string>& argv) {
   const bool json = args.flag_set("--json");
   const std::filesystem::path in = args.get("IN"), out = args.get("-o");
   if (out.empty()) throw cli::UsageError{"bake: -o OUT.gltf is required"};
+  {
+    std::string ext = out.extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (ext != ".gltf" && ext != ".glb") throw cli::Failure{out.string() + ": output must end in .gltf or .glb"};
+  }
   if (std::filesystem::exists(out) && !args.flag_set("--force"))
     throw cli::Failure{out.string() + ": exists (use --force to overwrite)"};
+  {
+    // Fail before the work, not after it, when OUT's folder cannot hold it.
+    const std::filesystem::path parent = out.parent_path();
+    std::error_code dir_ec;
+    if (!parent.empty() && !std::filesystem::is_directory(parent, dir_ec))
+      throw cli::Failure{out.string() + ": cannot write (" +
+                         (std::filesystem::exists(parent, dir_ec) ? "Not a directory" : "No such file or directory") +
+                         ")"};
+  }
   std::error_code ec;
   if (std::filesystem::exists(in) && std::filesystem::equivalent(in, out, ec))
     throw cli::Failure{out.string() + ": is the input file"};
@@ -122,13 +225,15 @@ int cmd_bake(const std::vector<std::string>& argv) {
   for (std::size_t p = 0; p < scene->primitives.size(); ++p) {
     rtm::SourcePrimitive& prim = scene->primitives[p];
     rtm::Mesh mesh = rtm::welded_mesh(prim);
+    // "in.gltf: mesh 0 primitive 1: ..."; an OBJ's one primitive is the file itself.
+    const std::string where = prim.gltf_mesh >= 0 ? in.string() + ": " + prim.name : in.string();
     if (args.flag_set("--repair")) {
       if (!rtm::check_manifold(mesh, true)) {
         if (prim.gltf_mesh >= 0)
           throw cli::Failure{in.string() + ": " + prim.name +
                              ": --repair is supported for .obj input only (it adds vertices)"};
         auto r = rtm::repair_manifold(mesh);
-        if (!r) throw cli::Failure{in.string() + ": " + prim.name + ": " + r.error().message};
+        if (!r) throw cli::Failure{where + ": " + r.error().message};
         // Split copies become new attribute vertices of the primitive.
         prim.mesh.positions = r->mesh.positions;
         prim.mesh.triangles = r->mesh.triangles;
@@ -143,7 +248,7 @@ int cmd_bake(const std::vector<std::string>& argv) {
       if (prim.gltf_mesh >= 0)
         throw cli::Failure{in.string() + ": " + prim.name + ": --subdiv is supported for .obj input only (it adds vertices)"};
       auto r = rtm::loop_subdivide(mesh, int(subdiv));
-      if (!r) throw cli::Failure{in.string() + ": " + prim.name + ": " + r.error().message};
+      if (!r) throw cli::Failure{where + ": " + r.error().message};
       // The refined limit mesh replaces the primitive (new attribute vertices).
       prim.mesh = r->mesh;
       prim.weld.resize(prim.mesh.positions.size());
@@ -157,7 +262,7 @@ int cmd_bake(const std::vector<std::string>& argv) {
     if (!b) {
       std::string msg = b.error().message;
       if (!args.flag_set("--repair") && !rtm::check_manifold(mesh, true)) msg += " (try --repair)";
-      throw cli::Failure{in.string() + ": " + prim.name + ": " + msg};
+      throw cli::Failure{where + ": " + msg};
     }
     // LOD keys (lod.h), made crack-free for this bake's charts.
     const auto tk = std::chrono::steady_clock::now();
@@ -214,6 +319,12 @@ int cmd_verify(const std::vector<std::string>& argv) {
   if (!args.parse(argv)) return 0;
   auto asset = rtm::load_asset(args.get("ASSET"));
   if (!asset) throw cli::Failure{asset.error().message};
+  for (std::size_t i = 0; i < asset->primitives.size(); ++i) {
+    const auto& p = asset->primitives[i];
+    if (auto why = chart_disk_problem(p))
+      throw cli::Failure{args.get("ASSET") + ": meshes[" + std::to_string(p.source.gltf_mesh) + "].primitives[" +
+                         std::to_string(p.source.gltf_primitive) + "]: extras.rtmesh: " + *why};
+  }
   std::size_t charts = 0, exact = 0, mismatched = 0, hidden = 0;
   nlohmann::json bad = nlohmann::json::array();
   for (const auto& p : asset->primitives) {

@@ -1,6 +1,8 @@
 // rtmesh regularize IN.json — weights that make a triangulation regular.
+#include <cerrno>
 #include <cstdio>
 #include <fstream>
+#include <system_error>
 #include <iostream>
 #include <sstream>
 
@@ -37,9 +39,10 @@ int cmd_regularize(const std::vector<std::string>& argv) {
 
   const std::string path = args.get("IN.json");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw cli::Failure{path + ": cannot open"};
+  if (!in) throw cli::Failure{path + ": cannot open (" + std::generic_category().message(errno) + ")"};
   std::stringstream buf;
   buf << in.rdbuf();
+  if (in.bad()) throw cli::Failure{path + ": read error"};
   auto t = rtm::parse_triangulation_json(buf.str(), path);
   if (!t) throw cli::Failure{t.error().message};
   auto r = rtm::regularize(*t, opt);
@@ -67,6 +70,16 @@ int cmd_regularize(const std::vector<std::string>& argv) {
     std::printf("not regular: %zu edge(s) cannot be made locally convex together:", r->failed_edges.size());
     for (const auto& e : r->failed_edges) std::printf(" (%u,%u)", e.a, e.b);
     std::printf("\n");
+  }
+  if (!r->regular) {
+    // Exit 1 with the one-line reason on stderr, like every other failure.
+    std::string edges;
+    for (std::size_t i = 0; i < r->failed_edges.size() && i < 8; ++i)
+      edges += (i ? "," : "") + std::string("(") + std::to_string(r->failed_edges[i].a) + "," +
+               std::to_string(r->failed_edges[i].b) + ")";
+    if (r->failed_edges.size() > 8) edges += ",...";
+    std::fprintf(stderr, "rtmesh regularize: %s: not regular: edges %s cannot be made locally convex together\n",
+                 path.c_str(), edges.c_str());
   }
   return r->regular ? 0 : 1;
 }

@@ -1,11 +1,13 @@
 // rtmesh render — one offscreen frame of a baked asset on lavapipe: each
 // primitive an RT mesh instance, rebuilt by its worker for --level / --t.
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <sstream>
+#include <system_error>
 
 #include "cli.h"
 #include "commands.h"
@@ -58,6 +60,15 @@ int cmd_render(const std::vector<std::string>& argv) {
   if (out.empty()) throw cli::UsageError{"render: -o OUT.png is required"};
   if (std::filesystem::exists(out) && !args.flag_set("--force"))
     throw cli::Failure{out.string() + ": exists (use --force to overwrite)"};
+  {
+    // Fail before the work, not after it, when OUT's folder cannot hold it.
+    const std::filesystem::path parent = out.parent_path();
+    std::error_code dir_ec;
+    if (!parent.empty() && !std::filesystem::is_directory(parent, dir_ec))
+      throw cli::Failure{out.string() + ": cannot write (" +
+                         (std::filesystem::exists(parent, dir_ec) ? "Not a directory" : "No such file or directory") +
+                         ")"};
+  }
   const double level = args.number("--level"), t = args.number("--t");
   if (!(level >= 0 && level <= 1)) throw cli::UsageError{"render: --level must be in [0, 1]"};
   if (!(t >= 0 && t <= 1)) throw cli::UsageError{"render: --t must be in [0, 1]"};
@@ -139,7 +150,23 @@ int cmd_render(const std::vector<std::string>& argv) {
   }
   if ((*ctx)->debug_messages().count() > 0)
     throw cli::Failure{"validation messages:\n" + (*ctx)->debug_messages().to_string()};
-  if (rtm::Status s = write_png(image, out.string()); !s) throw cli::Failure{s.error().message};
+  {
+    // Written next to OUT and renamed into place: never a half-written PNG.
+    const std::filesystem::path tmp = out.string() + ".tmp";
+    std::error_code ec;
+    errno = 0;
+    if (rtm::Status s = write_png(image, tmp.string()); !s) {
+      std::filesystem::remove(tmp, ec);
+      throw cli::Failure{out.string() + ": cannot write (" +
+                         (errno ? std::generic_category().message(errno) : std::string("PNG encoder failed")) + ")"};
+    }
+    std::filesystem::rename(tmp, out, ec);
+    if (ec) {
+      std::error_code ec2;
+      std::filesystem::remove(tmp, ec2);
+      throw cli::Failure{out.string() + ": cannot rename into place (" + ec.message() + ")"};
+    }
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (wire_skipped) std::fprintf(stderr, "rtmesh render: note: the device has no fillModeNonSolid; no wireframe\n");
   if (args.flag_set("--json")) {

@@ -1,0 +1,30 @@
+# libFuzzer targets (issue 8): the asset loader and the regularize JSON reader.
+# Configured only with -DRTMESH_FUZZ=ON and clang, e.g. (tests/fuzz/smoke.sh does this):
+#   CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+#     -DRTMESH_FUZZ=ON -DRTMESH_SANITIZE=address,undefined
+#   ninja -C build-fuzz fuzz_asset fuzz_regularize_json
+#   build-fuzz/bin/fuzz_asset -max_total_time=300 tests/fuzz/corpus/fuzz_asset
+option(RTMESH_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+if(NOT RTMESH_FUZZ)
+  return()
+endif()
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(WARNING "RTMESH_FUZZ needs clang (libFuzzer); got ${CMAKE_CXX_COMPILER_ID}: fuzz targets skipped")
+  return()
+endif()
+
+# Coverage feedback inside the library, not only in the harness.
+target_compile_options(rt_mesh PRIVATE -fsanitize=fuzzer-no-link)
+
+function(rtmesh_fuzzer name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE rtmesh::rt_mesh rtmesh_warnings)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endfunction()
+
+# tinygltf compiled here, instrumented (the Debian shared library is not): its
+# definitions take precedence over libtinygltf.so's in the fuzz executables.
+rtmesh_fuzzer(fuzz_asset fuzz_asset.cpp tinygltf_impl.cpp)
+target_link_libraries(fuzz_asset PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+rtmesh_fuzzer(fuzz_regularize_json fuzz_regularize_json.cpp)
