@@ -1,2 +1,3 @@
 add_subdirectory(rtmesh)
 add_subdirectory(lod_strip)
+add_subdirectory(morph_strip)

@@ -110,6 +110,10 @@ namespace {
 std::vector<std::uint32_t> vertex_charts(const AssetPrimitive& primitive) {
   const std::size_t n = primitive.source.mesh.positions.size();
   std::vector<std::uint32_t> chart(n, UINT32_MAX);
+  if (primitive.morph)  // the union vertices of both ends: their first morph chart
+    for (std::size_t c = 0; c < primitive.morph->charts.size(); ++c)
+      for (std::uint32_t v : primitive.morph->charts[c].vertices)
+        if (v < n && chart[v] == UINT32_MAX) chart[v] = static_cast<std::uint32_t>(c);
   for (std::size_t c = 0; c < primitive.baked.charts.size(); ++c)
     for (std::uint32_t v : primitive.baked.charts[c].vertices)
       if (v < n && chart[v] == UINT32_MAX) chart[v] = static_cast<std::uint32_t>(c);
@@ -137,6 +141,21 @@ std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive) {
   const auto& weld = src.weld;
   const std::vector<std::uint32_t> chart = vertex_charts(primitive);
   std::vector<MeshVertex> out(n);
+  if (primitive.morph && primitive.morph->position0.size() == n) {
+    // Morph asset: the destination end is glTF morph target 0 (DESIGN.md
+    // "Morphing": positions are interpolated on the GPU).
+    const MorphMesh& m = *primitive.morph;
+    const std::vector<Vec3> n0 = morph_vertex_normals(m, false), n1 = morph_vertex_normals(m, true);
+    for (std::size_t v = 0; v < n; ++v) {
+      MeshVertex& mv = out[v];
+      mv.position = glm::vec3(dv(src.mesh.positions[v]));
+      mv.target = glm::vec3(dv(m.position1[v]));
+      mv.normal = glm::vec3(dv(n0[v]));
+      mv.target_normal = glm::vec3(dv(n1[v]));
+      mv.chart = chart[v];
+    }
+    return out;
+  }
   for (std::size_t v = 0; v < n; ++v) {
     const std::size_t rep = weld.size() == n && weld[v] < n ? weld[v] : v;
     const glm::dvec3 nd = normal[rep];
@@ -156,6 +175,18 @@ std::size_t index_capacity(const BakedMesh& baked) {
   for (const BakedChart& c : baked.charts)
     if (c.vertices.size() >= 3) tris += 2 * c.vertices.size() - 5;
   return std::max<std::size_t>(3, 3 * tris);
+}
+
+std::size_t index_capacity(const AssetPrimitive& primitive) {
+  if (!primitive.morph) return index_capacity(primitive.baked);
+  std::size_t tris = 0;
+  for (const MorphChart& c : primitive.morph->charts)
+    if (c.vertices.size() >= 3) tris += 2 * c.vertices.size() - 5;
+  return std::max<std::size_t>(3, 3 * tris);
+}
+
+std::vector<std::vector<Tri>> morph_selection_triangles(const AssetPrimitive& primitive, const Selection& selection) {
+  return morph_chart_triangles(*primitive.morph, std::clamp(double(selection.morph_t), 0.0, 1.0));
 }
 
 std::size_t assemble_indices(std::span<const std::vector<Tri>> per_chart, std::span<const std::uint32_t> vertex_chart,
@@ -178,9 +209,13 @@ std::size_t assemble_indices(std::span<const std::vector<Tri>> per_chart, std::s
 
 std::vector<std::uint32_t> reference_indices(const AssetPrimitive& primitive, std::span<const float> keys,
                                              const Selection& selection) {
+  std::vector<std::uint32_t> out(index_capacity(primitive));
+  if (primitive.morph) {
+    out.resize(assemble_indices(morph_selection_triangles(primitive, selection), vertex_charts(primitive), out));
+    return out;
+  }
   ChartRebuilder rebuilder(primitive.baked);
   rebuilder.rebuild(kept_for_selection(primitive, keys, selection));
-  std::vector<std::uint32_t> out(index_capacity(primitive.baked));
   out.resize(assemble_indices(rebuilder.chart_triangles(), vertex_charts(primitive), out));
   return out;
 }
@@ -222,7 +257,7 @@ Result<std::unique_ptr<RtMeshInstance>> RtMeshInstance::create(Device& device, A
                                   MemoryUsage::upload, vertices.data()});
   if (!vb) return vb.error();
   inst->vertices_ = std::move(vb).value();
-  inst->capacity_ = engine::index_capacity(p.baked);
+  inst->capacity_ = engine::index_capacity(p);
   for (int s = 0; s < kSlots; ++s) {
     auto ib = device.create_buffer(
         {inst->capacity_ * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryUsage::upload, nullptr});
@@ -285,7 +320,14 @@ void RtMeshInstance::run() {
       }
       const auto t0 = std::chrono::steady_clock::now();
       // CGAL runs here, with no lock held.
-      rebuilder.rebuild(kept_for_selection(primitive_, keys_, req.selection));
+      std::vector<std::vector<Tri>> morph_tris;
+      if (primitive_.morph) {
+        morph_tris = morph_selection_triangles(primitive_, req.selection);  // every chart moves with t
+      } else {
+        rebuilder.rebuild(kept_for_selection(primitive_, keys_, req.selection));
+      }
+      const std::vector<std::vector<Tri>>& per_chart = primitive_.morph ? morph_tris : rebuilder.chart_triangles();
+      const std::size_t charts_rebuilt = primitive_.morph ? per_chart.size() : rebuilder.last_rebuilt_charts();
       int slot;
       {
         std::unique_lock lock(mutex_);
@@ -297,12 +339,12 @@ void RtMeshInstance::run() {
       // The slot is ours: not shown, not published, no frame in flight reads it.
       Slot& s = slots_[static_cast<std::size_t>(slot)];
       std::size_t count = 0;
-      for (const auto& tris : rebuilder.chart_triangles()) count += 3 * tris.size();
+      for (const auto& tris : per_chart) count += 3 * tris.size();
       if (count > capacity_)  // impossible by index_capacity's bound; a programmer error if it happens
         throw std::runtime_error("rebuild produced " + std::to_string(count) + " indices, capacity " +
                                  std::to_string(capacity_));
       std::span<std::uint32_t> dst(static_cast<std::uint32_t*>(s.buffer.mapped()), capacity_);
-      s.count = static_cast<std::uint32_t>(assemble_indices(rebuilder.chart_triangles(), vertex_chart_, dst));
+      s.count = static_cast<std::uint32_t>(assemble_indices(per_chart, vertex_chart_, dst));
       s.buffer.flush();
       s.selection = req.selection;
       s.request = req.id;
@@ -310,8 +352,8 @@ void RtMeshInstance::run() {
       {
         std::lock_guard lock(mutex_);
         stats_.rebuilds++;
-        stats_.last_charts_rebuilt = rebuilder.last_rebuilt_charts();
-        stats_.charts_rebuilt += rebuilder.last_rebuilt_charts();
+        stats_.last_charts_rebuilt = charts_rebuilt;
+        stats_.charts_rebuilt += charts_rebuilt;
         stats_.last_seconds = seconds;
         stats_.total_seconds += seconds;
         // The release half publishes the slot's contents to update()'s acquire.

@@ -487,7 +487,8 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
     if (m.decide0[u] == inf) m.decide0[u] = 0;  // in no chart (an unused vertex)
     if (m.decide1[u] == inf) m.decide1[u] = 0;
   }
-  for (std::size_t v = 0; v < ns; ++v) m.corners += S.corner[v];
+  for (std::uint32_t v = 0; v < ns; ++v)
+    if (S.corner[v]) m.corners.push_back(v);
 
   // Verification from the stored values: t = 0 is the source, t = 1 the
   // destination through destination_vertex.
@@ -977,6 +978,7 @@ std::size_t chart_points(const MorphMesh& m, std::size_t chart, double t, std::s
   struct Rim {
     double angle;
     Vec2 p;
+    std::size_t i;
   };
   std::vector<Rim> rim;
   auto point = [&](std::size_t i) -> Vec2 {
@@ -1000,12 +1002,15 @@ std::size_t chart_points(const MorphMesh& m, std::size_t chart, double t, std::s
     const Vec2 p = point(i);
     double ang = std::atan2(p.y, p.x);
     if (ang < 0) ang += kTwoPi;
-    rim.push_back({ang, p});
-    uv.push_back(p);
-    weights.push_back((1 - t) * double(ch.weight0[i]) + t * double(ch.weight1[i]));
-    ids.push_back(ch.vertices[i]);
+    rim.push_back({ang, p, i});
   }
+  // Rim points first, in counter-clockwise order.
   std::sort(rim.begin(), rim.end(), [](const Rim& a, const Rim& b) { return a.angle < b.angle; });
+  for (const Rim& r : rim) {
+    uv.push_back(r.p);
+    weights.push_back((1 - t) * double(ch.weight0[r.i]) + t * double(ch.weight1[r.i]));
+    ids.push_back(ch.vertices[r.i]);
+  }
   // Interior points strictly inside the polygon of the inserted rim points.
   // Quick accept inside the polygon's inscribed circle around the origin.
   double r_in = 0;
@@ -1046,11 +1051,10 @@ void morph_chart_points(const MorphMesh& m, std::size_t chart, double t, std::ve
   chart_points(m, chart, t, {}, uv, weights, ids, stats);
 }
 
-std::vector<Tri> morph_triangles(const MorphMesh& m, double t, MorphFrameStats* stats) {
+std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t, MorphFrameStats* stats) {
   const std::size_t K = m.charts.size();
   std::vector<std::vector<Tri>> per(K);
-  std::vector<std::vector<std::uint8_t>> rim_of(K);  // per chart: rim flag per inserted id (sorted ids)
-  std::vector<std::vector<std::uint32_t>> rim_ids(K);
+  std::vector<std::vector<std::uint32_t>> rim_ids(K), rim_order(K);  // sorted / counter-clockwise
   std::vector<Vec2> uv;
   std::vector<double> w;
   std::vector<std::uint32_t> ids;
@@ -1059,7 +1063,8 @@ std::vector<Tri> morph_triangles(const MorphMesh& m, double t, MorphFrameStats* 
   auto build = [&](std::size_t c) {
     chart_stats[c] = {};
     const std::size_t nrim = chart_points(m, c, t, excluded, uv, w, ids, &chart_stats[c]);
-    rim_ids[c].assign(ids.begin(), ids.begin() + std::ptrdiff_t(nrim));
+    rim_order[c].assign(ids.begin(), ids.begin() + std::ptrdiff_t(nrim));
+    rim_ids[c] = rim_order[c];
     std::sort(rim_ids[c].begin(), rim_ids[c].end());
     per[c].clear();
     if (ids.size() < 3) return;
@@ -1068,66 +1073,198 @@ std::vector<Tri> morph_triangles(const MorphMesh& m, double t, MorphFrameStats* 
     per[c] = rt.triangles;
   };
   for (std::size_t c = 0; c < K; ++c) build(c);
-  // Two charts can both close the same three consecutive boundary vertices
-  // of their shared curve into an ear triangle (no interior vertex of
-  // either chart near that stretch): the two ears are the same triangle
-  // back to back and the chord is in four faces. The middle vertex of such an
-  // ear is left out of both charts, which then share the chord as boundary.
+  // Two charts sharing a curve can both close a stretch of it with
+  // triangles made of curve vertices only (no interior vertex of either
+  // chart near it): both then have the chord between the stretch's ends, so
+  // that edge is in four faces and the stretch becomes a closed pocket. The
+  // curve vertices strictly inside such a stretch are left out of both
+  // charts (a decision per vertex, so the two charts stay consistent), and
+  // the chord becomes their shared boundary edge.
   auto on_rim = [&](std::size_t c, std::uint32_t v) {
     return std::binary_search(rim_ids[c].begin(), rim_ids[c].end(), v);
   };
   for (int round = 0; round < 64; ++round) {
-    std::map<Tri, std::size_t> seen;  // sorted triple -> chart
-    std::vector<std::uint32_t> drop;
+    std::unordered_map<std::uint64_t, int> count;
     for (std::size_t c = 0; c < K; ++c)
-      for (const Tri& f : per[c]) {
-        if (!on_rim(c, f[0]) || !on_rim(c, f[1]) || !on_rim(c, f[2])) continue;
-        Tri s = f;
-        std::sort(s.begin(), s.end());
-        auto [it, fresh] = seen.try_emplace(s, c);
-        if (fresh || it->second == c) continue;
-        // The middle vertex is the one whose rim neighbours are the other
-        // two: on a short arc of the circle, the vertex opposite the longest
-        // chord (in this chart's domain at t).
-        std::size_t n_charts = 0;
-        std::uint32_t middle = UINT32_MAX;
-        double longest = -1;
-        // Chord lengths in the parameter domain of chart c at t.
-        chart_points(m, c, t, excluded, uv, w, ids, nullptr);
-        auto at = [&](std::uint32_t v) {
-          for (std::size_t i = 0; i < ids.size(); ++i)
-            if (ids[i] == v) return uv[i];
-          return Vec2{};
-        };
-        for (int k = 0; k < 3; ++k) {
-          const Vec2 a = at(s[(k + 1) % 3]), b = at(s[(k + 2) % 3]);
-          const double l = std::hypot(a.x - b.x, a.y - b.y);
-          if (l > longest) longest = l, middle = s[k];
+      for (const Tri& f : per[c])
+        for (int k = 0; k < 3; ++k) ++count[ukey(f[k], f[(k + 1) % 3])];
+    std::vector<std::uint32_t> drop;
+    for (const auto& [key, n] : count) {
+      if (n <= 2) continue;
+      const std::uint32_t u = std::uint32_t(key >> 32), v = std::uint32_t(key);
+      for (std::size_t c = 0; c < K; ++c) {
+        if (!on_rim(c, u) || !on_rim(c, v)) continue;
+        const auto& order = rim_order[c];
+        const std::size_t nr = order.size();
+        const std::size_t iu = std::size_t(std::find(order.begin(), order.end(), u) - order.begin());
+        const std::size_t iv = std::size_t(std::find(order.begin(), order.end(), v) - order.begin());
+        const std::size_t fwd = (iv + nr - iu) % nr, bwd = (iu + nr - iv) % nr;  // steps u->v, v->u
+        if (fwd <= 1 || bwd <= 1) continue;  // consecutive: a boundary edge of this chart
+        const std::size_t from = fwd <= bwd ? iu : iv, steps = std::min(fwd, bwd);
+        std::vector<std::uint32_t> inside;
+        bool ok = true;
+        for (std::size_t k = 1; k < steps && ok; ++k) {
+          const std::uint32_t x = order[(from + k) % nr];
+          std::size_t charts_of_x = 0;
+          for (std::size_t d = 0; d < K; ++d) charts_of_x += on_rim(d, x);
+          ok = charts_of_x == 2;  // a corner stays
+          inside.push_back(x);
         }
-        for (std::size_t d = 0; d < K; ++d) n_charts += on_rim(d, middle);
-        if (n_charts == 2) drop.push_back(middle);
+        if (ok) drop.insert(drop.end(), inside.begin(), inside.end());
+        break;
       }
+    }
     if (drop.empty()) break;
     if (excluded.empty()) excluded.assign(m.position0.size(), 0);
     std::vector<std::uint8_t> dirty(K, 0);
     for (std::uint32_t v : drop) {
+      if (excluded[v]) continue;
       excluded[v] = 1;
+      if (stats) ++stats->dropped;
       for (std::size_t c = 0; c < K; ++c) dirty[c] |= on_rim(c, v);
     }
     for (std::size_t c = 0; c < K; ++c)
       if (dirty[c]) build(c);
-    if (stats) stats->dropped += drop.size();
   }
+  for (std::size_t c = 0; c < K && stats; ++c) {
+    stats->inserted += chart_stats[c].inserted;
+    stats->hidden += chart_stats[c].hidden;
+    stats->dropped += chart_stats[c].dropped;
+  }
+  return per;
+}
+
+std::vector<Tri> morph_triangles(const MorphMesh& m, double t, MorphFrameStats* stats) {
   std::vector<Tri> out;
-  for (std::size_t c = 0; c < K; ++c) {
-    out.insert(out.end(), per[c].begin(), per[c].end());
-    if (stats) {
-      stats->inserted += chart_stats[c].inserted;
-      stats->hidden += chart_stats[c].hidden;
-      stats->dropped += chart_stats[c].dropped;
+  for (const auto& tris : morph_chart_triangles(m, t, stats)) out.insert(out.end(), tris.begin(), tris.end());
+  return out;
+}
+
+std::vector<Vec3> morph_vertex_normals(const MorphMesh& m, bool destination_end) {
+  const std::size_t nu = m.position0.size();
+  const std::vector<Vec3>& pos = destination_end ? m.position1 : m.position0;
+  std::vector<Tri> tris = m.source_triangles;
+  if (destination_end) {
+    tris.clear();
+    for (Tri t : m.destination_triangles) {
+      for (auto& v : t) v = m.destination_vertex[v];
+      tris.push_back(t);
     }
   }
-  return out;
+  std::vector<Vec3> n(nu, Vec3{});
+  std::vector<std::uint8_t> used(nu, 0);
+  for (const Tri& t : tris) {
+    const Vec3 a = pos[t[0]], b = pos[t[1]], c = pos[t[2]];
+    const Vec3 u{b.x - a.x, b.y - a.y, b.z - a.z}, w{c.x - a.x, c.y - a.y, c.z - a.z};
+    const Vec3 cr{u.y * w.z - u.z * w.y, u.z * w.x - u.x * w.z, u.x * w.y - u.y * w.x};  // 2 * area weighted
+    for (std::uint32_t v : t) n[v] = {n[v].x + cr.x, n[v].y + cr.y, n[v].z + cr.z}, used[v] = 1;
+  }
+  // A vertex absent at this end sits on a vertex that is present (the
+  // partner it starts or ends on): it takes that vertex's normal.
+  std::map<std::array<double, 3>, std::uint32_t> at;
+  for (std::uint32_t v = 0; v < nu; ++v)
+    if (used[v]) at[{pos[v].x, pos[v].y, pos[v].z}] = v;
+  for (std::uint32_t v = 0; v < nu; ++v) {
+    if (used[v]) continue;
+    const auto it = at.find({pos[v].x, pos[v].y, pos[v].z});
+    if (it != at.end()) n[v] = n[it->second];
+  }
+  for (Vec3& v : n) {
+    const double l = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+    v = l > 0 ? Vec3{v.x / l, v.y / l, v.z / l} : Vec3{0, 0, 1};
+  }
+  return n;
+}
+
+BakedMesh morph_source_baked(const MorphMesh& m) {
+  BakedMesh b;
+  std::map<Tri, std::uint32_t> chart_of;
+  for (std::uint32_t c = 0; c < m.charts.size(); ++c) {
+    const MorphChart& ch = m.charts[c];
+    BakedChart bc;
+    std::vector<std::pair<double, std::uint32_t>> rim;
+    std::vector<std::uint8_t> on_rim(ch.vertices.size(), 0);
+    for (std::uint32_t i : ch.boundary) on_rim[i] = 1;
+    for (std::uint32_t i = 0; i < ch.vertices.size(); ++i) {
+      const std::uint32_t u = ch.vertices[i];
+      if (!(double(m.decide0[u]) >= double(m.threshold))) continue;
+      if (on_rim[i]) {
+        double a = std::atan2(double(ch.uv0[2 * i + 1]), double(ch.uv0[2 * i]));
+        rim.push_back({a < 0 ? a + kTwoPi : a, std::uint32_t(bc.vertices.size())});
+      }
+      bc.vertices.push_back(u);
+      bc.uv.push_back(ch.uv0[2 * i]), bc.uv.push_back(ch.uv0[2 * i + 1]);
+      bc.weights.push_back(ch.weight0[i]);
+    }
+    std::sort(rim.begin(), rim.end());
+    for (const auto& r : rim) bc.boundary.push_back(r.second);
+    bc.method = "morph";
+    for (const Tri& t : canonical_triangles(rebuild_chart(bc).triangles)) chart_of[t] = c;
+    b.charts.push_back(std::move(bc));
+  }
+  const std::vector<Tri> canon = [&] {
+    std::vector<Tri> out;
+    for (Tri t : m.source_triangles) {
+      const auto r = std::min_element(t.begin(), t.end()) - t.begin();
+      std::rotate(t.begin(), t.begin() + r, t.end());
+      out.push_back(t);
+    }
+    return out;
+  }();
+  for (const Tri& t : canon) {
+    const auto it = chart_of.find(t);
+    b.face_chart.push_back(it == chart_of.end() ? 0 : it->second);
+  }
+  b.corners = m.corners;
+  return b;
+}
+
+Status check_morph(const MorphMesh& m, const std::string& where) {
+  const std::size_t nu = m.position0.size();
+  auto bad = [&](const std::string& what) { return make_error(where + ": morph: " + what); };
+  if (m.position1.size() != nu || m.decide0.size() != nu || m.decide1.size() != nu)
+    return bad("per-vertex arrays differ in size (" + str(nu) + " vertices)");
+  if (m.source_vertices > nu) return bad("source_vertices " + str(m.source_vertices) + " > " + str(nu) + " vertices");
+  if (!(m.negative_weight < m.threshold) || !std::isfinite(m.threshold) || !std::isfinite(m.negative_weight))
+    return bad("negative_weight must be finite and below threshold");
+  for (std::size_t i = 0; i < nu; ++i) {
+    for (const Vec3& p : {m.position0[i], m.position1[i]})
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        return bad("vertex " + str(i) + ": position not finite");
+    if (!std::isfinite(m.decide0[i]) || !std::isfinite(m.decide1[i]))
+      return bad("vertex " + str(i) + ": w_min not finite");
+  }
+  for (std::size_t c = 0; c < m.charts.size(); ++c) {
+    const MorphChart& ch = m.charts[c];
+    const std::size_t n = ch.vertices.size();
+    const std::string w = "chart " + str(c) + ": ";
+    if (ch.uv0.size() != 2 * n || ch.uv1.size() != 2 * n || ch.weight0.size() != n || ch.weight1.size() != n)
+      return bad(w + "uv/weight arrays do not match its " + str(n) + " vertices");
+    for (std::uint32_t v : ch.vertices)
+      if (v >= nu) return bad(w + "vertex " + str(v) + " out of range (" + str(nu) + " vertices)");
+    for (std::uint32_t k : ch.boundary)
+      if (k >= n) return bad(w + "boundary index " + str(k) + " out of range (" + str(n) + " chart vertices)");
+    for (const auto* arr : {&ch.uv0, &ch.uv1, &ch.weight0, &ch.weight1})
+      for (float f : *arr)
+        if (!std::isfinite(f)) return bad(w + "uv or weight not finite");
+    for (std::uint32_t k : ch.boundary)
+      for (const auto* arr : {&ch.uv0, &ch.uv1})
+        if (std::abs(std::hypot(double((*arr)[2 * k]), double((*arr)[2 * k + 1])) - 1.0) > 1e-5)
+          return bad(w + "boundary vertex " + str(ch.vertices[k]) + " is not on the unit circle");
+  }
+  for (const Tri& t : m.source_triangles)
+    for (std::uint32_t v : t)
+      if (v >= m.source_vertices) return bad("source triangle vertex " + str(v) + " out of range");
+  for (std::uint32_t v : m.destination_vertex)
+    if (v >= nu) return bad("destination_vertex " + str(v) + " out of range (" + str(nu) + " vertices)");
+  for (const Tri& t : m.destination_triangles)
+    for (std::uint32_t v : t)
+      if (v >= m.destination_vertex.size())
+        return bad("destination triangle vertex " + str(v) + " out of range (" + str(m.destination_vertex.size()) +
+                   " destination vertices)");
+  for (std::uint32_t v : m.corners)
+    if (v >= nu) return bad("corner " + str(v) + " out of range");
+  return {};
 }
 
 std::vector<Vec3> morph_positions(const MorphMesh& m, double t) {

@@ -63,7 +63,7 @@ namespace rtm::engine {
 
 /// What the connectivity is built for. A small value type: copy it, compare it.
 struct Selection {
-  float level = 1.0f;    ///< LOD level in [0, 1]; 1 = full detail (rtm::kept_vertices)
+  float level = 1.0f;    ///< LOD level in [0, 1]; 1 = full detail (rtm::kept_vertices); morph assets ignore it
   float morph_t = 0.0f;  ///< morph parameter in [0, 1]; the shown positions use this t
   // A view-dependent key (DESIGN.md "LOD": camera distance) adds its inputs
   // here (e.g. `std::optional<glm::vec3> eye; float pixel_error;`) and one
@@ -86,8 +86,8 @@ LodKeys lod_keys(const AssetPrimitive& primitive);
 std::vector<std::uint8_t> kept_for_selection(const AssetPrimitive& primitive, std::span<const float> keys,
                                              const Selection& selection);
 
-/// The static vertices of a primitive: positions, morph target (= positions
-/// while assets carry no morph target), area-weighted normals of the welded
+/// The static vertices of a primitive: positions, morph target (a morph
+/// asset's t = 1 positions; = positions otherwise), area-weighted normals of the welded
 /// mesh, and per vertex the first chart that holds it (welded duplicates take
 /// their representative's). Any thread.
 std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive);
@@ -96,6 +96,9 @@ std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive);
 /// n' <= n points with h' >= 3 hull vertices has 2n' - h' - 2 <= 2n - 5
 /// triangles, summed over charts, times 3. At least 3.
 std::size_t index_capacity(const BakedMesh& baked);
+/// The same for an asset primitive: a morph asset's bound comes from its
+/// morph charts (the union of both ends' vertices).
+std::size_t index_capacity(const AssetPrimitive& primitive);
 
 /// Writes the index list the instance publishes for per-chart triangles
 /// (ChartRebuilder::chart_triangles()): chart by chart, each triangle rotated

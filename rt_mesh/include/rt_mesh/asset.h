@@ -11,6 +11,7 @@
 
 #include "rt_mesh/bake.h"
 #include "rt_mesh/mesh.h"
+#include "rt_mesh/morph.h"
 #include "rt_mesh/result.h"
 
 namespace rtm {
@@ -50,6 +51,10 @@ Mesh welded_mesh(const SourcePrimitive& primitive);
 struct AssetPrimitive {
   SourcePrimitive source;  ///< positions and full-detail indices as stored
   BakedMesh baked;         ///< charts, corners (in attribute vertex ids)
+  /// Morph assets (`rtmesh morph-bake`): the morph over the primitive's
+  /// vertices (the union of source and destination vertices); `baked` is its
+  /// t = 0 end. Null for an ordinary asset.
+  std::shared_ptr<const MorphMesh> morph;
 };
 
 struct Asset {
@@ -63,6 +68,12 @@ struct Asset {
 /// buffers. Written to a temporary file next to `out`, then renamed.
 /// `baked[i]` belongs to scene.primitives[i], its ids are attribute ids.
 Status write_asset(const SourceScene& scene, std::span<const BakedMesh> baked, const std::filesystem::path& out);
+
+/// Writes a morph asset (DESIGN.md "Asset format"): one primitive over the
+/// union vertices, POSITION at t = 0 with the t = 1 positions (and normals)
+/// as morph target 0, the source triangles as indices, extras.rtmesh with the
+/// t = 0 charts and extras.rtmesh.morph with both ends of every chart.
+Status write_morph_asset(const MorphMesh& morph, const std::filesystem::path& out);
 
 /// Reads a baked asset, rejecting unknown extras versions, out-of-range
 /// accessor indices, wrong component types, NaN/inf values and inconsistent

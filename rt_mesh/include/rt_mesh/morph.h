@@ -22,6 +22,7 @@
 #include <span>
 #include <string>
 #include <vector>
+#include "rt_mesh/bake.h"
 #include "rt_mesh/mesh.h"
 #include "rt_mesh/parameterize.h"
 #include "rt_mesh/result.h"
@@ -93,7 +94,8 @@ struct MorphMesh {
   std::vector<Tri> destination_triangles;  ///< in destination ids
   Similarity alignment;                    ///< applied to the destination
   /// Statistics of the bake.
-  std::size_t invalid_mappings = 0, fade_ins = 0, corners = 0;
+  std::vector<std::uint32_t> corners;  ///< chart corners (source vertex ids), kept at every t
+  std::size_t invalid_mappings = 0, fade_ins = 0;
   double relaxation_residual = 0;  ///< RMS control-point distance after alignment
 };
 
@@ -125,8 +127,28 @@ void morph_chart_points(const MorphMesh& morph, std::size_t chart, double t, std
                         std::vector<double>& weights, std::vector<std::uint32_t>& ids,
                         MorphFrameStats* stats = nullptr);
 
-/// Triangles (union ids) of the whole mesh at t in [0, 1], chart by chart.
+/// Triangles (union ids) of every chart at t in [0, 1], counter-clockwise in
+/// the chart's domain. Safe to call from several threads at once.
+std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& morph, double t,
+                                                    MorphFrameStats* stats = nullptr);
+
+/// The same, concatenated: the whole mesh at t.
 std::vector<Tri> morph_triangles(const MorphMesh& morph, double t, MorphFrameStats* stats = nullptr);
+
+/// Unit area-weighted vertex normals at one end (t = 0: the source's
+/// triangles; t = 1: the destination's). A vertex absent at that end takes
+/// the normal of the present vertex it coincides with.
+std::vector<Vec3> morph_vertex_normals(const MorphMesh& morph, bool destination_end);
+
+/// The t = 0 end as an ordinary baked mesh over the union vertices (charts
+/// of the source vertices with uv0/weight0, face_chart of the source
+/// triangles, corners): what `verify`, `info`, `lod` and `render` read from a
+/// morph asset.
+BakedMesh morph_source_baked(const MorphMesh& morph);
+
+/// Checks the internal consistency of a morph (sizes, id ranges, finite
+/// values); `where` prefixes the error ("x.gltf: meshes[0].primitives[0]").
+Status check_morph(const MorphMesh& morph, const std::string& where);
 
 /// Positions of every union vertex at t: (1 - t) p0 + t p1.
 std::vector<Vec3> morph_positions(const MorphMesh& morph, double t);

@@ -1,0 +1,207 @@
+// rtmesh morph-bake / morph — morphing between meshes of different
+// connectivity (paper §V.A, issue 5).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "cli.h"
+#include "commands.h"
+#include "rt_mesh/asset.h"
+#include "rt_mesh/morph.h"
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+/// The input mesh for a morph: one triangle primitive, welded, without
+/// unreferenced vertices.
+rtm::Mesh morph_input(const std::string& path) {
+  auto scene = rtm::load_source(path);
+  if (!scene) throw cli::Failure{scene.error().message};
+  if (scene->primitives.size() != 1)
+    throw cli::Failure{path + ": " + std::to_string(scene->primitives.size()) +
+                       " triangle primitives; a morph takes a mesh with exactly one"};
+  const rtm::Mesh welded = rtm::welded_mesh(scene->primitives[0]);
+  rtm::Mesh out;
+  std::vector<std::uint32_t> id(welded.positions.size(), UINT32_MAX);
+  for (rtm::Tri t : welded.triangles) {
+    for (auto& v : t) {
+      if (id[v] == UINT32_MAX) id[v] = std::uint32_t(out.positions.size()), out.positions.push_back(welded.positions[v]);
+      v = id[v];
+    }
+    out.triangles.push_back(t);
+  }
+  return out;
+}
+
+void write_pairs(const std::filesystem::path& path, const std::vector<rtm::MorphPair>& pairs) {
+  nlohmann::json j;
+  j["pairs"] = nlohmann::json::array();
+  for (const rtm::MorphPair& p : pairs)
+    j["pairs"].push_back({{"source", {p.source.x, p.source.y, p.source.z}},
+                          {"destination", {p.destination.x, p.destination.y, p.destination.z}}});
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp);
+    if (!f) throw cli::Failure{path.string() + ": cannot write"};
+    f << j.dump(2) << "\n";
+    if (!f) throw cli::Failure{path.string() + ": write failed"};
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw cli::Failure{path.string() + ": cannot rename into place"};
+  }
+}
+
+}  // namespace
+
+int cmd_morph_bake(const std::vector<std::string>& argv) {
+  cli::Args args("morph-bake",
+                 "rtmesh morph-bake SRC DST -o OUT.gltf [--pairs PAIRS.json | --auto-pairs N] [--write-pairs P.json] "
+                 "[--negative-weight W] [--threshold T] [--no-align] [--force] [--json]",
+                 "Bakes a morph between two meshes of equal genus with different vertex counts and connectivity\n"
+                 "(paper §V.A): charts grown from control-point pairs on both meshes (the same chart graph on both\n"
+                 "sides), corners matched, boundaries mapped by arc length, interior vertices by nearest uv, invalid\n"
+                 "mappings and fade-ins decided by threshold insertion on w_min. The asset holds the source positions\n"
+                 "with the destination as glTF morph target 0; t = 0 rebuilds the source's triangles exactly and\n"
+                 "t = 1 the destination's. Without --pairs, spread pairs are tried (meshes in the same pose).");
+  args.positional("SRC", "source mesh (.obj/.gltf/.glb, one triangle primitive)")
+      .positional("DST", "destination mesh")
+      .option("-o", "OUT", "output asset (.gltf or .glb)")
+      .option("--pairs", "PAIRS.json", "control-point pairs {\"pairs\": [{\"source\": [x,y,z], \"destination\": [x,y,z]}]}")
+      .option("--auto-pairs", "N", "without --pairs: N spread pairs (4..12), rotations tried until the graphs match",
+              "6")
+      .option("--write-pairs", "P.json", "save the pairs that were used")
+      .option("--negative-weight", "W", "w_min an invalid mapping goes to (chart weight-rank units)", "-1")
+      .option("--threshold", "T", "insert a vertex while its interpolated w_min >= T (in (W, 0])", "0")
+      .flag("--no-align", "do not move the destination by the mass-spring relaxation")
+      .flag("--force", "overwrite OUT if it exists")
+      .flag("--json", "print one JSON object on stdout");
+  if (!args.parse(argv)) return 0;
+  const std::filesystem::path out = args.get("-o");
+  if (out.empty()) throw cli::UsageError{"morph-bake: -o OUT.gltf is required"};
+  const std::string ext = out.extension().string();
+  if (ext != ".gltf" && ext != ".glb") throw cli::UsageError{"morph-bake: -o must end in .gltf or .glb"};
+  rtm::MorphOptions options;
+  options.negative_weight = float(args.number("--negative-weight"));
+  options.threshold = float(args.number("--threshold"));
+  if (!(options.negative_weight < options.threshold) || !(options.threshold <= 0))
+    throw cli::UsageError{"morph-bake: need --negative-weight < --threshold <= 0"};
+  options.align = !args.flag_set("--no-align");
+  const double auto_n = args.number("--auto-pairs");
+  if (!(auto_n >= 4 && auto_n <= 12) || auto_n != std::floor(auto_n))
+    throw cli::UsageError{"morph-bake: --auto-pairs must be an integer in [4, 12]"};
+  if (std::filesystem::exists(out) && !args.flag_set("--force"))
+    throw cli::Failure{out.string() + ": exists (use --force to overwrite)"};
+  for (const char* key : {"SRC", "DST"})
+    if (std::filesystem::exists(out) && std::filesystem::equivalent(out, args.get(key)))
+      throw cli::Failure{out.string() + ": refusing to overwrite an input"};
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const rtm::Mesh src = morph_input(args.get("SRC")), dst = morph_input(args.get("DST"));
+  std::vector<rtm::MorphPair> pairs;
+  rtm::Result<rtm::MorphMesh> morph = rtm::make_error("no pairs tried");
+  std::uint32_t attempts = 0;
+  if (args.has("--pairs")) {
+    auto p = rtm::load_pairs(args.get("--pairs"));
+    if (!p) throw cli::Failure{p.error().message};
+    pairs = std::move(p.value());
+    morph = rtm::morph_bake(src, dst, pairs, options);
+    attempts = 1;
+    if (!morph) throw cli::Failure{args.get("--pairs") + ": " + morph.error().message};
+  } else {
+    std::string first_error;
+    for (std::uint32_t a = 0; a < 256; ++a) {
+      pairs = rtm::spread_pairs(src, dst, std::size_t(auto_n), a);
+      morph = rtm::morph_bake(src, dst, pairs, options);
+      ++attempts;
+      if (morph) break;
+      if (first_error.empty()) first_error = morph.error().message;
+    }
+    if (!morph)
+      throw cli::Failure{"no spread of " + std::to_string(int(auto_n)) + " pairs in 256 rotations gives matching " +
+                         "chart graphs (first: " + first_error + "); give --pairs"};
+  }
+  const double bake_s = seconds_since(t0);
+  if (auto s = rtm::write_morph_asset(*morph, out); !s) throw cli::Failure{s.error().message};
+  if (args.has("--write-pairs")) write_pairs(args.get("--write-pairs"), pairs);
+  const double seconds = seconds_since(t0);
+  if (args.flag_set("--json")) {
+    cli::print_json({{"output", out.string()}, {"source_vertices", src.positions.size()},
+                     {"destination_vertices", dst.positions.size()}, {"union_vertices", morph->position0.size()},
+                     {"charts", morph->charts.size()}, {"pairs", pairs.size()}, {"attempts", attempts},
+                     {"corners", morph->corners.size()}, {"invalid_mappings", morph->invalid_mappings},
+                     {"fade_ins", morph->fade_ins}, {"relaxation_residual", morph->relaxation_residual},
+                     {"alignment_scale", morph->alignment.scale}, {"bake_seconds", bake_s}, {"seconds", seconds}});
+  } else {
+    std::printf("%s: %zu charts from %zu pairs, %zu + %zu vertices -> %zu (%zu invalid mappings, %zu fade-ins), "
+                "t=0 and t=1 verified (%.2f s)\n",
+                out.string().c_str(), morph->charts.size(), pairs.size(), src.positions.size(), dst.positions.size(),
+                morph->position0.size(), morph->invalid_mappings, morph->fade_ins, seconds);
+  }
+  return 0;
+}
+
+int cmd_morph(const std::vector<std::string>& argv) {
+  cli::Args args("morph", "rtmesh morph ASSET --t T -o OUT.obj [--force] [--json]",
+                 "Rebuilds the connectivity of a morph asset at t (regular triangulation per chart of the vertices\n"
+                 "whose interpolated w_min reaches the threshold) and writes the mesh at t as OBJ with every\n"
+                 "vertex of the asset in order.");
+  args.positional("ASSET", "a morph asset from rtmesh morph-bake")
+      .option("--t", "T", "morph parameter in [0, 1]")
+      .option("-o", "OUT.obj", "output mesh")
+      .flag("--force", "overwrite OUT if it exists")
+      .flag("--json", "print one JSON object on stdout");
+  if (!args.parse(argv)) return 0;
+  const std::filesystem::path out = args.get("-o");
+  if (out.empty()) throw cli::UsageError{"morph: -o OUT.obj is required"};
+  if (!args.has("--t")) throw cli::UsageError{"morph: --t T is required"};
+  const double t = args.number("--t");
+  if (!(t >= 0 && t <= 1)) throw cli::UsageError{"morph: --t must be in [0, 1]"};
+  if (std::filesystem::exists(out) && !args.flag_set("--force"))
+    throw cli::Failure{out.string() + ": exists (use --force to overwrite)"};
+  const auto t0 = std::chrono::steady_clock::now();
+  auto asset = rtm::load_asset(args.get("ASSET"));
+  if (!asset) throw cli::Failure{asset.error().message};
+  const rtm::AssetPrimitive* prim = nullptr;
+  for (const auto& p : asset->primitives)
+    if (p.morph) prim = &p;
+  if (!prim) throw cli::Failure{args.get("ASSET") + ": not a morph asset (no extras.rtmesh.morph; see morph-bake)"};
+  const auto tr = std::chrono::steady_clock::now();
+  rtm::MorphFrameStats stats;
+  rtm::Mesh mesh;
+  mesh.triangles = rtm::morph_triangles(*prim->morph, t, &stats);
+  const double rebuild_s = seconds_since(tr);
+  mesh.positions = rtm::morph_positions(*prim->morph, t);
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+  for (const rtm::Tri& f : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = f[k], b = f[(k + 1) % 3];
+      ++edges[{std::min(a, b), std::max(a, b)}];
+    }
+  std::size_t boundary = 0, nonmanifold = 0;
+  for (const auto& [e, n] : edges) boundary += n == 1, nonmanifold += n > 2;
+  if (auto s = rtm::save_obj(out, mesh); !s) throw cli::Failure{s.error().message};
+  const double seconds = seconds_since(t0);
+  if (args.flag_set("--json")) {
+    cli::print_json({{"output", out.string()}, {"t", t}, {"triangles", mesh.triangles.size()},
+                     {"inserted", stats.inserted}, {"hidden", stats.hidden}, {"dropped", stats.dropped},
+                     {"boundary_edges", boundary}, {"nonmanifold_edges", nonmanifold},
+                     {"rebuild_seconds", rebuild_s}, {"seconds", seconds}});
+  } else {
+    std::printf("%s: t = %g: %zu triangles (%zu inserted, %zu hidden), %zu boundary / %zu non-manifold edges "
+                "(rebuild %.3f s)\n",
+                out.string().c_str(), t, mesh.triangles.size(), stats.inserted, stats.hidden, boundary, nonmanifold,
+                rebuild_s);
+  }
+  return 0;
+}

@@ -1,0 +1,242 @@
+// Morphing between meshes of different connectivity (issue 5, paper §V.A).
+//
+// For each committed pair (tests/data/morph/*.pairs.json): t = 0 rebuilds the
+// source's triangles exactly and t = 1 the destination's through the vertex
+// mapping; for t = 0, 0.05, ..., 1 the mesh is edge-manifold and watertight
+// (every edge in exactly two triangles, no triangle twice), and every
+// triangle is counter-clockwise in its chart's domain at t. The asset round
+// trip gives the same triangles. A 2D morph of two disk triangulations is
+// a valid triangulation of the disk at every t.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <random>
+#include <set>
+
+#include "rt_mesh/asset.h"
+#include "rt_mesh/morph.h"
+#include "rt_mesh/regular.h"
+
+namespace {
+
+const std::filesystem::path kData = RTMESH_DATA_DIR;
+const std::filesystem::path kTestData = RTMESH_TEST_DATA_DIR;
+
+struct MorphCase {
+  const char* source;
+  const char* destination;
+  const char* pairs;
+};
+
+void PrintTo(const MorphCase& c, std::ostream* os) { *os << c.source << "->" << c.destination; }
+
+rtm::Mesh compact(const rtm::Mesh& in) {
+  rtm::Mesh out;
+  std::vector<std::uint32_t> id(in.positions.size(), UINT32_MAX);
+  for (rtm::Tri t : in.triangles) {
+    for (auto& v : t) {
+      if (id[v] == UINT32_MAX) id[v] = std::uint32_t(out.positions.size()), out.positions.push_back(in.positions[v]);
+      v = id[v];
+    }
+    out.triangles.push_back(t);
+  }
+  return out;
+}
+
+/// Edge-manifold and watertight: every undirected edge in exactly two
+/// triangles, used once in each direction; no triangle twice; none degenerate.
+::testing::AssertionResult closed_manifold(const std::vector<rtm::Tri>& tris) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
+  std::set<std::array<std::uint32_t, 3>> faces;
+  for (const rtm::Tri& t : tris) {
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return ::testing::AssertionFailure() << "degenerate triangle";
+    std::array<std::uint32_t, 3> s = t;
+    std::sort(s.begin(), s.end());
+    if (!faces.insert(s).second)
+      return ::testing::AssertionFailure() << "triangle (" << s[0] << "," << s[1] << "," << s[2] << ") twice";
+    for (int k = 0; k < 3; ++k) ++directed[{t[k], t[(k + 1) % 3]}];
+  }
+  for (const auto& [e, n] : directed) {
+    if (n != 1) return ::testing::AssertionFailure() << "directed edge " << e.first << "->" << e.second << " " << n << "x";
+    if (!directed.count({e.second, e.first}))
+      return ::testing::AssertionFailure() << "edge " << e.first << "-" << e.second << " on a boundary (crack)";
+  }
+  return ::testing::AssertionSuccess();
+}
+
+class MorphPairs : public ::testing::TestWithParam<MorphCase> {};
+
+TEST_P(MorphPairs, ExactEndsManifoldEverywhereNoInversion) {
+  const MorphCase& c = GetParam();
+  auto a = rtm::load_obj(kData / c.source);
+  auto b = rtm::load_obj(kData / c.destination);
+  ASSERT_TRUE(a && b);
+  const rtm::Mesh src = compact(*a), dst = compact(*b);
+  auto pairs = rtm::load_pairs(kTestData / "morph" / c.pairs);
+  ASSERT_TRUE(pairs) << pairs.error().message;
+  auto morph = rtm::morph_bake(src, dst, *pairs);
+  ASSERT_TRUE(morph) << morph.error().message;
+  const rtm::MorphMesh& m = *morph;
+  EXPECT_EQ(m.charts.size(), pairs->size());
+  EXPECT_EQ(m.source_vertices, src.positions.size());
+  EXPECT_GT(m.invalid_mappings + m.fade_ins, 0u) << "different vertex counts need invalid mappings or fade-ins";
+
+  // t = 0: the source's triangles; t = 1: the destination's, mapped.
+  EXPECT_TRUE(rtm::compare_triangles(src.triangles, rtm::morph_triangles(m, 0.0)).exact());
+  std::vector<rtm::Tri> dref;
+  for (rtm::Tri t : dst.triangles) {
+    for (auto& v : t) v = m.destination_vertex[v];
+    dref.push_back(t);
+  }
+  EXPECT_TRUE(rtm::compare_triangles(dref, rtm::morph_triangles(m, 1.0)).exact());
+  // The destination's vertices map to distinct union vertices.
+  std::set<std::uint32_t> reps(m.destination_vertex.begin(), m.destination_vertex.end());
+  EXPECT_EQ(reps.size(), dst.positions.size());
+  // Positions: the source at t = 0, the aligned destination at t = 1.
+  for (std::size_t v = 0; v < src.positions.size(); ++v) EXPECT_EQ(m.position0[v].x, src.positions[v].x);
+  for (std::size_t d = 0; d < dst.positions.size(); d += 97) {
+    const rtm::Vec3 p = m.alignment.apply(dst.positions[d]), q = m.position1[m.destination_vertex[d]];
+    EXPECT_NEAR(p.x, q.x, 1e-12) << d;
+  }
+
+  std::size_t total_dropped = 0;
+  for (int k = 0; k <= 20; ++k) {
+    const double t = k / 20.0;
+    rtm::MorphFrameStats stats;
+    const std::vector<rtm::Tri> tris = rtm::morph_triangles(m, t, &stats);
+    total_dropped += stats.dropped;
+    EXPECT_TRUE(closed_manifold(tris)) << "t = " << t;
+    // Euler characteristic of the used vertices stays that of the input (2 for these genus-0 meshes).
+    std::set<std::uint32_t> used;
+    for (const auto& f : tris) used.insert(f.begin(), f.end());
+    EXPECT_EQ(long(used.size()) - long(tris.size()) / 2, 2) << "t = " << t;
+    // No triangle inverted in its chart's domain at t.
+    std::vector<rtm::Vec2> uv;
+    std::vector<double> w;
+    std::vector<std::uint32_t> ids;
+    std::size_t inverted = 0, counted = 0;
+    for (std::size_t ch = 0; ch < m.charts.size(); ++ch) {
+      rtm::morph_chart_points(m, ch, t, uv, w, ids);
+      std::map<std::uint32_t, rtm::Vec2> at;
+      for (std::size_t i = 0; i < ids.size(); ++i) at[ids[i]] = uv[i];
+      for (const rtm::Tri& f : rtm::regular_triangulation(uv, w, ids).triangles) {
+        ++counted;
+        inverted += rtm::orientation(at[f[0]], at[f[1]], at[f[2]]) <= 0;
+      }
+    }
+    EXPECT_EQ(inverted, 0u) << "t = " << t;
+    EXPECT_GT(counted, 0u);
+  }
+  RecordProperty("union_vertices", int(m.position0.size()));
+  RecordProperty("invalid_mappings", int(m.invalid_mappings));
+  RecordProperty("fade_ins", int(m.fade_ins));
+  RecordProperty("pocket_vertices_dropped", int(total_dropped));
+
+  // Asset round trip: the stored float values give the same triangles.
+  const auto dir = std::filesystem::temp_directory_path() / ("rtmesh_morph_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "m.glb";
+  ASSERT_TRUE(rtm::write_morph_asset(m, path));
+  auto asset = rtm::load_asset(path);
+  ASSERT_TRUE(asset) << asset.error().message;
+  ASSERT_EQ(asset->primitives.size(), 1u);
+  ASSERT_TRUE(asset->primitives[0].morph);
+  const rtm::MorphMesh& l = *asset->primitives[0].morph;
+  for (double t : {0.0, 0.3, 0.5, 1.0})
+    EXPECT_TRUE(rtm::compare_triangles(rtm::morph_triangles(m, t), rtm::morph_triangles(l, t)).exact()) << t;
+  // The t = 0 end is an ordinary baked asset: its charts rebuild the source.
+  const rtm::VerifyReport r = rtm::verify_charts(asset->primitives[0].baked.charts, src.triangles);
+  EXPECT_TRUE(r.exact()) << r.mismatched_triangles;
+  std::filesystem::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(SharedMeshes, MorphPairs,
+                         ::testing::Values(MorphCase{"spot.obj", "bunny.obj", "spot_bunny.pairs.json"},
+                                           MorphCase{"blub_lowres.obj", "spot.obj", "blub_lowres_spot.pairs.json"},
+                                           MorphCase{"bunny.obj", "blub_lowres.obj", "bunny_blub_lowres.pairs.json"}));
+
+TEST(Morph, GraphMismatchIsAnErrorNamingTheChart) {
+  auto a = rtm::load_obj(kData / "spot.obj");
+  auto b = rtm::load_obj(kData / "bunny.obj");
+  ASSERT_TRUE(a && b);
+  // Pairs whose destination points are all on one side: the charts cannot match.
+  std::vector<rtm::MorphPair> pairs = rtm::spread_pairs(compact(*a), compact(*b), 6, 0);
+  std::swap(pairs[0].destination, pairs[3].destination);
+  std::swap(pairs[1].destination, pairs[4].destination);
+  auto m = rtm::morph_bake(compact(*a), compact(*b), pairs);
+  if (!m) {
+    EXPECT_NE(m.error().message.find("chart"), std::string::npos) << m.error().message;
+  } else {
+    // If the scrambled graphs happen to match, the result must still be exact.
+    EXPECT_TRUE(rtm::compare_triangles(compact(*a).triangles, rtm::morph_triangles(*m, 0.0)).exact());
+  }
+}
+
+TEST(Morph, DifferentGenusIsRefused) {
+  auto a = rtm::load_obj(kData / "spot.obj");
+  auto b = rtm::load_obj(kData / "hand_lowres.obj");  // open: one boundary loop
+  ASSERT_TRUE(a && b);
+  auto m = rtm::morph_bake(compact(*a), compact(*b), rtm::spread_pairs(compact(*a), compact(*b), 6));
+  ASSERT_FALSE(m);
+  EXPECT_NE(m.error().message.find("topology"), std::string::npos) << m.error().message;
+}
+
+/// A random triangulation of the unit disk: `rim` points on the circle,
+/// `inner` random points inside, Delaunay (regular with zero weights).
+rtm::Triangulation2 disk(std::size_t rim, std::size_t inner, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-0.9, 0.9), jitter(-0.3, 0.3);
+  rtm::Triangulation2 t;
+  for (std::size_t i = 0; i < rim; ++i) {
+    const double a = 2 * M_PI * (double(i) + jitter(rng)) / double(rim);
+    t.points.push_back({float(std::cos(a)), float(std::sin(a))});
+  }
+  while (t.points.size() < rim + inner) {
+    const rtm::Vec2 p{float(u(rng)), float(u(rng))};
+    if (std::hypot(p.x, p.y) < 0.92) t.points.push_back(p);
+  }
+  std::vector<double> zero(t.points.size(), 0.0);
+  t.triangles = rtm::regular_triangulation(t.points, zero).triangles;
+  return t;
+}
+
+TEST(Morph2D, TwoDiskTriangulationsMorphThroughValidTriangulations) {
+  const rtm::Triangulation2 a = disk(24, 60, 1), b = disk(17, 110, 2);
+  ASSERT_TRUE(rtm::validate_triangulation(a));
+  ASSERT_TRUE(rtm::validate_triangulation(b));
+  auto m = rtm::morph_bake_2d(a, b);
+  ASSERT_TRUE(m) << m.error().message;
+  EXPECT_TRUE(rtm::compare_triangles(a.triangles, rtm::morph_triangles(*m, 0.0)).exact());
+  std::vector<rtm::Tri> dref;
+  for (rtm::Tri t : b.triangles) {
+    for (auto& v : t) v = m->destination_vertex[v];
+    dref.push_back(t);
+  }
+  EXPECT_TRUE(rtm::compare_triangles(dref, rtm::morph_triangles(*m, 1.0)).exact());
+  for (int k = 0; k <= 20; ++k) {
+    const double t = k / 20.0;
+    std::vector<rtm::Vec2> uv;
+    std::vector<double> w;
+    std::vector<std::uint32_t> ids;
+    rtm::morph_chart_points(*m, 0, t, uv, w, ids);
+    const rtm::RegularTriangulation rt = rtm::regular_triangulation(uv, w);  // local ids
+    // Only the vertices of the triangulation, renumbered, must form a
+    // triangulation of their convex hull.
+    std::vector<std::uint32_t> id(uv.size(), UINT32_MAX);
+    rtm::Triangulation2 tt;
+    for (rtm::Tri f : rt.triangles) {
+      for (auto& v : f) {
+        if (id[v] == UINT32_MAX) id[v] = std::uint32_t(tt.points.size()), tt.points.push_back(uv[v]);
+        v = id[v];
+      }
+      tt.triangles.push_back(f);
+    }
+    const rtm::Status s = rtm::validate_triangulation(tt);
+    EXPECT_TRUE(s) << "t = " << t << ": " << (s ? "" : s.error().message);
+  }
+}
+
+}  // namespace
