@@ -96,4 +96,19 @@ Status save_obj(const std::filesystem::path& path, const Mesh& mesh) {
   return {};
 }
 
+Mesh drop_unused_vertices(const Mesh& mesh) {
+  Mesh out;
+  std::vector<std::uint32_t> id(mesh.positions.size(), UINT32_MAX);
+  out.triangles.reserve(mesh.triangles.size());
+  for (Tri t : mesh.triangles) {
+    for (auto& v : t) {
+      if (v >= id.size()) continue;  // out of range: left for the caller's validation to name
+      if (id[v] == UINT32_MAX) id[v] = std::uint32_t(out.positions.size()), out.positions.push_back(mesh.positions[v]);
+      v = id[v];
+    }
+    out.triangles.push_back(t);
+  }
+  return out;
+}
+
 }  // namespace rtm

@@ -28,17 +28,7 @@ rtm::Mesh morph_input(const std::string& path) {
   if (scene->primitives.size() != 1)
     throw cli::Failure{path + ": " + std::to_string(scene->primitives.size()) +
                        " triangle primitives; a morph takes a mesh with exactly one"};
-  const rtm::Mesh welded = rtm::welded_mesh(scene->primitives[0]);
-  rtm::Mesh out;
-  std::vector<std::uint32_t> id(welded.positions.size(), UINT32_MAX);
-  for (rtm::Tri t : welded.triangles) {
-    for (auto& v : t) {
-      if (id[v] == UINT32_MAX) id[v] = std::uint32_t(out.positions.size()), out.positions.push_back(welded.positions[v]);
-      v = id[v];
-    }
-    out.triangles.push_back(t);
-  }
-  return out;
+  return rtm::drop_unused_vertices(rtm::welded_mesh(scene->primitives[0]));
 }
 
 void write_pairs(const std::filesystem::path& path, const std::vector<rtm::MorphPair>& pairs) {

@@ -30,3 +30,10 @@ endif()
 # baked assets: engine_bench armadillo.gltf dragon.gltf
 add_executable(engine_bench engine_bench.cpp)
 target_link_libraries(engine_bench PRIVATE rtmesh::engine rtmesh_warnings)
+
+# morph_bench: morph connectivity rebuild time per t for the committed pairs,
+# with a same-size CGAL regular triangulation as baseline in the same run.
+add_executable(morph_bench morph_bench.cpp)
+target_link_libraries(morph_bench PRIVATE rtmesh::rt_mesh benchmark::benchmark rtmesh_warnings)
+target_compile_definitions(morph_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}"
+  RTMESH_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")

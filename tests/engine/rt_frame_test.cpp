@@ -27,7 +27,10 @@ class RtFrameTest : public test::ValidatedTest {
   void make(const std::string& mesh, uint32_t size) {
     auto prim = baked_primitive(mesh);
     ASSERT_TRUE(prim.ok()) << prim.error().message;
-    auto inst = RtMeshInstance::create(*device_, std::move(prim).value());
+    make(std::move(prim).value(), size);
+  }
+  void make(AssetPrimitive prim, uint32_t size) {
+    auto inst = RtMeshInstance::create(*device_, std::move(prim));
     ASSERT_TRUE(inst.ok()) << inst.error().message;
     instance_ = std::move(inst).value();
     auto t = renderer_->create_target(size, size);
@@ -228,6 +231,62 @@ INSTANTIATE_TEST_SUITE_P(Closed, CrackTest,
                              if (ch == '.') ch = '_';
                            return n;
                          });
+
+// ---------------------------------------------------------------- morph cracks
+
+// A morph asset (spot -> bunny, committed pairs) drawn through the instance
+// at 5 morph t: the published indices form a closed 2-manifold (every edge in
+// exactly two triangles), and no background pixel shows inside the
+// silhouette (its holes filled, eroded by 2 px: no reference frame exists at
+// an intermediate t). The vertex shader draws the positions at the t the
+// shown connectivity was built for.
+class MorphCrackTest : public RtFrameTest, public ::testing::WithParamInterface<CrackCase> {};
+
+TEST_P(MorphCrackTest, NoCracksAtFiveT) {
+  const CrackCase& c = GetParam();
+  auto prim = test::morph_primitive("spot.obj", "bunny.obj", "spot_bunny.pairs.json");
+  ASSERT_TRUE(prim.ok()) << prim.error().message;
+  make(std::move(prim).value(), 256);
+  const glm::vec4 magenta{1.0f, 0.0f, 1.0f, 1.0f};
+  const auto bg = test::to_rgba8(magenta);
+  DrawParams p;
+  p.view_proj = test::fit_camera(instance_->center(), instance_->radius(), c.from);
+  p.clear_color = magenta;
+  for (float t : {0.0f, 0.25f, 0.5f, 0.75f, 1.0f}) {
+    const CpuImage img = render({1.0f, t}, p);
+    ASSERT_FALSE(img.rgba.empty());
+    EXPECT_EQ(instance_->shown().selection.morph_t, t);
+    // Index space: closed 2-manifold.
+    const auto idx = instance_->shown().host_indices.subspan(0, instance_->shown().index_count);
+    std::map<std::pair<uint32_t, uint32_t>, int> edges;
+    for (std::size_t i = 0; i + 2 < idx.size(); i += 3)
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = idx[i + std::size_t(k)], b = idx[i + std::size_t((k + 1) % 3)];
+        ++edges[{std::min(a, b), std::max(a, b)}];
+      }
+    std::size_t bad = 0;
+    for (const auto& [e, n] : edges) bad += n != 2;
+    EXPECT_EQ(bad, 0u) << "t " << t << ": edges not in exactly two triangles";
+    // Image space.
+    const test::Mask mesh = test::not_color(img, bg);
+    const test::Mask inside = test::erode(test::fill_holes(mesh), 2);
+    ASSERT_GT(inside.count(), 3000u) << "silhouette too small at t " << t;
+    std::size_t holes = 0;
+    for (uint32_t y = 0; y < img.height; ++y)
+      for (uint32_t x = 0; x < img.width; ++x) holes += inside.at(int(x), int(y)) && !mesh.at(int(x), int(y));
+    char name[128];
+    std::snprintf(name, sizeof name, "morph_crack_%s_t%03d.png", c.view, int(t * 100));
+    if (holes > 0 || t == 0.5f) {
+      ASSERT_TRUE(write_png(img, test::output_path(name)).ok());
+    }
+    EXPECT_EQ(holes, 0u) << "t " << t << ": background pixels inside the silhouette; see " << test::output_path(name);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(SpotToBunny, MorphCrackTest,
+                         ::testing::Values(CrackCase{"spot_bunny", "front", {0.4f, 0.2f, 1.0f}},
+                                           CrackCase{"spot_bunny", "back", {-0.4f, -0.2f, -1.0f}}),
+                         [](const auto& info) { return std::string(info.param.view); });
 
 }  // namespace
 }  // namespace rtm::engine

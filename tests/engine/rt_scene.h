@@ -24,6 +24,7 @@
 #include "rt_mesh/asset.h"
 #include "rt_mesh/bake.h"
 #include "rt_mesh/mesh.h"
+#include "rt_mesh/morph.h"
 #include "test_scene.h"
 
 namespace rtm::engine::test {
@@ -51,6 +52,31 @@ inline Result<AssetPrimitive> baked_primitive(const std::string& name) {
   if (!asset) return asset.error();
   if (asset->primitives.empty()) return make_error(name + ": no primitives");
   return cache.emplace(name, asset->primitives.front()).first->second;
+}
+
+/// A morph asset between two shared meshes with committed pairs
+/// (tests/data/morph/PAIRS), baked, written and loaded back. Cached.
+inline Result<AssetPrimitive> morph_primitive(const std::string& src, const std::string& dst,
+                                              const std::string& pairs_file) {
+  static std::mutex mutex;
+  static std::map<std::string, AssetPrimitive> cache;
+  std::lock_guard lock(mutex);
+  if (auto it = cache.find(pairs_file); it != cache.end()) return it->second;
+  const std::filesystem::path data = RTMESH_DATA_DIR;
+  auto a = load_obj(data / src);
+  if (!a) return a.error();
+  auto b = load_obj(data / dst);
+  if (!b) return b.error();
+  auto pairs = load_pairs(std::filesystem::path(RTMESH_TEST_DATA_DIR) / "morph" / pairs_file);
+  if (!pairs) return pairs.error();
+  auto m = morph_bake(drop_unused_vertices(*a), drop_unused_vertices(*b), *pairs);
+  if (!m) return m.error();
+  const std::filesystem::path out = output_path("morph_" + std::filesystem::path(pairs_file).stem().string() + ".glb");
+  if (Status s = write_morph_asset(*m, out); !s) return s.error();
+  auto asset = load_asset(out);
+  if (!asset) return asset.error();
+  if (asset->primitives.empty() || !asset->primitives.front().morph) return make_error(out.string() + ": no morph");
+  return cache.emplace(pairs_file, asset->primitives.front()).first->second;
 }
 
 /// Camera looking at the sphere from direction `from` (need not be

@@ -33,18 +33,7 @@ struct MorphCase {
 
 void PrintTo(const MorphCase& c, std::ostream* os) { *os << c.source << "->" << c.destination; }
 
-rtm::Mesh compact(const rtm::Mesh& in) {
-  rtm::Mesh out;
-  std::vector<std::uint32_t> id(in.positions.size(), UINT32_MAX);
-  for (rtm::Tri t : in.triangles) {
-    for (auto& v : t) {
-      if (id[v] == UINT32_MAX) id[v] = std::uint32_t(out.positions.size()), out.positions.push_back(in.positions[v]);
-      v = id[v];
-    }
-    out.triangles.push_back(t);
-  }
-  return out;
-}
+rtm::Mesh compact(const rtm::Mesh& in) { return rtm::drop_unused_vertices(in); }
 
 /// Edge-manifold and watertight: every undirected edge in exactly two
 /// triangles, used once in each direction; no triangle twice; none degenerate.

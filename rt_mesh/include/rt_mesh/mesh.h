@@ -26,6 +26,10 @@ struct Mesh {
 /// Rejects non-finite coordinates.
 Result<Mesh> load_obj(const std::filesystem::path& path);
 
+/// The mesh without vertices that no triangle uses; the others keep their
+/// order (first use), triangles are renumbered.
+Mesh drop_unused_vertices(const Mesh& mesh);
+
 /// Writes positions and triangles as OBJ (every vertex, in order). Writes to
 /// a temporary file in the same folder and renames it into place.
 Status save_obj(const std::filesystem::path& path, const Mesh& mesh);
