@@ -77,7 +77,16 @@ run_asan_tests() {
   cmake --build "$dir" -j "$JOBS"
   ASAN_OPTIONS="detect_leaks=1 abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1" \
     ctest --test-dir "$dir" --output-on-failure -j "$JOBS" \
-      -E '^(Closed/CrackTest|Context|External|Frames/GoldenTest|RenderTest|RtMeshInstanceTest|RtMeshStressTest)\.'
+      -E '^(Closed/CrackTest|SpotToBunny/MorphCrackTest|Context|External|Frames/GoldenTest|RenderTest|RtMeshInstanceTest|RtMeshStressTest|Window)\.'
+}
+
+# libFuzzer smoke (issue 8): the asset loader and the regularize JSON reader,
+# built with clang-14 + ASan/UBSan, 25 s each over the committed corpora. On
+# by default in CI, or with RTMESH_FUZZ=1.
+run_fuzz_smoke() {
+  install_missing clang-14 libclang-rt-14-dev
+  echo "run.sh: fuzz smoke in ${RTMESH_FUZZ_BUILD_DIR:-build-fuzz}" >&2
+  JOBS="$JOBS" tests/fuzz/smoke.sh "$(pwd)/${RTMESH_FUZZ_BUILD_DIR:-build-fuzz}" 25
 }
 
 run_tests() {
@@ -85,6 +94,7 @@ run_tests() {
   install_validator
   if [ "${CI:-}" = true ] || [ "${RTMESH_ASAN:-0}" = 1 ]; then run_asan_tests; fi
   if [ "${CI:-}" = true ] || [ "${RTMESH_TSAN:-0}" = 1 ]; then run_tsan_tests; fi
+  if [ "${CI:-}" = true ] || [ "${RTMESH_FUZZ:-0}" = 1 ]; then run_fuzz_smoke; fi
   # ctest prints its summary line ("100% tests passed, 0 tests failed out of N").
   ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" ${RTMESH_CTEST_ARGS:-}
 }
@@ -101,12 +111,26 @@ demo() {
   "$bin/rtmesh" verify out/spot.gltf
   "$bin/rtmesh" info out/spot.gltf
   "$bin/rtmesh" bench out/spot.gltf
-  if "$bin/rtmesh" --help | grep -q '^  render'; then
-    echo "== render a LOD sequence with lavapipe" >&2
-    for level in 0.05 0.2 0.5 1; do
-      "$bin/rtmesh" render out/spot.gltf -o "out/spot_lod_$level.png" --level "$level" --wireframe --force
-    done
-  fi
+  echo "== render a LOD sequence with lavapipe" >&2
+  for level in 0.05 0.2 0.5 1; do
+    "$bin/rtmesh" render out/spot.gltf -o "out/spot_lod_$level.png" --level "$level" --wireframe --force
+  done
+  echo "== LOD strips (paper Figure 9): curvature keys and a region of interest at the head" >&2
+  "$bin/lod_strip" samples/data/spot.obj --key curvature --levels 0.1,0.25,0.5,1 --size 300 --view 1,0.3,0.8 \
+    -o out/lod_curvature.png
+  "$bin/lod_strip" samples/data/spot.obj --key roi --roi 0,0.7,-0.45 --levels 0.1,0.25,0.5,1 --size 300 \
+    --view 1,0.3,0.8 -o out/lod_roi.png
+  echo "== morph (paper §V.A): blub -> spot, different vertex counts and connectivity" >&2
+  "$bin/rtmesh" morph-bake samples/data/blub_lowres.obj samples/data/spot.obj \
+    --pairs samples/data/blub_lowres_spot.pairs.json -o out/blub_spot.glb --force
+  for t in 0 0.25 0.5 0.75 1; do
+    "$bin/rtmesh" render out/blub_spot.glb -o "out/blub_spot_t$t.png" --t "$t" --wireframe --force
+  done
+  "$bin/morph_strip" out/blub_spot.glb --steps 8 --size 300 --view 1,0.3,0.8 -o out/morph_wire.png
+  "$bin/morph_strip" out/blub_spot.glb --steps 8 --size 300 --view 1,0.3,0.8 --charts -o out/morph_charts.png
+  echo "== contact sheet" >&2
+  "$bin/morph_strip" --sheet out/contact_sheet.png out/morph_wire.png out/morph_charts.png \
+    out/lod_curvature.png out/lod_roi.png
   echo "demo outputs are in $(pwd)/out/:" >&2
   ls -1 out >&2
 }
