@@ -1,6 +1,7 @@
 // The paper's linear program (§III.C, "The RT Linear Programming Problem") and
-// the robust-margin variant, solved with CLP's dual simplex. This is the only
-// translation unit that includes CLP.
+// the robust-margin variant, solved with CLP (dual simplex, primal values
+// pass, or barrier on the dual LP; see below). This is the only translation
+// unit that includes CLP.
 #include <coin/ClpSimplex.hpp>
 #include <coin/ClpSolve.hpp>
 #include <coin/CoinPackedMatrix.hpp>
@@ -107,6 +108,66 @@ Outcome solve(const Lp& lp, std::vector<double>& solution, std::string& why,
                 worst, std::size(attempts));
   why = buf;
   return Outcome::failed;
+}
+
+/// The paper LP (min sum x, x >= 0, rows >= row_lower) solved through its
+/// dual, max b.y s.t. A^T y <= 1, y >= 0 (one row per vertex, one column per
+/// edge row), by CLP's barrier with crossover; x is minus the dual's row
+/// duals. Why the dual: CLP's barrier factors A D A^T over the rows, which for
+/// the primal (~3n edge rows) filled to 1.5e7 entries on mountain (25.6k
+/// vertices, one chart) and did not finish a single iteration in 2 minutes;
+/// on the dual the factor has 2.6e6 entries and the whole solve (90 barrier
+/// iterations, crossover) took 21-30 s of CPU, where the dual simplex, primal
+/// simplex (also from a feasible start, values pass) and both simplex methods
+/// on this dual stalled past 60 s. Only an answer that meets the unscaled
+/// rows up to `allowed_violation` counts (x clamped to >= 0); anything else
+/// returns false and the caller falls back to the simplex.
+bool solve_paper_by_dual_barrier(const Lp& lp, std::vector<double>& solution, double allowed_violation) {
+  const int m = static_cast<int>(lp.row_lower.size());
+  for (int c = 0; c < lp.columns; ++c)
+    if (lp.col_lower[c] != 0 || lp.col_upper[c] < kInf) return false;
+  CoinPackedMatrix transposed(false, lp.col_index.data(), lp.row_index.data(), lp.element.data(),
+                              static_cast<CoinBigIndex>(lp.element.size()));
+  transposed.setDimensions(lp.columns, m);
+  std::vector<double> y_lower(m, 0.0), y_upper(m, kInf), y_objective(m), r_lower(lp.columns, -kInf);
+  for (int r = 0; r < m; ++r) y_objective[r] = -lp.row_lower[r];
+  ClpSimplex model;
+  model.setLogLevel(0);
+  model.loadProblem(transposed, y_lower.data(), y_upper.data(), y_objective.data(), r_lower.data(),
+                    lp.objective.data());
+  model.scaling(1);
+  ClpSolve options;
+  options.setSolveType(ClpSolve::useBarrier);
+  options.setPresolveType(ClpSolve::presolveOn);
+  model.initialSolve(options);
+  if (!model.isProvenOptimal()) return false;
+  const double* dual = model.dualRowSolution();
+  solution.resize(lp.columns);
+  for (int c = 0; c < lp.columns; ++c) {
+    solution[c] = std::max(0.0, -dual[c]);
+    if (!std::isfinite(solution[c])) return false;
+  }
+  return violation(lp, solution) <= allowed_violation;
+}
+
+/// The paper LP: CLP's dual simplex (presolve; milliseconds on bake-sized
+/// charts, 2-4 s on 100k-vertex Tutte disks of Delaunay meshes), or first the
+/// barrier on the dual (above) where the simplex is known to stall: large
+/// charts on which many rows are violated at w = 0, i.e. far from Delaunay
+/// (mountain as one chart: 12.6 % of its rows; the random Tutte disks of
+/// regular_bench: 1.1 %, where the barrier took 30 s at 100k against the
+/// simplex's 3 s; the hex disks 0.03 %).
+Outcome solve_paper(const Lp& lp, std::vector<double>& solution, std::string& why, double allowed_violation) {
+  constexpr int kBarrierMinColumns = 5000;
+  constexpr double kBarrierMinViolatedFraction = 0.05;
+  if (lp.columns >= kBarrierMinColumns) {
+    std::size_t violated = 0;
+    for (double b : lp.row_lower) violated += b > 0;  // row at w = 0 below its margin
+    if (double(violated) >= kBarrierMinViolatedFraction * double(lp.row_lower.size()) &&
+        solve_paper_by_dual_barrier(lp, solution, allowed_violation))
+      return Outcome::optimal;
+  }
+  return solve(lp, solution, why, nullptr, allowed_violation);
 }
 
 /// Smallest row value of unit weights `w`.
@@ -232,7 +293,7 @@ Result<WeightResult> lp_weights(const Triangulation2& t, const TriangulationInfo
     lp.columns = n;
     lp.col_lower.assign(n, 0.0), lp.col_upper.assign(n, kInf), lp.objective.assign(n, 1.0);
     fill_rows(lp, options.eps);
-    const Outcome o = solve(lp, x, why, nullptr, 0.5 * options.eps);
+    const Outcome o = solve_paper(lp, x, why, 0.5 * options.eps);
     if (o == Outcome::failed) return make_error("LP (paper objective): " + why);
     if (o == Outcome::optimal) {
       result.regular = true;
@@ -272,7 +333,7 @@ Result<WeightResult> lp_weights(const Triangulation2& t, const TriangulationInfo
       paper.columns = n;
       paper.col_lower.assign(n, 0.0), paper.col_upper.assign(n, kInf), paper.objective.assign(n, 1.0);
       fill_rows(paper, 1e-3);
-      const Outcome o = solve(paper, x, why, nullptr, 0.5e-3);
+      const Outcome o = solve_paper(paper, x, why, 0.5e-3);
       if (o == Outcome::failed) return make_error("LP (margin objective, start): " + why);
       if (o == Outcome::optimal) seed = x;
       paper_infeasible = o == Outcome::infeasible;

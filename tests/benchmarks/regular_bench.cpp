@@ -21,11 +21,16 @@
 // slower than the paper LP. Started from the stretched lifting weights (CLP's
 // primal values pass, see lp_clp.cpp) it takes about 0.2 s at 1k and 20-40 s
 // at 10k vertices on the 2-core dev machine (from scratch: 1.3 s and more
-// than 12 minutes); 100k was not measured to the end. By default it runs only
+// than 12 minutes). At 100k, with --rtm_margin_max_seconds=300 (CLP counts
+// CPU seconds): disk100k stopped after 330 s CPU / 701 s wall (loaded
+// machine) at margin 5.2631 (CLP's value 5.26866, not proven optimal), hex100k
+// after 313 s CPU / 400 s wall at 5.75979; both exact. By default it runs only
 // on inputs of up to 20000 vertices; the larger ones appear in the table as
 // skipped. --rtm_margin_max_vertices=N
 // (our own flag, taken out before Google Benchmark parses the rest) raises
-// the cap. The LPs on mountain (uniform Tutte of a real mesh: crowded) ran
+// the cap; --rtm_margin_max_seconds=S passes WeightOptions::margin_max_seconds
+// (CLP checks it only now and then; the result is then the best point
+// reached, counter optimal=0). The LPs on mountain (uniform Tutte of a real mesh: crowded) ran
 // over 9 minutes for one paper solve; they are skipped unless --rtm_mountain_lp.
 //
 // Not a test; never run by ctest.
@@ -75,6 +80,8 @@ constexpr InputSpec kSpecs[] = {
 // The margin LP runs only on inputs up to this many vertices unless
 // --rtm_margin_max_vertices=N says otherwise (see the header comment).
 constexpr std::size_t kDefaultMarginMax = 20000;
+// --rtm_margin_max_seconds=S (0: no limit).
+double g_margin_max_seconds = 0;
 
 struct Input {
   std::string error;  // non-empty: the input could not be built
@@ -227,6 +234,7 @@ void bm_lp(benchmark::State& state, int which, rtm::LpObjective objective) {
   rtm::WeightOptions opts;
   opts.method = rtm::WeightMethod::lp;
   opts.objective = objective;
+  opts.margin_max_seconds = g_margin_max_seconds;
   std::optional<rtm::Result<rtm::WeightResult>> r;
   for (auto _ : state) {
     r.emplace(rtm::lp_weights(in.t, in.info, opts));
@@ -316,6 +324,8 @@ int main(int argc, char** argv) {
     const char* flag = "--rtm_margin_max_vertices=";
     if (std::strncmp(argv[a], flag, std::strlen(flag)) == 0)
       margin_max = std::strtoull(argv[a] + std::strlen(flag), nullptr, 10);
+    else if (std::strncmp(argv[a], "--rtm_margin_max_seconds=", 25) == 0)
+      g_margin_max_seconds = std::strtod(argv[a] + 25, nullptr);
     else if (std::strcmp(argv[a], "--rtm_mountain_lp") == 0)
       mountain_lp = true;
     else
@@ -336,7 +346,7 @@ int main(int argc, char** argv) {
     const std::string n = kSpecs[w].name;
     const int it = kSpecs[w].lp_iterations;
     if (kSpecs[w].kind == Kind::mountain && !mountain_lp) {
-      register_skipped("lp_paper/" + n, "skipped: one solve ran over 9 minutes; enable with --rtm_mountain_lp");
+      register_skipped("lp_paper/" + n, "skipped: about 22 s per solve; enable with --rtm_mountain_lp");
       continue;
     }
     benchmark::RegisterBenchmark(("lp_paper/" + n).c_str(), bm_lp, w, rtm::LpObjective::paper)

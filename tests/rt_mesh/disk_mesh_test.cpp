@@ -2,6 +2,8 @@
 // reconstruct the triangulation exactly, in double and from float32 storage.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <string>
 
@@ -92,13 +94,8 @@ TEST(DiskMeshCrowded, HandSingleChartFloat32LiftIsReportedNotExact) {
 INSTANTIATE_TEST_SUITE_P(SharedData, DiskMeshF32, ::testing::Values("mountain.obj"),
                          [](const auto& info) { return info.param.substr(0, info.param.find('.')); });
 
-// The paper's LP on the whole single-chart Tutte disk. mountain (25.6k
-// vertices in one chart) is not in this list: CLP 1.17.6 did not finish it in
-// 10 minutes with dual, primal or automatic simplex, nor in 60 s with the rows
-// written in heights h = |p|^2 - w or scaled to unit infinity norm (dual
-// simplex: primal infeasibilities grew from 9.4k to 18.7k rows in 42k
-// iterations); the bake solves charts of about 1k vertices, where it takes
-// milliseconds.
+// The paper's LP on the whole single-chart Tutte disk (hand_lowres here;
+// mountain, 25.6k vertices in one chart, has its own test below).
 class DiskMeshLp : public DiskMesh {};
 
 TEST_P(DiskMeshLp, LpReconstructsExactly) {
@@ -137,5 +134,56 @@ TEST_P(DiskMeshLp, Float32LpReconstructsExactly) {
 
 INSTANTIATE_TEST_SUITE_P(SharedData, DiskMeshLp, ::testing::Values("hand_lowres.obj"),
                          [](const auto& info) { return info.param.substr(0, info.param.find('.')); });
+
+// mountain (25.6k vertices) as ONE chart. CLP's dual simplex (presolve, with
+// the rows in w or in h = |p|^2 - w, unit-norm scaled or not) and its primal
+// simplex (also from a feasible start built from the lifting, values pass)
+// stalled past 60 s on this LP (row coefficients 3.8e3..4.5e6, 12.6 % of the
+// rows violated at w = 0); lp_weights solves it through its dual by CLP's
+// barrier with crossover (lp_clp.cpp). Measured on the 2-core dev machine
+// (shared, loaded): 21-30 s wall per LP solve (about 22 s CPU), the test
+// 52-67 s. Result: exact in double (min edge margin = eps = 1e-3) and
+// exact from float32 storage, with the smallest margin at 0.0072 of float32
+// resolution (below 1: exactness is decided by the exact predicates on the
+// stored values, not guaranteed by the margin).
+TEST(DiskMeshLpLarge, MountainSingleChartPaperLp) {
+  const rtm::Triangulation2 t = tutte_triangulation("mountain.obj");
+  ASSERT_EQ(t.points.size(), 25600u);
+  rtm::WeightOptions opt;
+  opt.method = rtm::WeightMethod::lp;
+  opt.objective = rtm::LpObjective::paper;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto b = rtm::regularize(t, opt);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(b.ok()) << b.error().message;
+  ASSERT_TRUE(b->regular);
+  EXPECT_EQ(b->method, "lp-paper");
+  expect_reproduces(t, b->weights);  // every triangle, no hidden vertex
+  EXPECT_GE(b->min_margin, 0.5 * opt.eps);
+  EXPECT_GE(*std::min_element(b->weights.begin(), b->weights.end()), 0.0);
+
+  // float32 storage: uv rounded, LP weights recomputed for the rounded points
+  // (affine part removed), rounded, rebuilt from the stored floats alone.
+  const auto t1 = std::chrono::steady_clock::now();
+  auto f = rtm::float32_weights(t, opt);
+  const double f_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  ASSERT_TRUE(f.ok()) << f.error().message;
+  EXPECT_EQ(f->method, "lp-paper");
+  const auto rt = rtm::regular_triangulation(std::span<const float>(f->uv), std::span<const float>(f->weights));
+  const auto c = rtm::compare_triangles(t.triangles, rt.triangles);
+  // float32_weights must tell the truth about the stored values.
+  EXPECT_EQ(f->exact, c.exact() && rt.hidden == 0);
+  EXPECT_EQ(f->hidden_vertices, rt.hidden);
+  EXPECT_TRUE(f->exact) << f->mismatched_triangles << " mismatched, " << f->hidden_vertices << " hidden";
+  ::testing::Test::RecordProperty("double_seconds", std::to_string(seconds));
+  ::testing::Test::RecordProperty("double_min_margin", std::to_string(b->min_margin));
+  ::testing::Test::RecordProperty("float32_exact", f->exact ? "1" : "0");
+  ::testing::Test::RecordProperty("float32_min_margin_over_resolution",
+                                  std::to_string(f->min_margin_over_float_resolution));
+  std::printf("mountain single chart lp-paper: %.1f s, exact, min edge margin %.3g; float32 (LP on rounded uv): "
+              "%.1f s, exact=%d (%zu mismatched, %zu hidden), smallest margin / float32 resolution = %.3g\n",
+              seconds, b->min_margin, f_seconds, int(f->exact), f->mismatched_triangles, f->hidden_vertices,
+              f->min_margin_over_float_resolution);
+}
 
 }  // namespace

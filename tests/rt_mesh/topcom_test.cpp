@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -390,10 +391,12 @@ std::vector<Vec2> place_points(Placement placement, std::size_t n, std::mt19937&
   return {};
 }
 
-// Cases of one size range, `per_placement` of each placement.
+// Cases of one size range, `per_placement` of each placement (or, with
+// `only` >= 0, `per_placement` cases of that placement alone).
 struct Bucket {
   std::size_t lo, hi;
   int per_placement;
+  int only = -1;  // index into kPlacements, or -1 for all three
   std::array<int, 3> regular{}, non_regular{};  // per placement
 };
 
@@ -410,8 +413,9 @@ Tally run_random_cases(std::vector<Bucket>& buckets, std::uint32_t seed) {
   std::mt19937 rng(seed);
   Tally tally;
   for (Bucket& bucket : buckets) {
-    for (int c = 0; c < 3 * bucket.per_placement; ++c) {
-      const int kind = c % 3;
+    const int count = bucket.only >= 0 ? bucket.per_placement : 3 * bucket.per_placement;
+    for (int c = 0; c < count; ++c) {
+      const int kind = bucket.only >= 0 ? bucket.only : c % 3;
       const std::size_t n = std::uniform_int_distribution<std::size_t>(bucket.lo, bucket.hi)(rng);
       Triangulation2 t = delaunay(place_points(kPlacements[kind], n, rng));
       const int wanted = std::uniform_int_distribution<int>(static_cast<int>(n) / 2, 6 * static_cast<int>(n))(rng);
@@ -421,7 +425,11 @@ Tally run_random_cases(std::vector<Bucket>& buckets, std::uint32_t seed) {
                    kPlacementNames[kind] + ", " + std::to_string(flips) + " flips" +
                    (n <= 30 ? "\nTOPCOM input:\n" + topcom_input(t) : std::string()));
       EXPECT_TRUE(rtm::validate_triangulation(t).ok());
+      const auto started = std::chrono::steady_clock::now();
       const std::optional<Verdict> reference = topcom_verdict(t);
+      if (n > 100)
+        std::printf("[topcom]   case %d: %zu points (%s): TOPCOM %.1f s\n", tally.cases, n, kPlacementNames[kind],
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
       EXPECT_TRUE(reference.has_value()) << "topcom-checkregularity gave no verdict";
       if (!reference) continue;
       check_against(t, *reference);
@@ -460,9 +468,33 @@ TEST(Topcom, RandomFlippedTriangulationsAgreeWithTopcom) {
   EXPECT_GE(tally.non_regular, tally.cases / 5) << "too few non-regular cases for a meaningful comparison";
 }
 
-// 101..200 points: minutes and several GB per case in TOPCOM, so opt-in
-// (--gtest_also_run_disabled_tests).
-TEST(Topcom, DISABLED_LargeRandomFlippedTriangulationsAgreeWithTopcom) {
+// 101..200 points. TOPCOM's options do not help here: checkregularity
+// always builds the chirotope and the incidences of all n^3/6 simplices
+// before the LP (the LP itself is 0.1 s at n = 100); --memopt, --soplex and
+// --noextensioncheck changed nothing (4.4-6.6 s at n = 100, noise). Measured
+// one topcom-checkregularity run on this 2-core machine (shared, loaded), n
+// points in convex position, time and peak memory: 100: 4.6 s, 0.38 GB; 120:
+// 9.4 s, 0.76 GB; 150: 24 s, 2.1 GB; 180: 95 s, 4.3 GB; so 200 would be about
+// 2.5 min and 6.5 GB (n^4). Nested rings (many nearly collinear points) cost
+// TOPCOM far more: 93 s at 123 points, 77 s at 143, against 12 s for 106
+// random points in a square. Three square cases near 120, 150 and 170
+// points took 27 s, 77 s and 95 s for TOPCOM (load average 3.7; all three
+// non-regular, every method agreeing); the CI test keeps the 150 one and a
+// convex (regular) one near 120. 101..200 points of all three placements stays
+// opt-in (--gtest_also_run_disabled_tests).
+TEST(Topcom, LargeRandomFlippedTriangulationsAgreeWithTopcom) {
+  if (!topcom_available()) GTEST_SKIP() << kTopcom << " not found (Debian package topcom)";
+  // Kept to two cases for CI time: a convex one near 120 points (always
+  // regular: the weights must rebuild it) and a square one near 150 (random
+  // flips: non-regular in the measured runs). The 170-point case (95 s,
+  // 4.3 GB for TOPCOM) is only in the DISABLED_ test below.
+  std::vector<Bucket> buckets{{118, 122, 1, 0}, {148, 152, 1, 1}};
+  const Tally tally = run_random_cases(buckets, 20240613);
+  EXPECT_EQ(tally.cases, 2);
+  EXPECT_GE(tally.regular, 1) << "the convex case is regular";
+}
+
+TEST(Topcom, DISABLED_LargeRandomFlippedTriangulationsAllPlacementsAgreeWithTopcom) {
   if (!topcom_available()) GTEST_SKIP() << kTopcom << " not found (Debian package topcom)";
   std::vector<Bucket> buckets{{101, 200, 1}};
   run_random_cases(buckets, 20240612);

@@ -5,7 +5,8 @@
 // is linear in w, so T is regular iff a linear program is feasible (eq. 5).
 // Three ways to get weights:
 //  * lp_weights(), objective `paper`: minimize sum(w), w >= 0, every edge row
-//    >= eps (the paper's LP, solved with CLP's simplex).
+//    >= eps (the paper's LP, solved with CLP's dual simplex, or on large
+//    charts far from Delaunay by CLP's barrier on the LP's dual).
 //  * lp_weights(), objective `margin`: maximize the smallest row value with
 //    0 <= w <= bound (robust weights); CLP's primal simplex started (values
 //    pass) from the lifting or paper-LP weights stretched to the bound.
