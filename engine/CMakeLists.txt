@@ -3,6 +3,9 @@
 find_package(Vulkan REQUIRED)
 find_package(glm REQUIRED)
 find_package(Threads REQUIRED)
+# GLFW (Debian libglfw3-dev) for engine::Window; without it the engine still
+# builds and Window::available() is false.
+find_package(glfw3 3.3 QUIET)
 find_path(STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)  # Debian libstb-dev
 
 add_library(rtmesh_engine STATIC
@@ -16,6 +19,7 @@ add_library(rtmesh_engine STATIC
   src/mesh.cpp
   src/renderer.cpp
   src/rt_mesh_instance.cpp
+  src/window.cpp
 )
 add_library(rtmesh::engine ALIAS rtmesh_engine)
 target_include_directories(rtmesh_engine PUBLIC
@@ -30,3 +34,24 @@ target_link_libraries(rtmesh_engine
 target_compile_definitions(rtmesh_engine PRIVATE RTMESH_SHADER_DIR="${RTMESH_SHADER_DIR}")
 add_dependencies(rtmesh_engine rtmesh_shaders)
 set_target_properties(rtmesh_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(TARGET glfw)
+  target_link_libraries(rtmesh_engine PRIVATE glfw)
+  target_compile_definitions(rtmesh_engine PRIVATE RTMESH_HAVE_GLFW=1)
+  message(STATUS "engine: GLFW ${glfw3_VERSION} found, engine::Window enabled")
+else()
+  message(STATUS "engine: GLFW not found, engine::Window::available() is always false")
+endif()
+
+# Install (issue 7): the static library as rtmesh::engine in the rtmesh export
+# set, the public headers, and the compiled SPIR-V in share/rtmesh/shaders.
+# default_shader_dir() stays the build folder (compiled in); an installed
+# consumer passes rtmesh_SHADER_DIR (set by rtmeshConfig.cmake) as
+# RendererOptions::shader_dir, as samples/embed does.
+include(GNUInstallDirs)
+set_target_properties(rtmesh_engine PROPERTIES EXPORT_NAME engine)
+install(TARGETS rtmesh_engine EXPORT rtmeshTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/engine DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(DIRECTORY ${RTMESH_SHADER_DIR}/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rtmesh/shaders
+  FILES_MATCHING PATTERN "*.spv")

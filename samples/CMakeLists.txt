@@ -1,3 +1,5 @@
 add_subdirectory(rtmesh)
 add_subdirectory(lod_strip)
 add_subdirectory(morph_strip)
+add_subdirectory(walkthrough)
+add_subdirectory(embed)

@@ -100,23 +100,27 @@ bool has_device_extension(VkPhysicalDevice pd, const char* name) {
                      [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
 }
 
-std::optional<uint32_t> graphics_family(VkPhysicalDevice pd) {
+// The first family with graphics (and, when `present` is set, presentation).
+std::optional<uint32_t> graphics_family(VkPhysicalDevice pd, VkInstance instance = VK_NULL_HANDLE,
+                                        const ContextOptions* present = nullptr) {
   uint32_t n = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, nullptr);
   std::vector<VkQueueFamilyProperties> families(n);
   vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, families.data());
   for (uint32_t i = 0; i < n; ++i)
-    if (families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) return i;  // graphics implies transfer
+    if (families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT)  // graphics implies transfer
+      if (!present || !present->present_support || present->present_support(instance, pd, i)) return i;
   return std::nullopt;
 }
 
 // Higher is better; negative: unusable.
-int device_score(VkPhysicalDevice pd, const ContextOptions& o) {
+int device_score(VkPhysicalDevice pd, const ContextOptions& o, VkInstance instance) {
   VkPhysicalDeviceProperties p;
   vkGetPhysicalDeviceProperties(pd, &p);
-  if (p.apiVersion < VK_API_VERSION_1_1 || !graphics_family(pd)) return -1;
+  if (p.apiVersion < VK_API_VERSION_1_1 || !graphics_family(pd, instance, &o)) return -1;
   for (const auto& e : o.device_extensions)
     if (!has_device_extension(pd, e.c_str())) return -1;
+  if (o.present_support && !has_device_extension(pd, VK_KHR_SWAPCHAIN_EXTENSION_NAME)) return -1;
   const bool want_cpu = o.headless && o.prefer_cpu_device;
   switch (p.deviceType) {
     case VK_PHYSICAL_DEVICE_TYPE_CPU: return want_cpu ? 100 : 10;
@@ -184,6 +188,15 @@ Result<std::unique_ptr<Context>> Context::create(const ContextOptions& o) {
     if (!has_instance_extension(e.c_str())) return make_error("instance extension " + e + " is not available");
     extensions.push_back(e.c_str());
   }
+  // VK_KHR_swapchain (enabled on the device for presentation) requires VK_KHR_surface.
+  if (o.present_support && std::none_of(extensions.begin(), extensions.end(), [](const char* e) {
+        return std::strcmp(e, VK_KHR_SURFACE_EXTENSION_NAME) == 0;
+      })) {
+    if (!has_instance_extension(VK_KHR_SURFACE_EXTENSION_NAME))
+      return make_error("presentation requested but instance extension " VK_KHR_SURFACE_EXTENSION_NAME
+                        " is not available");
+    extensions.push_back(VK_KHR_SURFACE_EXTENSION_NAME);
+  }
   if (messenger) {
     if (!has_instance_extension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME) &&
         !(ctx->validation_ &&
@@ -235,7 +248,7 @@ Result<std::unique_ptr<Context>> Context::create(const ContextOptions& o) {
   vkEnumeratePhysicalDevices(ctx->instance_, &n, devices.data());
   int best = -1;
   for (VkPhysicalDevice pd : devices) {
-    int s = device_score(pd, o);
+    int s = device_score(pd, o, ctx->instance_);
     if (s > best) {
       best = s;
       ctx->physical_device_ = pd;
@@ -243,11 +256,14 @@ Result<std::unique_ptr<Context>> Context::create(const ContextOptions& o) {
   }
   if (best < 0)
     return make_error(n == 0 ? "no Vulkan physical device (is mesa-vulkan-drivers/lavapipe installed?)"
-                             : "no physical device with Vulkan 1.1, a graphics queue and the requested extensions");
+                      : o.present_support
+                          ? "no physical device with Vulkan 1.1, a graphics queue that can present, "
+                            "VK_KHR_swapchain and the requested extensions"
+                          : "no physical device with Vulkan 1.1, a graphics queue and the requested extensions");
   vkGetPhysicalDeviceProperties(ctx->physical_device_, &ctx->properties_);
   vkGetPhysicalDeviceMemoryProperties(ctx->physical_device_, &ctx->memory_properties_);
   ctx->api_version_ = std::min(ctx->api_version_, ctx->properties_.apiVersion);
-  ctx->queue_family_ = *graphics_family(ctx->physical_device_);
+  ctx->queue_family_ = *graphics_family(ctx->physical_device_, ctx->instance_, &o);
 
   // ---- device
   VkPhysicalDeviceFeatures supported{};
@@ -264,6 +280,10 @@ Result<std::unique_ptr<Context>> Context::create(const ContextOptions& o) {
   qci.pQueuePriorities = &priority;
   std::vector<const char*> dev_exts;
   for (const auto& e : o.device_extensions) dev_exts.push_back(e.c_str());
+  if (o.present_support &&
+      std::none_of(o.device_extensions.begin(), o.device_extensions.end(),
+                   [](const std::string& e) { return e == VK_KHR_SWAPCHAIN_EXTENSION_NAME; }))
+    dev_exts.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
   VkDeviceCreateInfo dci{};
   dci.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
   dci.queueCreateInfoCount = 1;
@@ -274,6 +294,7 @@ Result<std::unique_ptr<Context>> Context::create(const ContextOptions& o) {
   if (VkResult r = vkCreateDevice(ctx->physical_device_, &dci, nullptr, &ctx->device_); r != VK_SUCCESS)
     return vk_error("vkCreateDevice", r);
   vkGetDeviceQueue(ctx->device_, ctx->queue_family_, 0, &ctx->queue_);
+  ctx->presentation_ = static_cast<bool>(o.present_support);
   return ctx;
 }
 
@@ -332,6 +353,10 @@ const char* vk_result_name(VkResult r) {
     RTM_CASE(VK_ERROR_UNKNOWN)
     RTM_CASE(VK_ERROR_OUT_OF_POOL_MEMORY)
     RTM_CASE(VK_ERROR_INVALID_EXTERNAL_HANDLE)
+    RTM_CASE(VK_SUBOPTIMAL_KHR)
+    RTM_CASE(VK_ERROR_OUT_OF_DATE_KHR)
+    RTM_CASE(VK_ERROR_SURFACE_LOST_KHR)
+    RTM_CASE(VK_ERROR_NATIVE_WINDOW_IN_USE_KHR)
 #undef RTM_CASE
     default: return "VkResult(unknown)";
   }

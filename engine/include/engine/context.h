@@ -14,6 +14,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -78,6 +79,14 @@ struct ContextOptions {
   /// Extra instance / device extensions the caller needs (must be available).
   std::vector<std::string> instance_extensions;
   std::vector<std::string> device_extensions;
+  /// Presentation (engine::Window, window.h): when set, only a queue family
+  /// with graphics for which this returns true is used (a physical device
+  /// without one is skipped), and VK_KHR_swapchain is enabled on the device.
+  /// Called after the instance exists, e.g. with
+  /// glfwGetPhysicalDevicePresentationSupport; Window::prepare_context_options
+  /// fills it together with the instance extensions the surface needs. Empty
+  /// (the default): no presentation, behaviour as before.
+  std::function<bool(VkInstance, VkPhysicalDevice, uint32_t queue_family)> present_support;
 };
 
 /// Handles owned by a host engine, given to Context::adopt. The host keeps them
@@ -124,6 +133,9 @@ class Context {
   bool fill_mode_non_solid() const { return fill_mode_non_solid_; }
   bool validation_enabled() const { return validation_; }
   bool owns_handles() const { return owns_; }
+  /// The queue supports presentation and VK_KHR_swapchain is enabled
+  /// (ContextOptions::present_support was set). False for adopted handles.
+  bool presentation_enabled() const { return presentation_; }
   /// Empty (count() == 0) when no messenger is installed.
   const DebugMessages& debug_messages() const { return *messages_; }
   DebugMessages& debug_messages() { return *messages_; }
@@ -144,6 +156,7 @@ class Context {
   VkPhysicalDeviceMemoryProperties memory_properties_{};
   bool fill_mode_non_solid_ = false;
   bool validation_ = false;
+  bool presentation_ = false;
   bool owns_ = true;
   // Heap-allocated so the messenger's user-data pointer never moves.
   std::unique_ptr<DebugMessages> messages_;

@@ -1,0 +1,759 @@
+// walkthrough — a scene of baked assets (LOD from camera distance, morphing)
+// along a scripted camera path, rendered through engine::RtMeshInstance
+// exactly as the engine is meant to be used: every frame each object posts
+// its Selection (only when it changed), draw_instances() runs update() of each
+// instance at the frame boundary and draws the shown connectivity.
+//
+//   walkthrough [ASSET ...] [--scene SCENE.json] [--asset-dir DIR] [--headless | --window]
+//               [--frames N] [--size WxH] [-o OUT_DIR] [--no-png] [--lod-bias B] [--wireframe]
+//               [--validation] [--json]
+//
+// Headless (no display, or --headless): N frames offscreen on lavapipe, a PNG
+// sequence OUT_DIR/frame_0000.png..., and a timing summary (frame time mean /
+// p95, rebuilds, frames from a selection change until it is shown).
+// With a display (engine::Window::available(), or --window): the user flies
+// the camera — W/A/S/D move, Q/E down/up, Shift faster, arrow keys or
+// left-drag turn — [ and ] change the LOD bias, , and . the morph t, Space
+// toggles the morph animation, Esc quits; the title shows the values.
+//
+// LOD from camera distance: an object's projected radius r (pixels, from its
+// bounding sphere, the camera's distance and field of view) against the
+// radius at which it is drawn at full detail (0.3 of the image height):
+// level = 2^bias * (r / r_full)^2 (the kept vertex fraction follows the
+// projected area), clamped to [1/64, 1] and quantized to quarter octaves with
+// hysteresis so a slowly moving camera does not post a new level every frame.
+// Morph assets ignore the level (Selection docs); their t follows a
+// ping-pong script (headless) or the keyboard.
+//
+// World placement is applied to the primitive's positions before the
+// instance is created (the renderer draws every mesh with one view-projection
+// and no model matrix); the charts' uv and weights are unaffected.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <system_error>
+#include <thread>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/constants.hpp>
+#include <nlohmann/json.hpp>
+
+#include "engine/context.h"
+#include "engine/device.h"
+#include "engine/renderer.h"
+#include "engine/rt_mesh_instance.h"
+#include "engine/target.h"
+#include "engine/window.h"
+#include "rt_mesh/asset.h"
+
+namespace fs = std::filesystem;
+using namespace rtm;
+using namespace rtm::engine;
+
+namespace {
+
+struct Failure {
+  std::string message;
+};
+
+[[noreturn]] void fail(const std::string& m) { throw Failure{m}; }
+
+std::string one_line(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  return s;
+}
+
+// ---------------------------------------------------------------- scene
+
+struct ObjectSpec {
+  fs::path asset;
+  glm::vec3 position{0.0f};
+  float radius = 1.0f;   // world radius of the asset's bounding sphere
+  float yaw_degrees = 0.0f;
+  std::string lod = "distance";  // distance | fixed
+  float level = 1.0f;            // for lod = fixed
+  std::string morph = "pingpong";  // pingpong | fixed (morph assets only)
+  float t = 0.0f;                  // fixed t, or the phase offset of the ping-pong in [0, 1)
+  float period = 0.0f;             // ping-pong period in frames; 0 = the whole run
+};
+
+struct SceneSpec {
+  std::vector<ObjectSpec> objects;
+  std::vector<glm::vec3> eye, look;  // camera keyframes (Catmull-Rom); empty = generated
+  float fov_degrees = 45.0f;
+};
+
+glm::vec3 vec3_of(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_array() || j.size() != 3) fail(where + ": must be an array of 3 numbers");
+  glm::vec3 v;
+  for (int i = 0; i < 3; ++i) {
+    if (!j[i].is_number()) fail(where + "[" + std::to_string(i) + "]: not a number");
+    v[i] = j[i].get<float>();
+    if (!std::isfinite(v[i])) fail(where + "[" + std::to_string(i) + "]: not finite");
+  }
+  return v;
+}
+
+float number_of(const nlohmann::json& o, const char* key, float def, const std::string& where) {
+  if (!o.contains(key)) return def;
+  if (!o[key].is_number()) fail(where + "." + key + ": not a number");
+  const float v = o[key].get<float>();
+  if (!std::isfinite(v)) fail(where + "." + key + ": not finite");
+  return v;
+}
+
+std::string string_of(const nlohmann::json& o, const char* key, const std::string& def, const std::string& where) {
+  if (!o.contains(key)) return def;
+  if (!o[key].is_string()) fail(where + "." + key + ": not a string");
+  return o[key].get<std::string>();
+}
+
+SceneSpec load_scene(const fs::path& path, const fs::path& asset_dir) {
+  std::ifstream in(path);
+  if (!in) fail(path.string() + ": cannot open");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    fail(path.string() + ": " + one_line(e.what()));
+  }
+  const std::string file = path.string();
+  if (!j.is_object()) fail(file + ": the scene must be a JSON object");
+  SceneSpec s;
+  if (!j.contains("objects") || !j["objects"].is_array() || j["objects"].empty())
+    fail(file + ": objects: must be a non-empty array");
+  const fs::path base = asset_dir.empty() ? path.parent_path() : asset_dir;
+  for (std::size_t i = 0; i < j["objects"].size(); ++i) {
+    const auto& o = j["objects"][i];
+    const std::string where = file + ": objects[" + std::to_string(i) + "]";
+    if (!o.is_object()) fail(where + ": must be an object");
+    ObjectSpec spec;
+    const std::string asset = string_of(o, "asset", "", where);
+    if (asset.empty()) fail(where + ".asset: missing");
+    spec.asset = fs::path(asset).is_absolute() ? fs::path(asset) : base / asset;
+    if (o.contains("position")) spec.position = vec3_of(o["position"], where + ".position");
+    spec.radius = number_of(o, "radius", 1.0f, where);
+    if (!(spec.radius > 0)) fail(where + ".radius: must be > 0");
+    spec.yaw_degrees = number_of(o, "yaw_degrees", 0.0f, where);
+    spec.lod = string_of(o, "lod", "distance", where);
+    if (spec.lod != "distance" && spec.lod != "fixed") fail(where + ".lod: must be \"distance\" or \"fixed\"");
+    spec.level = number_of(o, "level", 1.0f, where);
+    if (!(spec.level >= 0 && spec.level <= 1)) fail(where + ".level: must be in [0, 1]");
+    spec.morph = string_of(o, "morph", "pingpong", where);
+    if (spec.morph != "pingpong" && spec.morph != "fixed") fail(where + ".morph: must be \"pingpong\" or \"fixed\"");
+    spec.t = number_of(o, "t", 0.0f, where);
+    if (!(spec.t >= 0 && spec.t <= 1)) fail(where + ".t: must be in [0, 1]");
+    spec.period = number_of(o, "period_frames", 0.0f, where);
+    if (spec.period < 0) fail(where + ".period_frames: must be >= 0");
+    s.objects.push_back(spec);
+  }
+  if (j.contains("camera")) {
+    const auto& c = j["camera"];
+    const std::string where = file + ": camera";
+    if (!c.is_object()) fail(where + ": must be an object");
+    s.fov_degrees = number_of(c, "fov_degrees", 45.0f, where);
+    if (!(s.fov_degrees > 5 && s.fov_degrees < 170)) fail(where + ".fov_degrees: must be in (5, 170)");
+    if (c.contains("path")) {
+      const auto& p = c["path"];
+      if (!p.is_array() || p.size() < 2) fail(where + ".path: must be an array of at least 2 keyframes");
+      for (std::size_t k = 0; k < p.size(); ++k) {
+        const std::string kw = where + ".path[" + std::to_string(k) + "]";
+        if (!p[k].is_object() || !p[k].contains("eye") || !p[k].contains("look"))
+          fail(kw + ": must be {\"eye\": [x,y,z], \"look\": [x,y,z]}");
+        s.eye.push_back(vec3_of(p[k]["eye"], kw + ".eye"));
+        s.look.push_back(vec3_of(p[k]["look"], kw + ".look"));
+        if (glm::length(s.eye.back() - s.look.back()) < 1e-6f) fail(kw + ": eye and look coincide");
+      }
+    }
+  }
+  return s;
+}
+
+// Catmull-Rom through keyframes, u in [0, 1], uniform time per segment.
+glm::vec3 spline(const std::vector<glm::vec3>& k, float u) {
+  const int n = static_cast<int>(k.size());
+  const float x = std::clamp(u, 0.0f, 1.0f) * static_cast<float>(n - 1);
+  const int i = std::min(static_cast<int>(x), n - 2);
+  const float t = x - static_cast<float>(i);
+  auto at = [&](int j) { return k[static_cast<std::size_t>(std::clamp(j, 0, n - 1))]; };
+  const glm::vec3 p0 = at(i - 1), p1 = at(i), p2 = at(i + 1), p3 = at(i + 2);
+  const float t2 = t * t, t3 = t2 * t;
+  return 0.5f * ((2.0f * p1) + (-p0 + p2) * t + (2.0f * p0 - 5.0f * p1 + 4.0f * p2 - p3) * t2 +
+                 (-p0 + 3.0f * p1 - 3.0f * p2 + p3) * t3);
+}
+
+// ---------------------------------------------------------------- objects
+
+struct Object {
+  ObjectSpec spec;
+  std::string name;
+  std::vector<std::unique_ptr<RtMeshInstance>> prims;
+  bool morph = false;
+  glm::vec3 center{0.0f};
+  float radius = 1.0f;
+  Selection posted{};
+  float log_level = 0.0f;  // quantized log2 of the level (hysteresis state)
+  bool level_init = false;
+};
+
+glm::dvec3 dv(Vec3 p) { return {p.x, p.y, p.z}; }
+
+// Bounding sphere (box center) of every position an asset can show.
+void asset_bounds(const Asset& a, glm::dvec3& center, double& radius) {
+  glm::dvec3 lo(INFINITY), hi(-INFINITY);
+  auto add = [&](Vec3 p) { lo = glm::min(lo, dv(p)), hi = glm::max(hi, dv(p)); };
+  for (const AssetPrimitive& p : a.primitives) {
+    for (Vec3 q : p.source.mesh.positions) add(q);
+    if (p.morph)
+      for (Vec3 q : p.morph->position1) add(q);
+  }
+  center = (lo + hi) * 0.5;
+  radius = 0;
+  for (const AssetPrimitive& p : a.primitives) {
+    for (Vec3 q : p.source.mesh.positions) radius = std::max(radius, glm::length(dv(q) - center));
+    if (p.morph)
+      for (Vec3 q : p.morph->position1) radius = std::max(radius, glm::length(dv(q) - center));
+  }
+}
+
+// Places a primitive in the world: recentred, scaled to the object's radius,
+// turned about +y by yaw, moved to its position (positions and morph ends).
+AssetPrimitive placed(AssetPrimitive p, glm::dvec3 center, double scale, const ObjectSpec& s) {
+  const double yaw = glm::radians(double(s.yaw_degrees)), c = std::cos(yaw), sn = std::sin(yaw);
+  auto xf = [&](Vec3& q) {
+    const glm::dvec3 v = (dv(q) - center) * scale;
+    q.x = c * v.x + sn * v.z + s.position.x;
+    q.y = v.y + s.position.y;
+    q.z = -sn * v.x + c * v.z + s.position.z;
+  };
+  for (Vec3& q : p.source.mesh.positions) xf(q);
+  if (p.morph) {
+    auto m = std::make_shared<MorphMesh>(*p.morph);
+    for (Vec3& q : m->position0) xf(q);
+    for (Vec3& q : m->position1) xf(q);
+    p.morph = std::move(m);
+  }
+  return p;
+}
+
+constexpr float kMinLog2Level = -6.0f;  // level 1/64
+constexpr float kLevelStep = 0.25f;     // quarter octaves
+
+// The LOD level of an object for this camera (see the header comment).
+float distance_level(Object& o, glm::vec3 eye, float fovy, uint32_t height, float bias) {
+  const float d = std::max(glm::length(eye - o.center), o.radius * 1.01f);
+  const float half_h = 0.5f * static_cast<float>(height);
+  const float r_px = std::tan(std::asin(o.radius / d)) / std::tan(fovy / 2) * half_h;
+  const float r_full = 0.3f * static_cast<float>(height);
+  float raw = 2.0f * std::log2(std::max(r_px, 1e-6f) / r_full) + bias;
+  raw = std::clamp(raw, kMinLog2Level, 0.0f);
+  const float q = std::round(raw / kLevelStep) * kLevelStep;
+  if (!o.level_init || std::abs(raw - o.log_level) > 0.75f * kLevelStep) {
+    o.log_level = q;
+    o.level_init = true;
+  }
+  return std::exp2(o.log_level);
+}
+
+// ---------------------------------------------------------------- stats
+
+struct PendingChange {
+  std::size_t object;
+  std::uint64_t request;  // of the object's first primitive (all get the same selection)
+  std::uint64_t frame;
+  std::chrono::steady_clock::time_point when;
+};
+
+struct Summary {
+  std::vector<double> frame_ms;
+  std::vector<double> latency_frames, latency_ms;
+  std::uint64_t changes = 0, pending_at_end = 0;
+  double png_seconds = 0;
+};
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return 0;
+  double s = 0;
+  for (double x : v) s += x;
+  return s / double(v.size());
+}
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = static_cast<std::size_t>(std::ceil(p * double(v.size()))) - 1;
+  return v[std::min(i, v.size() - 1)];
+}
+double max_of(const std::vector<double>& v) { return v.empty() ? 0 : *std::max_element(v.begin(), v.end()); }
+
+void parse_size(const std::string& s, uint32_t& w, uint32_t& h) {
+  unsigned a = 0, b = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%u%c%u%c", &a, &x, &b, &extra) != 3 || x != 'x' || a < 16 || b < 16 || a > 8192 ||
+      b > 8192)
+    fail("--size must be WxH with 16 <= W, H <= 8192 (got '" + s + "')");
+  w = a, h = b;
+}
+
+const char* kUsage =
+    "usage: walkthrough [ASSET ...] [--scene SCENE.json] [--asset-dir DIR] [--headless | --window]\n"
+    "                   [--frames N] [--size WxH] [-o OUT_DIR] [--no-png] [--lod-bias B] [--wireframe]\n"
+    "                   [--validation] [--json]\n"
+    "A scene of baked assets (rtmesh bake / morph-bake) along a scripted camera path. LOD from camera\n"
+    "distance (projected size), morph assets ping-pong in t. Headless (no display or --headless): N\n"
+    "frames offscreen (lavapipe), PNGs in OUT_DIR, a timing summary. With a display: fly the camera\n"
+    "(WASD/QE, Shift, arrows or left-drag), [ ] LOD bias, , . morph t, Space animate, Esc quit.\n"
+    "  ASSET ...        assets placed in a row (radius 1, 3 apart); or --scene (see samples/walkthrough/scene.json)\n"
+    "  --asset-dir DIR  folder the scene's relative asset paths are in (default: the scene's folder)\n"
+    "  --frames N       headless frames (default 120); in a window: quit after N frames\n"
+    "  --size WxH       image / initial window size (default 640x360)\n"
+    "  -o OUT_DIR       PNG folder (default walkthrough_out)\n"
+    "  --lod-bias B     log2 bias on every distance level (default 0; +1 = twice the vertices)\n"
+    "  --validation     VK_LAYER_KHRONOS_validation; any message fails the run\n"
+    "  --json           print the summary as one JSON object\n";
+
+}  // namespace
+
+int run(int argc, char** argv) {
+  std::vector<fs::path> assets;
+  fs::path scene_path, asset_dir, out_dir = "walkthrough_out";
+  bool headless = false, force_window = false, no_png = false, wireframe = false, validation = false, json = false;
+  int frames = 120;
+  bool frames_given = false;
+  uint32_t width = 640, height = 360;
+  float lod_bias = 0.0f;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) fail(a + ": needs a value");
+      return argv[++i];
+    };
+    auto number = [&](const std::string& v) {
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || !std::isfinite(x)) fail(a + ": not a number: '" + v + "'");
+      return x;
+    };
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (a == "--scene") scene_path = next();
+    else if (a == "--asset-dir") asset_dir = next();
+    else if (a == "--headless") headless = true;
+    else if (a == "--window") force_window = true;
+    else if (a == "--frames") {
+      const double f = number(next());
+      if (f < 1 || f > 100000 || f != std::floor(f)) fail("--frames must be an integer in [1, 100000]");
+      frames = int(f);
+      frames_given = true;
+    } else if (a == "--size") parse_size(next(), width, height);
+    else if (a == "-o") out_dir = next();
+    else if (a == "--no-png") no_png = true;
+    else if (a == "--lod-bias") {
+      lod_bias = float(number(next()));
+      if (std::abs(lod_bias) > 8) fail("--lod-bias must be in [-8, 8]");
+    } else if (a == "--wireframe") wireframe = true;
+    else if (a == "--validation") validation = true;
+    else if (a == "--json") json = true;
+    else if (!a.empty() && a[0] == '-') fail("unknown option " + a + " (see --help)");
+    else assets.emplace_back(a);
+  }
+  if (headless && force_window) fail("--headless and --window exclude each other");
+  if (scene_path.empty() == assets.empty())
+    fail(assets.empty() ? "no scene: give ASSET paths or --scene SCENE.json (see --help)"
+                        : "give either ASSET paths or --scene, not both");
+
+  SceneSpec scene;
+  if (!scene_path.empty()) {
+    scene = load_scene(scene_path, asset_dir);
+  } else {
+    for (std::size_t i = 0; i < assets.size(); ++i) {
+      ObjectSpec s;
+      s.asset = assets[i];
+      s.position = {3.0f * float(i), 0.0f, 0.0f};
+      s.yaw_degrees = 30.0f;
+      s.t = float(i) / float(assets.size());  // phases spread
+      scene.objects.push_back(s);
+    }
+  }
+
+  // ---- mode
+  bool windowed = false;
+  if (!headless) {
+    windowed = Window::available();
+    if (force_window && !windowed) fail("--window: no window available: " + Window::unavailable_reason());
+    if (!windowed)
+      std::fprintf(stderr, "walkthrough: note: %s; rendering headless\n", Window::unavailable_reason().c_str());
+  }
+
+  // ---- assets (each loaded once, copied per object)
+  std::map<fs::path, Asset> loaded;
+  for (const ObjectSpec& s : scene.objects) {
+    if (loaded.count(s.asset)) continue;
+    std::error_code ec;
+    if (!fs::is_regular_file(s.asset, ec)) fail(s.asset.string() + ": no such file");
+    auto a = load_asset(s.asset);
+    if (!a) fail(one_line(a.error().message));
+    if (a->primitives.empty()) fail(s.asset.string() + ": no primitives");
+    loaded.emplace(s.asset, std::move(a).value());
+  }
+
+  if (!windowed && !no_png) {
+    std::error_code ec;
+    fs::create_directories(out_dir, ec);
+    if (ec || !fs::is_directory(out_dir))
+      fail(out_dir.string() + ": cannot create the output folder (" + (ec ? ec.message() : "not a directory") + ")");
+  }
+
+  // ---- Vulkan
+  ContextOptions copt;
+  copt.application_name = "walkthrough";
+  copt.validation = validation;
+  if (windowed)
+    if (Status s = Window::prepare_context_options(copt); !s) fail(s.error().message);
+  auto ctx = Context::create(copt);
+  if (!ctx) fail(ctx.error().message);
+  Context& context = **ctx;
+  auto check_messages = [&](const char* when) {
+    if (context.debug_messages().count() == 0) return;
+    const auto msgs = context.debug_messages().snapshot();
+    fail(std::to_string(msgs.size()) + " validation message(s) " + when + "; first: " +
+         one_line((msgs[0].id_name.empty() ? "" : msgs[0].id_name + ": ") + msgs[0].text));
+  };
+
+  Window window;
+  if (windowed) {
+    auto w = Window::create(context, {"walkthrough", width, height, true, true});
+    if (!w) fail(w.error().message);
+    window = std::move(w).value();
+  }
+
+  Summary sum;
+  std::size_t instance_count = 0;
+  RebuildStats rs_total;
+  std::string device_name = context.properties().deviceName;
+  std::uint64_t frames_drawn = 0;
+  const float fovy = glm::radians(scene.fov_degrees);
+  {
+    auto dev_r = Device::create(context);
+    if (!dev_r) fail(dev_r.error().message);
+    Device& dev = **dev_r;
+    // Also on an error path: present()'s copies finish before the Device
+    // destroys the retired target (its deletion lists do not cover them).
+    struct IdleGuard {
+      Window& w;
+      ~IdleGuard() { (void)w.wait_idle(); }
+    } idle_guard{window};
+    {
+      auto ren_r = Renderer::create(dev);
+      if (!ren_r) fail(ren_r.error().message);
+      Renderer& ren = **ren_r;
+
+      std::vector<Object> objects;
+      for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+        const ObjectSpec& s = scene.objects[i];
+        const Asset& a = loaded.at(s.asset);
+        glm::dvec3 c;
+        double r;
+        asset_bounds(a, c, r);
+        if (!(r > 0)) fail(s.asset.string() + ": degenerate bounds");
+        Object o;
+        o.spec = s;
+        o.name = s.asset.filename().string();
+        o.center = s.position;
+        o.radius = s.radius;
+        for (const AssetPrimitive& p : a.primitives) o.morph = o.morph || static_cast<bool>(p.morph);
+        objects.push_back(std::move(o));
+        Object& obj = objects.back();
+        // Frame 0's selection is the initial one: no rebuild needed before the first frame.
+        Selection init;
+        init.level = obj.morph || s.lod == "fixed" ? s.level : 1.0f;
+        init.morph_t = s.t;
+        obj.posted = init;
+        for (std::size_t k = 0; k < a.primitives.size(); ++k) {
+          auto inst = RtMeshInstance::create(dev, placed(a.primitives[k], c, double(s.radius) / r, s), {init});
+          if (!inst)
+            fail(s.asset.string() + ": primitive " + std::to_string(k) + ": " + one_line(inst.error().message));
+          obj.prims.push_back(std::move(inst).value());
+          ++instance_count;
+        }
+      }
+      std::vector<RtMeshInstance*> raw;
+      for (Object& o : objects)
+        for (auto& p : o.prims) raw.push_back(p.get());
+
+      // Camera path: the scene's keyframes, or a generated fly-by.
+      std::vector<glm::vec3> eyes = scene.eye, looks = scene.look;
+      if (eyes.empty()) {
+        glm::vec3 lo(INFINITY), hi(-INFINITY);
+        for (const Object& o : objects) lo = glm::min(lo, o.center - o.radius), hi = glm::max(hi, o.center + o.radius);
+        const glm::vec3 mid = (lo + hi) * 0.5f;
+        const float extent = std::max(glm::length(hi - lo) * 0.5f, 1.0f);
+        std::vector<const Object*> order;
+        for (const Object& o : objects) order.push_back(&o);
+        std::sort(order.begin(), order.end(), [](const Object* a, const Object* b) { return a->center.x < b->center.x; });
+        // Far in front of the row, then past each object at about 3.5 radii
+        // (the LOD rises as it comes near), then back out above the row.
+        eyes.push_back(mid + glm::vec3(-0.2f * extent, 0.6f * extent, 3.2f * extent));
+        looks.push_back(mid);
+        for (const Object* o : order) {
+          eyes.push_back(o->center + glm::vec3(-0.8f, 0.9f, 3.3f) * o->radius);
+          looks.push_back(o->center);
+        }
+        eyes.push_back(mid + glm::vec3(0.3f * extent, 1.2f * extent, 3.6f * extent));
+        looks.push_back(mid);
+      }
+      // Per-object morph t of the script at frame f.
+      auto scripted_t = [&](const Object& o, double f) {
+        if (o.spec.morph == "fixed") return o.spec.t;
+        const double period = o.spec.period > 0 ? double(o.spec.period) : double(std::max(frames - 1, 1));
+        const double t = 0.5 - 0.5 * std::cos(2.0 * glm::pi<double>() * (f / period + double(o.spec.t)));
+        return float(std::round(std::clamp(t, 0.0, 1.0) * 1000.0) / 1000.0);
+      };
+
+      std::vector<PendingChange> pending;
+      // Posts the selection of every object for this camera; records changes.
+      auto post_all = [&](glm::vec3 eye, uint32_t image_h, float bias, std::optional<float> user_t, double script_f) {
+        for (std::size_t i = 0; i < objects.size(); ++i) {
+          Object& o = objects[i];
+          Selection s = o.posted;
+          if (o.morph) s.morph_t = user_t ? *user_t : scripted_t(o, script_f);
+          else if (o.spec.lod == "distance") s.level = distance_level(o, eye, fovy, image_h, bias);
+          if (s == o.posted) continue;
+          o.posted = s;
+          std::uint64_t id = 0;
+          for (auto& p : o.prims) {
+            const std::uint64_t r = p->post(s);
+            if (!id) id = r;
+          }
+          pending.push_back({i, id, frames_drawn, std::chrono::steady_clock::now()});
+          ++sum.changes;
+        }
+      };
+      // After a frame was drawn: the changes whose connectivity it showed.
+      auto note_shown = [&]() {
+        const auto now = std::chrono::steady_clock::now();
+        for (std::size_t k = 0; k < pending.size();) {
+          const PendingChange& c = pending[k];
+          if (objects[c.object].prims[0]->shown().request >= c.request) {
+            sum.latency_frames.push_back(double(frames_drawn - c.frame));
+            sum.latency_ms.push_back(std::chrono::duration<double, std::milli>(now - c.when).count());
+            pending.erase(pending.begin() + static_cast<std::ptrdiff_t>(k));
+          } else {
+            ++k;
+          }
+        }
+      };
+      DrawParams params;
+      params.wireframe = wireframe;
+      params.light_dir = {-0.4f, -0.7f, -0.6f};
+
+      if (!windowed) {
+        // ---------------------------------------------------------- headless
+        auto target_r = ren.create_target(width, height);
+        if (!target_r) fail(target_r.error().message);
+        OffscreenTarget& target = *target_r;
+        const float aspect = float(width) / float(height);
+        for (int f = 0; f < frames; ++f) {
+          const auto t0 = std::chrono::steady_clock::now();
+          const float u = frames > 1 ? float(f) / float(frames - 1) : 0.0f;
+          const glm::vec3 eye = spline(eyes, u), look = spline(looks, u);
+          post_all(eye, height, lod_bias, std::nullopt, double(f));
+          params.view_proj = view_projection(eye, look, {0, 1, 0}, fovy, aspect, 0.02f, 200.0f);
+          auto drawn = draw_instances(ren, target, raw, params);  // update() of each, then the frame
+          if (!drawn) fail(one_line(drawn.error().message));
+          ++frames_drawn;
+          auto img = ren.read_back(target);
+          if (!img) fail(img.error().message);
+          note_shown();
+          sum.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+          check_messages("while rendering");
+          if (!no_png) {
+            const auto p0 = std::chrono::steady_clock::now();
+            char name[32];
+            std::snprintf(name, sizeof name, "frame_%04d.png", f);
+            if (Status s = write_png(*img, (out_dir / name).string()); !s) fail((out_dir / name).string() + ": " + s.error().message);
+            sum.png_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - p0).count();
+          }
+        }
+      } else {
+        // ---------------------------------------------------------- windowed
+        VkExtent2D ext = window.extent();
+        auto target_r = ren.create_target(std::max(ext.width, 16u), std::max(ext.height, 16u));
+        if (!target_r) fail(target_r.error().message);
+        OffscreenTarget target = std::move(target_r).value();
+        glm::vec3 eye = spline(eyes, 0.0f);
+        const glm::vec3 dir0 = glm::normalize(spline(looks, 0.0f) - eye);
+        float yaw = std::atan2(dir0.x, -dir0.z), pitch = std::asin(std::clamp(dir0.y, -1.0f, 1.0f));
+        float scene_size = 1.0f;
+        for (const Object& o : objects) scene_size = std::max(scene_size, glm::length(o.center) + o.radius);
+        float user_t = 0.0f;
+        bool animate = true;
+        double anim_f = 0.0;
+        auto last = std::chrono::steady_clock::now(), last_title = last;
+        // --frames in a window: quit after that many frames (otherwise: until closed).
+        while (!window.should_close() && (!frames_given || frames_drawn < std::uint64_t(frames))) {
+          window.poll_events();
+          const auto now = std::chrono::steady_clock::now();
+          const float dt = std::min(std::chrono::duration<float>(now - last).count(), 0.1f);
+          last = now;
+          for (Key k : window.take_key_presses()) {
+            if (k == Key::Escape) window.set_should_close(true);
+            else if (k == Key::LeftBracket) lod_bias = std::max(lod_bias - 0.5f, -8.0f);
+            else if (k == Key::RightBracket) lod_bias = std::min(lod_bias + 0.5f, 8.0f);
+            else if (k == Key::Comma || k == Key::Period) {
+              if (animate) {  // take over from the script at its current t
+                animate = false;
+                for (const Object& o : objects)
+                  if (o.morph) {
+                    user_t = o.posted.morph_t;
+                    break;
+                  }
+              }
+              user_t = std::clamp(user_t + (k == Key::Comma ? -0.05f : 0.05f), 0.0f, 1.0f);
+              user_t = std::round(user_t * 100.0f) / 100.0f;
+            } else if (k == Key::Space) animate = !animate;
+          }
+          const glm::vec2 drag = window.take_mouse_drag();
+          const float turn = 1.5f * dt;
+          yaw += drag.x * 0.005f + (window.key_down(Key::Right) ? turn : 0.0f) - (window.key_down(Key::Left) ? turn : 0.0f);
+          pitch += -drag.y * 0.005f + (window.key_down(Key::Up) ? turn : 0.0f) - (window.key_down(Key::Down) ? turn : 0.0f);
+          pitch = std::clamp(pitch, -1.5f, 1.5f);
+          const glm::vec3 fwd(std::cos(pitch) * std::sin(yaw), std::sin(pitch), -std::cos(pitch) * std::cos(yaw));
+          const glm::vec3 right = glm::normalize(glm::cross(fwd, glm::vec3(0, 1, 0)));
+          const float speed = 0.4f * scene_size * dt * (window.key_down(Key::LeftShift) ? 4.0f : 1.0f);
+          if (window.key_down(Key::W)) eye += fwd * speed;
+          if (window.key_down(Key::S)) eye -= fwd * speed;
+          if (window.key_down(Key::D)) eye += right * speed;
+          if (window.key_down(Key::A)) eye -= right * speed;
+          if (window.key_down(Key::E)) eye.y += speed;
+          if (window.key_down(Key::Q)) eye.y -= speed;
+          if (animate) anim_f += double(dt) * 60.0 * 120.0 / double(std::max(frames - 1, 1));  // one ping-pong per ~2 s at 120 frames
+
+          ext = window.extent();
+          if (ext.width && ext.height && (ext.width != target.width() || ext.height != target.height())) {
+            if (Status s = window.wait_idle(); !s) fail(s.error().message);  // present() read the old target
+            auto t = ren.create_target(ext.width, ext.height);
+            if (!t) fail(t.error().message);
+            target = std::move(t).value();
+          }
+          const auto t0 = std::chrono::steady_clock::now();
+          post_all(eye, target.height(), lod_bias, animate ? std::nullopt : std::optional<float>(user_t), anim_f);
+          params.view_proj = view_projection(eye, eye + fwd, {0, 1, 0}, fovy,
+                                             float(target.width()) / float(target.height()), 0.02f, 200.0f);
+          auto drawn = draw_instances(ren, target, raw, params);
+          if (!drawn) fail(one_line(drawn.error().message));
+          ++frames_drawn;
+          note_shown();
+          auto presented = window.present(target);
+          if (!presented) fail(presented.error().message);
+          if (!presented->presented && window.extent().width == 0)  // minimized: do not spin
+            std::this_thread::sleep_for(std::chrono::milliseconds(16));
+          sum.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+          check_messages("while rendering");
+          if (std::chrono::duration<double>(now - last_title).count() > 0.25) {
+            last_title = now;
+            std::ostringstream title;
+            title.precision(3);
+            title << "walkthrough  LOD bias " << lod_bias << "  t ";
+            if (animate) title << "animated";
+            else title << user_t;
+            for (const Object& o : objects)
+              title << "  " << o.name << (o.morph ? " t=" : " L=") << (o.morph ? o.posted.morph_t : o.posted.level);
+            title << "  " << (sum.frame_ms.empty() ? 0.0 : sum.frame_ms.back()) << " ms";
+            window.set_title(title.str());
+          }
+        }
+        if (Status s = window.wait_idle(); !s) fail(s.error().message);
+      }
+      sum.pending_at_end = pending.size();
+      for (const Object& o : objects)
+        for (const auto& p : o.prims) {
+          const RebuildStats s = p->stats();
+          rs_total.rebuilds += s.rebuilds;
+          rs_total.charts_rebuilt += s.charts_rebuilt;
+          rs_total.total_seconds += s.total_seconds;
+          rs_total.swaps += s.swaps;
+        }
+      objects.clear();  // instances retire their buffers through the Device
+    }
+    if (Status s = dev.wait_idle(); !s) fail(s.error().message);
+    if (dev.live_objects() != 0) fail("internal: " + std::to_string(dev.live_objects()) + " GPU objects outlived the run");
+  }
+  window = Window();
+  check_messages("at shutdown");
+
+  // ---- summary (the initial build of each instance is not counted as a rebuild)
+  const std::uint64_t rebuilds = rs_total.rebuilds > instance_count ? rs_total.rebuilds - instance_count : 0;
+  const std::uint64_t swaps = rs_total.swaps > instance_count ? rs_total.swaps - instance_count : 0;
+  const double rebuild_ms_mean = rs_total.rebuilds ? rs_total.total_seconds * 1000.0 / double(rs_total.rebuilds) : 0.0;
+  if (json) {
+    nlohmann::json j = {{"mode", windowed ? "window" : "headless"},
+                        {"device", device_name},
+                        {"width", width},
+                        {"height", height},
+                        {"frames", frames_drawn},
+                        {"objects", scene.objects.size()},
+                        {"instances", instance_count},
+                        {"frame_ms_mean", mean(sum.frame_ms)},
+                        {"frame_ms_p95", percentile(sum.frame_ms, 0.95)},
+                        {"frame_ms_max", max_of(sum.frame_ms)},
+                        {"selection_changes", sum.changes},
+                        {"rebuilds", rebuilds},
+                        {"swaps", swaps},
+                        {"charts_rebuilt", rs_total.charts_rebuilt},
+                        {"rebuild_ms_mean", rebuild_ms_mean},
+                        {"latency_frames_mean", mean(sum.latency_frames)},
+                        {"latency_frames_p95", percentile(sum.latency_frames, 0.95)},
+                        {"latency_frames_max", max_of(sum.latency_frames)},
+                        {"latency_ms_mean", mean(sum.latency_ms)},
+                        {"latency_ms_p95", percentile(sum.latency_ms, 0.95)},
+                        {"changes_not_shown_at_end", sum.pending_at_end},
+                        {"png_seconds", sum.png_seconds},
+                        {"output", (windowed || no_png) ? "" : out_dir.string()}};
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    std::printf("walkthrough (%s, %s): %llu frames %ux%u, %zu objects, %zu instances\n",
+                windowed ? "window" : "headless", device_name.c_str(), static_cast<unsigned long long>(frames_drawn),
+                width, height, scene.objects.size(), instance_count);
+    std::printf("  frame time:        mean %.2f ms, p95 %.2f ms, max %.2f ms (post + update + draw + readback)\n",
+                mean(sum.frame_ms), percentile(sum.frame_ms, 0.95), max_of(sum.frame_ms));
+    std::printf("  selection changes: %llu posted, %llu rebuilds (coalesced: %lld), %llu swaps, %llu charts, "
+                "%.2f ms per rebuild\n",
+                static_cast<unsigned long long>(sum.changes), static_cast<unsigned long long>(rebuilds),
+                static_cast<long long>(sum.changes) - static_cast<long long>(rebuilds),
+                static_cast<unsigned long long>(swaps), static_cast<unsigned long long>(rs_total.charts_rebuilt),
+                rebuild_ms_mean);
+    std::printf("  change -> shown:   mean %.2f frames (%.2f ms), p95 %.0f frames (%.2f ms), max %.0f frames; "
+                "%llu not shown at the end\n",
+                mean(sum.latency_frames), mean(sum.latency_ms), percentile(sum.latency_frames, 0.95),
+                percentile(sum.latency_ms, 0.95), max_of(sum.latency_frames),
+                static_cast<unsigned long long>(sum.pending_at_end));
+    if (!windowed && !no_png)
+      std::printf("  wrote %s/frame_0000.png .. frame_%04d.png (PNG encoding %.2f s, not in the frame time)\n",
+                  out_dir.string().c_str(), frames - 1, sum.png_seconds);
+  }
+  return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const Failure& f) {
+    std::fprintf(stderr, "walkthrough: %s\n", one_line(f.message).c_str());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "walkthrough: %s\n", one_line(e.what()).c_str());
+    return 1;
+  }
+}
