@@ -37,3 +37,38 @@ if(RTMESH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# ---- install / export (issue 7) ---------------------------------------------
+# cmake --install puts headers, the two static libraries, the SPIR-V shaders
+# (share/rtmesh/shaders) and a package config in lib/cmake/rtmesh, so a
+# separate project can do find_package(rtmesh) and link rtmesh::engine /
+# rtmesh::rt_mesh (samples/embed, ctest install_and_embed). The targets'
+# install() rules live beside them in rt_mesh/ and engine/.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+# rtmesh_warnings is a PRIVATE dependency of both static libraries, so it is
+# named in their link interface ($<LINK_ONLY:...>: no compile options leak).
+install(TARGETS rtmesh_warnings EXPORT rtmeshTargets)
+set(RTMESH_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/rtmesh)
+set(RTMESH_INSTALL_SHADERDIR ${CMAKE_INSTALL_DATADIR}/rtmesh/shaders)
+# What the config must find again: GLFW only when the engine links it;
+# OpenSubdiv is linked by absolute path (rt_mesh/CMakeLists.txt).
+get_target_property(_rtmesh_engine_libs rtmesh_engine LINK_LIBRARIES)
+if("glfw" IN_LIST _rtmesh_engine_libs)
+  set(RTMESH_EXPORT_GLFW ON)
+else()
+  set(RTMESH_EXPORT_GLFW OFF)
+endif()
+if(RTMESH_OSD_LIB AND RTMESH_OSD_INCLUDE)
+  set(RTMESH_EXPORT_OSD_LIB "${RTMESH_OSD_LIB}")
+else()
+  set(RTMESH_EXPORT_OSD_LIB "")
+endif()
+install(EXPORT rtmeshTargets NAMESPACE rtmesh:: DESTINATION ${RTMESH_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/rtmeshConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/rtmeshConfig.cmake
+  INSTALL_DESTINATION ${RTMESH_INSTALL_CMAKEDIR}
+  PATH_VARS RTMESH_INSTALL_SHADERDIR CMAKE_INSTALL_INCLUDEDIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/rtmeshConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rtmeshConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/rtmeshConfigVersion.cmake
+  DESTINATION ${RTMESH_INSTALL_CMAKEDIR})

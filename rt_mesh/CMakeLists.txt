@@ -41,3 +41,13 @@ if(RTMESH_OSD_LIB AND RTMESH_OSD_INCLUDE)
 else()
   message(STATUS "rt_mesh: OpenSubdiv not found, --subdiv disabled")
 endif()
+
+# Install (issue 7): the static library into the rtmesh export set (top-level
+# CMakeLists.txt writes rtmeshTargets.cmake and rtmeshConfig.cmake) and the
+# public headers. Its PRIVATE dependencies stay in the link interface of a
+# static library as $<LINK_ONLY:...>; rtmeshConfig.cmake finds them again.
+include(GNUInstallDirs)
+install(TARGETS rt_mesh EXPORT rtmeshTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/rt_mesh DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")

@@ -46,3 +46,17 @@ endif()
 if(RTMESH_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# Issue 7: cmake --install this build to a temporary prefix, build samples/embed as a separate
+# project with find_package(rtmesh) against it, run it (its own VkInstance/VkDevice, lavapipe)
+# and check its PNG. Uses the libraries and shaders of this build (ALL), not the in-tree embed.
+set(_rtmesh_embed_args -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
+    -DCMAKE_C_COMPILER=${CMAKE_C_COMPILER} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER})
+if(RTMESH_SANITIZE)
+  list(APPEND _rtmesh_embed_args "-DCMAKE_CXX_FLAGS=-fsanitize=${RTMESH_SANITIZE} -fno-omit-frame-pointer"
+       "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=${RTMESH_SANITIZE}")
+endif()
+add_test(NAME install_and_embed
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/install_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/install_and_embed ${_rtmesh_embed_args})
+set_tests_properties(install_and_embed PROPERTIES TIMEOUT 600)

@@ -1,0 +1,34 @@
+# embed: a host program with its own VkInstance/VkDevice that uses rtmesh as a
+# library (issue 7). Two ways to build it:
+#   inside the rtmesh tree (samples/CMakeLists.txt: add_subdirectory(embed)),
+#     linking the targets of this build;
+#   standalone against an installed rtmesh:
+#     cmake -S samples/embed -B build-embed -DCMAKE_PREFIX_PATH=<prefix>
+#     (ctest install_and_embed, tests/tools/install_test.sh, does exactly this)
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  cmake_minimum_required(VERSION 3.25)
+  project(rtmesh_embed LANGUAGES C CXX)
+  set(CMAKE_CXX_STANDARD 20)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+  endif()
+  find_package(rtmesh 0.1 REQUIRED)
+  message(STATUS "embed: rtmesh ${rtmesh_VERSION} from ${rtmesh_DIR}, shaders in ${rtmesh_SHADER_DIR}")
+  # The installed SPIR-V (rtmeshConfig.cmake); the engine's own default is its build folder.
+  set(EMBED_SHADER_DIR "${rtmesh_SHADER_DIR}")
+else()
+  # In the tree: the shaders this build compiles (shaders/CMakeLists.txt).
+  set(EMBED_SHADER_DIR "${RTMESH_SHADER_DIR}")
+endif()
+
+add_executable(embed main.cpp)
+target_link_libraries(embed PRIVATE rtmesh::engine rtmesh::rt_mesh)
+target_compile_features(embed PRIVATE cxx_std_20)
+target_compile_definitions(embed PRIVATE EMBED_SHADER_DIR="${EMBED_SHADER_DIR}")
+if(TARGET rtmesh_warnings)
+  target_link_libraries(embed PRIVATE rtmesh_warnings)
+else()
+  target_compile_options(embed PRIVATE -Wall -Wextra -Wpedantic)
+endif()

@@ -1,0 +1,354 @@
+// embed — a host program that owns its Vulkan instance, device and queue and
+// uses rtmesh as a library (DESIGN.md "Runtime and threading": the embedding
+// case; issue 7). Builds inside the rtmesh tree and, standalone, against an
+// installed rtmesh (find_package(rtmesh), see CMakeLists.txt).
+//
+//   embed MESH -o OUT.png [--levels 0.4,1] [--frames 3] [--size 320] [--shaders DIR] [--validation]
+//
+// MESH is an .obj/.gltf/.glb mesh, baked in memory with rtm::bake_mesh, or an
+// asset baked by `rtmesh bake` (.gltf/.glb with extras.rtmesh), loaded as is.
+// Steps, one line each on stdout: host instance, host device, engine on the
+// host's handles, asset, RT mesh instance, a few frames per LOD level
+// (offscreen), the PNG (one panel per level, side by side), teardown in order
+// (engine objects, then the host's device and instance). Any error: one line
+// on stderr, exit 1.
+#include <vulkan/vulkan.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "engine/context.h"
+#include "engine/device.h"
+#include "engine/renderer.h"
+#include "engine/rt_mesh_instance.h"
+#include "engine/target.h"
+#include "rt_mesh/asset.h"
+#include "rt_mesh/bake.h"
+#include "rt_mesh/lod.h"
+
+#ifndef EMBED_SHADER_DIR
+#define EMBED_SHADER_DIR ""
+#endif
+
+namespace {
+
+using namespace rtm;
+using namespace rtm::engine;
+
+[[noreturn]] void fail(const std::string& m) {
+  std::fprintf(stderr, "embed: error: %s\n", m.c_str());
+  std::exit(1);
+}
+
+void step(const std::string& m) {
+  std::printf("embed: %s\n", m.c_str());
+  std::fflush(stdout);
+}
+
+void check(VkResult r, const char* what) {
+  if (r != VK_SUCCESS) fail(std::string(what) + ": " + vk_result_name(r));
+}
+
+std::vector<float> numbers(const std::string& s) {
+  std::string t = s;
+  for (char& c : t)
+    if (c == ',') c = ' ';
+  std::istringstream in(t);
+  std::vector<float> v;
+  float x;
+  while (in >> x) v.push_back(x);
+  if (!in.eof()) return {};
+  return v;
+}
+
+bool has_layer(const char* name) {
+  uint32_t n = 0;
+  vkEnumerateInstanceLayerProperties(&n, nullptr);
+  std::vector<VkLayerProperties> v(n);
+  vkEnumerateInstanceLayerProperties(&n, v.data());
+  for (const auto& l : v)
+    if (std::strcmp(l.layerName, name) == 0) return true;
+  return false;
+}
+
+const char* device_type(VkPhysicalDeviceType t) {
+  switch (t) {
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return "cpu";
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete gpu";
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated gpu";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual gpu";
+    default: return "other";
+  }
+}
+
+/// Camera looking at the bounding sphere from `from`, the sphere filling 90 %
+/// of the image height.
+glm::mat4 fit_camera(glm::vec3 center, float radius, glm::vec3 from, float aspect) {
+  const float fovy = glm::radians(40.0f);
+  const float dist = radius / std::sin(std::atan(std::tan(fovy / 2) * 0.9f));
+  const glm::vec3 dir = glm::normalize(from);
+  return view_projection(center + dir * dist, center, {0, 1, 0}, fovy, aspect, dist * 0.05f, dist + 2 * radius);
+}
+
+std::string fmt(double v, int prec = 2) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string mesh_path, out, shader_dir;
+  std::vector<float> levels = {0.4f, 1.0f};
+  int frames = 3;
+  uint32_t size = 320;
+  bool validation = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) fail(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      std::printf(
+          "usage: embed MESH -o OUT.png [--levels 0.4,1] [--frames 3] [--size 320] [--shaders DIR] [--validation]\n"
+          "  MESH: .obj/.gltf/.glb (baked in memory) or an rtmesh asset (.gltf/.glb from rtmesh bake)\n"
+          "  --shaders: folder with mesh.vert.spv/mesh.frag.spv (default: $RTMESH_SHADER_DIR, else %s)\n",
+          EMBED_SHADER_DIR[0] ? EMBED_SHADER_DIR : "the engine's build folder");
+      return 0;
+    }
+    if (a == "-o") out = value();
+    else if (a == "--levels") levels = numbers(value());
+    else if (a == "--frames") frames = std::atoi(value().c_str());
+    else if (a == "--size") size = uint32_t(std::max(0, std::atoi(value().c_str())));
+    else if (a == "--shaders") shader_dir = value();
+    else if (a == "--validation") validation = true;
+    else if (!a.empty() && a[0] == '-') fail("unknown option " + a);
+    else if (mesh_path.empty()) mesh_path = a;
+    else fail("unexpected argument " + a);
+  }
+  if (mesh_path.empty() || out.empty()) fail("usage: embed MESH -o OUT.png (see --help)");
+  if (levels.empty()) fail("--levels wants numbers in [0,1], e.g. 0.4,1");
+  for (float l : levels)
+    if (!(l >= 0.0f && l <= 1.0f)) fail("--levels: " + fmt(l) + " is not in [0,1]");
+  if (frames < 1 || frames > 1000) fail("--frames must be in 1..1000");
+  if (size < 16 || size > 4096) fail("--size must be in 16..4096");
+  if (shader_dir.empty()) {
+    const char* env = std::getenv("RTMESH_SHADER_DIR");
+    shader_dir = env && *env ? env : EMBED_SHADER_DIR;
+  }
+
+  // ---- host: instance (optionally with the validation layer and debug utils)
+  if (validation && !has_layer("VK_LAYER_KHRONOS_validation"))
+    fail("--validation: VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers)");
+  VkApplicationInfo app{};
+  app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
+  app.pApplicationName = "rtmesh embed sample";
+  app.apiVersion = VK_API_VERSION_1_1;
+  const char* layers[] = {"VK_LAYER_KHRONOS_validation"};
+  const char* exts[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
+  VkInstanceCreateInfo ici{};
+  ici.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
+  ici.pApplicationInfo = &app;
+  if (validation) {
+    ici.enabledLayerCount = 1;
+    ici.ppEnabledLayerNames = layers;
+    ici.enabledExtensionCount = 1;
+    ici.ppEnabledExtensionNames = exts;
+  }
+  VkInstance instance = VK_NULL_HANDLE;
+  check(vkCreateInstance(&ici, nullptr, &instance), "vkCreateInstance");
+  uint32_t n = 0;
+  check(vkEnumeratePhysicalDevices(instance, &n, nullptr), "vkEnumeratePhysicalDevices");
+  std::vector<VkPhysicalDevice> pds(n);
+  check(vkEnumeratePhysicalDevices(instance, &n, pds.data()), "vkEnumeratePhysicalDevices");
+  step("host instance: Vulkan 1.1, " + std::to_string(n) + " physical device(s)" +
+       (validation ? ", validation on" : ""));
+
+  // ---- host: its own choice of device — a CPU device (lavapipe) first, so
+  // the picture is the same on every machine, else the first with graphics.
+  VkPhysicalDevice pd = VK_NULL_HANDLE;
+  uint32_t family = 0;
+  for (int pass = 0; pass < 2 && !pd; ++pass)
+    for (VkPhysicalDevice cand : pds) {
+      VkPhysicalDeviceProperties props{};
+      vkGetPhysicalDeviceProperties(cand, &props);
+      if (props.apiVersion < VK_API_VERSION_1_1) continue;
+      if (pass == 0 && props.deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU) continue;
+      uint32_t qn = 0;
+      vkGetPhysicalDeviceQueueFamilyProperties(cand, &qn, nullptr);
+      std::vector<VkQueueFamilyProperties> qf(qn);
+      vkGetPhysicalDeviceQueueFamilyProperties(cand, &qn, qf.data());
+      for (uint32_t i = 0; i < qn && !pd; ++i)
+        if (qf[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) pd = cand, family = i;
+      if (pd) break;
+    }
+  if (!pd) fail("no Vulkan 1.1 device with a graphics queue (Debian: mesa-vulkan-drivers for lavapipe)");
+  VkPhysicalDeviceProperties props{};
+  vkGetPhysicalDeviceProperties(pd, &props);
+  VkPhysicalDeviceFeatures supported{};
+  vkGetPhysicalDeviceFeatures(pd, &supported);
+  VkPhysicalDeviceFeatures features{};
+  features.fillModeNonSolid = supported.fillModeNonSolid;
+  const float prio = 1.0f;
+  VkDeviceQueueCreateInfo qci{};
+  qci.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
+  qci.queueFamilyIndex = family;
+  qci.queueCount = 1;
+  qci.pQueuePriorities = &prio;
+  VkDeviceCreateInfo dci{};
+  dci.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
+  dci.queueCreateInfoCount = 1;
+  dci.pQueueCreateInfos = &qci;
+  dci.pEnabledFeatures = &features;
+  VkDevice device = VK_NULL_HANDLE;
+  check(vkCreateDevice(pd, &dci, nullptr, &device), "vkCreateDevice");
+  VkQueue queue = VK_NULL_HANDLE;
+  vkGetDeviceQueue(device, family, 0, &queue);
+  step(std::string("host device: ") + props.deviceName + " (" + device_type(props.deviceType) + "), queue family " +
+       std::to_string(family) + ", fillModeNonSolid " + (features.fillModeNonSolid ? "on" : "off"));
+
+  {
+    // ---- engine on the host's handles; it destroys none of them
+    ExternalHandles h;
+    h.instance = instance;
+    h.physical_device = pd;
+    h.device = device;
+    h.queue = queue;
+    h.queue_family = family;
+    h.api_version = VK_API_VERSION_1_1;
+    h.fill_mode_non_solid_enabled = features.fillModeNonSolid == VK_TRUE;
+    h.install_debug_messenger = validation;
+    auto ctx = Context::adopt(h);
+    if (!ctx) fail(ctx.error().message);
+    auto dev = Device::create(**ctx);
+    if (!dev) fail(dev.error().message);
+    RendererOptions ro;
+    ro.shader_dir = shader_dir;
+    auto ren = Renderer::create(**dev, ro);
+    if (!ren) fail(ren.error().message);
+    step("engine: adopted the host's device, shaders from " +
+         (shader_dir.empty() ? default_shader_dir() + " (engine default)" : shader_dir));
+
+    // ---- asset: an rtmesh asset as is, or any mesh baked in memory
+    const auto t0 = std::chrono::steady_clock::now();
+    AssetPrimitive prim;
+    std::string how;
+    const std::string ext = std::filesystem::path(mesh_path).extension().string();
+    bool loaded = false;
+    if (ext == ".gltf" || ext == ".glb") {
+      auto asset = load_asset(mesh_path);
+      if (asset) {
+        if (asset->primitives.empty()) fail(mesh_path + ": no primitives");
+        prim = std::move(asset->primitives.front());
+        how = "loaded baked asset";
+        loaded = true;
+      }
+    }
+    if (!loaded) {
+      auto scene = load_source(mesh_path);
+      if (!scene) fail(scene.error().message);
+      if (scene->primitives.empty()) fail(mesh_path + ": no triangle primitives");
+      const SourcePrimitive& sp = scene->primitives.front();
+      const Mesh mesh = welded_mesh(sp);
+      auto baked = bake_mesh(mesh, BakeOptions{});
+      if (!baked) fail(mesh_path + ": " + baked.error().message);
+      // LOD keys as `rtmesh bake` writes them: curvature, crack-free for these charts.
+      baked->lod_curvature = curvature_keys(mesh);
+      protect_keys(*baked, baked->lod_curvature);
+      prim.source = sp;
+      prim.baked = std::move(baked).value();
+      how = "baked in memory";
+    }
+    const double asset_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    step("asset: " + std::filesystem::path(mesh_path).filename().string() + " " + how + ", " +
+         std::to_string(prim.baked.charts.size()) + " charts, " + std::to_string(prim.source.mesh.positions.size()) +
+         " vertices, " + std::to_string(prim.source.mesh.triangles.size()) + " triangles (" + fmt(asset_s) + " s)");
+
+    // ---- RT mesh instance: worker thread, double-buffered index buffers
+    auto inst = RtMeshInstance::create(**dev, std::move(prim), {Selection{levels.front(), 0.0f}});
+    if (!inst) fail(inst.error().message);
+    step("rt mesh instance: " + std::to_string((*inst)->vertex_count()) + " vertices on the GPU, index capacity " +
+         std::to_string((*inst)->index_capacity()));
+
+    // ---- a few frames per level, offscreen; the last one of each is read back
+    auto target = (*ren)->create_target(size, size);
+    if (!target) fail(target.error().message);
+    DrawParams p;
+    p.chart_colors = true;
+    p.wireframe = (*ren)->wireframe_supported();
+    const auto bg = [&] {
+      std::array<uint8_t, 4> c{};
+      for (int k = 0; k < 4; ++k) c[k] = uint8_t(std::lround(std::clamp(p.clear_color[k], 0.0f, 1.0f) * 255.0f));
+      return c;
+    }();
+    CpuImage sheet{size * uint32_t(levels.size()), size, {}};
+    sheet.rgba.assign(std::size_t(sheet.width) * sheet.height * 4, 0);
+    for (std::size_t li = 0; li < levels.size(); ++li) {
+      const uint64_t id = (*inst)->post({levels[li], 0.0f});
+      if (Status s = (*inst)->wait_shown(id); !s) fail(s.error().message);
+      for (int f = 0; f < frames; ++f) {
+        // The camera turns a little per frame: the same connectivity, new frames.
+        const float a = 0.6f + 0.15f * float(f);
+        p.view_proj = fit_camera((*inst)->center(), (*inst)->radius(), {std::sin(a), 0.25f, std::cos(a)}, 1.0f);
+        auto drawn = draw_instance(**ren, *target, **inst, p);
+        if (!drawn) fail(drawn.error().message);
+      }
+      auto back = (*ren)->read_back(*target);
+      if (!back) fail(back.error().message);
+      const CpuImage img = std::move(back).value();
+      std::size_t covered = 0;
+      for (uint32_t y = 0; y < size; ++y)
+        for (uint32_t x = 0; x < size; ++x) {
+          const auto px = img.pixel(x, y);
+          bool same = true;
+          for (int k = 0; k < 3; ++k) same = same && std::abs(int(px[k]) - int(bg[k])) <= 2;
+          covered += !same;
+          std::memcpy(&sheet.rgba[(std::size_t(y) * sheet.width + li * size + x) * 4], &img.rgba[(std::size_t(y) * size + x) * 4], 4);
+        }
+      const double coverage = double(covered) / double(size * size);
+      const ShownConnectivity& shown = (*inst)->shown();
+      step("frames: level " + fmt(levels[li]) + ", " + std::to_string(frames) + " frames, " +
+           std::to_string(shown.index_count / 3) + " triangles, coverage " + fmt(coverage, 3));
+      if (covered == 0) fail("level " + fmt(levels[li]) + ": the frame shows nothing but background");
+    }
+    if (Status s = write_png(sheet, out); !s) fail(s.error().message);
+    step("png: " + out + " (" + std::to_string(sheet.width) + "x" + std::to_string(sheet.height) + ", " +
+         std::to_string(levels.size()) + " panels)");
+
+    // ---- teardown, innermost first: instance (joins its worker), target,
+    // renderer, device (waits for frames in flight), context.
+    inst->reset();
+    *target = OffscreenTarget{};
+    ren->reset();
+    if (Status s = (*dev)->wait_idle(); !s) fail(s.error().message);
+    const int64_t live = (*dev)->live_objects();
+    if (live != 0) fail(std::to_string(live) + " engine objects outlived their owners");
+    dev->reset();
+    if (const std::size_t msgs = (*ctx)->debug_messages().count(); msgs != 0) {
+      const auto first = (*ctx)->debug_messages().snapshot().front();
+      fail(std::to_string(msgs) + " validation message(s), first: " + first.id_name + ": " + first.text);
+    }
+    ctx->reset();
+  }
+  // ---- host: its handles outlived the engine; it destroys them itself
+  check(vkDeviceWaitIdle(device), "vkDeviceWaitIdle");
+  vkDestroyDevice(device, nullptr);
+  vkDestroyInstance(instance, nullptr);
+  step(std::string("teardown: engine objects, then the host's device and instance destroyed") +
+       (validation ? ", 0 validation messages" : ""));
+  return 0;
+}
