@@ -31,7 +31,9 @@ target_link_libraries(rtmesh_engine
   PUBLIC rtmesh::rt_mesh Vulkan::Vulkan glm::glm Threads::Threads
   PRIVATE rtmesh_warnings)
 # The pipeline loads ${CMAKE_BINARY_DIR}/shaders/*.spv by default; build them first.
-target_compile_definitions(rtmesh_engine PRIVATE RTMESH_SHADER_DIR="${RTMESH_SHADER_DIR}")
+include(GNUInstallDirs)
+target_compile_definitions(rtmesh_engine PRIVATE RTMESH_SHADER_DIR="${RTMESH_SHADER_DIR}"
+  RTMESH_INSTALL_SHADER_DIR="${CMAKE_INSTALL_FULL_DATADIR}/rtmesh/shaders")
 add_dependencies(rtmesh_engine rtmesh_shaders)
 set_target_properties(rtmesh_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(TARGET glfw)

@@ -2,7 +2,10 @@
 #include "engine/pipeline.h"
 
 #include <cstddef>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <system_error>
 
 #ifndef RTMESH_SHADER_DIR
 #error "RTMESH_SHADER_DIR must name the folder with the compiled SPIR-V (set by engine/CMakeLists.txt)"
@@ -10,7 +13,18 @@
 
 namespace rtm::engine {
 
-std::string default_shader_dir() { return RTMESH_SHADER_DIR; }
+std::string default_shader_dir() {
+  // $RTMESH_SHADER_DIR, else the build tree's SPIR-V, else the install prefix's
+  // (an installed library is used after its build folder is gone).
+  if (const char* env = std::getenv("RTMESH_SHADER_DIR"); env && *env) return env;
+  std::error_code ec;
+  if (std::filesystem::exists(std::string(RTMESH_SHADER_DIR) + "/mesh.vert.spv", ec)) return RTMESH_SHADER_DIR;
+#ifdef RTMESH_INSTALL_SHADER_DIR
+  if (std::filesystem::exists(std::string(RTMESH_INSTALL_SHADER_DIR) + "/mesh.vert.spv", ec))
+    return RTMESH_INSTALL_SHADER_DIR;
+#endif
+  return RTMESH_SHADER_DIR;
+}
 
 Result<std::vector<uint32_t>> load_spirv(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);

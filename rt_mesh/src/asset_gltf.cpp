@@ -30,6 +30,7 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -1496,6 +1497,17 @@ bool is_gltf_extension(const fs::path& p) {
 }  // namespace
 
 // ---------------------------------------------------------------------------
+
+std::uint64_t default_max_buffer_bytes() {
+  constexpr std::uint64_t kDefault = 1ull << 30;
+  const char* env = std::getenv("RTMESH_MAX_BUFFER_BYTES");
+  if (!env || !*env) return kDefault;
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long v = std::strtoull(env, &end, 10);
+  if (errno != 0 || *end != '\0' || v == 0 || env[0] == '-') return kDefault;
+  return v;
+}
 
 Result<SourceScene> load_source(const std::filesystem::path& path, const LoadLimits& limits) {
   const std::string ext = lower(path.extension().string());

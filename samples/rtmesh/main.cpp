@@ -1,5 +1,7 @@
 // rtmesh — command-line front end of the rt_mesh library (DESIGN.md "Command line").
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -39,6 +41,17 @@ int main(int argc, char** argv) {
   if (argc < 2) {
     usage(stderr);
     return 2;
+  }
+  // Resource limit for untrusted assets (rt_mesh/asset.h LoadLimits): a bad
+  // value is an error, not silently the default.
+  if (const char* env = std::getenv("RTMESH_MAX_BUFFER_BYTES"); env && *env) {
+    char* end = nullptr;
+    errno = 0;
+    const unsigned long long v = std::strtoull(env, &end, 10);
+    if (errno != 0 || *end != '\0' || v == 0 || env[0] == '-') {
+      std::fprintf(stderr, "rtmesh: RTMESH_MAX_BUFFER_BYTES='%s' is not a positive integer (bytes)\n", env);
+      return 2;
+    }
   }
   const std::string name = argv[1];
   if (name == "--help" || name == "-h" || name == "help") {

@@ -561,6 +561,17 @@ TEST(AssetErrors, RefusedUris) {
   expect_error(rtm::load_source(dir / "sub" / "image.gltf"), "image.gltf", "images[0]");
 }
 
+TEST(AssetErrors, BufferLimitFromTheEnvironment) {
+  ::setenv("RTMESH_MAX_BUFFER_BYTES", "1000", 1);
+  const rtm::LoadLimits limits;  // the default reads the variable
+  ::unsetenv("RTMESH_MAX_BUFFER_BYTES");
+  EXPECT_EQ(limits.max_buffer_bytes, 1000u);
+  expect_error(rtm::load_source(data("torusknot.gltf"), limits), "torusknot.gltf", "exceeds the limit 1000");
+  ::setenv("RTMESH_MAX_BUFFER_BYTES", "lots", 1);
+  EXPECT_EQ(rtm::LoadLimits{}.max_buffer_bytes, 1ull << 30) << "not a number: the library keeps its default";
+  ::unsetenv("RTMESH_MAX_BUFFER_BYTES");
+}
+
 TEST(AssetErrors, BufferLimits) {
   expect_error(rtm::load_source(data("torusknot.gltf"), rtm::LoadLimits{1000}), "torusknot.gltf",
                "buffers[0]: byteLength 67616 exceeds the limit 1000");

@@ -70,7 +70,9 @@ Result<Pipeline> create_mesh_pipeline(Device& device, const MeshPipelineCreateIn
 /// Reads a SPIR-V binary (size a multiple of 4, magic 0x07230203).
 Result<std::vector<uint32_t>> load_spirv(const std::string& path);
 
-/// ${CMAKE_BINARY_DIR}/shaders of the build that compiled the engine.
+/// Where the SPIR-V is looked for when no folder is given: $RTMESH_SHADER_DIR
+/// if set, else ${CMAKE_BINARY_DIR}/shaders of the build that compiled the
+/// engine if it still holds them, else the install prefix's share/rtmesh/shaders.
 std::string default_shader_dir();
 
 }  // namespace rtm::engine

@@ -34,9 +34,16 @@ struct SourceScene {
   std::shared_ptr<void> document;  ///< the parsed glTF document (opaque), null for OBJ
 };
 
-/// Limits for reading untrusted files.
+/// The default limit on a declared buffer size: $RTMESH_MAX_BUFFER_BYTES when
+/// it is a positive integer, else 1 GiB. (`rtmesh` refuses to start when the
+/// variable is set to anything else.)
+std::uint64_t default_max_buffer_bytes();
+
+/// Limits for reading untrusted files: a buffer whose declared byteLength
+/// exceeds the limit, or the bytes actually there (file, data URI, GLB BIN
+/// chunk), is refused before anything is read.
 struct LoadLimits {
-  std::uint64_t max_buffer_bytes = 1ull << 30;  ///< refuse larger declared buffers
+  std::uint64_t max_buffer_bytes = default_max_buffer_bytes();  ///< refuse larger declared buffers
 };
 
 /// Reads every triangle primitive of every mesh (.gltf/.glb) or the OBJ.
