@@ -70,7 +70,10 @@ run_tsan_tests() {
 # The geometry tests (everything but the Vulkan engine's) under AddressSanitizer
 # and UndefinedBehaviorSanitizer. On by default in CI, or with RTMESH_ASAN=1.
 # Left out for time: the two long numeric tests (TOPCOM at 120-150 points,
-# the 25.6k-vertex mountain LP), which run in the main build.
+# the 25.6k-vertex mountain LP), which run in the main build. Left out like
+# the engine tests: programs that load lavapipe and the validation layer
+# (walkthrough_headless, install_and_embed), whose own allocations LSan
+# reports as leaks from unsymbolized modules.
 run_asan_tests() {
   local dir="${RTMESH_ASAN_BUILD_DIR:-build-asan}"
   echo "run.sh: ASan+UBSan build of the geometry tests in $dir" >&2
@@ -79,7 +82,7 @@ run_asan_tests() {
   cmake --build "$dir" -j "$JOBS"
   ASAN_OPTIONS="detect_leaks=1 abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1" \
     ctest --test-dir "$dir" --output-on-failure -j "$JOBS" \
-      -E '^(Closed/CrackTest|SpotToBunny/MorphCrackTest|Context|External|Frames/GoldenTest|RenderTest|RtMeshInstanceTest|RtMeshStressTest|Window|Windowed)\.|^Topcom\.LargeRandom|^DiskMeshLpLarge\.|^walkthrough_headless$'
+      -E '^(Closed/CrackTest|SpotToBunny/MorphCrackTest|Context|External|Frames/GoldenTest|RenderTest|RtMeshInstanceTest|RtMeshStressTest|Window|Windowed)\.|^Topcom\.LargeRandom|^DiskMeshLpLarge\.|^walkthrough_headless$|^install_and_embed$'
 }
 
 # libFuzzer smoke (issue 8): the asset loader and the regularize JSON reader,
