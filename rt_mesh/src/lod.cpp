@@ -305,6 +305,101 @@ std::vector<float> default_grid() {
 
 }  // namespace
 
+DiagonalGuard::DiagonalGuard(const BakedMesh& baked)
+    : baked_(baked), full_edges_(baked.charts.size()), full_done_(baked.charts.size(), 0) {
+  for (std::uint32_t c = 0; c < baked.charts.size(); ++c)
+    for (auto i : baked.charts[c].boundary) charts_of_[baked.charts[c].vertices[i]].push_back(c);
+}
+
+std::vector<std::uint32_t> DiagonalGuard::repair(std::uint32_t c, std::vector<std::uint8_t>& keep,
+                                                 std::size_t* unresolved, std::vector<Tri>* triangles) {
+  std::vector<std::uint32_t> added;
+  const BakedChart& ch = baked_.charts[c];
+  const std::size_t nv = ch.vertices.size();
+  auto ekey = [](std::uint32_t a, std::uint32_t b) {
+    if (a > b) std::swap(a, b);
+    return (std::uint64_t(a) << 32) | b;
+  };
+  auto linked = [&](std::uint32_t a, std::uint32_t b) {
+    const auto ia = charts_of_.find(a), ib = charts_of_.find(b);
+    if (ia == charts_of_.end() || ib == charts_of_.end()) return false;
+    for (auto x : ia->second)
+      if (x != c && std::find(ib->second.begin(), ib->second.end(), x) != ib->second.end()) return true;
+    return false;
+  };
+  auto full_edges = [&]() -> const std::vector<std::uint64_t>& {
+    if (!full_done_[c]) {  // the chart's full triangulation: diagonals there are mesh edges
+      for (const Tri& t : rebuild_chart(ch).triangles)
+        for (int k = 0; k < 3; ++k) full_edges_[c].push_back(ekey(t[k], t[(k + 1) % 3]));
+      std::sort(full_edges_[c].begin(), full_edges_[c].end());
+      full_done_[c] = 1;
+    }
+    return full_edges_[c];
+  };
+  std::vector<std::uint8_t> on_boundary(nv, 0);
+  for (auto i : ch.boundary) on_boundary[i] = 1;
+  std::unordered_map<std::uint32_t, std::uint32_t> local;
+  auto uv = [&](std::uint32_t i) { return Vec2{double(ch.uv[2 * i]), double(ch.uv[2 * i + 1])}; };
+  std::vector<Vec2> poly;
+  for (auto i : ch.boundary)
+    if (keep[i]) poly.push_back(uv(i));
+  std::unordered_map<std::uint64_t, int> count;
+  for (int iteration = 0; iteration < 64; ++iteration) {
+    std::size_t kept_here = 0;
+    for (auto k : keep) kept_here += k;
+    if (kept_here < 3) {
+      if (triangles) triangles->clear();
+      return added;
+    }
+    RegularTriangulation rt = rebuild_chart(ch, keep);
+    if (poly.size() < 3 || kept_here == nv) {
+      if (triangles) *triangles = std::move(rt.triangles);
+      return added;
+    }
+    count.clear();
+    for (const Tri& t : rt.triangles)
+      for (int k = 0; k < 3; ++k) ++count[ekey(t[k], t[(k + 1) % 3])];
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> bad;
+    for (const auto& [e, n] : count) {
+      if (n < 2) continue;  // hull edge
+      const std::uint32_t a = std::uint32_t(e >> 32), b = std::uint32_t(e);
+      if (local.empty())
+        for (std::uint32_t i = 0; i < nv; ++i) local[ch.vertices[i]] = i;
+      if (!on_boundary[local[a]] || !on_boundary[local[b]] || !linked(a, b)) continue;
+      if (std::binary_search(full_edges().begin(), full_edges().end(), e)) continue;
+      bad.emplace_back(local[a], local[b]);
+    }
+    if (bad.empty()) {
+      if (triangles) *triangles = std::move(rt.triangles);
+      return added;
+    }
+    std::sort(bad.begin(), bad.end());  // deterministic order (the map's is not)
+    bool progress = false;
+    for (auto [a, b] : bad) {
+      const Vec2 pa = uv(a), pb = uv(b), mid{(pa.x + pb.x) / 2, (pa.y + pb.y) / 2};
+      std::uint32_t best = std::uint32_t(nv);
+      double bd = std::numeric_limits<double>::infinity();
+      for (std::uint32_t i = 0; i < nv; ++i) {
+        if (on_boundary[i] || keep[i]) continue;
+        const Vec2 q = uv(i);
+        const double d = (q.x - mid.x) * (q.x - mid.x) + (q.y - mid.y) * (q.y - mid.y);
+        if (d < bd && inside_polygon(poly, q)) bd = d, best = i;
+      }
+      if (best == nv) continue;
+      keep[best] = 1;
+      added.push_back(best);
+      progress = true;
+    }
+    if (!progress) {
+      if (unresolved) *unresolved += bad.size();
+      if (triangles) *triangles = std::move(rt.triangles);
+      return added;
+    }
+  }
+  if (triangles) *triangles = rebuild_chart(ch, keep).triangles;
+  return added;
+}
+
 ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<const float> levels) {
   ProtectReport rep;
   std::vector<std::uint8_t> always(keys.size(), 0);
@@ -343,86 +438,19 @@ ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<cons
 
   // 2. Diagonals between linked boundary vertices, level by level.
   const std::vector<float> grid = levels.empty() ? default_grid() : std::vector<float>(levels.begin(), levels.end());
-  std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> charts_of;  // boundary vertex -> charts
-  for (std::uint32_t c = 0; c < baked.charts.size(); ++c)
-    for (auto i : baked.charts[c].boundary) charts_of[baked.charts[c].vertices[i]].push_back(c);
-  auto linked = [&](std::uint32_t a, std::uint32_t b, std::uint32_t self) {
-    const auto &ca = charts_of[a], &cb = charts_of[b];
-    for (auto x : ca)
-      if (x != self && std::find(cb.begin(), cb.end(), x) != cb.end()) return true;
-    return false;
-  };
-  // Edges of each chart's full triangulation (diagonals there are mesh edges).
-  std::vector<std::vector<std::uint64_t>> full_edges(baked.charts.size());
-  auto ekey = [](std::uint32_t a, std::uint32_t b) {
-    if (a > b) std::swap(a, b);
-    return (std::uint64_t(a) << 32) | b;
-  };
-  for (std::size_t c = 0; c < baked.charts.size(); ++c) {
-    for (const Tri& t : rebuild_chart(baked.charts[c]).triangles)
-      for (int k = 0; k < 3; ++k) full_edges[c].push_back(ekey(t[k], t[(k + 1) % 3]));
-    std::sort(full_edges[c].begin(), full_edges[c].end());
-  }
-  std::vector<std::uint8_t> on_boundary, keep;
-  std::vector<Vec2> poly;
-  std::unordered_map<std::uint64_t, int> count;
-  std::unordered_map<std::uint32_t, std::uint32_t> local;
+  DiagonalGuard guard(baked);
+  std::vector<std::uint8_t> keep;
   for (float level : grid) {
     std::vector<std::uint8_t> kept = kept_vertices(baked, keys, level);
     const float raised_key = std::clamp(1.0f - std::clamp(level, 0.0f, 1.0f), 0.0f, 1.0f);
     for (std::uint32_t c = 0; c < baked.charts.size(); ++c) {
       const BakedChart& ch = baked.charts[c];
-      const std::size_t nv = ch.vertices.size();
-      on_boundary.assign(nv, 0);
-      for (auto i : ch.boundary) on_boundary[i] = 1;
-      local.clear();
-      for (std::uint32_t i = 0; i < nv; ++i) local[ch.vertices[i]] = i;
-      auto uv = [&](std::uint32_t i) { return Vec2{double(ch.uv[2 * i]), double(ch.uv[2 * i + 1])}; };
-      keep.assign(nv, 0);
-      for (std::size_t i = 0; i < nv; ++i) keep[i] = ch.vertices[i] < kept.size() && kept[ch.vertices[i]];
-      poly.clear();
-      for (auto i : ch.boundary)
-        if (keep[i]) poly.push_back(uv(i));
-      if (poly.size() < 3) continue;
-      for (int iteration = 0; iteration < 64; ++iteration) {
-        std::size_t kept_here = 0;
-        for (auto k : keep) kept_here += k;
-        if (kept_here == nv) break;
-        const RegularTriangulation rt = rebuild_chart(ch, keep);
-        count.clear();
-        for (const Tri& t : rt.triangles)
-          for (int k = 0; k < 3; ++k) ++count[ekey(t[k], t[(k + 1) % 3])];
-        std::vector<std::pair<std::uint32_t, std::uint32_t>> bad;
-        for (const auto& [e, n] : count) {
-          if (n < 2) continue;  // hull edge
-          const std::uint32_t a = std::uint32_t(e >> 32), b = std::uint32_t(e);
-          if (!on_boundary[local[a]] || !on_boundary[local[b]]) continue;
-          if (std::binary_search(full_edges[c].begin(), full_edges[c].end(), e)) continue;
-          if (linked(a, b, c)) bad.emplace_back(local[a], local[b]);
-        }
-        if (bad.empty()) break;
-        bool progress = false;
-        for (auto [a, b] : bad) {
-          const Vec2 pa = uv(a), pb = uv(b), mid{(pa.x + pb.x) / 2, (pa.y + pb.y) / 2};
-          std::uint32_t best = std::uint32_t(nv);
-          double bd = std::numeric_limits<double>::infinity();
-          for (std::uint32_t i = 0; i < nv; ++i) {
-            if (on_boundary[i] || keep[i]) continue;
-            const Vec2 q = uv(i);
-            const double d = (q.x - mid.x) * (q.x - mid.x) + (q.y - mid.y) * (q.y - mid.y);
-            if (d < bd && inside_polygon(poly, q)) bd = d, best = i;
-          }
-          if (best == nv) continue;
-          keep[best] = 1;
-          const std::uint32_t v = ch.vertices[best];
-          if (keys[v] < raised_key) keys[v] = raised_key, ++rep.raised;
-          kept[v] = 1;
-          progress = true;
-        }
-        if (!progress) {
-          rep.unresolved += bad.size();
-          break;
-        }
+      keep.assign(ch.vertices.size(), 0);
+      for (std::size_t i = 0; i < ch.vertices.size(); ++i) keep[i] = ch.vertices[i] < kept.size() && kept[ch.vertices[i]];
+      for (std::uint32_t i : guard.repair(c, keep, &rep.unresolved)) {
+        const std::uint32_t v = ch.vertices[i];
+        if (keys[v] < raised_key) keys[v] = raised_key, ++rep.raised;
+        kept[v] = 1;
       }
     }
   }

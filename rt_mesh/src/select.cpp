@@ -19,7 +19,7 @@ std::vector<std::uint8_t> kept_vertices(const BakedMesh& baked, std::span<const 
 }
 
 ChartRebuilder::ChartRebuilder(const BakedMesh& baked)
-    : baked_(baked), last_keep_(baked.charts.size()), per_chart_(baked.charts.size()) {}
+    : baked_(baked), guard_(baked), last_keep_(baked.charts.size()), per_chart_(baked.charts.size()) {}
 
 const std::vector<Tri>& ChartRebuilder::rebuild(std::span<const std::uint8_t> kept) {
   last_rebuilt_ = 0;
@@ -39,7 +39,10 @@ const std::vector<Tri>& ChartRebuilder::rebuild(std::span<const std::uint8_t> ke
     if (count < 3) {
       per_chart_[c].clear();
     } else {
-      per_chart_[c] = rebuild_chart(chart, keep).triangles;
+      // The kept set as asked, plus the interior vertices DiagonalGuard adds
+      // so no diagonal between linked boundary vertices can double an edge.
+      std::vector<std::uint8_t> guarded = keep;
+      guard_.repair(static_cast<std::uint32_t>(c), guarded, nullptr, &per_chart_[c]);
     }
     last_keep_[c] = keep;
     ++last_rebuilt_;

@@ -186,6 +186,35 @@ INSTANTIATE_TEST_SUITE_P(SharedData, LodMesh,
                                   fs::path(info.param.file).extension().string().substr(1);
                          });
 
+// The runtime guard alone (ChartRebuilder runs DiagonalGuard on every chart
+// it rebuilds): keys NOT passed through protect_keys, 100 levels off any grid,
+// closed meshes stay edge-manifold with no boundary edge. torusknot is where
+// two charts meeting along two curves built the same chord (an edge in four
+// faces) before the guard ran at every rebuild.
+TEST(LodGuard, UnprotectedKeysStayClosedAtHundredLevels) {
+  for (const char* name : {"torusknot.gltf", "spot.obj", "bunny.obj"}) {
+    SCOPED_TRACE(name);
+    const rtm::Mesh mesh = load_welded(name);
+    auto baked = rtm::bake_mesh(mesh, {});
+    ASSERT_TRUE(baked.ok()) << baked.error().message;
+    const rtm::LodKeys keys = rtm::curvature_keys(mesh);  // no protect_keys
+    rtm::ChartRebuilder rebuilder(*baked);
+    std::size_t bad_levels = 0;
+    for (int i = 1; i <= 100; ++i) {
+      const float level = 0.0137f * float(i) - 0.0037f;  // 0.01 .. 1.366, off the protect grid
+      const auto& tris = rebuilder.rebuild(rtm::kept_vertices(*baked, keys, std::min(level, 1.0f)));
+      const Topology t = topology(tris);
+      if (!t.edge_manifold || t.boundary_edges != 0) {
+        ++bad_levels;
+        ADD_FAILURE() << "L = " << level << ": " << (t.edge_manifold ? "open edges" : t.problem) << " ("
+                      << t.boundary_edges << " boundary edges)";
+      }
+      EXPECT_EQ(bad_uv_triangles(*baked, rebuilder.chart_triangles()), 0u) << "L = " << level;
+    }
+    EXPECT_EQ(bad_levels, 0u);
+  }
+}
+
 TEST(LodKeys, RankKeysKeepAFractionAndTargetCountsAreExact) {
   const rtm::Mesh mesh = load_welded("bunny.obj");
   auto baked = rtm::bake_mesh(mesh, {});

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <span>
+#include <unordered_map>
 #include <vector>
 
 #include "rt_mesh/bake.h"
@@ -31,6 +32,29 @@ using LodKeys = std::vector<float>;
 /// neighbouring chart. Interior vertices belong to one chart only, so the
 /// drop is local, and the kept set stays nested in L.
 std::vector<std::uint8_t> kept_vertices(const BakedMesh& baked, std::span<const float> keys, float level);
+
+/// Step 2 of protect_keys() (lod.h) for one chart and one kept set, also run by
+/// ChartRebuilder on every chart it rebuilds, so the guarantee holds at every
+/// level and for caller-made kept sets, not only on protect_keys()'s grid.
+/// Adds interior vertices (strictly inside the kept boundary polygon, nearest
+/// to the diagonal's midpoint) to `keep` (chart-local flags) until the chart's
+/// regular triangulation has no diagonal between two boundary vertices that
+/// also share another chart and is not an edge of the chart's full
+/// triangulation. Returns the added chart-local vertices; `unresolved` counts
+/// diagonals no vertex removed; `triangles` receives the final triangulation.
+/// One per thread (it caches per-chart data); the BakedMesh must outlive it.
+class DiagonalGuard {
+ public:
+  explicit DiagonalGuard(const BakedMesh& baked);
+  std::vector<std::uint32_t> repair(std::uint32_t chart, std::vector<std::uint8_t>& keep,
+                                    std::size_t* unresolved = nullptr, std::vector<Tri>* triangles = nullptr);
+
+ private:
+  const BakedMesh& baked_;
+  std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> charts_of_;  // boundary vertex -> charts
+  std::vector<std::vector<std::uint64_t>> full_edges_;
+  std::vector<std::uint8_t> full_done_;
+};
 
 /// Rebuilds the charts of one primitive for a kept set and assembles the
 /// global triangle list (mesh vertex ids). Keeps each chart's last kept set
@@ -54,6 +78,7 @@ class ChartRebuilder {
 
  private:
   const BakedMesh& baked_;
+  DiagonalGuard guard_;
   std::vector<std::vector<std::uint8_t>> last_keep_;  // per chart, per chart vertex
   std::vector<std::vector<Tri>> per_chart_;
   std::vector<Tri> all_;
