@@ -198,6 +198,54 @@ std::vector<double> relative_margins(const Triangulation2& t, const Triangulatio
   return out;
 }
 
+namespace {
+
+/// The regular triangulation does not change when an affine function
+/// a + b.x + c.y is added to all weights, but the float32 rounding error of a
+/// weight grows with its magnitude. Where a crowded chart's margins are below
+/// float resolution, rounding breaks edges in one small region; subtracting the
+/// weights' least-squares plane over the vertices of the broken edges makes
+/// the weights there tiny, and so their rounding error. Returns false when no
+/// edge is broken (nothing to do) or the fit is degenerate.
+bool gauge_to_broken_edges(const Triangulation2& t, const TriangulationInfo& info, const std::vector<float>& stored,
+                           std::vector<double>& w) {
+  std::vector<std::uint32_t> at;
+  for (const InteriorEdge& e : info.interior_edges)
+    if (power_test(t.points[e.i], stored[e.i], t.points[e.j], stored[e.j], t.points[e.k], stored[e.k], t.points[e.l],
+                   stored[e.l]) <= 0)
+      at.insert(at.end(), {e.i, e.j, e.k, e.l});
+  if (at.size() < 3) return false;
+  double cx = 0, cy = 0;
+  for (std::uint32_t v : at) cx += t.points[v].x, cy += t.points[v].y;
+  cx /= double(at.size()), cy /= double(at.size());
+  // Normal equations of the plane fit, centred at the cluster.
+  double m[3][4] = {};
+  for (std::uint32_t v : at) {
+    const double row[3] = {1.0, t.points[v].x - cx, t.points[v].y - cy};
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) m[r][c] += row[r] * row[c];
+      m[r][3] += row[r] * w[v];
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    int p = i;
+    for (int k = i + 1; k < 3; ++k)
+      if (std::abs(m[k][i]) > std::abs(m[p][i])) p = k;
+    std::swap(m[i], m[p]);
+    if (!(std::abs(m[i][i]) > 0)) return false;
+    for (int k = 0; k < 3; ++k) {
+      if (k == i) continue;
+      const double f = m[k][i] / m[i][i];
+      for (int j = i; j < 4; ++j) m[k][j] -= f * m[i][j];
+    }
+  }
+  const double a = m[0][3] / m[0][0], b = m[1][3] / m[1][1], c = m[2][3] / m[2][2];
+  for (std::size_t v = 0; v < w.size(); ++v) w[v] -= a + b * (t.points[v].x - cx) + c * (t.points[v].y - cy);
+  return true;
+}
+
+}  // namespace
+
 Result<Float32Weights> float32_weights(const Triangulation2& t, const WeightOptions& options) {
   Triangulation2 rounded{std::vector<Vec2>(t.points.size()), t.triangles};
   Float32Weights out;
@@ -237,6 +285,10 @@ Result<Float32Weights> float32_weights(const Triangulation2& t, const WeightOpti
     if (balanced) {
       auto w = lift_weights(rounded, info, *balanced);
       if (w && store_and_verify(*w, "lift")) return out;
+      // Rounding broke edges of a crowded region: move the affine gauge there
+      // (a few times, for a second region) and round again.
+      for (int round = 0; w && round < 3 && gauge_to_broken_edges(rounded, info, out.weights, *w); ++round)
+        if (store_and_verify(*w, "lift")) return out;
       why = w ? "lifting weights did not verify after rounding" : w.error().message;
     } else {
       why = balanced.error().message;

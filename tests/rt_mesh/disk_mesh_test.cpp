@@ -69,29 +69,35 @@ INSTANTIATE_TEST_SUITE_P(SharedData, DiskMesh, ::testing::Values("hand_lowres.ob
                          [](const auto& info) { return info.param.substr(0, info.param.find('.')); });
 
 // hand_lowres as a single chart crowds to a smallest triangle of 8.9e-13 of
-// the disk (the fingers): lifting weights rounded to float32 then flip edges
-// there (smallest margin -0.28 of float32 resolution), which is what the
-// bake's crowding split and LP fallback exist for. Recorded, not hidden:
-TEST(DiskMeshCrowded, HandSingleChartFloat32LiftIsReportedNotExact) {
+// the disk (the fingers): the lifting weights (stresses rebalanced for the
+// rounded uv, exact in double) rounded to float32 break 93 edges there
+// (smallest margin -0.28 of float32 resolution). Subtracting the weights'
+// plane over that region (the regular triangulation is invariant under
+// affine changes of the weights) makes them tiny there, and the rounded lift
+// verifies. The instance above checks the result; this one that plain
+// rounding really fails, so the gauge is what makes it exact.
+TEST(DiskMeshCrowded, HandSingleChartPlainRoundingOfTheLiftFails) {
   const rtm::Triangulation2 t = tutte_triangulation("hand_lowres.obj");
-  rtm::WeightOptions opt;
-  opt.method = rtm::WeightMethod::lift;
-  auto f = rtm::float32_weights(t, opt);
-  ASSERT_TRUE(f.ok()) << f.error().message;
-  // float32_weights must say so when the stored values do not verify...
-  const auto rt = rtm::regular_triangulation(std::span<const float>(f->uv), std::span<const float>(f->weights));
-  const bool really_exact = rt.hidden == 0 && rtm::compare_triangles(t.triangles, rt.triangles).exact();
-  EXPECT_EQ(f->exact, really_exact);
-  // ...and the automatic method (lift, then LP on the rounded uv) verifies.
-  opt.method = rtm::WeightMethod::automatic;
-  auto g = rtm::float32_weights(t, opt);
-  ASSERT_TRUE(g.ok()) << g.error().message;
-  EXPECT_TRUE(g->exact);
-  std::printf("hand_lowres single chart float32: lift exact=%d (margin/float32 %.3g); automatic -> %s exact=%d\n",
-              int(f->exact), f->min_margin_over_float_resolution, g->method.c_str(), int(g->exact));
+  rtm::Triangulation2 r = t;
+  std::vector<float> uv(2 * t.points.size());
+  for (std::size_t i = 0; i < t.points.size(); ++i) {
+    uv[2 * i] = float(t.points[i].x), uv[2 * i + 1] = float(t.points[i].y);
+    r.points[i] = {uv[2 * i], uv[2 * i + 1]};
+  }
+  auto info = rtm::analyze_triangulation(r);
+  ASSERT_TRUE(info.ok());
+  auto balanced = rtm::rebalance_stress(r, *info, std::vector<double>(info->interior_edges.size(), 1.0));
+  ASSERT_TRUE(balanced.ok()) << balanced.error().message;
+  auto w = rtm::lift_weights(r, *info, *balanced);
+  ASSERT_TRUE(w.ok());
+  expect_reproduces(r, *w);  // exact in double
+  const std::vector<float> plain(w->begin(), w->end());
+  const auto rt = rtm::regular_triangulation(std::span<const float>(uv), std::span<const float>(plain));
+  EXPECT_FALSE(rt.hidden == 0 && rtm::compare_triangles(t.triangles, rt.triangles).exact())
+      << "plain rounding verifies now: the gauge is no longer exercised by this mesh";
 }
 
-INSTANTIATE_TEST_SUITE_P(SharedData, DiskMeshF32, ::testing::Values("mountain.obj"),
+INSTANTIATE_TEST_SUITE_P(SharedData, DiskMeshF32, ::testing::Values("hand_lowres.obj", "mountain.obj"),
                          [](const auto& info) { return info.param.substr(0, info.param.find('.')); });
 
 // The paper's LP on the whole single-chart Tutte disk (hand_lowres here;
