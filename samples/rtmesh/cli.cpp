@@ -128,4 +128,14 @@ std::string Args::help() const {
 
 void print_json(const nlohmann::json& j) { std::cout << j.dump() << std::endl; }
 
+void check_output(const std::filesystem::path& out, bool force) {
+  if (std::filesystem::exists(out) && !force) throw Failure{out.string() + ": exists (use --force to overwrite)"};
+  // Fail before the work, not after it, when OUT's folder cannot hold it.
+  const std::filesystem::path parent = out.parent_path();
+  std::error_code ec;
+  if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
+    throw Failure{out.string() + ": cannot write (" +
+                  (std::filesystem::exists(parent, ec) ? "Not a directory" : "No such file or directory") + ")"};
+}
+
 }  // namespace cli

@@ -2,6 +2,7 @@
 // one-line errors.
 #pragma once
 
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <optional>
@@ -57,5 +58,9 @@ struct Failure {
 
 /// Prints one JSON object on stdout.
 void print_json(const nlohmann::json& j);
+
+/// Refuses OUT before any work is done: it exists and `force` is not set, or
+/// its folder is missing or not a folder (Failure naming OUT).
+void check_output(const std::filesystem::path& out, bool force);
 
 }  // namespace cli

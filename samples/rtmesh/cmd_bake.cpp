@@ -172,17 +172,7 @@ int cmd_bake(const std::vector<std::string>& argv) {
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
     if (ext != ".gltf" && ext != ".glb") throw cli::Failure{out.string() + ": output must end in .gltf or .glb"};
   }
-  if (std::filesystem::exists(out) && !args.flag_set("--force"))
-    throw cli::Failure{out.string() + ": exists (use --force to overwrite)"};
-  {
-    // Fail before the work, not after it, when OUT's folder cannot hold it.
-    const std::filesystem::path parent = out.parent_path();
-    std::error_code dir_ec;
-    if (!parent.empty() && !std::filesystem::is_directory(parent, dir_ec))
-      throw cli::Failure{out.string() + ": cannot write (" +
-                         (std::filesystem::exists(parent, dir_ec) ? "Not a directory" : "No such file or directory") +
-                         ")"};
-  }
+  cli::check_output(out, args.flag_set("--force"));
   std::error_code ec;
   if (std::filesystem::exists(in) && std::filesystem::equivalent(in, out, ec))
     throw cli::Failure{out.string() + ": is the input file"};

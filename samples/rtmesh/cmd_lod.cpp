@@ -75,17 +75,7 @@ int cmd_lod(const std::vector<std::string>& argv) {
     roi = parse_roi_points(args.all("--roi"), "lod");
     if (key != "roi") throw cli::UsageError{"lod: --roi needs --key roi"};
   }
-  if (std::filesystem::exists(out) && !args.flag_set("--force"))
-    throw cli::Failure{out.string() + ": exists (use --force to overwrite)"};
-  {
-    // Fail before the work, not after it, when OUT's folder cannot hold it.
-    const std::filesystem::path parent = out.parent_path();
-    std::error_code dir_ec;
-    if (!parent.empty() && !std::filesystem::is_directory(parent, dir_ec))
-      throw cli::Failure{out.string() + ": cannot write (" +
-                         (std::filesystem::exists(parent, dir_ec) ? "Not a directory" : "No such file or directory") +
-                         ")"};
-  }
+  cli::check_output(out, args.flag_set("--force"));
 
   const auto t0 = std::chrono::steady_clock::now();
   auto asset = rtm::load_asset(args.get("ASSET"));

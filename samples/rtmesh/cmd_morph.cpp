@@ -90,8 +90,7 @@ int cmd_morph_bake(const std::vector<std::string>& argv) {
   const double auto_n = args.number("--auto-pairs");
   if (!(auto_n >= 4 && auto_n <= 12) || auto_n != std::floor(auto_n))
     throw cli::UsageError{"morph-bake: --auto-pairs must be an integer in [4, 12]"};
-  if (std::filesystem::exists(out) && !args.flag_set("--force"))
-    throw cli::Failure{out.string() + ": exists (use --force to overwrite)"};
+  cli::check_output(out, args.flag_set("--force"));
   for (const char* key : {"SRC", "DST"})
     if (std::filesystem::exists(out) && std::filesystem::equivalent(out, args.get(key)))
       throw cli::Failure{out.string() + ": refusing to overwrite an input"};
@@ -157,8 +156,7 @@ int cmd_morph(const std::vector<std::string>& argv) {
   if (!args.has("--t")) throw cli::UsageError{"morph: --t T is required"};
   const double t = args.number("--t");
   if (!(t >= 0 && t <= 1)) throw cli::UsageError{"morph: --t must be in [0, 1]"};
-  if (std::filesystem::exists(out) && !args.flag_set("--force"))
-    throw cli::Failure{out.string() + ": exists (use --force to overwrite)"};
+  cli::check_output(out, args.flag_set("--force"));
   const auto t0 = std::chrono::steady_clock::now();
   auto asset = rtm::load_asset(args.get("ASSET"));
   if (!asset) throw cli::Failure{asset.error().message};

@@ -58,17 +58,7 @@ int cmd_render(const std::vector<std::string>& argv) {
   if (!args.parse(argv)) return 0;
   const std::filesystem::path in = args.get("ASSET"), out = args.get("-o");
   if (out.empty()) throw cli::UsageError{"render: -o OUT.png is required"};
-  if (std::filesystem::exists(out) && !args.flag_set("--force"))
-    throw cli::Failure{out.string() + ": exists (use --force to overwrite)"};
-  {
-    // Fail before the work, not after it, when OUT's folder cannot hold it.
-    const std::filesystem::path parent = out.parent_path();
-    std::error_code dir_ec;
-    if (!parent.empty() && !std::filesystem::is_directory(parent, dir_ec))
-      throw cli::Failure{out.string() + ": cannot write (" +
-                         (std::filesystem::exists(parent, dir_ec) ? "Not a directory" : "No such file or directory") +
-                         ")"};
-  }
+  cli::check_output(out, args.flag_set("--force"));
   const double level = args.number("--level"), t = args.number("--t");
   if (!(level >= 0 && level <= 1)) throw cli::UsageError{"render: --level must be in [0, 1]"};
   if (!(t >= 0 && t <= 1)) throw cli::UsageError{"render: --t must be in [0, 1]"};
