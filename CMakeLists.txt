@@ -38,17 +38,20 @@ if(RTMESH_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# ---- install / export (issue 7) ---------------------------------------------
-# cmake --install puts headers, the two static libraries, the SPIR-V shaders
-# (share/rtmesh/shaders) and a package config in lib/cmake/rtmesh, so a
-# separate project can do find_package(rtmesh) and link rtmesh::engine /
-# rtmesh::rt_mesh (samples/embed, ctest install_and_embed). The targets'
-# install() rules live beside them in rt_mesh/ and engine/.
+# ---- install / export -------------------------------------------------------
+# cmake --install puts headers, the static libraries, the SPIR-V shaders
+# (share/rtmesh/shaders) and a package config in lib/cmake/rtmesh. The package
+# has one component per part (core, weights, asset, runtime, bake, engine),
+# each its own export set, so a host that only renders does
+#   find_package(rtmesh COMPONENTS runtime engine)
+# and finds neither CLP, Eigen nor OpenSubdiv (samples/embed, ctest
+# install_and_embed). The targets' install() rules live beside them in
+# rt_mesh/ and engine/.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-# rtmesh_warnings is a PRIVATE dependency of both static libraries, so it is
+# rtmesh_warnings is a PRIVATE dependency of every static library, so it is
 # named in their link interface ($<LINK_ONLY:...>: no compile options leak).
-install(TARGETS rtmesh_warnings EXPORT rtmeshTargets)
+install(TARGETS rtmesh_warnings EXPORT rtmesh-core)
 set(RTMESH_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/rtmesh)
 set(RTMESH_INSTALL_SHADERDIR ${CMAKE_INSTALL_DATADIR}/rtmesh/shaders)
 # What the config must find again: GLFW only when the engine links it;
@@ -64,7 +67,10 @@ if(RTMESH_OSD_LIB AND RTMESH_OSD_INCLUDE)
 else()
   set(RTMESH_EXPORT_OSD_LIB "")
 endif()
-install(EXPORT rtmeshTargets NAMESPACE rtmesh:: DESTINATION ${RTMESH_INSTALL_CMAKEDIR})
+foreach(component core weights asset runtime bake engine)
+  install(EXPORT rtmesh-${component} NAMESPACE rtmesh:: FILE rtmesh-${component}-targets.cmake
+          DESTINATION ${RTMESH_INSTALL_CMAKEDIR})
+endforeach()
 configure_package_config_file(cmake/rtmeshConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/rtmeshConfig.cmake
   INSTALL_DESTINATION ${RTMESH_INSTALL_CMAKEDIR}
   PATH_VARS RTMESH_INSTALL_SHADERDIR CMAKE_INSTALL_INCLUDEDIR)

@@ -8,18 +8,23 @@ find_package(Threads REQUIRED)
 find_package(glfw3 3.3 QUIET)
 find_path(STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)  # Debian libstb-dev
 
+# gpu/: context, device, handles, buffers, images, barriers; render/:
+# pipelines, offscreen target, renderer, meshes; present/: window and
+# swapchain; rt/: RT mesh instances and their rebuild worker. The engine links
+# the runtime and asset parts of rt_mesh only (no CGAL type, no CLP, no
+# OpenSubdiv, no Eigen: ctest include_rules).
 add_library(rtmesh_engine STATIC
-  src/context.cpp
-  src/device.cpp
-  src/buffer.cpp
-  src/image.cpp
-  src/target.cpp
-  src/png.cpp
-  src/pipeline.cpp
-  src/mesh.cpp
-  src/renderer.cpp
-  src/rt_mesh_instance.cpp
-  src/window.cpp
+  src/gpu/context.cpp
+  src/gpu/device.cpp
+  src/gpu/buffer.cpp
+  src/gpu/image.cpp
+  src/render/target.cpp
+  src/render/png.cpp
+  src/render/pipeline.cpp
+  src/render/mesh.cpp
+  src/render/renderer.cpp
+  src/rt/rt_mesh_instance.cpp
+  src/present/window.cpp
 )
 add_library(rtmesh::engine ALIAS rtmesh_engine)
 target_include_directories(rtmesh_engine PUBLIC
@@ -28,7 +33,7 @@ target_include_directories(rtmesh_engine PUBLIC
 target_include_directories(rtmesh_engine SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 target_compile_features(rtmesh_engine PUBLIC cxx_std_20)
 target_link_libraries(rtmesh_engine
-  PUBLIC rtmesh::rt_mesh Vulkan::Vulkan glm::glm Threads::Threads
+  PUBLIC rtmesh::runtime rtmesh::asset Vulkan::Vulkan glm::glm Threads::Threads
   PRIVATE rtmesh_warnings)
 # The pipeline loads ${CMAKE_BINARY_DIR}/shaders/*.spv by default; build them first.
 include(GNUInstallDirs)
@@ -51,7 +56,7 @@ endif()
 # RendererOptions::shader_dir, as samples/embed does.
 include(GNUInstallDirs)
 set_target_properties(rtmesh_engine PROPERTIES EXPORT_NAME engine)
-install(TARGETS rtmesh_engine EXPORT rtmeshTargets
+install(TARGETS rtmesh_engine EXPORT rtmesh-engine
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/engine DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")

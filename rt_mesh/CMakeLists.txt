@@ -1,53 +1,113 @@
-# rt_mesh: the geometry library. No Vulkan, no GLFW. CGAL, CLP and Eigen are
-# private dependencies, each confined to a few translation units.
-add_library(rt_mesh
-  src/triangulation.cpp
-  src/compare.cpp
-  src/weights.cpp
-  src/lift.cpp
-  src/lp_clp.cpp
-  src/regular_cgal.cpp
-  src/mesh_obj.cpp
-  src/parameterize.cpp
-  src/triangulation_json.cpp
-  src/asset_gltf.cpp
-  src/charts.cpp
-  src/bake.cpp
-  src/select.cpp
-  src/lod.cpp
-  src/lod_subdiv.cpp
-  src/morph.cpp
-)
-add_library(rtmesh::rt_mesh ALIAS rt_mesh)
-target_include_directories(rt_mesh PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_compile_features(rt_mesh PUBLIC cxx_std_20)
-target_link_libraries(rt_mesh
-  PRIVATE CGAL::CGAL Eigen3::Eigen rtmesh::clp nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF rtmesh_warnings
-  PUBLIC Threads::Threads)
-set_target_properties(rt_mesh PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# rt_mesh: the geometry library in four parts (docs/DESIGN.md "Parts"), one
+# static library each, dependencies one way:
+#
+#   core  <-  asset  <-  runtime  <-  bake
+#   (core/weights is core's second target: the LP and the lifting, so that a
+#    program that only renders links neither CLP nor Eigen)
+#
+# No part includes Vulkan or GLFW. CGAL, CLP, Eigen, OpenSubdiv and tinygltf
+# are private dependencies, each confined to the translation units named below
+# (checked by the ctest include_rules).
 
-# OpenSubdiv (Loop refinement, limit-surface curvature): only in lod_subdiv.cpp.
+function(rtmesh_part name export_name)
+  add_library(${name} STATIC ${ARGN})
+  add_library(rtmesh::${export_name} ALIAS ${name})
+  target_include_directories(${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:include>)
+  target_compile_features(${name} PUBLIC cxx_std_20)
+  target_link_libraries(${name} PRIVATE rtmesh_warnings)
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${export_name})
+endfunction()
+
+# core: math, mesh, topology, triangulations, exact predicates and
+# Regular_triangulation_2 (CGAL: regular_cgal.cpp only).
+rtmesh_part(rtmesh_core core
+  src/core/mesh.cpp
+  src/core/topology.cpp
+  src/core/triangulation.cpp
+  src/core/regular_cgal.cpp)
+target_link_libraries(rtmesh_core PRIVATE CGAL::CGAL PUBLIC Threads::Threads)
+
+# core/weights: weights that make a triangulation regular — the paper's LP
+# (CLP: lp_clp.cpp only) and the closed-form lifting (Eigen: lift.cpp).
+rtmesh_part(rtmesh_weights weights
+  src/core/weights/weights.cpp
+  src/core/weights/lift.cpp
+  src/core/weights/lp_clp.cpp)
+target_link_libraries(rtmesh_weights PUBLIC rtmesh_core PRIVATE Eigen3::Eigen rtmesh::clp)
+
+# asset: the plain data model and its I/O (tinygltf: src/asset/gltf_*.cpp
+# through gltf_internal.h; nlohmann_json for the JSON inputs and extras).
+rtmesh_part(rtmesh_asset asset
+  src/asset/baked.cpp
+  src/asset/morph.cpp
+  src/asset/scene.cpp
+  src/asset/file_io.cpp
+  src/asset/obj.cpp
+  src/asset/json.cpp
+  src/asset/gltf_sandbox.cpp
+  src/asset/gltf_parse.cpp
+  src/asset/gltf_accessors.cpp
+  src/asset/gltf_read.cpp
+  src/asset/gltf_morph.cpp
+  src/asset/gltf_write.cpp)
+target_link_libraries(rtmesh_asset PUBLIC rtmesh_core PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+
+# runtime: selection, kept sets, keys, the rebuilders (LOD and morph), index
+# assembly. Needs core and the asset data model only.
+rtmesh_part(rtmesh_runtime runtime
+  src/runtime/keys.cpp
+  src/runtime/kept.cpp
+  src/runtime/diagonal_guard.cpp
+  src/runtime/rebuilder.cpp
+  src/runtime/morph_eval.cpp
+  src/runtime/indices.cpp
+  src/runtime/verify.cpp
+  src/runtime/vertex_data.cpp)
+target_link_libraries(rtmesh_runtime PUBLIC rtmesh_asset rtmesh_core)
+
+# bake: charts, parameterization (Eigen), LOD keys, Loop subdivision
+# (OpenSubdiv: subdiv.cpp only), the morph bake (Eigen), bake_primitive().
+rtmesh_part(rtmesh_bake bake
+  src/bake/charts.cpp
+  src/bake/parameterize.cpp
+  src/bake/bake.cpp
+  src/bake/lod_keys.cpp
+  src/bake/subdiv.cpp
+  src/bake/morph_bake.cpp
+  src/bake/primitive.cpp)
+target_link_libraries(rtmesh_bake PUBLIC rtmesh_runtime rtmesh_asset rtmesh_weights rtmesh_core PRIVATE Eigen3::Eigen)
+
+# OpenSubdiv (Loop refinement, limit-surface curvature): only in subdiv.cpp.
 # Debian's OpenSubdivConfig.cmake names static libraries it does not ship (a
 # fatal error even with QUIET), so the shared library and header are found
 # directly.
 find_library(RTMESH_OSD_LIB osdCPU)
 find_path(RTMESH_OSD_INCLUDE opensubdiv/far/topologyRefiner.h)
 if(RTMESH_OSD_LIB AND RTMESH_OSD_INCLUDE)
-  target_link_libraries(rt_mesh PRIVATE ${RTMESH_OSD_LIB})
-  target_include_directories(rt_mesh SYSTEM PRIVATE ${RTMESH_OSD_INCLUDE})
-  set_source_files_properties(src/lod_subdiv.cpp PROPERTIES COMPILE_DEFINITIONS RTMESH_HAVE_OPENSUBDIV)
+  target_link_libraries(rtmesh_bake PRIVATE ${RTMESH_OSD_LIB})
+  target_include_directories(rtmesh_bake SYSTEM PRIVATE ${RTMESH_OSD_INCLUDE})
+  set_source_files_properties(src/bake/subdiv.cpp PROPERTIES COMPILE_DEFINITIONS RTMESH_HAVE_OPENSUBDIV)
 else()
   message(STATUS "rt_mesh: OpenSubdiv not found, --subdiv disabled")
 endif()
 
-# Install (issue 7): the static library into the rtmesh export set (top-level
-# CMakeLists.txt writes rtmeshTargets.cmake and rtmeshConfig.cmake) and the
-# public headers. Its PRIVATE dependencies stay in the link interface of a
-# static library as $<LINK_ONLY:...>; rtmeshConfig.cmake finds them again.
+# Everything at once (the CLI, the tools and the geometry tests).
+add_library(rt_mesh INTERFACE)
+add_library(rtmesh::rt_mesh ALIAS rt_mesh)
+target_link_libraries(rt_mesh INTERFACE rtmesh_bake rtmesh_runtime rtmesh_asset rtmesh_weights rtmesh_core)
+
+# Install: each part into the rtmesh export set (top-level CMakeLists.txt
+# writes rtmeshTargets.cmake and rtmeshConfig.cmake), and the public headers.
+# A static library's PRIVATE dependencies stay in its link interface as
+# $<LINK_ONLY:...>; rtmeshConfig.cmake finds again only what the requested
+# components need.
 include(GNUInstallDirs)
-install(TARGETS rt_mesh EXPORT rtmeshTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+foreach(part core weights asset runtime bake)
+  install(TARGETS rtmesh_${part} EXPORT rtmesh-${part}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endforeach()
+install(TARGETS rt_mesh EXPORT rtmesh-bake)
 install(DIRECTORY include/rt_mesh DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")

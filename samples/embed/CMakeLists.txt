@@ -14,7 +14,9 @@ if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
   if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
     set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
   endif()
-  find_package(rtmesh 0.1 REQUIRED)
+  # A host that renders baked assets: the runtime and the engine, nothing of
+  # the bake (no CLP, no OpenSubdiv, no Eigen).
+  find_package(rtmesh 0.1 REQUIRED COMPONENTS runtime engine)
   message(STATUS "embed: rtmesh ${rtmesh_VERSION} from ${rtmesh_DIR}, shaders in ${rtmesh_SHADER_DIR}")
   # The installed SPIR-V (rtmeshConfig.cmake); the engine's own default is its build folder.
   set(EMBED_SHADER_DIR "${rtmesh_SHADER_DIR}")
@@ -24,7 +26,7 @@ else()
 endif()
 
 add_executable(embed main.cpp)
-target_link_libraries(embed PRIVATE rtmesh::engine rtmesh::rt_mesh)
+target_link_libraries(embed PRIVATE rtmesh::engine)
 target_compile_features(embed PRIVATE cxx_std_20)
 target_compile_definitions(embed PRIVATE EMBED_SHADER_DIR="${EMBED_SHADER_DIR}")
 if(TARGET rtmesh_warnings)

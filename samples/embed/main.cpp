@@ -3,10 +3,11 @@
 // case; issue 7). Builds inside the rtmesh tree and, standalone, against an
 // installed rtmesh (find_package(rtmesh), see CMakeLists.txt).
 //
-//   embed MESH -o OUT.png [--levels 0.4,1] [--frames 3] [--size 320] [--shaders DIR] [--validation]
+//   embed ASSET -o OUT.png [--levels 0.4,1] [--frames 3] [--size 320] [--shaders DIR] [--validation]
 //
-// MESH is an .obj/.gltf/.glb mesh, baked in memory with rtm::bake_mesh, or an
-// asset baked by `rtmesh bake` (.gltf/.glb with extras.rtmesh), loaded as is.
+// ASSET is an asset baked by `rtmesh bake` (.gltf/.glb with extras.rtmesh):
+// the host only renders, so it links the runtime, asset and engine parts of
+// rtmesh and none of the bake's dependencies (CLP, OpenSubdiv, Eigen).
 // Steps, one line each on stdout: host instance, host device, engine on the
 // host's handles, asset, RT mesh instance, a few frames per LOD level
 // (offscreen), the PNG (one panel per level, side by side), teardown in order
@@ -29,14 +30,12 @@
 
 #include <glm/glm.hpp>
 
-#include "engine/context.h"
-#include "engine/device.h"
-#include "engine/renderer.h"
-#include "engine/rt_mesh_instance.h"
-#include "engine/target.h"
-#include "rt_mesh/asset.h"
-#include "rt_mesh/bake.h"
-#include "rt_mesh/lod.h"
+#include "engine/gpu/context.h"
+#include "engine/gpu/device.h"
+#include "engine/render/renderer.h"
+#include "engine/rt/rt_mesh_instance.h"
+#include "engine/render/target.h"
+#include "rt_mesh/asset/gltf.h"
 
 #ifndef EMBED_SHADER_DIR
 #define EMBED_SHADER_DIR ""
@@ -111,7 +110,7 @@ std::string fmt(double v, int prec = 2) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string mesh_path, out, shader_dir;
+  std::string asset_path, out, shader_dir;
   std::vector<float> levels = {0.4f, 1.0f};
   int frames = 3;
   uint32_t size = 320;
@@ -124,8 +123,8 @@ int main(int argc, char** argv) {
     };
     if (a == "-h" || a == "--help") {
       std::printf(
-          "usage: embed MESH -o OUT.png [--levels 0.4,1] [--frames 3] [--size 320] [--shaders DIR] [--validation]\n"
-          "  MESH: .obj/.gltf/.glb (baked in memory) or an rtmesh asset (.gltf/.glb from rtmesh bake)\n"
+          "usage: embed ASSET -o OUT.png [--levels 0.4,1] [--frames 3] [--size 320] [--shaders DIR] [--validation]\n"
+          "  ASSET: an rtmesh asset (.gltf/.glb from rtmesh bake)\n"
           "  --shaders: folder with mesh.vert.spv/mesh.frag.spv (default: $RTMESH_SHADER_DIR, else %s)\n",
           EMBED_SHADER_DIR[0] ? EMBED_SHADER_DIR : "the engine's build folder");
       return 0;
@@ -137,10 +136,10 @@ int main(int argc, char** argv) {
     else if (a == "--shaders") shader_dir = value();
     else if (a == "--validation") validation = true;
     else if (!a.empty() && a[0] == '-') fail("unknown option " + a);
-    else if (mesh_path.empty()) mesh_path = a;
+    else if (asset_path.empty()) asset_path = a;
     else fail("unexpected argument " + a);
   }
-  if (mesh_path.empty() || out.empty()) fail("usage: embed MESH -o OUT.png (see --help)");
+  if (asset_path.empty() || out.empty()) fail("usage: embed ASSET -o OUT.png (see --help)");
   if (levels.empty()) fail("--levels wants numbers in [0,1], e.g. 0.4,1");
   for (float l : levels)
     if (!(l >= 0.0f && l <= 1.0f)) fail("--levels: " + fmt(l) + " is not in [0,1]");
@@ -243,38 +242,15 @@ int main(int argc, char** argv) {
     step("engine: adopted the host's device, shaders from " +
          (shader_dir.empty() ? default_shader_dir() + " (engine default)" : shader_dir));
 
-    // ---- asset: an rtmesh asset as is, or any mesh baked in memory
+    // ---- asset: baked offline (`rtmesh bake`); a renderer links no baker
     const auto t0 = std::chrono::steady_clock::now();
-    AssetPrimitive prim;
-    std::string how;
-    const std::string ext = std::filesystem::path(mesh_path).extension().string();
-    bool loaded = false;
-    if (ext == ".gltf" || ext == ".glb") {
-      auto asset = load_asset(mesh_path);
-      if (asset) {
-        if (asset->primitives.empty()) fail(mesh_path + ": no primitives");
-        prim = std::move(asset->primitives.front());
-        how = "loaded baked asset";
-        loaded = true;
-      }
-    }
-    if (!loaded) {
-      auto scene = load_source(mesh_path);
-      if (!scene) fail(scene.error().message);
-      if (scene->primitives.empty()) fail(mesh_path + ": no triangle primitives");
-      const SourcePrimitive& sp = scene->primitives.front();
-      const Mesh mesh = welded_mesh(sp);
-      auto baked = bake_mesh(mesh, BakeOptions{});
-      if (!baked) fail(mesh_path + ": " + baked.error().message);
-      // LOD keys as `rtmesh bake` writes them: curvature, crack-free for these charts.
-      baked->lod_curvature = curvature_keys(mesh);
-      protect_keys(*baked, baked->lod_curvature);
-      prim.source = sp;
-      prim.baked = std::move(baked).value();
-      how = "baked in memory";
-    }
+    auto asset = load_asset(asset_path);
+    if (!asset) fail(asset.error().message);
+    if (asset->primitives.empty()) fail(asset_path + ": no primitives");
+    AssetPrimitive prim = std::move(asset->primitives.front());
+    const std::string how = "loaded";
     const double asset_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    step("asset: " + std::filesystem::path(mesh_path).filename().string() + " " + how + ", " +
+    step("asset: " + std::filesystem::path(asset_path).filename().string() + " " + how + ", " +
          std::to_string(prim.baked.charts.size()) + " charts, " + std::to_string(prim.source.mesh.positions.size()) +
          " vertices, " + std::to_string(prim.source.mesh.triangles.size()) + " triangles (" + fmt(asset_s) + " s)");
 

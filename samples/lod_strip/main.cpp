@@ -6,8 +6,8 @@
 // Panel (a): the full mesh with faces colored by the key (blue = dropped
 // first, red = kept longest; for roi the control points are the red spots);
 // panels (b)...: the rebuilt mesh at each level, wireframe on. The mesh is
-// baked in memory (rtm::bake_mesh), keys made crack-free (protect_keys), each
-// level selected and rebuilt with ChartRebuilder exactly as `rtmesh lod`.
+// baked in memory (rtm::bake_primitive, as `rtmesh bake` does), each level
+// selected and rebuilt with ChartRebuilder exactly as `rtmesh lod`.
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -19,15 +19,15 @@
 
 #include <glm/glm.hpp>
 
-#include "engine/context.h"
-#include "engine/device.h"
-#include "engine/mesh.h"
-#include "engine/renderer.h"
-#include "engine/target.h"
-#include "rt_mesh/asset.h"
-#include "rt_mesh/bake.h"
-#include "rt_mesh/lod.h"
-#include "rt_mesh/select.h"
+#include "engine/gpu/context.h"
+#include "engine/gpu/device.h"
+#include "engine/render/mesh.h"
+#include "engine/render/renderer.h"
+#include "engine/render/target.h"
+#include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/bake/primitive.h"
+#include "rt_mesh/runtime/kept.h"
+#include "rt_mesh/runtime/rebuilder.h"
 
 namespace {
 
@@ -111,19 +111,14 @@ int main(int argc, char** argv) {
 
   auto scene = load_source(mesh_path);
   if (!scene) fail(scene.error().message);
-  const Mesh mesh = welded_mesh(scene->primitives[0]);
-  auto baked = bake_mesh(mesh, {});
-  if (!baked) fail(baked.error().message);
-  LodKeys keys;
-  if (key == "curvature") {
-    keys = curvature_keys(mesh);
-  } else {
-    if (roi.empty()) fail("--key roi needs --roi x,y,z");
-    auto k = roi_keys(mesh, roi);
-    if (!k) fail(k.error().message);
-    keys = *k;
-  }
-  protect_keys(*baked, keys);
+  if (key == "roi" && roi.empty()) fail("--key roi needs --roi x,y,z");
+  SourcePrimitive& prim = scene->primitives[0];
+  PrimitiveBakeOptions opt;
+  if (key == "roi") opt.roi = roi;
+  auto baked = bake_primitive(prim, opt);
+  if (!baked) fail(mesh_path + ": " + baked.error().message);
+  const Mesh mesh = welded_mesh(prim);
+  const LodKeys keys = key == "curvature" ? baked->lod_curvature : baked->lod_roi;
 
   // Camera: bounding box, looking from --view direction (default +z).
   glm::vec3 lo(1e30f), hi(-1e30f);

@@ -17,13 +17,14 @@
 
 #include <glm/glm.hpp>
 
-#include "engine/context.h"
-#include "engine/device.h"
-#include "engine/mesh.h"
-#include "engine/renderer.h"
-#include "engine/target.h"
-#include "rt_mesh/asset.h"
-#include "rt_mesh/morph.h"
+#include "engine/gpu/context.h"
+#include "engine/gpu/device.h"
+#include "engine/render/mesh.h"
+#include "engine/render/renderer.h"
+#include "engine/render/target.h"
+#include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/bake/morph_bake.h"
+#include "rt_mesh/runtime/morph_eval.h"
 
 namespace {
 
@@ -143,8 +144,8 @@ int main(int argc, char** argv) {
   std::vector<std::uint32_t> chart_of(m.position0.size(), 0);
   for (std::size_t c = m.charts.size(); c-- > 0;)
     for (std::uint32_t v : m.charts[c].vertices) chart_of[v] = std::uint32_t(c);
-  std::printf("%s: %zu charts, %zu vertices (%u source), %zu invalid mappings, %zu fade-ins\n", asset_path.c_str(),
-              m.charts.size(), m.position0.size(), m.source_vertices, m.invalid_mappings, m.fade_ins);
+  std::printf("%s: %zu charts, %zu vertices (%u source)\n", asset_path.c_str(), m.charts.size(), m.position0.size(),
+              m.source_vertices);
   for (int k = 0; k < steps; ++k) {
     const double t = double(k) / double(steps - 1);
     MorphFrameStats stats;

@@ -12,9 +12,15 @@
 
 #include "cli.h"
 #include "commands.h"
-#include "rt_mesh/asset.h"
-#include "rt_mesh/bake.h"
-#include "rt_mesh/lod.h"
+#include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/bake/bake.h"
+#include "rt_mesh/bake/lod_keys.h"
+#include "rt_mesh/bake/primitive.h"
+#include "rt_mesh/bake/subdiv.h"
+#include "rt_mesh/core/predicates.h"
+#include "rt_mesh/core/topology.h"
+#include "rt_mesh/runtime/keys.h"
+#include "rt_mesh/runtime/verify.h"
 
 namespace {
 
@@ -211,75 +217,36 @@ int cmd_bake(const std::vector<std::string>& argv) {
   std::vector<rtm::BakedMesh> baked;
   std::size_t n_charts = 0, vertices = 0, triangles = 0, exact = 0, splits = 0, repaired = 0;
   rtm::BakeTimings timings;
-  double lod_s = 0;
+  double lod_s = 0, repair_s = 0;
+  rtm::PrimitiveBakeOptions popt;
+  popt.bake = opt;
+  popt.repair = args.flag_set("--repair");
+  popt.subdiv = int(subdiv);
+  popt.roi = roi;
   for (std::size_t p = 0; p < scene->primitives.size(); ++p) {
     rtm::SourcePrimitive& prim = scene->primitives[p];
-    rtm::Mesh mesh = rtm::welded_mesh(prim);
     // "in.gltf: mesh 0 primitive 1: ..."; an OBJ's one primitive is the file itself.
     const std::string where = prim.gltf_mesh >= 0 ? in.string() + ": " + prim.name : in.string();
-    if (args.flag_set("--repair")) {
-      if (!rtm::check_manifold(mesh, true)) {
-        if (prim.gltf_mesh >= 0)
-          throw cli::Failure{in.string() + ": " + prim.name +
-                             ": --repair is supported for .obj input only (it adds vertices)"};
-        auto r = rtm::repair_manifold(mesh);
-        if (!r) throw cli::Failure{where + ": " + r.error().message};
-        // Split copies become new attribute vertices of the primitive.
-        prim.mesh.positions = r->mesh.positions;
-        prim.mesh.triangles = r->mesh.triangles;
-        prim.weld.resize(r->mesh.positions.size());
-        for (std::size_t v = 0; v < prim.weld.size(); ++v) prim.weld[v] = std::uint32_t(v);
-        mesh = r->mesh;
-        ++repaired;
-      }
-    }
-    std::vector<float> subdiv_keys;
-    if (subdiv > 0) {
-      if (prim.gltf_mesh >= 0)
-        throw cli::Failure{in.string() + ": " + prim.name + ": --subdiv is supported for .obj input only (it adds vertices)"};
-      auto r = rtm::loop_subdivide(mesh, int(subdiv));
-      if (!r) throw cli::Failure{where + ": " + r.error().message};
-      // The refined limit mesh replaces the primitive (new attribute vertices).
-      prim.mesh = r->mesh;
-      prim.weld.resize(prim.mesh.positions.size());
-      for (std::size_t v = 0; v < prim.weld.size(); ++v) prim.weld[v] = std::uint32_t(v);
-      mesh = r->mesh;
-      subdiv_keys = std::move(r->keys);
-    }
     Progress progress(!json, "baking " + prim.name);
-    opt.progress = [&](double f) { progress(f); };
-    auto b = rtm::bake_mesh(mesh, opt);
+    popt.bake.progress = [&](double f) { progress(f); };
+    rtm::PrimitiveBakeReport report;
+    auto b = rtm::bake_primitive(prim, popt, &report);
     if (!b) {
       std::string msg = b.error().message;
-      if (!args.flag_set("--repair") && !rtm::check_manifold(mesh, true)) msg += " (try --repair)";
+      if (!popt.repair && !rtm::check_manifold(rtm::welded_mesh(prim), true)) msg += " (try --repair)";
       throw cli::Failure{where + ": " + msg};
     }
-    // LOD keys (lod.h), made crack-free for this bake's charts.
-    const auto tk = std::chrono::steady_clock::now();
-    b->lod_curvature = rtm::curvature_keys(mesh);
-    rtm::protect_keys(*b, b->lod_curvature);
-    if (!roi.empty()) {
-      auto k = rtm::roi_keys(mesh, roi);
-      if (!k) throw cli::Failure{k.error().message};
-      b->lod_roi = std::move(k.value());
-      rtm::protect_keys(*b, b->lod_roi);
-    }
-    if (!subdiv_keys.empty()) {
-      b->lod_subdiv = std::move(subdiv_keys);
-      rtm::protect_keys(*b, b->lod_subdiv);
-    }
-    lod_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - tk).count();
+    lod_s += report.lod_keys_seconds;
+    repair_s += report.repair_seconds;
+    repaired += report.repaired;
     n_charts += b->charts.size();
     exact += b->charts.size();  // bake_mesh returns only verified charts
-    splits += b->splits;
-    std::size_t used = 0;
-    std::vector<bool> seen(mesh.positions.size(), false);
-    for (const rtm::Tri& t : mesh.triangles)
-      for (auto v : t) used += !seen[v], seen[v] = true;
-    vertices += used;
-    triangles += mesh.triangles.size();
-    timings.charts += b->timings.charts, timings.parameterization += b->timings.parameterization;
-    timings.weights += b->timings.weights, timings.verification += b->timings.verification;
+    splits += report.bake.splits;
+    vertices += report.vertices;
+    triangles += report.triangles;
+    const rtm::BakeTimings& t = report.bake.timings;
+    timings.charts += t.charts, timings.parameterization += t.parameterization;
+    timings.weights += t.weights, timings.verification += t.verification;
     baked.push_back(std::move(b).value());
   }
   const auto tw = std::chrono::steady_clock::now();
@@ -292,7 +259,7 @@ int cmd_bake(const std::vector<std::string>& argv) {
                      {"seconds", seconds},
                      {"stages", {{"charts", timings.charts}, {"parameterization", timings.parameterization},
                                  {"weights", timings.weights}, {"verification", timings.verification},
-                                 {"lod_keys", lod_s}, {"writing", write_s}}},
+                                 {"repair", repair_s}, {"lod_keys", lod_s}, {"writing", write_s}}},
                      {"output", out.string()}});
   } else {
     std::printf("%s: %zu primitive(s), %zu vertices, %zu triangles, %zu charts, all verified exact (%.2f s)\n",
@@ -345,11 +312,9 @@ int cmd_info(const std::vector<std::string>& argv) {
   nlohmann::json prims = nlohmann::json::array();
   for (const auto& p : asset->primitives) {
     std::size_t largest = 0, lift = 0;
-    double worst = std::numeric_limits<double>::infinity();
     for (const auto& c : p.baked.charts) {
       largest = std::max(largest, c.vertices.size());
       lift += c.method == "lift";
-      worst = std::min(worst, c.margin_over_float);
     }
     prims.push_back({{"name", p.source.name}, {"vertices", p.source.mesh.positions.size()},
                      {"triangles", p.source.mesh.triangles.size()}, {"charts", p.baked.charts.size()},

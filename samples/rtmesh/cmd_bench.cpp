@@ -8,8 +8,8 @@
 
 #include "cli.h"
 #include "commands.h"
-#include "rt_mesh/asset.h"
-#include "rt_mesh/select.h"
+#include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/runtime/rebuilder.h"
 
 namespace {
 

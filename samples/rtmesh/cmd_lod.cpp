@@ -7,9 +7,12 @@
 
 #include "cli.h"
 #include "commands.h"
-#include "rt_mesh/asset.h"
-#include "rt_mesh/lod.h"
-#include "rt_mesh/select.h"
+#include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/asset/obj.h"
+#include "rt_mesh/bake/lod_keys.h"
+#include "rt_mesh/runtime/kept.h"
+#include "rt_mesh/runtime/keys.h"
+#include "rt_mesh/runtime/rebuilder.h"
 
 namespace {
 

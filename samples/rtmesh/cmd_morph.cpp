@@ -11,8 +11,10 @@
 
 #include "cli.h"
 #include "commands.h"
-#include "rt_mesh/asset.h"
-#include "rt_mesh/morph.h"
+#include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/asset/obj.h"
+#include "rt_mesh/bake/morph_bake.h"
+#include "rt_mesh/runtime/morph_eval.h"
 
 namespace {
 
@@ -99,19 +101,20 @@ int cmd_morph_bake(const std::vector<std::string>& argv) {
   const rtm::Mesh src = morph_input(args.get("SRC")), dst = morph_input(args.get("DST"));
   std::vector<rtm::MorphPair> pairs;
   rtm::Result<rtm::MorphMesh> morph = rtm::make_error("no pairs tried");
+  rtm::MorphBakeReport report;
   std::uint32_t attempts = 0;
   if (args.has("--pairs")) {
     auto p = rtm::load_pairs(args.get("--pairs"));
     if (!p) throw cli::Failure{p.error().message};
     pairs = std::move(p.value());
-    morph = rtm::morph_bake(src, dst, pairs, options);
+    morph = rtm::morph_bake(src, dst, pairs, options, &report);
     attempts = 1;
     if (!morph) throw cli::Failure{args.get("--pairs") + ": " + morph.error().message};
   } else {
     std::string first_error;
     for (std::uint32_t a = 0; a < 256; ++a) {
       pairs = rtm::spread_pairs(src, dst, std::size_t(auto_n), a);
-      morph = rtm::morph_bake(src, dst, pairs, options);
+      morph = rtm::morph_bake(src, dst, pairs, options, &report);
       ++attempts;
       if (morph) break;
       if (first_error.empty()) first_error = morph.error().message;
@@ -128,14 +131,14 @@ int cmd_morph_bake(const std::vector<std::string>& argv) {
     cli::print_json({{"output", out.string()}, {"source_vertices", src.positions.size()},
                      {"destination_vertices", dst.positions.size()}, {"union_vertices", morph->position0.size()},
                      {"charts", morph->charts.size()}, {"pairs", pairs.size()}, {"attempts", attempts},
-                     {"corners", morph->corners.size()}, {"invalid_mappings", morph->invalid_mappings},
-                     {"fade_ins", morph->fade_ins}, {"relaxation_residual", morph->relaxation_residual},
+                     {"corners", morph->corners.size()}, {"invalid_mappings", report.invalid_mappings},
+                     {"fade_ins", report.fade_ins}, {"relaxation_residual", report.relaxation_residual},
                      {"alignment_scale", morph->alignment.scale}, {"bake_seconds", bake_s}, {"seconds", seconds}});
   } else {
     std::printf("%s: %zu charts from %zu pairs, %zu + %zu vertices -> %zu (%zu invalid mappings, %zu fade-ins), "
                 "t=0 and t=1 verified (%.2f s)\n",
                 out.string().c_str(), morph->charts.size(), pairs.size(), src.positions.size(), dst.positions.size(),
-                morph->position0.size(), morph->invalid_mappings, morph->fade_ins, seconds);
+                morph->position0.size(), report.invalid_mappings, report.fade_ins, seconds);
   }
   return 0;
 }

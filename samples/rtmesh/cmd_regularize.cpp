@@ -8,8 +8,8 @@
 
 #include "cli.h"
 #include "commands.h"
-#include "rt_mesh/triangulation_json.h"
-#include "rt_mesh/weights.h"
+#include "rt_mesh/asset/json.h"
+#include "rt_mesh/core/weights.h"
 
 int cmd_regularize(const std::vector<std::string>& argv) {
   cli::Args args("regularize", "rtmesh regularize IN.json [--method lp|lift|auto] [--objective paper|margin] [--json]",

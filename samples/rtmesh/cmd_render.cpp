@@ -11,12 +11,12 @@
 
 #include "cli.h"
 #include "commands.h"
-#include "engine/context.h"
-#include "engine/device.h"
-#include "engine/renderer.h"
-#include "engine/rt_mesh_instance.h"
-#include "engine/target.h"
-#include "rt_mesh/asset.h"
+#include "engine/gpu/context.h"
+#include "engine/gpu/device.h"
+#include "engine/render/renderer.h"
+#include "engine/rt/rt_mesh_instance.h"
+#include "engine/render/target.h"
+#include "rt_mesh/asset/gltf.h"
 
 namespace {
 
@@ -93,7 +93,7 @@ int cmd_render(const std::vector<std::string>& argv) {
     {
       auto ren = Renderer::create(**dev);
       if (!ren) throw cli::Failure{ren.error().message};
-      const Selection sel{float(level), float(t)};
+      const rtm::Selection sel{float(level), float(t)};
       std::vector<std::unique_ptr<RtMeshInstance>> instances;
       for (std::size_t i = 0; i < asset->primitives.size(); ++i) {
         auto inst = RtMeshInstance::create(**dev, std::move(asset->primitives[i]), {sel});

@@ -2,7 +2,7 @@
 #include <string>
 #include <vector>
 
-#include "rt_mesh/mesh.h"
+#include "rt_mesh/core/mesh.h"
 
 int cmd_regularize(const std::vector<std::string>& args);
 int cmd_bake(const std::vector<std::string>& args);

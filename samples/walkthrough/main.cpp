@@ -48,13 +48,13 @@
 #include <glm/gtc/constants.hpp>
 #include <nlohmann/json.hpp>
 
-#include "engine/context.h"
-#include "engine/device.h"
-#include "engine/renderer.h"
-#include "engine/rt_mesh_instance.h"
-#include "engine/target.h"
-#include "engine/window.h"
-#include "rt_mesh/asset.h"
+#include "engine/gpu/context.h"
+#include "engine/gpu/device.h"
+#include "engine/render/renderer.h"
+#include "engine/rt/rt_mesh_instance.h"
+#include "engine/render/target.h"
+#include "engine/present/window.h"
+#include "rt_mesh/asset/gltf.h"
 
 namespace fs = std::filesystem;
 using namespace rtm;

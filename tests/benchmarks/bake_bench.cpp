@@ -7,8 +7,9 @@
 #include <filesystem>
 #include <string>
 
-#include "rt_mesh/asset.h"
-#include "rt_mesh/bake.h"
+#include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/bake/bake.h"
+#include "rt_mesh/core/topology.h"
 
 namespace {
 
@@ -42,7 +43,8 @@ void bake(benchmark::State& state, const std::string& name) {
   double write = 0;
   std::size_t charts = 0;
   for (auto _ : state) {
-    auto b = rtm::bake_mesh(in.mesh, {});
+    rtm::BakeReport report;
+    auto b = rtm::bake_mesh(in.mesh, {}, &report);
     if (!b) {
       state.SkipWithError(b.error().message.c_str());
       return;
@@ -54,8 +56,9 @@ void bake(benchmark::State& state, const std::string& name) {
       return;
     }
     write += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    sum.charts += b->timings.charts, sum.parameterization += b->timings.parameterization;
-    sum.weights += b->timings.weights, sum.verification += b->timings.verification;
+    const rtm::BakeTimings& t = report.timings;
+    sum.charts += t.charts, sum.parameterization += t.parameterization;
+    sum.weights += t.weights, sum.verification += t.verification;
     charts = b->charts.size();
   }
   std::filesystem::remove(out);

@@ -11,12 +11,12 @@
 #include <string>
 #include <vector>
 
-#include "engine/context.h"
-#include "engine/device.h"
-#include "engine/mesh.h"
-#include "engine/renderer.h"
-#include "engine/rt_mesh_instance.h"
-#include "rt_mesh/asset.h"
+#include "engine/gpu/context.h"
+#include "engine/gpu/device.h"
+#include "engine/render/mesh.h"
+#include "engine/render/renderer.h"
+#include "engine/rt/rt_mesh_instance.h"
+#include "rt_mesh/asset/gltf.h"
 
 using namespace rtm::engine;
 using Clock = std::chrono::steady_clock;
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
       if (!asset) die(asset.error().message);
       rtm::AssetPrimitive prim = std::move(asset->primitives.at(0));
       const std::vector<MeshVertex> vertices = rt_mesh_vertices(prim);
-      auto inst = RtMeshInstance::create(device, prim, {Selection{1.0f, 0.0f}});
+      auto inst = RtMeshInstance::create(device, prim, {rtm::Selection{1.0f, 0.0f}});
       if (!inst) die(inst.error().message);
       RtMeshInstance& rt = **inst;
       // The static draw: the same vertices and the full-detail indices as shown.

@@ -22,21 +22,19 @@
 #include <string>
 #include <vector>
 
-#include "rt_mesh/asset.h"
-#include "rt_mesh/bake.h"
-#include "rt_mesh/lod.h"
-#include "rt_mesh/select.h"
+#include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/bake/bake.h"
+#include "rt_mesh/bake/lod_keys.h"
+#include "rt_mesh/runtime/kept.h"
+#include "rt_mesh/runtime/keys.h"
+#include "rt_mesh/runtime/rebuilder.h"
 
 namespace {
 
 using rtm::Tri;
 using rtm::Vec3;
 
-Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 Vec3 operator*(double s, Vec3 a) { return {s * a.x, s * a.y, s * a.z}; }
-double dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-Vec3 cross(Vec3 a, Vec3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
 
 /// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5).
 Vec3 closest_on_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {

@@ -15,9 +15,11 @@
 #include <random>
 #include <string>
 
-#include "rt_mesh/mesh.h"
-#include "rt_mesh/morph.h"
-#include "rt_mesh/regular.h"
+#include "rt_mesh/asset/obj.h"
+#include "rt_mesh/bake/morph_bake.h"
+#include "rt_mesh/core/mesh.h"
+#include "rt_mesh/core/regular.h"
+#include "rt_mesh/runtime/morph_eval.h"
 
 namespace {
 

@@ -50,11 +50,12 @@
 #include <string>
 #include <vector>
 
-#include "rt_mesh/mesh.h"
-#include "rt_mesh/parameterize.h"
-#include "rt_mesh/regular.h"
-#include "rt_mesh/triangulation.h"
-#include "rt_mesh/weights.h"
+#include "rt_mesh/asset/obj.h"
+#include "rt_mesh/bake/parameterize.h"
+#include "rt_mesh/core/mesh.h"
+#include "rt_mesh/core/regular.h"
+#include "rt_mesh/core/triangulation.h"
+#include "rt_mesh/core/weights.h"
 
 namespace {
 

@@ -1,5 +1,5 @@
 // Context: instance + validation + messenger + device selection.
-#include "engine/context.h"
+#include "engine/gpu/context.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <thread>
 #include <vector>
 
-#include "engine/device.h"
+#include "engine/gpu/device.h"
 
 namespace rtm::engine {
 namespace {

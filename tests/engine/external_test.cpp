@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
-#include "engine/context.h"
-#include "engine/device.h"
-#include "engine/mesh.h"
-#include "engine/renderer.h"
-#include "engine/rt_mesh_instance.h"
+#include "engine/gpu/context.h"
+#include "engine/gpu/device.h"
+#include "engine/render/mesh.h"
+#include "engine/render/renderer.h"
+#include "engine/rt/rt_mesh_instance.h"
 #include "rt_scene.h"
 #include "test_scene.h"
 

@@ -4,11 +4,11 @@
 
 #include <memory>
 
-#include "engine/context.h"
-#include "engine/device.h"
-#include "engine/mesh.h"
-#include "engine/renderer.h"
-#include "engine/target.h"
+#include "engine/gpu/context.h"
+#include "engine/gpu/device.h"
+#include "engine/render/mesh.h"
+#include "engine/render/renderer.h"
+#include "engine/render/target.h"
 #include "rt_scene.h"
 #include "test_scene.h"
 

@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <string>
 
-#include "engine/rt_mesh_instance.h"
+#include "engine/rt/rt_mesh_instance.h"
 #include "rt_scene.h"
 
 namespace rtm::engine {

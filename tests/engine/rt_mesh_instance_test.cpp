@@ -11,8 +11,10 @@
 #include <set>
 #include <thread>
 
-#include "engine/rt_mesh_instance.h"
+#include "engine/rt/rt_mesh_instance.h"
 #include "rt_scene.h"
+#include "rt_mesh/runtime/indices.h"
+#include "rt_mesh/runtime/rebuilder.h"
 
 namespace rtm::engine {
 namespace {

@@ -16,15 +16,16 @@
 
 #include <glm/glm.hpp>
 
-#include "engine/context.h"
-#include "engine/device.h"
-#include "engine/renderer.h"
-#include "engine/rt_mesh_instance.h"
-#include "engine/target.h"
-#include "rt_mesh/asset.h"
-#include "rt_mesh/bake.h"
-#include "rt_mesh/mesh.h"
-#include "rt_mesh/morph.h"
+#include "engine/gpu/context.h"
+#include "engine/gpu/device.h"
+#include "engine/render/renderer.h"
+#include "engine/rt/rt_mesh_instance.h"
+#include "engine/render/target.h"
+#include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/asset/obj.h"
+#include "rt_mesh/bake/bake.h"
+#include "rt_mesh/bake/morph_bake.h"
+#include "rt_mesh/core/mesh.h"
 #include "test_scene.h"
 
 namespace rtm::engine::test {

@@ -10,9 +10,9 @@
 
 #include <glm/glm.hpp>
 
-#include "engine/pipeline.h"
-#include "engine/renderer.h"
-#include "engine/target.h"
+#include "engine/render/pipeline.h"
+#include "engine/render/renderer.h"
+#include "engine/render/target.h"
 
 namespace rtm::engine::test {
 

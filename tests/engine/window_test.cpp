@@ -6,17 +6,17 @@
 // validation. With a display, Windowed.PresentsFrames opens a real window and
 // presents frames with validation and synchronization validation on; it is
 // skipped (not failed) where there is no display.
-#include "engine/window.h"
+#include "engine/present/window.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <string>
 
-#include "engine/device.h"
-#include "engine/mesh.h"
-#include "engine/renderer.h"
-#include "engine/target.h"
+#include "engine/gpu/device.h"
+#include "engine/render/mesh.h"
+#include "engine/render/renderer.h"
+#include "engine/render/target.h"
 #include "test_scene.h"
 
 namespace rtm::engine {

@@ -4,9 +4,9 @@
 #include <cstdint>
 #include <string_view>
 
-#include "rt_mesh/triangulation.h"
-#include "rt_mesh/triangulation_json.h"
-#include "rt_mesh/weights.h"
+#include "rt_mesh/core/triangulation.h"
+#include "rt_mesh/asset/json.h"
+#include "rt_mesh/core/weights.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "rt_mesh/asset.h"
+#include "rt_mesh/asset/gltf.h"
 
 namespace {
 

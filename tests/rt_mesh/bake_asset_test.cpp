@@ -5,8 +5,9 @@
 #include <filesystem>
 #include <string>
 
-#include "rt_mesh/asset.h"
-#include "rt_mesh/bake.h"
+#include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/bake/bake.h"
+#include "rt_mesh/runtime/verify.h"
 
 namespace {
 

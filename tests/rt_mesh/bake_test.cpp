@@ -5,8 +5,11 @@
 #include <cmath>
 #include <string>
 
-#include "rt_mesh/bake.h"
-#include "rt_mesh/charts.h"
+#include "rt_mesh/asset/obj.h"
+#include "rt_mesh/bake/bake.h"
+#include "rt_mesh/bake/charts.h"
+#include "rt_mesh/core/topology.h"
+#include "rt_mesh/runtime/verify.h"
 
 namespace {
 
@@ -46,13 +49,15 @@ TEST_P(BakeMesh, EveryChartVerifiesFromFloat32) {
   const rtm::Mesh mesh = load(GetParam());
   ASSERT_FALSE(mesh.triangles.empty());
   ASSERT_TRUE(rtm::check_manifold(mesh).ok());
-  auto b = rtm::bake_mesh(mesh, {});
+  rtm::BakeReport report;
+  auto b = rtm::bake_mesh(mesh, {}, &report);
   ASSERT_TRUE(b.ok()) << b.error().message;
   expect_baked_exactly(mesh, *b);
+  ASSERT_EQ(report.margin_over_float.size(), b->charts.size());
   double worst = 1e300;
-  for (const auto& c : b->charts) worst = std::min(worst, c.margin_over_float);
+  for (double m : report.margin_over_float) worst = std::min(worst, m);
   std::printf("%s: %zu charts, %zu splits, %zu corners, smallest margin/float32 %.3g\n", GetParam().c_str(),
-              b->charts.size(), b->splits, b->corners.size(), worst);
+              b->charts.size(), report.splits, b->corners.size(), worst);
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedData, BakeMesh,

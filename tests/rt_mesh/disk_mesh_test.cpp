@@ -7,10 +7,11 @@
 #include <cstdio>
 #include <string>
 
-#include "rt_mesh/mesh.h"
-#include "rt_mesh/parameterize.h"
-#include "rt_mesh/regular.h"
-#include "rt_mesh/weights.h"
+#include "rt_mesh/asset/obj.h"
+#include "rt_mesh/bake/parameterize.h"
+#include "rt_mesh/core/mesh.h"
+#include "rt_mesh/core/regular.h"
+#include "rt_mesh/core/weights.h"
 
 namespace {
 

@@ -19,10 +19,14 @@
 #include <unordered_map>
 #include <vector>
 
-#include "rt_mesh/asset.h"
-#include "rt_mesh/bake.h"
-#include "rt_mesh/lod.h"
-#include "rt_mesh/select.h"
+#include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/bake/bake.h"
+#include "rt_mesh/bake/lod_keys.h"
+#include "rt_mesh/bake/subdiv.h"
+#include "rt_mesh/core/predicates.h"
+#include "rt_mesh/runtime/kept.h"
+#include "rt_mesh/runtime/keys.h"
+#include "rt_mesh/runtime/rebuilder.h"
 
 namespace {
 
@@ -333,7 +337,7 @@ TEST(LodSubdiv, LoopRefinementReachesBeyondTheCage) {
   EXPECT_LT(r0->limit_check, 1e-6);
 }
 
-TEST(LodAsset, KeysRoundTripAndAreComputedWhenAbsent) {
+TEST(LodAsset, KeysRoundTripAndFallBackWhenAbsent) {
   auto scene = rtm::load_source(fs::path(RTMESH_DATA_DIR) / "blub_lowres.obj");
   ASSERT_TRUE(scene.ok());
   const rtm::Mesh mesh = rtm::welded_mesh(scene->primitives[0]);
@@ -341,13 +345,15 @@ TEST(LodAsset, KeysRoundTripAndAreComputedWhenAbsent) {
   ASSERT_TRUE(baked.ok()) << baked.error().message;
   const fs::path dir = fs::temp_directory_path() / ("rtmesh_lod_test_" + std::to_string(std::random_device{}()));
   fs::create_directories(dir);
-  // Without keys: the reader computes curvature keys.
+  // Without keys: the reader leaves them empty and the runtime falls back to
+  // protected curvature keys (what rtmesh bake stores).
   ASSERT_TRUE(rtm::write_asset(*scene, std::vector<rtm::BakedMesh>{*baked}, dir / "plain.gltf").ok());
   auto plain = rtm::load_asset(dir / "plain.gltf");
   ASSERT_TRUE(plain.ok()) << plain.error().message;
+  EXPECT_TRUE(plain->primitives[0].baked.lod_curvature.empty());
   rtm::LodKeys expected = rtm::curvature_keys(mesh);
   rtm::protect_keys(*baked, expected);
-  EXPECT_EQ(plain->primitives[0].baked.lod_curvature, expected);
+  EXPECT_EQ(rtm::primitive_keys(plain->primitives[0]), expected);
   EXPECT_TRUE(plain->primitives[0].baked.lod_roi.empty());
   // With keys: written as FLOAT accessors and read back bit for bit.
   baked->lod_curvature = rtm::curvature_keys(mesh);

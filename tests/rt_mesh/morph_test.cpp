@@ -16,9 +16,13 @@
 #include <random>
 #include <set>
 
-#include "rt_mesh/asset.h"
-#include "rt_mesh/morph.h"
-#include "rt_mesh/regular.h"
+#include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/asset/obj.h"
+#include "rt_mesh/bake/morph_bake.h"
+#include "rt_mesh/core/predicates.h"
+#include "rt_mesh/core/regular.h"
+#include "rt_mesh/runtime/morph_eval.h"
+#include "rt_mesh/runtime/verify.h"
 
 namespace {
 
@@ -66,12 +70,13 @@ TEST_P(MorphPairs, ExactEndsManifoldEverywhereNoInversion) {
   const rtm::Mesh src = compact(*a), dst = compact(*b);
   auto pairs = rtm::load_pairs(kTestData / "morph" / c.pairs);
   ASSERT_TRUE(pairs) << pairs.error().message;
-  auto morph = rtm::morph_bake(src, dst, *pairs);
+  rtm::MorphBakeReport report;
+  auto morph = rtm::morph_bake(src, dst, *pairs, {}, &report);
   ASSERT_TRUE(morph) << morph.error().message;
   const rtm::MorphMesh& m = *morph;
   EXPECT_EQ(m.charts.size(), pairs->size());
   EXPECT_EQ(m.source_vertices, src.positions.size());
-  EXPECT_GT(m.invalid_mappings + m.fade_ins, 0u) << "different vertex counts need invalid mappings or fade-ins";
+  EXPECT_GT(report.invalid_mappings + report.fade_ins, 0u) << "different vertex counts need invalid mappings or fade-ins";
 
   // t = 0: the source's triangles; t = 1: the destination's, mapped.
   EXPECT_TRUE(rtm::compare_triangles(src.triangles, rtm::morph_triangles(m, 0.0)).exact());
@@ -120,8 +125,8 @@ TEST_P(MorphPairs, ExactEndsManifoldEverywhereNoInversion) {
     EXPECT_GT(counted, 0u);
   }
   RecordProperty("union_vertices", int(m.position0.size()));
-  RecordProperty("invalid_mappings", int(m.invalid_mappings));
-  RecordProperty("fade_ins", int(m.fade_ins));
+  RecordProperty("invalid_mappings", int(report.invalid_mappings));
+  RecordProperty("fade_ins", int(report.fade_ins));
   RecordProperty("pocket_vertices_dropped", int(total_dropped));
 
   // Asset round trip: the stored float values give the same triangles.

@@ -28,9 +28,10 @@
 #include <utility>
 #include <vector>
 
-#include "rt_mesh/regular.h"
-#include "rt_mesh/triangulation.h"
-#include "rt_mesh/weights.h"
+#include "rt_mesh/core/predicates.h"
+#include "rt_mesh/core/regular.h"
+#include "rt_mesh/core/triangulation.h"
+#include "rt_mesh/core/weights.h"
 
 namespace {
 

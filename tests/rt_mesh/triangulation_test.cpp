@@ -1,8 +1,9 @@
 // Validation of planar triangulations and the exact predicates.
 #include <gtest/gtest.h>
 
-#include "rt_mesh/regular.h"
-#include "rt_mesh/triangulation.h"
+#include "rt_mesh/core/predicates.h"
+#include "rt_mesh/core/regular.h"
+#include "rt_mesh/core/triangulation.h"
 
 namespace {
 

@@ -8,9 +8,11 @@
 #    WORK_DIR/prefix (the package must be relocatable), and check that no
 #    installed CMake file names the source or build folder;
 # 2. configure and build samples/embed as its own project with
-#    -DCMAKE_PREFIX_PATH=WORK_DIR/prefix (find_package(rtmesh REQUIRED));
-# 3. run it on samples/data/spot.obj (baked in memory; validation layer on
-#    when installed), and check its output: the installed shaders were used,
+#    -DCMAKE_PREFIX_PATH=WORK_DIR/prefix (find_package(rtmesh COMPONENTS
+#    runtime engine), with Eigen's package hidden), and check that it links
+#    neither CLP nor OpenSubdiv;
+# 3. bake samples/data/spot.obj with this build's rtmesh, run the sample on
+#    the asset (validation layer on when installed), and check its output: the installed shaders were used,
 #    two LOD levels gave different triangle counts and non-empty frames, the
 #    PNG exists, has the expected size and is not trivial.
 # Prints one line per step; exits non-zero with a one-line reason.
@@ -39,13 +41,15 @@ mv "$work/stage" "$work/prefix"
 prefix=$work/prefix
 cmakedir=$(dirname "$(find "$prefix" -name rtmeshConfig.cmake -print -quit)")
 [ -f "$cmakedir/rtmeshConfig.cmake" ] || fail "no rtmeshConfig.cmake under $prefix"
-for f in rtmeshConfigVersion.cmake rtmeshTargets.cmake; do
+for f in rtmeshConfigVersion.cmake rtmesh-core-targets.cmake rtmesh-runtime-targets.cmake rtmesh-engine-targets.cmake; do
   [ -f "$cmakedir/$f" ] || fail "$cmakedir/$f missing"
 done
-for f in include/rt_mesh/asset.h include/engine/context.h share/rtmesh/shaders/mesh.vert.spv share/rtmesh/shaders/mesh.frag.spv; do
+for f in include/rt_mesh/asset/gltf.h include/rt_mesh/runtime/rebuilder.h include/engine/gpu/context.h share/rtmesh/shaders/mesh.vert.spv share/rtmesh/shaders/mesh.frag.spv; do
   [ -s "$prefix/$f" ] || fail "$prefix/$f missing"
 done
-ls "$prefix"/lib*/librt_mesh.a "$prefix"/lib*/librtmesh_engine.a >/dev/null 2>&1 || fail "static libraries missing under $prefix"
+for lib in core weights asset runtime bake engine; do
+  ls "$prefix"/lib*/librtmesh_$lib.a >/dev/null 2>&1 || fail "librtmesh_$lib.a missing under $prefix"
+done
 if grep -l -e "$src" -e "$build" "$cmakedir"/*.cmake >/dev/null 2>&1; then
   fail "installed CMake files name the source or build folder: $(grep -l -e "$src" -e "$build" "$cmakedir"/*.cmake | tr '\n' ' ')"
 fi
@@ -54,17 +58,30 @@ step "installed to $work/stage and moved to $prefix ($(find "$prefix" -type f | 
 # ---- 2. the sample as a separate project
 gen=()
 command -v ninja >/dev/null 2>&1 && gen=(-G Ninja)
-cmake -S "$src/samples/embed" -B "$work/build" "${gen[@]}" -DCMAKE_PREFIX_PATH="$prefix" "$@" >>"$log" 2>&1 ||
+cmake -S "$src/samples/embed" -B "$work/build" "${gen[@]}" -DCMAKE_PREFIX_PATH="$prefix" \
+  -DCMAKE_DISABLE_FIND_PACKAGE_Eigen3=ON "$@" >>"$log" 2>&1 ||
   { tail -15 "$log" >&2; fail "configuring samples/embed against $prefix failed (log: $log)"; }
 grep -q "embed: rtmesh .* from $cmakedir" "$log" || fail "find_package(rtmesh) did not use $cmakedir (log: $log)"
 cmake --build "$work/build" --parallel 1 >>"$log" 2>&1 ||
   { grep -m3 -E "error|undefined reference" "$log" >&2 || tail -5 "$log" >&2; fail "building samples/embed failed (log: $log)"; }
 exe=$work/build/embed
 [ -x "$exe" ] || fail "$exe was not built"
-step "built samples/embed standalone with find_package(rtmesh) from $cmakedir"
+# What the host links: the runtime, asset, core and engine archives, and none
+# of the bake's libraries.
+link=$(cd "$work/build" && ninja -t commands embed 2>/dev/null | tail -1 || true)
+[ -z "$link" ] && link=$(grep -rh "embed" "$work/build"/CMakeFiles/embed.dir/link.txt 2>/dev/null || true)
+for bad in libClp libCoinUtils libosdCPU librtmesh_bake librtmesh_weights; do
+  case "$link" in *"$bad"*) fail "embed links $bad: $link" ;; esac
+done
+for good in librtmesh_runtime librtmesh_asset librtmesh_core librtmesh_engine; do
+  case "$link" in *"$good"*) ;; *) fail "embed does not link $good: $link" ;; esac
+done
+if ldd "$exe" | grep -E -q 'libClp|libCoinUtils|libosdCPU'; then fail "embed depends on $(ldd "$exe" | grep -E -o 'lib(Clp|CoinUtils|osdCPU)[^ ]*' | tr '\n' ' ')"; fi
+step "built samples/embed standalone with find_package(rtmesh COMPONENTS runtime engine) from $cmakedir (no Eigen package; links no CLP, OpenSubdiv, bake or weights)"
 
 # ---- 3. run it
-args=("$src/samples/data/spot.obj" -o "$work/embed.png" --levels 0.4,1 --frames 3 --size 256)
+"$build/bin/rtmesh" bake "$src/samples/data/spot.obj" -o "$work/spot.gltf" >>"$log" 2>&1 || fail "rtmesh bake spot.obj failed (log: $log)"
+args=("$work/spot.gltf" -o "$work/embed.png" --levels 0.4,1 --frames 3 --size 256)
 for d in /usr/share/vulkan/explicit_layer.d /etc/vulkan/explicit_layer.d /usr/local/share/vulkan/explicit_layer.d; do
   if ls "$d"/*khronos_validation*.json >/dev/null 2>&1; then args+=(--validation); break; fi
 done

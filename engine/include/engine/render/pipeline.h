@@ -1,0 +1,78 @@
+// engine/pipeline.h — the mesh graphics pipeline built from the SPIR-V that the
+// build compiles from shaders/mesh.vert and shaders/mesh.frag.
+//
+// Vertex inputs match mesh.vert (one interleaved binding, MeshVertex); push
+// constants match its Push block (MeshPushConstants). Depth test on, back-face
+// culling off (the rebuilt index lists carry no orientation guarantee across
+// charts; mesh.frag flips the normal on back faces).
+#pragma once
+
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "engine/gpu/device.h"
+#include "engine/gpu/handle.h"
+#include "rt_mesh/core/result.h"
+
+namespace rtm::engine {
+
+/// One vertex as mesh.vert reads it (locations 0..4).
+struct MeshVertex {
+  glm::vec3 position{0.0f};       // location 0: source position (t = 0)
+  glm::vec3 target{0.0f};         // location 1: morph target position (t = 1)
+  glm::vec3 normal{0.0f, 0.0f, 1.0f};         // location 2
+  glm::vec3 target_normal{0.0f, 0.0f, 1.0f};  // location 3
+  uint32_t chart = 0;             // location 4: chart id (uint)
+};
+static_assert(sizeof(MeshVertex) == 13 * 4, "MeshVertex must be tightly packed");
+
+/// mesh.vert / mesh.frag push constant block.
+struct MeshPushConstants {
+  glm::mat4 view_proj{1.0f};
+  glm::vec4 light_dir_t{0.0f, 0.0f, -1.0f, 0.0f};  // xyz: direction the light travels, w: morph t
+  glm::vec4 params{0.0f};  // x: 1 = chart colors, y: 1 = wireframe overlay color
+  glm::vec4 back_color{0.0f};  // a > 0.5: back faces drawn in flat rgb (crack probe)
+};
+static_assert(sizeof(MeshPushConstants) == 112, "push block is 112 bytes in GLSL std430");
+
+struct MeshPipelineCreateInfo {
+  /// Folder holding mesh.vert.spv and mesh.frag.spv; empty = the build's
+  /// shader folder (default_shader_dir()).
+  std::string shader_dir;
+  VkRenderPass render_pass = VK_NULL_HANDLE;  // from create_offscreen_render_pass
+  /// VK_POLYGON_MODE_LINE with a small depth bias toward the viewer, for an
+  /// overlay drawn over the filled mesh. Requires fillModeNonSolid.
+  bool wireframe = false;
+};
+
+class Pipeline {
+ public:
+  VkPipeline vk() const { return pipeline_.get(); }
+  VkPipelineLayout layout() const { return layout_.get(); }
+  explicit operator bool() const { return static_cast<bool>(pipeline_); }
+
+ private:
+  friend Result<Pipeline> create_mesh_pipeline(Device&, const MeshPipelineCreateInfo&);
+  Unique<VkPipelineLayout> layout_;
+  Unique<VkPipeline> pipeline_;
+};
+
+/// Fails with the file name when a SPIR-V file is missing, empty or malformed,
+/// or with the VkResult when creation fails; fails when wireframe is asked for
+/// on a device without fillModeNonSolid.
+Result<Pipeline> create_mesh_pipeline(Device& device, const MeshPipelineCreateInfo& info);
+
+/// Reads a SPIR-V binary (size a multiple of 4, magic 0x07230203).
+Result<std::vector<uint32_t>> load_spirv(const std::string& path);
+
+/// Where the SPIR-V is looked for when no folder is given: $RTMESH_SHADER_DIR
+/// if set, else ${CMAKE_BINARY_DIR}/shaders of the build that compiled the
+/// engine if it still holds them, else the install prefix's share/rtmesh/shaders.
+std::string default_shader_dir();
+
+}  // namespace rtm::engine

@@ -1,0 +1,209 @@
+// engine/rt_mesh_instance.h — an RT mesh on the GPU: static vertices and
+// connectivity that a worker thread rebuilds for the newest Selection,
+// double-buffered (DESIGN.md "Runtime and threading"; paper §IV: the regular
+// triangulation of the kept weighted uv points, rebuilt on the fly).
+//
+// Buffers. One static vertex buffer (MeshVertex: position, morph target,
+// normal, target normal, chart id) and two host-visible index buffers, the
+// slots. The render thread draws the *front* slot. The worker writes only a
+// *free* slot: one that is neither shown, nor published and waiting, nor read
+// by a frame still in flight. Protocol:
+//   worker:  take the newest request (mutex, a few instructions)
+//            -> kept set + rtm::ChartRebuilder::rebuild (CGAL; no lock held;
+//               only charts whose kept set changed are recomputed)
+//            -> wait for a free slot (mutex + condition variable)
+//            -> write the indices into its mapped memory, flush
+//            -> publish: published_.store(slot, release)
+//   render thread, at a frame boundary (update()):
+//            published_.exchange(-1, acquire) -> that slot becomes the front;
+//            the old front is retired with the ticket of the last frame that
+//            may read it (Device::frame_number()) and becomes free once
+//            Device::is_complete(ticket) — the same fences that the per-frame
+//            deletion lists wait for.
+// Requests coalesce: post() overwrites a request the worker has not taken
+// yet (newest wins). Lavapipe memory is host memory, so the worker writes the
+// mapped index buffer directly: no staging copy, no transfer queue; on
+// non-coherent memory it flushes before publishing.
+//
+// Morph: positions are drawn at the morph t of the *shown* connectivity (each
+// slot carries the Selection it was built for), never at a newer t, so no
+// triangle folds (DESIGN.md "Morphing").
+//
+// Threads (bgfx style; each function names who may call it):
+//   any thread     post(), latest_request(), stats()
+//   render thread  the thread that runs the Device's frames: update(),
+//                  shown(), draw_view(), wait_shown(), draw_instance()
+//   owner          create() and destruction, with no other call in progress;
+//                  destruction joins the worker and retires every buffer.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <span>
+#include <thread>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "engine/gpu/buffer.h"
+#include "engine/gpu/device.h"
+#include "engine/render/pipeline.h"
+#include "engine/render/renderer.h"
+#include "rt_mesh/asset/scene.h"
+#include "rt_mesh/core/result.h"
+#include "rt_mesh/runtime/rebuilder.h"
+#include "rt_mesh/runtime/selection.h"
+
+namespace rtm::engine {
+
+/// The static vertices of a primitive (rtm::vertex_data) as the mesh
+/// pipeline reads them. Any thread.
+std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive);
+
+struct RtMeshInstanceCreateInfo {
+  /// Built and shown before create() returns.
+  Selection initial{};
+};
+
+/// The connectivity the render thread draws now.
+struct ShownConnectivity {
+  Selection selection{};
+  std::uint64_t request = 0;  ///< the post() id it answers
+  std::uint32_t index_count = 0;
+  VkBuffer indices = VK_NULL_HANDLE;
+  /// The index list as the worker wrote it (the slot's host-visible memory
+  /// the GPU reads): for CPU-side use of the shown connectivity (picking,
+  /// collision, checks). Stable until the next update() of the render thread.
+  std::span<const std::uint32_t> host_indices;
+};
+
+struct RebuildStats {
+  std::uint64_t rebuilds = 0;        ///< requests the worker rebuilt (coalesced ones not counted)
+  std::uint64_t charts_rebuilt = 0;  ///< charts recomputed over all rebuilds
+  std::size_t last_charts_rebuilt = 0;
+  double last_seconds = 0;           ///< kept set + rebuild + write, last request
+  double total_seconds = 0;
+  std::uint64_t swaps = 0;           ///< publishes the render thread swapped in
+};
+
+class RtMeshInstance {
+ public:
+  /// Uploads the static vertices, allocates both index slots
+  /// (index_capacity), starts the worker and waits until the initial
+  /// selection is built and shown. Owner thread; the Device must be outside a
+  /// frame and outlive the instance. The primitive is moved in.
+  static Result<std::unique_ptr<RtMeshInstance>> create(Device& device, AssetPrimitive primitive,
+                                                        const RtMeshInstanceCreateInfo& info = {});
+  /// Stops and joins the worker (it wakes from any wait), then retires every
+  /// buffer through the Device. Owner thread, no other call in progress.
+  ~RtMeshInstance();
+  RtMeshInstance(const RtMeshInstance&) = delete;
+  RtMeshInstance& operator=(const RtMeshInstance&) = delete;
+
+  /// Asks for connectivity for `selection`; replaces a request the worker has
+  /// not started. Returns its id (increasing from 1). Any thread.
+  std::uint64_t post(const Selection& selection);
+  /// The id of the newest post(). Any thread.
+  std::uint64_t latest_request() const;
+
+  /// Frame boundary: frees retired slots whose last frame has completed and
+  /// swaps in a published slot. Returns whether the shown connectivity
+  /// changed, or the worker's error (re-raised here, Filament style).
+  /// Render thread, outside a Device frame.
+  Result<bool> update();
+  /// The shown connectivity (valid until the next update()). Render thread.
+  const ShownConnectivity& shown() const { return shown_; }
+  /// Vertex and front index buffer for Renderer::draw. Render thread.
+  /// morph_t is the shown selection's t. Render thread.
+  MeshDraw draw_view() const {
+    return {vertices_.vk(), shown_.indices, shown_.index_count, shown_.selection.morph_t};
+  }
+  /// Blocks until a buffer answering `request` or a newer one is shown,
+  /// waiting for frames in flight where a slot is still retiring. Fails on
+  /// the worker's error or after `timeout`. Render thread, outside a frame.
+  Status wait_shown(std::uint64_t request, std::chrono::milliseconds timeout = std::chrono::seconds(120));
+
+  /// Any thread.
+  RebuildStats stats() const;
+
+  // Static data (any thread).
+  const AssetPrimitive& primitive() const { return primitive_; }
+  std::span<const float> keys() const { return keys_; }
+  std::uint32_t vertex_count() const { return vertex_count_; }
+  std::size_t index_capacity() const { return capacity_; }
+  /// Bounding sphere of the vertices the charts hold.
+  glm::vec3 center() const { return center_; }
+  float radius() const { return radius_; }
+  VkBuffer vertex_buffer() const { return vertices_.vk(); }
+
+ private:
+  struct Slot {
+    Buffer buffer;
+    // Written by the worker while it owns the slot; read by the render
+    // thread after acquiring the publish.
+    std::uint32_t count = 0;
+    Selection selection{};
+    std::uint64_t request = 0;
+  };
+  struct Request {
+    Selection selection;
+    std::uint64_t id = 0;
+  };
+  static constexpr int kSlots = 2;
+
+  RtMeshInstance(Device& device, AssetPrimitive primitive);
+  void run();  // the worker
+  void stop_worker();
+
+  Device& device_;
+  const AssetPrimitive primitive_;
+  const LodKeys keys_;
+  std::uint32_t vertex_count_ = 0;
+  std::size_t capacity_ = 0;
+  glm::vec3 center_{0.0f};
+  float radius_ = 1.0f;
+  Buffer vertices_;
+  std::array<Slot, kSlots> slots_;
+
+  // Render thread only.
+  int front_ = -1;
+  struct Retiring {
+    int slot;
+    FrameTicket last_frame;
+  };
+  std::vector<Retiring> retiring_;
+  ShownConnectivity shown_;
+
+  // Shared. published_: the slot the worker published and the render thread
+  // has not taken (-1: none); release store / acquire exchange.
+  std::atomic<int> published_{-1};
+  mutable std::mutex mutex_;  // guards everything below; never held while CGAL runs
+  std::condition_variable cv_;
+  std::optional<Request> pending_;
+  std::vector<int> free_;
+  std::uint64_t next_request_ = 0;
+  bool stop_ = false;
+  std::optional<Error> error_;
+  RebuildStats stats_;
+
+  std::thread worker_;  // last: started after everything above exists
+};
+
+/// One frame of RT meshes: update() of each at the frame boundary, then one
+/// frame drawing each one's shown connectivity at its shown selection's
+/// morph t. Render thread, outside a frame.
+Result<DrawResult> draw_instances(Renderer& renderer, OffscreenTarget& target,
+                                  std::span<RtMeshInstance* const> instances, const DrawParams& params);
+inline Result<DrawResult> draw_instance(Renderer& renderer, OffscreenTarget& target, RtMeshInstance& instance,
+                                        const DrawParams& params) {
+  RtMeshInstance* one = &instance;
+  return draw_instances(renderer, target, std::span<RtMeshInstance* const>(&one, 1), params);
+}
+
+}  // namespace rtm::engine

@@ -1,0 +1,46 @@
+// PNG output and input through stb_image_write / stb_image; the one translation unit with their implementations.
+#include "engine/render/target.h"
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wsign-compare"
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+#pragma GCC diagnostic ignored "-Wconversion"
+#pragma GCC diagnostic ignored "-Wpedantic"
+#endif
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include <stb/stb_image_write.h>
+#define STBI_ONLY_PNG
+#define STB_IMAGE_IMPLEMENTATION
+#include <stb/stb_image.h>
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+
+namespace rtm::engine {
+
+Status write_png(const CpuImage& image, const std::string& path) {
+  if (image.width == 0 || image.height == 0 ||
+      image.rgba.size() != static_cast<std::size_t>(image.width) * image.height * 4)
+    return make_error("write_png: empty image or pixel count does not match width x height");
+  const int stride = static_cast<int>(image.width * 4);
+  if (!stbi_write_png(path.c_str(), static_cast<int>(image.width), static_cast<int>(image.height), 4,
+                      image.rgba.data(), stride))
+    return make_error("write_png: cannot write " + path);
+  return {};
+}
+
+Result<CpuImage> read_png(const std::string& path) {
+  int w = 0, h = 0, n = 0;
+  stbi_uc* data = stbi_load(path.c_str(), &w, &h, &n, 4);
+  if (!data) return make_error("read_png: " + path + ": " + (stbi_failure_reason() ? stbi_failure_reason() : "cannot read"));
+  CpuImage img;
+  img.width = static_cast<uint32_t>(w);
+  img.height = static_cast<uint32_t>(h);
+  img.rgba.assign(data, data + static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
+  stbi_image_free(data);
+  return img;
+}
+
+}  // namespace rtm::engine

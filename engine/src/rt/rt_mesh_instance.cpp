@@ -1,0 +1,251 @@
+// RtMeshInstance: static vertices, a worker that rebuilds connectivity for the
+// newest Selection, two index slots swapped at frame boundaries.
+#include "engine/rt/rt_mesh_instance.h"
+
+#include "rt_mesh/runtime/indices.h"
+#include "rt_mesh/runtime/keys.h"
+#include "rt_mesh/runtime/vertex_data.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace rtm::engine {
+
+namespace {
+
+glm::vec3 fv(const Vec3& p) { return glm::vec3(glm::dvec3(p.x, p.y, p.z)); }
+
+}  // namespace
+
+std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive) {
+  const VertexData d = vertex_data(primitive);
+  std::vector<MeshVertex> out(d.position.size());
+  for (std::size_t v = 0; v < out.size(); ++v) {
+    MeshVertex& mv = out[v];
+    mv.position = fv(d.position[v]);
+    mv.target = fv(d.target[v]);
+    mv.normal = fv(d.normal[v]);
+    mv.target_normal = fv(d.target_normal[v]);
+    mv.chart = d.chart[v];
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- instance
+
+RtMeshInstance::RtMeshInstance(Device& device, AssetPrimitive primitive)
+    : device_(device), primitive_(std::move(primitive)), keys_(primitive_keys(primitive_)) {}
+
+Result<std::unique_ptr<RtMeshInstance>> RtMeshInstance::create(Device& device, AssetPrimitive primitive,
+                                                               const RtMeshInstanceCreateInfo& info) {
+  if (device.in_frame()) return make_error("RtMeshInstance::create: a Device frame is open");
+  if (primitive.baked.charts.empty()) return make_error("RtMeshInstance::create: the primitive has no charts");
+  const std::size_t n = primitive.source.mesh.positions.size();
+  if (n == 0 || n > UINT32_MAX) return make_error("RtMeshInstance::create: vertex count out of range");
+  for (std::size_t c = 0; c < primitive.baked.charts.size(); ++c)
+    for (std::uint32_t v : primitive.baked.charts[c].vertices)
+      if (v >= n)
+        return make_error("RtMeshInstance::create: chart " + std::to_string(c) + ": vertex " + std::to_string(v) +
+                          " out of range (" + std::to_string(n) + " vertices)");
+
+  std::unique_ptr<RtMeshInstance> inst(new RtMeshInstance(device, std::move(primitive)));
+  const AssetPrimitive& p = inst->primitive_;
+  inst->vertex_count_ = static_cast<std::uint32_t>(n);
+  const std::vector<MeshVertex> vertices = rt_mesh_vertices(p);
+
+  // Bounding sphere (box center; enough to fit a camera) of the chart vertices.
+  glm::vec3 lo(INFINITY), hi(-INFINITY);
+  for (const BakedChart& c : p.baked.charts)
+    for (std::uint32_t v : c.vertices) lo = glm::min(lo, vertices[v].position), hi = glm::max(hi, vertices[v].position);
+  inst->center_ = (lo + hi) * 0.5f;
+  float r = 0.0f;
+  for (const BakedChart& c : p.baked.charts)
+    for (std::uint32_t v : c.vertices) r = std::max(r, glm::length(vertices[v].position - inst->center_));
+  inst->radius_ = r > 0 ? r : 1.0f;
+
+  auto vb = device.create_buffer({vertices.size() * sizeof(MeshVertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                  MemoryUsage::upload, vertices.data()});
+  if (!vb) return vb.error();
+  inst->vertices_ = std::move(vb).value();
+  inst->capacity_ = rtm::index_capacity(p);
+  for (int s = 0; s < kSlots; ++s) {
+    auto ib = device.create_buffer(
+        {inst->capacity_ * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryUsage::upload, nullptr});
+    if (!ib) return ib.error();
+    if (!ib->mapped()) return make_error("RtMeshInstance::create: index buffer memory is not host-visible");
+    inst->slots_[s].buffer = std::move(ib).value();
+    inst->free_.push_back(kSlots - 1 - s);  // slot 0 is taken first
+  }
+  inst->worker_ = std::thread([raw = inst.get()] { raw->run(); });
+  const std::uint64_t first = inst->post(info.initial);
+  if (Status s = inst->wait_shown(first); !s) return s.error();  // the destructor joins the worker
+  return inst;
+}
+
+RtMeshInstance::~RtMeshInstance() { stop_worker(); }
+
+void RtMeshInstance::stop_worker() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  if (worker_.joinable()) worker_.join();
+  // Slots and the vertex buffer retire through the Device in their
+  // destructors: frames in flight keep them until their fences signal.
+}
+
+std::uint64_t RtMeshInstance::post(const Selection& selection) {
+  std::uint64_t id;
+  {
+    std::lock_guard lock(mutex_);
+    id = ++next_request_;
+    pending_ = Request{selection, id};  // newest wins
+  }
+  cv_.notify_all();
+  return id;
+}
+
+std::uint64_t RtMeshInstance::latest_request() const {
+  std::lock_guard lock(mutex_);
+  return next_request_;
+}
+
+RebuildStats RtMeshInstance::stats() const {
+  std::lock_guard lock(mutex_);
+  return stats_;
+}
+
+void RtMeshInstance::run() {
+  try {
+    PrimitiveRebuilder rebuilder(primitive_, keys_);
+    for (;;) {
+      Request req;
+      {
+        std::unique_lock lock(mutex_);
+        cv_.wait(lock, [&] { return stop_ || pending_.has_value(); });
+        if (stop_) return;
+        req = *pending_;
+        pending_.reset();
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      rebuilder.rebuild(req.selection);  // CGAL runs here, with no lock held
+      const std::size_t charts_rebuilt = rebuilder.last_rebuilt_charts();
+      int slot;
+      {
+        std::unique_lock lock(mutex_);
+        cv_.wait(lock, [&] { return stop_ || !free_.empty(); });
+        if (stop_) return;
+        slot = free_.back();
+        free_.pop_back();
+      }
+      // The slot is ours: not shown, not published, no frame in flight reads it.
+      Slot& s = slots_[static_cast<std::size_t>(slot)];
+      const std::size_t count = rebuilder.index_count();
+      if (count > capacity_)  // impossible by index_capacity's bound; a programmer error if it happens
+        throw std::runtime_error("rebuild produced " + std::to_string(count) + " indices, capacity " +
+                                 std::to_string(capacity_));
+      std::span<std::uint32_t> dst(static_cast<std::uint32_t*>(s.buffer.mapped()), capacity_);
+      s.count = static_cast<std::uint32_t>(rebuilder.write_indices(dst));
+      s.buffer.flush();
+      s.selection = req.selection;
+      s.request = req.id;
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      {
+        std::lock_guard lock(mutex_);
+        stats_.rebuilds++;
+        stats_.last_charts_rebuilt = charts_rebuilt;
+        stats_.charts_rebuilt += charts_rebuilt;
+        stats_.last_seconds = seconds;
+        stats_.total_seconds += seconds;
+        // The release half publishes the slot's contents to update()'s acquire.
+        const int prev = published_.exchange(slot, std::memory_order_acq_rel);
+        if (prev >= 0) free_.push_back(prev);  // published but never taken: never drawn
+      }
+      cv_.notify_all();
+    }
+  } catch (const std::exception& e) {
+    {
+      std::lock_guard lock(mutex_);
+      error_ = make_error(std::string("rt mesh rebuild: ") + e.what());
+    }
+    cv_.notify_all();
+  }
+}
+
+Result<bool> RtMeshInstance::update() {
+  if (device_.in_frame()) return make_error("RtMeshInstance::update: call it between frames");
+  {
+    std::lock_guard lock(mutex_);
+    if (error_) return *error_;
+  }
+  // Retired slots whose last reader has completed become free for the worker.
+  bool freed = false;
+  for (std::size_t i = 0; i < retiring_.size();) {
+    if (device_.is_complete(retiring_[i].last_frame)) {
+      {
+        std::lock_guard lock(mutex_);
+        free_.push_back(retiring_[i].slot);
+      }
+      retiring_.erase(retiring_.begin() + static_cast<std::ptrdiff_t>(i));
+      freed = true;
+    } else {
+      ++i;
+    }
+  }
+  if (freed) cv_.notify_all();
+
+  const int s = published_.exchange(-1, std::memory_order_acquire);
+  if (s < 0) return false;
+  if (front_ >= 0) retiring_.push_back({front_, device_.frame_number()});  // frames up to now may read it
+  front_ = s;
+  const Slot& slot = slots_[static_cast<std::size_t>(s)];
+  shown_.selection = slot.selection;
+  shown_.request = slot.request;
+  shown_.index_count = slot.count;
+  shown_.indices = slot.buffer.vk();
+  shown_.host_indices = {static_cast<const std::uint32_t*>(slot.buffer.mapped()), slot.count};
+  {
+    std::lock_guard lock(mutex_);
+    stats_.swaps++;
+  }
+  return true;
+}
+
+Status RtMeshInstance::wait_shown(std::uint64_t request, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    auto u = update();
+    if (!u) return u.error();
+    if (shown_.request >= request) return {};
+    // A retiring slot may be the one the worker waits for: finish its frames.
+    if (!retiring_.empty()) {
+      for (const Retiring& r : retiring_)
+        if (Status st = device_.wait(r.last_frame); !st) return st;
+      continue;
+    }
+    std::unique_lock lock(mutex_);
+    if (!cv_.wait_until(lock, deadline, [&] {
+          return published_.load(std::memory_order_relaxed) >= 0 || error_.has_value() || stop_;
+        }))
+      return make_error("RtMeshInstance::wait_shown: request " + std::to_string(request) + " not shown after " +
+                        std::to_string(timeout.count()) + " ms");
+    if (stop_) return make_error("RtMeshInstance::wait_shown: the instance is stopping");
+  }
+}
+
+Result<DrawResult> draw_instances(Renderer& renderer, OffscreenTarget& target,
+                                  std::span<RtMeshInstance* const> instances, const DrawParams& params) {
+  std::vector<MeshDraw> draws;
+  for (RtMeshInstance* inst : instances) {
+    auto u = inst->update();
+    if (!u) return u.error();
+    draws.push_back(inst->draw_view());
+  }
+  return renderer.draw(target, draws, params);
+}
+
+}  // namespace rtm::engine

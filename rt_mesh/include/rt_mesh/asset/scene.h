@@ -1,0 +1,64 @@
+// rt_mesh/asset/scene.h — what the I/O reads and writes: the input's
+// triangle primitives (attribute vertices as stored, plus the weld to
+// topological vertices) and a loaded asset (each primitive with its baked
+// charts and, for a morph asset, its morph).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "rt_mesh/asset/baked.h"
+#include "rt_mesh/asset/morph.h"
+#include "rt_mesh/core/mesh.h"
+
+namespace rtm {
+
+/// One triangle primitive of the input, in its own attribute-vertex ids.
+struct SourcePrimitive {
+  std::string name;  ///< "mesh 0 (Truck) primitive 1", or the OBJ file name
+  Mesh mesh;         ///< positions and triangles as in the file (attribute vertices)
+  /// Per attribute vertex: its topological representative — the smallest
+  /// attribute vertex id with exactly the same position (glTF splits
+  /// vertices at uv seams; topology welds them).
+  std::vector<std::uint32_t> weld;
+  int gltf_mesh = -1, gltf_primitive = -1;  ///< -1 for OBJ input
+};
+
+struct SourceScene {
+  std::filesystem::path path;
+  std::vector<SourcePrimitive> primitives;
+  std::vector<std::string> notes;  ///< e.g. "mesh 2 primitive 0: mode LINES skipped"
+  std::shared_ptr<void> document;  ///< the parsed glTF document (opaque), null for OBJ
+};
+
+struct AssetPrimitive {
+  SourcePrimitive source;  ///< positions and full-detail indices as stored
+  BakedMesh baked;         ///< charts, corners (in attribute vertex ids)
+  /// Morph assets (`rtmesh morph-bake`): the morph over the primitive's
+  /// vertices (the union of source and destination vertices); `baked` is its
+  /// t = 0 end. Null for an ordinary asset.
+  std::shared_ptr<const MorphMesh> morph;
+};
+
+struct Asset {
+  std::filesystem::path path;
+  std::vector<AssetPrimitive> primitives;
+};
+
+/// Per position: the smallest index with bit-identical coordinates (+0 and
+/// -0 are the same). O(V) expected (hashing).
+std::vector<std::uint32_t> compute_weld(std::span<const Vec3> positions);
+
+/// The primitive's mesh with every triangle in welded ids: the input of the
+/// bake (topological vertices only; the others are left unreferenced). O(F).
+Mesh welded_mesh(const SourcePrimitive& primitive);
+
+/// The identity weld: every vertex its own representative (meshes whose
+/// vertices are distinct on purpose: repaired splits, morph unions). O(V).
+void weld_identity(SourcePrimitive& primitive);
+
+}  // namespace rtm

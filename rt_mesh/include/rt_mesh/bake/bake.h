@@ -1,0 +1,55 @@
+// rt_mesh/bake/bake.h — the offline bake of one mesh (paper §IV): charts ->
+// parameterization per chart -> weights per chart -> verification.
+//
+// Every chart is stored as float32 uv and weights, and is verified from
+// exactly those values (docs/DESIGN.md "Verification is mandatory"): a chart
+// whose stored values do not rebuild its triangles is re-solved by LP on the
+// rounded uv, then split; the bake fails if a chart still does not verify.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+#include "rt_mesh/asset/baked.h"
+#include "rt_mesh/bake/charts.h"
+#include "rt_mesh/bake/parameterize.h"
+#include "rt_mesh/core/mesh.h"
+#include "rt_mesh/core/result.h"
+#include "rt_mesh/core/weights.h"
+
+namespace rtm {
+
+struct BakeOptions {
+  ChartOptions charts;
+  EdgeWeighting parameterization = EdgeWeighting::uniform;
+  WeightMethod weights = WeightMethod::automatic;  ///< lift, lp, or lift then LP
+  LpObjective objective = LpObjective::paper;
+  /// A chart whose smallest uv triangle area over the disk's area falls
+  /// below this is split (docs/DESIGN.md: float32 fails below about 1e-8).
+  double crowding_limit = 1e-9;
+  /// Called with the fraction of charts done, from the calling thread.
+  std::function<void(double)> progress;
+};
+
+struct BakeTimings {
+  double charts = 0, parameterization = 0, weights = 0, verification = 0;
+};
+
+/// What the bake measured (not part of the asset).
+struct BakeReport {
+  BakeTimings timings;
+  std::size_t splits = 0;  ///< charts split for crowding or failed verification
+  /// Per chart: smallest edge margin over float32 resolution (> 1: no
+  /// half-ulp change of a stored value can flip an edge).
+  std::vector<double> margin_over_float;
+};
+
+/// Bakes a mesh that passes check_manifold(mesh, true): edge-manifold and
+/// consistently oriented; pinched vertices become chart corners. Errors name
+/// the chart or face. The result has no LOD keys (bake_primitive() adds
+/// them). O(F log F) charting plus one Tutte solve and one weights solve
+/// (milliseconds to a second) per chart of about 1k vertices.
+Result<BakedMesh> bake_mesh(const Mesh& mesh, const BakeOptions& options, BakeReport* report = nullptr);
+
+}  // namespace rtm

@@ -1,0 +1,78 @@
+// rt_mesh/bake/morph_bake.h — the bake of a morph between meshes of different
+// connectivity (paper §V.A, docs/DESIGN.md "Morphing"). The data it makes is
+// asset/morph.h; its evaluation at t is runtime/morph_eval.h.
+//
+// The bake cuts both meshes into the same chart graph (region growing from
+// control-point pairs), parameterizes each pair of corresponding charts onto
+// the unit disk with the corners at the same angles on both sides, computes
+// regular-triangulation weights on each side, and maps every vertex to a
+// partner on the other side: corners to corners, boundary curves by
+// arc-length fraction, interior vertices to the nearest vertex in the common
+// parameter domain. A partner that several vertices map to keeps only its
+// nearest one ("valid"); the others are invalid mappings whose weight goes to
+// a negative value, and destination vertices that nobody maps to fade in the
+// same way, mirrored. The union of both vertex sets is what the runtime
+// triangulates: at t, every vertex whose interpolated decision weight (w_min
+// over its charts) reaches the threshold is inserted into its charts' regular
+// triangulations at its interpolated uv and weight. At t = 0 this is exactly
+// the source's triangulation, at t = 1 exactly the destination's.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "rt_mesh/asset/json.h"
+#include "rt_mesh/asset/morph.h"
+#include "rt_mesh/bake/parameterize.h"
+#include "rt_mesh/core/mesh.h"
+#include "rt_mesh/core/result.h"
+#include "rt_mesh/core/triangulation.h"
+
+namespace rtm {
+
+/// Pairs for meshes in the same pose: the extreme vertex of each mesh along
+/// `count` spread directions (octahedron for <= 6, cube corners for <= 8,
+/// icosahedron up to 12) in its bounding box scaled to a cube. `attempt` > 0
+/// turns the directions by a pseudo-random rotation, the same for both meshes:
+/// `morph-bake --auto-pairs` tries attempts until the chart graphs match.
+std::vector<MorphPair> spread_pairs(const Mesh& source, const Mesh& destination, std::size_t count,
+                                    std::uint32_t attempt = 0);
+
+struct MorphOptions {
+  /// Weight an invalid mapping (and a fading-in vertex at the other end)
+  /// goes to, in units of its chart's weight range below the chart's
+  /// smallest weight (the paper's user-defined negative value). < threshold.
+  float negative_weight = -1.0f;
+  /// A vertex is inserted at t iff its interpolated w_min >= threshold (same
+  /// units; valid vertices stay >= 0 at every t). In (negative_weight, 0].
+  float threshold = 0.0f;
+  /// Mass-spring relaxation of the control points, giving a rigid motion
+  /// plus uniform scale that is applied to the destination's positions.
+  bool align = true;
+  EdgeWeighting parameterization = EdgeWeighting::uniform;
+};
+
+/// What the morph bake measured (not part of the asset).
+struct MorphBakeReport {
+  std::size_t invalid_mappings = 0;  ///< source vertices that leave (paper §V.A.3)
+  std::size_t fade_ins = 0;          ///< destination vertices nobody maps to
+  double relaxation_residual = 0;    ///< RMS control-point distance after alignment
+};
+
+/// Bakes a morph between two edge-manifold, consistently oriented meshes of
+/// equal genus and boundary count. `pairs` seed the charts (chart i grows from
+/// pair i on both meshes). Errors say which chart or curve differs between
+/// the two chart graphs, or which chart does not verify.
+Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::span<const MorphPair> pairs,
+                             const MorphOptions& options = {}, MorphBakeReport* report = nullptr);
+
+/// 2D morph (paper Figure 1): two triangulations of the unit disk (every
+/// boundary point on the unit circle) morphed as one chart. The boundary
+/// curve is split at three corners: the boundary points nearest to the
+/// angles 0, 2pi/3, 4pi/3 on each side. Weights are computed by regularize().
+Result<MorphMesh> morph_bake_2d(const Triangulation2& source, const Triangulation2& destination,
+                                const MorphOptions& options = {}, MorphBakeReport* report = nullptr);
+
+}  // namespace rtm

@@ -1,0 +1,47 @@
+// rt_mesh/bake/primitive.h — the whole bake of one input primitive, as
+// `rtmesh bake` runs it: weld -> (repair) -> (Loop subdivision) -> bake_mesh
+// -> LOD keys -> key protection. The CLI, the strips and the tests all call
+// this one function.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "rt_mesh/asset/baked.h"
+#include "rt_mesh/asset/scene.h"
+#include "rt_mesh/bake/bake.h"
+#include "rt_mesh/core/result.h"
+
+namespace rtm {
+
+struct PrimitiveBakeOptions {
+  BakeOptions bake;
+  /// Where check_manifold(mesh, true) fails: drop degenerate and duplicate
+  /// faces, orient each component, split non-manifold fans into their own
+  /// vertices (repair_manifold). OBJ input only (it adds vertices).
+  bool repair = false;
+  /// Loop-subdivide the input this many times first (OpenSubdiv, limit
+  /// surface) and store limit-curvature keys (lod_subdiv). OBJ input only.
+  int subdiv = 0;
+  /// Also store region-of-interest keys (lod_roi) for these points.
+  std::vector<Vec3> roi;
+};
+
+struct PrimitiveBakeReport {
+  BakeReport bake;
+  bool repaired = false;  ///< repair_manifold() ran
+  std::size_t split_vertices = 0, dropped_faces = 0, flipped_faces = 0;
+  std::size_t vertices = 0;   ///< topological vertices the triangles use
+  std::size_t triangles = 0;
+  double repair_seconds = 0, subdiv_seconds = 0, lod_keys_seconds = 0;
+};
+
+/// Bakes `primitive` (its welded mesh). Repair and subdivision replace the
+/// primitive's mesh (new attribute vertices, identity weld), so the baked
+/// ids refer to `primitive` as it is on return. Keys: curvature always, roi
+/// and subdiv when asked, each protected (runtime/keys.h). Errors are
+/// bake_mesh()'s, repair's or subdivision's, without the primitive's name.
+Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBakeOptions& options,
+                                 PrimitiveBakeReport* report = nullptr);
+
+}  // namespace rtm

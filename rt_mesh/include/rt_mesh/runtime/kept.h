@@ -1,0 +1,45 @@
+// rt_mesh/runtime/kept.h — which vertices a level of detail keeps
+// (docs/DESIGN.md "select"; paper §IV: "discarding vertices from the
+// triangulation in the parametric domain").
+//
+// Inclusion is decided per vertex, never per chart: a vertex shared by two
+// charts is kept by both or by neither, and chart corners are always kept, so
+// two charts sharing a boundary curve keep the same vertices on it and, their
+// domains being convex, produce the same boundary edges (no cracks).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "rt_mesh/asset/baked.h"
+
+namespace rtm {
+
+/// Kept flag per mesh vertex for `level` (clamped to [0,1]): key >= 1 - level,
+/// corners always. `keys` must hold one value per mesh vertex (vertices that
+/// no chart holds are ignored). Then drop_outside_hull(). O(V + chart sizes).
+std::vector<std::uint8_t> kept_vertices(const BakedMesh& baked, std::span<const float> keys, float level);
+
+/// In every chart, drops each kept interior vertex that does not lie strictly
+/// inside the convex polygon of the chart's kept boundary vertices (exact
+/// orientation on the stored float uv): it would become a hull vertex of the
+/// chart and open a crack along the neighbouring chart. Interior vertices
+/// belong to one chart only, so the drop is local, and kept sets stay nested
+/// in the level. `kept` has one flag per mesh vertex. Returns how many were
+/// dropped. O(chart sizes * log).
+std::size_t drop_outside_hull(const BakedMesh& baked, std::vector<std::uint8_t>& kept);
+
+/// Vertices of a kept set that some chart holds. O(V + chart sizes).
+std::size_t kept_count(const BakedMesh& baked, std::span<const std::uint8_t> kept);
+
+/// The smallest level whose kept set kept_vertices() holds at least
+/// `target` vertices that some chart holds (all of them if fewer): a binary
+/// search over the distinct keys, O(V log V). For rank keys the result is
+/// 1 - k for the key k of the last vertex needed (exact in float: keys are on
+/// the 2^-24 grid). The count can exceed `target` by the vertices that enter
+/// together (equal keys).
+float level_for_vertex_count(const BakedMesh& baked, std::span<const float> keys, std::size_t target);
+
+}  // namespace rtm

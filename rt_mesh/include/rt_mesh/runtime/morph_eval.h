@@ -1,0 +1,45 @@
+// rt_mesh/runtime/morph_eval.h — the connectivity of a morph at t (paper
+// §V.A.4 "Creating Intermediary Meshes"; docs/DESIGN.md "Morphing").
+//
+// At t, every union vertex whose interpolated decision weight (w_min over its
+// charts) reaches the threshold is inserted into its charts' regular
+// triangulations at its interpolated uv (boundary vertices: their angle on
+// the unit circle) and weight. At t = 0 this is exactly the source's
+// triangulation, at t = 1 exactly the destination's.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "rt_mesh/asset/morph.h"
+#include "rt_mesh/core/math.h"
+
+namespace rtm {
+
+struct MorphFrameStats {
+  std::size_t inserted = 0;  ///< chart vertices inserted (a boundary vertex counts in each chart)
+  std::size_t hidden = 0;    ///< inserted but not a vertex of the regular triangulation
+  std::size_t dropped = 0;   ///< interior vertices outside the chart's inserted boundary polygon
+};
+
+/// The points one chart triangulates at t: interpolated uv and weight of
+/// every inserted vertex, with its union id. Interior vertices that would
+/// fall outside the convex polygon of the chart's inserted boundary vertices
+/// are dropped (they would open a crack along the neighbouring chart).
+/// O(chart size log).
+void morph_chart_points(const MorphMesh& morph, std::size_t chart, double t, std::vector<Vec2>& uv,
+                        std::vector<double>& weights, std::vector<std::uint32_t>& ids,
+                        MorphFrameStats* stats = nullptr);
+
+/// Triangles (union ids) of every chart at t in [0, 1], counter-clockwise in
+/// the chart's domain. A curve stretch that two charts both close with
+/// boundary-only triangles has its inner vertices left out of both. Safe to
+/// call from several threads at once. O(n log n).
+std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& morph, double t,
+                                                    MorphFrameStats* stats = nullptr);
+
+/// The same, concatenated: the whole mesh at t.
+std::vector<Tri> morph_triangles(const MorphMesh& morph, double t, MorphFrameStats* stats = nullptr);
+
+}  // namespace rtm

@@ -1,0 +1,56 @@
+// Consistency of a baked primitive (asset/baked.h).
+#include "rt_mesh/asset/baked.h"
+
+#include <cmath>
+#include <limits>
+#include <utility>
+
+namespace rtm {
+namespace {
+std::string str(std::size_t v) { return std::to_string(v); }
+}  // namespace
+
+Status check_baked(const BakedMesh& b, std::size_t vertex_count, std::size_t triangle_count, const std::string& where) {
+  const std::size_t nv = vertex_count;
+  if (b.face_chart.size() != triangle_count)
+    return make_error(where + ": face_chart has " + str(b.face_chart.size()) + " entries for " +
+                      str(triangle_count) + " triangles");
+  if (b.charts.empty()) return make_error(where + ": no charts");
+  if (b.charts.size() > std::size_t(std::numeric_limits<int>::max())) return make_error(where + ": too many charts");
+  for (std::size_t c = 0; c < b.charts.size(); ++c) {
+    const BakedChart& ch = b.charts[c];
+    const std::string w = where + ": chart " + str(c);
+    if (ch.uv.size() != 2 * ch.vertices.size())
+      return make_error(w + ": " + str(ch.uv.size()) + " uv values for " + str(ch.vertices.size()) + " vertices");
+    if (ch.weights.size() != ch.vertices.size())
+      return make_error(w + ": " + str(ch.weights.size()) + " weights for " + str(ch.vertices.size()) + " vertices");
+    for (std::uint32_t v : ch.vertices)
+      if (v >= nv) return make_error(w + ": vertex " + std::to_string(v) + " out of range (" + str(nv) + " vertices)");
+    for (std::uint32_t k : ch.boundary)
+      if (k >= ch.vertices.size())
+        return make_error(w + ": boundary index " + std::to_string(k) + " out of range (" + str(ch.vertices.size()) +
+                          " chart vertices)");
+    for (float f : ch.uv)
+      if (!std::isfinite(f)) return make_error(w + ": uv not finite");
+    for (float f : ch.weights)
+      if (!std::isfinite(f)) return make_error(w + ": weight not finite");
+  }
+  for (std::uint32_t v : b.corners)
+    if (v >= nv) return make_error(where + ": corner " + std::to_string(v) + " out of range (" + str(nv) + " vertices)");
+  for (const auto& [key, values] : {std::pair{"lod_curvature", &b.lod_curvature}, std::pair{"lod_roi", &b.lod_roi},
+                                    std::pair{"lod_subdiv", &b.lod_subdiv}}) {
+    if (values->empty()) continue;
+    if (values->size() != nv)
+      return make_error(where + ": " + key + " has " + str(values->size()) + " keys for " + str(nv) + " vertices");
+    for (std::size_t v = 0; v < nv; ++v)
+      if (!((*values)[v] >= 0.0f && (*values)[v] <= 1.0f))
+        return make_error(where + ": " + key + "[" + str(v) + "] not in [0, 1]");
+  }
+  for (std::size_t f = 0; f < b.face_chart.size(); ++f)
+    if (b.face_chart[f] >= b.charts.size())
+      return make_error(where + ": face_chart[" + str(f) + "] = " + std::to_string(b.face_chart[f]) + " out of range (" +
+                        str(b.charts.size()) + " charts)");
+  return {};
+}
+
+}  // namespace rtm

@@ -1,0 +1,173 @@
+// Internal to the asset part: the glTF reader and writer share tinygltf's
+// model and these helpers (src/asset/gltf_*.cpp). Never included from a
+// public header, so tinygltf stays inside src/asset/.
+//
+// Debian's libtinygltf is a shared library holding the implementation, so
+// TINYGLTF_IMPLEMENTATION is not defined anywhere in this project.
+//
+// Untrusted input is checked before tinygltf sees it and again before any
+// byte is read:
+//  - the GLB container (magic, version, length, chunk lengths) is validated
+//    (gltf_parse.cpp), because tinygltf 2.7.0's BIN chunk bound forgets the
+//    8-byte chunk header;
+//  - the JSON is pre-scanned (nesting depth, since tinygltf converts extras
+//    recursively) and pre-parsed with nlohmann: buffer byteLength against
+//    LoadLimits, buffer views within their buffers, and every buffer/image
+//    URI: data: URIs are fine, relative paths inside the asset's folder are
+//    fine, anything else (another scheme, absolute, "..") is refused
+//    (gltf_sandbox.cpp);
+//  - tinygltf gets file-system callbacks that refuse any file outside the
+//    asset's folder (it also searches the working directory otherwise), do no
+//    "~" expansion and never write, and an image loader that only keeps the
+//    encoded bytes (no image decoding of untrusted data);
+//  - every accessor that is read is checked (index, bufferView, buffer,
+//    componentType/type, byteOffset + extent within the view) before its bytes
+//    are copied with memcpy (gltf_accessors.cpp).
+// The extras are read from the nlohmann document, not from tinygltf's Value
+// (which truncates integers to int and silently drops nulls and empty arrays).
+#pragma once
+
+#include <tiny_gltf.h>
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rt_mesh/asset/gltf.h"
+
+namespace rtm::gltf_io {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+inline constexpr int kVersion = 1;       ///< extras.rtmesh.version
+inline constexpr int kMorphVersion = 1;  ///< extras.rtmesh.morph.version
+inline constexpr int kMaxJsonDepth = 128;
+
+inline constexpr int kByte = TINYGLTF_COMPONENT_TYPE_BYTE;
+inline constexpr int kUByte = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+inline constexpr int kShort = TINYGLTF_COMPONENT_TYPE_SHORT;
+inline constexpr int kUShort = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+inline constexpr int kUInt = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+inline constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
+
+// ---- names and sizes (gltf_accessors.cpp)
+std::string str(std::size_t v);
+std::string lower(std::string s);
+/// One line: tinygltf's multi-line messages joined with "; ".
+std::string one_line(const std::string& s);
+const char* component_name(int c);
+std::size_t component_size(int c);
+const char* type_name(int t);
+std::size_t type_components(int t);
+const char* mode_name(int m);
+inline bool is_gltf_extension(const fs::path& p) {
+  const std::string e = lower(p.extension().string());
+  return e == ".gltf" || e == ".glb";
+}
+inline std::string primitive_where(const std::string& F, std::size_t mi, std::size_t pi) {
+  return F + ": meshes[" + str(mi) + "].primitives[" + str(pi) + "]";
+}
+
+// ---- files and URIs (gltf_sandbox.cpp)
+bool is_data_uri(const std::string& uri);
+std::string percent_decode(const std::string& s);
+/// Why a buffer/image URI is refused, or nullopt when it may be read.
+std::optional<std::string> uri_problem(const std::string& uri);
+/// True iff `p` (after resolving symlinks) lies inside the folder `base`.
+bool inside(const fs::path& base, const fs::path& p);
+struct FsContext {
+  fs::path base;  ///< canonical asset folder
+  std::uint64_t max_bytes = 0;
+};
+/// tinygltf's file-system callbacks (user data: a FsContext).
+bool fs_exists(const std::string& p, void* user);
+std::string fs_expand(const std::string& p, void*);
+bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& p, void* user);
+bool fs_write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*);
+std::string sniff_mime(const unsigned char* b, std::size_t n);
+/// tinygltf's image loader: keeps the encoded bytes, decodes nothing.
+bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                      const unsigned char* bytes, int size, void*);
+/// tinygltf's image writer: images outside buffer views as data: URIs.
+bool embed_image(const std::string*, const std::string*, const tinygltf::Image* image, bool, std::string* out_uri,
+                 void*);
+
+// ---- parsing (gltf_parse.cpp)
+struct Parsed {
+  std::shared_ptr<tinygltf::Model> model;
+  json root;
+  std::vector<std::string> notes;
+};
+/// Container and JSON pre-checks, tinygltf, post-checks.
+Result<Parsed> parse_gltf(const fs::path& path, const LoadLimits& limits);
+
+// ---- accessors (gltf_accessors.cpp)
+/// A checked view of an accessor's elements.
+struct ElementView {
+  const unsigned char* base = nullptr;
+  std::size_t stride = 0, count = 0;
+  int component = 0;
+  std::size_t components = 0;
+};
+/// Checks accessor `index` and returns its bytes. `what` names the user
+/// ("truck.glb: meshes[0].primitives[1]: indices"); errors read
+/// "<what> accessors[7]: <reason>".
+Result<ElementView> accessor_view(const tinygltf::Model& m, long long index, const std::string& what);
+Status expect_format(const tinygltf::Model& m, long long index, const std::string& what, int component, int type);
+template <class T>
+T load(const unsigned char* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return v;
+}
+/// Reads a FLOAT accessor of the given type; every value must be finite.
+Result<std::vector<float>> read_floats(const tinygltf::Model& m, long long index, const std::string& what, int type);
+/// Reads an UNSIGNED_INT SCALAR accessor.
+Result<std::vector<std::uint32_t>> read_u32(const tinygltf::Model& m, long long index, const std::string& what);
+/// Reads an index accessor (UNSIGNED_BYTE/SHORT/INT SCALAR).
+Result<std::vector<std::uint32_t>> read_indices(const tinygltf::Model& m, long long index, const std::string& what);
+
+/// Appends typed arrays to one buffer, one buffer view and one accessor each.
+class BulkWriter {
+ public:
+  BulkWriter(tinygltf::Model& m, int buffer) : m_(m), buffer_(buffer) {}
+  int add(const void* data, std::size_t bytes, std::size_t count, int component, int type, int target = 0);
+  int u32(const std::vector<std::uint32_t>& v, int target = 0) {
+    return add(v.data(), v.size() * 4, v.size(), kUInt, TINYGLTF_TYPE_SCALAR, target);
+  }
+  int f32(const std::vector<float>& v, int type, int target = 0) {
+    const std::size_t n = type_components(type);
+    return add(v.data(), v.size() * 4, v.size() / n, kFloat, type, target);
+  }
+  void pad();
+
+ private:
+  tinygltf::Model& m_;
+  int buffer_;
+};
+
+// ---- reading (gltf_read.cpp, gltf_morph.cpp)
+/// Every triangle primitive of every mesh, checked and read.
+Result<SourceScene> extract_primitives(const fs::path& path, Parsed& parsed);
+/// One primitive's extras.rtmesh from the JSON document.
+Result<BakedMesh> read_rtmesh(const tinygltf::Model& m, const json& prim_json, const SourcePrimitive& sp,
+                              const std::string& where);
+/// extras.rtmesh.morph and morph target 0 of the primitive.
+Result<std::shared_ptr<const MorphMesh>> read_morph(const tinygltf::Model& m, const json& r, const SourcePrimitive& sp,
+                                                    const tinygltf::Primitive& prim, const std::string& X);
+
+// ---- writing (gltf_write.cpp, gltf_morph.cpp)
+/// extras.rtmesh.morph, and morph target 0 (t = 1 positions and normals as
+/// displacements) on the primitive.
+tinygltf::Value morph_extras(BulkWriter& w, const MorphMesh& mm, tinygltf::Model& m, tinygltf::Primitive& prim,
+                             std::size_t mesh_index);
+/// Three floats per vector.
+std::vector<float> flat3(const std::vector<Vec3>& v);
+
+}  // namespace rtm::gltf_io

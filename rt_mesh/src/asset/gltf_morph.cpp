@@ -1,0 +1,244 @@
+// Morph assets: extras.rtmesh.morph and morph target 0, written and read
+// (docs/DESIGN.md "Asset format").
+#include "gltf_internal.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+namespace rtm::gltf_io {
+
+
+std::vector<float> flat3(const std::vector<Vec3>& v) {
+  std::vector<float> out;
+  out.reserve(3 * v.size());
+  for (const Vec3& p : v) out.push_back(float(p.x)), out.push_back(float(p.y)), out.push_back(float(p.z));
+  return out;
+}
+
+void set_bounds(tinygltf::Model& m, int accessor, const std::vector<float>& xyz) {
+  std::vector<double> lo(3, std::numeric_limits<double>::infinity()), hi(3, -std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < xyz.size(); ++i)
+    lo[i % 3] = std::min(lo[i % 3], double(xyz[i])), hi[i % 3] = std::max(hi[i % 3], double(xyz[i]));
+  m.accessors[std::size_t(accessor)].minValues = lo;
+  m.accessors[std::size_t(accessor)].maxValues = hi;
+}
+
+/// extras.rtmesh.morph, and morph target 0 (t = 1 positions and normals as
+/// displacements) on the primitive.
+tinygltf::Value morph_extras(BulkWriter& w, const MorphMesh& mm, tinygltf::Model& m, tinygltf::Primitive& prim,
+                             std::size_t mesh_index) {
+  const std::size_t nu = mm.position0.size();
+  const std::vector<float> n0 = flat3(morph_vertex_normals(mm, false)), n1 = flat3(morph_vertex_normals(mm, true));
+  std::vector<float> dp(3 * nu), dn(3 * nu);
+  const std::vector<float> p0 = flat3(mm.position0), p1 = flat3(mm.position1);
+  for (std::size_t i = 0; i < 3 * nu; ++i) dp[i] = p1[i] - p0[i], dn[i] = n1[i] - n0[i];
+  prim.attributes["NORMAL"] = w.f32(n0, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER);
+  const int pos_target = w.f32(dp, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER);
+  set_bounds(m, pos_target, dp);
+  const int nrm_target = w.f32(dn, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER);
+  prim.targets.clear();
+  prim.targets.push_back({{"POSITION", pos_target}, {"NORMAL", nrm_target}});
+  m.meshes[mesh_index].weights = {0.0};
+
+  std::vector<std::uint32_t> vert_off{0}, verts, bnd_off{0}, bnd;
+  std::vector<float> uv0, uv1, w0, w1;
+  for (const MorphChart& c : mm.charts) {
+    verts.insert(verts.end(), c.vertices.begin(), c.vertices.end());
+    uv0.insert(uv0.end(), c.uv0.begin(), c.uv0.end());
+    uv1.insert(uv1.end(), c.uv1.begin(), c.uv1.end());
+    w0.insert(w0.end(), c.weight0.begin(), c.weight0.end());
+    w1.insert(w1.end(), c.weight1.begin(), c.weight1.end());
+    bnd.insert(bnd.end(), c.boundary.begin(), c.boundary.end());
+    vert_off.push_back(std::uint32_t(verts.size()));
+    bnd_off.push_back(std::uint32_t(bnd.size()));
+  }
+  std::vector<std::uint32_t> dst_idx;
+  for (const Tri& t : mm.destination_triangles) dst_idx.insert(dst_idx.end(), t.begin(), t.end());
+  tinygltf::Value::Object o;
+  o["version"] = tinygltf::Value(kMorphVersion);
+  o["source_vertices"] = tinygltf::Value(int(mm.source_vertices));
+  o["threshold"] = tinygltf::Value(double(mm.threshold));
+  o["negative_weight"] = tinygltf::Value(double(mm.negative_weight));
+  o["w_min0"] = tinygltf::Value(w.f32(mm.decide0, TINYGLTF_TYPE_SCALAR));
+  o["w_min1"] = tinygltf::Value(w.f32(mm.decide1, TINYGLTF_TYPE_SCALAR));
+  o["chart_count"] = tinygltf::Value(int(mm.charts.size()));
+  o["chart_vertex_offsets"] = tinygltf::Value(w.u32(vert_off));
+  o["chart_vertices"] = tinygltf::Value(w.u32(verts));
+  o["chart_uv0"] = tinygltf::Value(w.f32(uv0, TINYGLTF_TYPE_VEC2));
+  o["chart_uv1"] = tinygltf::Value(w.f32(uv1, TINYGLTF_TYPE_VEC2));
+  o["chart_weight0"] = tinygltf::Value(w.f32(w0, TINYGLTF_TYPE_SCALAR));
+  o["chart_weight1"] = tinygltf::Value(w.f32(w1, TINYGLTF_TYPE_SCALAR));
+  o["boundary_offsets"] = tinygltf::Value(w.u32(bnd_off));
+  if (!bnd.empty()) o["boundary"] = tinygltf::Value(w.u32(bnd));
+  o["destination_vertex"] = tinygltf::Value(w.u32(mm.destination_vertex));
+  o["destination_indices"] = tinygltf::Value(w.u32(dst_idx));
+  if (!mm.corners.empty()) o["corners"] = tinygltf::Value(w.u32(mm.corners));
+  tinygltf::Value::Object al;
+  tinygltf::Value::Array rot, tr;
+  for (double r : mm.alignment.rotation) rot.emplace_back(r);
+  for (double t : mm.alignment.translation) tr.emplace_back(t);
+  al["scale"] = tinygltf::Value(mm.alignment.scale);
+  al["rotation"] = tinygltf::Value(std::move(rot));
+  al["translation"] = tinygltf::Value(std::move(tr));
+  o["alignment"] = tinygltf::Value(std::move(al));
+  return tinygltf::Value(std::move(o));
+}
+
+Result<std::shared_ptr<const MorphMesh>> read_morph(const tinygltf::Model& m, const json& r, const SourcePrimitive& sp,
+                                                    const tinygltf::Primitive& prim, const std::string& X) {
+  if (!r.is_object()) return make_error(X + ": not an object");
+  const auto version = r.find("version");
+  if (version == r.end() || !version->is_number_integer() || version->get<std::int64_t>() != kMorphVersion)
+    return make_error(X + ".version " + (version == r.end() ? std::string("missing") : version->dump()) +
+                      " unsupported (this reader knows " + std::to_string(kMorphVersion) + ")");
+  auto integer = [&](const char* key, std::int64_t lo, std::int64_t hi) -> Result<std::int64_t> {
+    const auto it = r.find(key);
+    if (it == r.end() || !it->is_number_integer() || it->get<std::int64_t>() < lo || it->get<std::int64_t>() > hi)
+      return make_error(X + "." + key + ": missing or not an integer in [" + std::to_string(lo) + ", " +
+                        std::to_string(hi) + "]");
+    return it->get<std::int64_t>();
+  };
+  auto number = [&](const char* key) -> Result<double> {
+    const auto it = r.find(key);
+    if (it == r.end() || !it->is_number() || !std::isfinite(it->get<double>()))
+      return make_error(X + "." + key + ": missing or not a finite number");
+    return it->get<double>();
+  };
+  auto accessor = [&](const char* key, bool required) -> Result<long long> {
+    const auto it = r.find(key);
+    if (it == r.end()) {
+      if (required) return make_error(X + "." + key + ": missing");
+      return -1LL;
+    }
+    if (!it->is_number_integer() || it->get<std::int64_t>() < 0 ||
+        std::uint64_t(it->get<std::int64_t>()) >= m.accessors.size())
+      return make_error(X + "." + key + ": accessor " + it->dump() + " out of range (" + str(m.accessors.size()) +
+                        " accessors)");
+    return static_cast<long long>(it->get<std::int64_t>());
+  };
+  auto u32s = [&](const char* key, bool required) -> Result<std::vector<std::uint32_t>> {
+    auto a = accessor(key, required);
+    if (!a) return a.error();
+    if (*a < 0) return std::vector<std::uint32_t>{};
+    return read_u32(m, *a, X + "." + key + ":");
+  };
+  auto f32s = [&](const char* key, int type) -> Result<std::vector<float>> {
+    auto a = accessor(key, true);
+    if (!a) return a.error();
+    return read_floats(m, *a, X + "." + key + ":", type);
+  };
+  auto mm = std::make_shared<MorphMesh>();
+  const std::size_t nu = sp.mesh.positions.size();
+  auto sv = integer("source_vertices", 0, std::int64_t(nu));
+  if (!sv) return sv.error();
+  auto charts = integer("chart_count", 0, std::numeric_limits<std::int32_t>::max());
+  if (!charts) return charts.error();
+  auto thr = number("threshold");
+  if (!thr) return thr.error();
+  auto neg = number("negative_weight");
+  if (!neg) return neg.error();
+  mm->source_vertices = std::uint32_t(*sv);
+  mm->threshold = float(*thr);
+  mm->negative_weight = float(*neg);
+  auto d0 = f32s("w_min0", TINYGLTF_TYPE_SCALAR);
+  if (!d0) return d0.error();
+  auto d1 = f32s("w_min1", TINYGLTF_TYPE_SCALAR);
+  if (!d1) return d1.error();
+  if (d0->size() != nu || d1->size() != nu)
+    return make_error(X + ".w_min0/w_min1: " + str(d0->size()) + "/" + str(d1->size()) + " entries for " + str(nu) +
+                      " vertices");
+  mm->decide0 = std::move(d0.value());
+  mm->decide1 = std::move(d1.value());
+  // Positions: POSITION at t = 0, plus morph target 0's displacement.
+  if (prim.targets.empty() || !prim.targets[0].count("POSITION"))
+    return make_error(X + ": the primitive has no morph target 0 with POSITION");
+  auto disp = read_floats(m, prim.targets[0].at("POSITION"), X + ": targets[0].POSITION:", TINYGLTF_TYPE_VEC3);
+  if (!disp) return disp.error();
+  if (disp->size() != 3 * nu)
+    return make_error(X + ": targets[0].POSITION has " + str(disp->size() / 3) + " entries for " + str(nu) +
+                      " vertices");
+  mm->position0 = sp.mesh.positions;
+  mm->position1.resize(nu);
+  for (std::size_t v = 0; v < nu; ++v) {
+    const Vec3 p = sp.mesh.positions[v];
+    // As the GPU does it: float position + float displacement.
+    mm->position1[v] = {double(float(p.x) + (*disp)[3 * v]), double(float(p.y) + (*disp)[3 * v + 1]),
+                        double(float(p.z) + (*disp)[3 * v + 2])};
+  }
+  auto off = u32s("chart_vertex_offsets", true);
+  if (!off) return off.error();
+  auto verts = u32s("chart_vertices", true);
+  if (!verts) return verts.error();
+  auto uv0 = f32s("chart_uv0", TINYGLTF_TYPE_VEC2);
+  if (!uv0) return uv0.error();
+  auto uv1 = f32s("chart_uv1", TINYGLTF_TYPE_VEC2);
+  if (!uv1) return uv1.error();
+  auto w0 = f32s("chart_weight0", TINYGLTF_TYPE_SCALAR);
+  if (!w0) return w0.error();
+  auto w1 = f32s("chart_weight1", TINYGLTF_TYPE_SCALAR);
+  if (!w1) return w1.error();
+  auto boff = u32s("boundary_offsets", true);
+  if (!boff) return boff.error();
+  auto bnd = u32s("boundary", false);
+  if (!bnd) return bnd.error();
+  const std::size_t K = std::size_t(*charts), total = verts->size();
+  auto check_offsets = [&](const std::vector<std::uint32_t>& o, std::size_t count, const char* key) -> Status {
+    if (o.size() != K + 1 || o[0] != 0 || o.back() != count)
+      return make_error(X + "." + key + ": expected chart_count + 1 = " + str(K + 1) + " entries from 0 to " +
+                        str(count));
+    for (std::size_t i = 1; i < o.size(); ++i)
+      if (o[i] < o[i - 1]) return make_error(X + "." + key + ": decreasing at entry " + str(i));
+    return {};
+  };
+  if (auto s = check_offsets(*off, total, "chart_vertex_offsets"); !s) return s.error();
+  if (auto s = check_offsets(*boff, bnd->size(), "boundary_offsets"); !s) return s.error();
+  if (uv0->size() != 2 * total || uv1->size() != 2 * total || w0->size() != total || w1->size() != total)
+    return make_error(X + ": chart_uv0/uv1/weight0/weight1 do not match chart_vertices (" + str(total) + ")");
+  for (std::size_t c = 0; c < K; ++c) {
+    MorphChart ch;
+    const std::size_t a = (*off)[c], b = (*off)[c + 1];
+    ch.vertices.assign(verts->begin() + std::ptrdiff_t(a), verts->begin() + std::ptrdiff_t(b));
+    ch.uv0.assign(uv0->begin() + std::ptrdiff_t(2 * a), uv0->begin() + std::ptrdiff_t(2 * b));
+    ch.uv1.assign(uv1->begin() + std::ptrdiff_t(2 * a), uv1->begin() + std::ptrdiff_t(2 * b));
+    ch.weight0.assign(w0->begin() + std::ptrdiff_t(a), w0->begin() + std::ptrdiff_t(b));
+    ch.weight1.assign(w1->begin() + std::ptrdiff_t(a), w1->begin() + std::ptrdiff_t(b));
+    ch.boundary.assign(bnd->begin() + std::ptrdiff_t((*boff)[c]), bnd->begin() + std::ptrdiff_t((*boff)[c + 1]));
+    mm->charts.push_back(std::move(ch));
+  }
+  auto dv = u32s("destination_vertex", true);
+  if (!dv) return dv.error();
+  auto di = u32s("destination_indices", true);
+  if (!di) return di.error();
+  if (di->size() % 3 != 0) return make_error(X + ".destination_indices: count not a multiple of 3");
+  mm->destination_vertex = std::move(dv.value());
+  for (std::size_t i = 0; i < di->size(); i += 3) mm->destination_triangles.push_back({(*di)[i], (*di)[i + 1], (*di)[i + 2]});
+  auto corners = u32s("corners", false);
+  if (!corners) return corners.error();
+  mm->corners = std::move(corners.value());
+  mm->source_triangles = sp.mesh.triangles;
+  if (const auto al = r.find("alignment"); al != r.end() && al->is_object()) {
+    const auto sc = al->find("scale");
+    const auto rot = al->find("rotation");
+    const auto tr = al->find("translation");
+    if (sc != al->end() && sc->is_number()) mm->alignment.scale = sc->get<double>();
+    if (rot != al->end() && rot->is_array() && rot->size() == 9)
+      for (std::size_t i = 0; i < 9; ++i)
+        if ((*rot)[i].is_number()) mm->alignment.rotation[i] = (*rot)[i].get<double>();
+    if (tr != al->end() && tr->is_array() && tr->size() == 3)
+      for (std::size_t i = 0; i < 3; ++i)
+        if ((*tr)[i].is_number()) mm->alignment.translation[i] = (*tr)[i].get<double>();
+  }
+  if (auto s = check_morph(*mm, X.substr(0, X.size() - std::string(": extras.rtmesh.morph").size())); !s)
+    return s.error();
+  return std::shared_ptr<const MorphMesh>(std::move(mm));
+}
+
+}  // namespace rtm::gltf_io

@@ -1,0 +1,252 @@
+// Writing a baked asset: the input's document (or a new one for OBJ input)
+// with extras.rtmesh on every primitive.
+#include "gltf_internal.h"
+
+#include "rt_mesh/asset/file_io.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+namespace rtm::gltf_io {
+
+/// A new document for scenes without one (OBJ input): one mesh with one
+/// triangle primitive per scene primitive, POSITION (with min/max), NORMAL,
+/// UNSIGNED_INT indices, one node per mesh, one scene.
+tinygltf::Model build_model(const SourceScene& scene) {
+  tinygltf::Model m;
+  m.asset.version = "2.0";
+  m.asset.generator = "rtmesh";
+  m.buffers.emplace_back();
+  BulkWriter w(m, 0);
+  tinygltf::Scene s;
+  for (const SourcePrimitive& sp : scene.primitives) {
+    std::vector<float> pos(sp.mesh.positions.size() * 3);
+    std::vector<double> lo(3, std::numeric_limits<double>::infinity()), hi(3, -std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < sp.mesh.positions.size(); ++i) {
+      const Vec3& p = sp.mesh.positions[i];
+      pos[3 * i] = float(p.x), pos[3 * i + 1] = float(p.y), pos[3 * i + 2] = float(p.z);
+      for (int c = 0; c < 3; ++c) {
+        lo[c] = std::min(lo[c], double(pos[3 * i + c]));
+        hi[c] = std::max(hi[c], double(pos[3 * i + c]));
+      }
+    }
+    tinygltf::Primitive prim;
+    prim.mode = TINYGLTF_MODE_TRIANGLES;
+    prim.attributes["POSITION"] = w.f32(pos, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER);
+    m.accessors.back().minValues = lo;
+    m.accessors.back().maxValues = hi;
+    prim.attributes["NORMAL"] = w.f32(flat3(vertex_normals(sp.mesh.positions, sp.mesh.triangles)), TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER);
+    std::vector<std::uint32_t> idx;
+    idx.reserve(sp.mesh.triangles.size() * 3);
+    for (const Tri& t : sp.mesh.triangles) idx.insert(idx.end(), t.begin(), t.end());
+    prim.indices = w.u32(idx, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    tinygltf::Mesh mesh;
+    mesh.name = sp.name;
+    mesh.primitives.push_back(std::move(prim));
+    m.meshes.push_back(std::move(mesh));
+    tinygltf::Node node;
+    node.mesh = int(m.meshes.size() - 1);
+    m.nodes.push_back(std::move(node));
+    s.nodes.push_back(int(m.nodes.size() - 1));
+  }
+  m.scenes.push_back(std::move(s));
+  m.defaultScene = 0;
+  return m;
+}
+
+
+tinygltf::Value rtmesh_extras(BulkWriter& w, const BakedMesh& b) {
+  std::vector<std::uint32_t> vert_off{0}, verts, bnd_off{0}, bnd;
+  std::vector<float> uv, weights;
+  tinygltf::Value::Array methods;
+  for (const BakedChart& c : b.charts) {
+    verts.insert(verts.end(), c.vertices.begin(), c.vertices.end());
+    uv.insert(uv.end(), c.uv.begin(), c.uv.end());
+    weights.insert(weights.end(), c.weights.begin(), c.weights.end());
+    bnd.insert(bnd.end(), c.boundary.begin(), c.boundary.end());
+    vert_off.push_back(std::uint32_t(verts.size()));
+    bnd_off.push_back(std::uint32_t(bnd.size()));
+    methods.emplace_back(c.method);
+  }
+  tinygltf::Value::Object o;
+  o["version"] = tinygltf::Value(kVersion);
+  o["chart_count"] = tinygltf::Value(int(b.charts.size()));
+  o["chart_vertex_offsets"] = tinygltf::Value(w.u32(vert_off));
+  // glTF accessors need count >= 1: empty arrays are left out (and read as empty).
+  if (!verts.empty()) {
+    o["chart_vertices"] = tinygltf::Value(w.u32(verts));
+    o["chart_uv"] = tinygltf::Value(w.f32(uv, TINYGLTF_TYPE_VEC2));
+    o["chart_weights"] = tinygltf::Value(w.f32(weights, TINYGLTF_TYPE_SCALAR));
+  }
+  o["boundary_offsets"] = tinygltf::Value(w.u32(bnd_off));
+  if (!bnd.empty()) o["boundary"] = tinygltf::Value(w.u32(bnd));
+  if (!b.corners.empty()) o["corners"] = tinygltf::Value(w.u32(b.corners));
+  if (!b.face_chart.empty()) o["face_chart"] = tinygltf::Value(w.u32(b.face_chart));
+  // Per-vertex LOD keys (FLOAT SCALAR, one per vertex), each only when present.
+  for (const auto& [key, values] : {std::pair{"lod_curvature", &b.lod_curvature}, std::pair{"lod_roi", &b.lod_roi},
+                                    std::pair{"lod_subdiv", &b.lod_subdiv}})
+    if (!values->empty()) o[key] = tinygltf::Value(w.f32(*values, TINYGLTF_TYPE_SCALAR));
+  o["methods"] = tinygltf::Value(std::move(methods));
+  return tinygltf::Value(std::move(o));
+}
+
+
+bool same_file(const fs::path& a, const fs::path& b) {
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec) && !ec;
+  return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+}
+
+}  // namespace rtm::gltf_io
+
+namespace rtm {
+
+using namespace gltf_io;
+
+namespace {
+
+Status write_asset_impl(const SourceScene& scene, std::span<const BakedMesh> baked,
+                               const std::filesystem::path& out, const MorphMesh* morph) {
+  const std::string O = out.string();
+  const std::string ext = lower(out.extension().string());
+  if (ext != ".gltf" && ext != ".glb") return make_error(O + ": output must end in .gltf or .glb");
+  const bool binary = ext == ".glb";
+  if (!scene.path.empty() && same_file(out, scene.path))
+    return make_error(O + ": refusing to overwrite the input file");
+  if (baked.size() != scene.primitives.size())
+    return make_error(O + ": " + str(baked.size()) + " baked meshes for " + str(scene.primitives.size()) +
+                      " primitives");
+  for (std::size_t i = 0; i < baked.size(); ++i)
+    if (auto s = check_baked(baked[i], scene.primitives[i].mesh.positions.size(),
+                             scene.primitives[i].mesh.triangles.size(),
+                             O + ": primitive " + str(i) + " (" + scene.primitives[i].name + ")");
+        !s)
+      return s;
+
+  tinygltf::Model m;
+  std::vector<std::pair<int, int>> where(scene.primitives.size());
+  if (scene.document) {
+    m = *std::static_pointer_cast<const tinygltf::Model>(scene.document);
+    for (std::size_t i = 0; i < scene.primitives.size(); ++i) {
+      const SourcePrimitive& sp = scene.primitives[i];
+      const std::string w = O + ": primitive " + str(i) + " (" + sp.name + ")";
+      if (sp.gltf_mesh < 0 || std::size_t(sp.gltf_mesh) >= m.meshes.size() || sp.gltf_primitive < 0 ||
+          std::size_t(sp.gltf_primitive) >= m.meshes[std::size_t(sp.gltf_mesh)].primitives.size())
+        return make_error(w + ": not in the source document");
+      const tinygltf::Primitive& prim = m.meshes[std::size_t(sp.gltf_mesh)].primitives[std::size_t(sp.gltf_primitive)];
+      const auto pos = prim.attributes.find("POSITION");
+      if (pos == prim.attributes.end() || pos->second < 0 || std::size_t(pos->second) >= m.accessors.size() ||
+          m.accessors[std::size_t(pos->second)].count != sp.mesh.positions.size())
+        return make_error(w + ": does not match the source document's POSITION");
+      if (prim.extras.Type() != tinygltf::NULL_TYPE && !prim.extras.IsObject())
+        return make_error(w + ": extras is not an object");
+      where[i] = {sp.gltf_mesh, sp.gltf_primitive};
+    }
+  } else {
+    m = build_model(scene);
+    for (std::size_t i = 0; i < scene.primitives.size(); ++i) where[i] = {int(i), 0};
+  }
+
+  // One buffer holds all rtmesh data: for .glb the binary chunk (buffers[0],
+  // the original data first), for .gltf a new embedded buffer.
+  int target = 0;
+  if (binary) {
+    // A GLB has one binary chunk and should hold no data: URIs (the
+    // validator warns): every buffer is merged into buffers[0], and images
+    // outside buffer views move into it too.
+    if (m.buffers.empty()) m.buffers.emplace_back();
+    std::vector<std::size_t> base(m.buffers.size(), 0);
+    std::vector<unsigned char>& d0 = m.buffers[0].data;
+    for (std::size_t i = 1; i < m.buffers.size(); ++i) {
+      while (d0.size() % 4 != 0) d0.push_back(0);
+      base[i] = d0.size();
+      d0.insert(d0.end(), m.buffers[i].data.begin(), m.buffers[i].data.end());
+    }
+    for (tinygltf::BufferView& v : m.bufferViews) {
+      v.byteOffset += base[std::size_t(v.buffer)];
+      v.buffer = 0;
+    }
+    m.buffers.resize(1);
+    m.buffers[0].uri.clear();  // its data is in memory: it becomes the BIN chunk
+    for (tinygltf::Image& im : m.images) {
+      if (im.bufferView >= 0 || im.image.empty()) continue;
+      while (d0.size() % 4 != 0) d0.push_back(0);
+      tinygltf::BufferView v;
+      v.buffer = 0;
+      v.byteOffset = d0.size();
+      v.byteLength = im.image.size();
+      d0.insert(d0.end(), im.image.begin(), im.image.end());
+      m.bufferViews.push_back(std::move(v));
+      im.bufferView = int(m.bufferViews.size() - 1);
+      if (im.mimeType.empty()) im.mimeType = sniff_mime(im.image.data(), im.image.size());
+      im.uri.clear();
+      im.image.clear();
+    }
+  } else {
+    tinygltf::Buffer b;
+    b.name = "rtmesh";
+    m.buffers.push_back(std::move(b));
+    target = int(m.buffers.size() - 1);
+  }
+  BulkWriter w(m, target);
+  for (std::size_t i = 0; i < scene.primitives.size(); ++i) {
+    tinygltf::Primitive& prim = m.meshes[std::size_t(where[i].first)].primitives[std::size_t(where[i].second)];
+    if (!prim.attributes.count("NORMAL") && !morph)  // a morph writes its own (both ends)
+      prim.attributes["NORMAL"] =
+          w.f32(flat3(vertex_normals(scene.primitives[i].mesh.positions, scene.primitives[i].mesh.triangles)), TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER);
+    tinygltf::Value::Object extras;
+    if (prim.extras.IsObject())
+      for (const std::string& k : prim.extras.Keys()) extras[k] = prim.extras.Get(k);
+    extras["rtmesh"] = rtmesh_extras(w, baked[i]);
+    if (morph) {
+      tinygltf::Value::Object rt = extras["rtmesh"].Get<tinygltf::Value::Object>();
+      rt["morph"] = morph_extras(w, *morph, m, prim, std::size_t(where[i].first));
+      extras["rtmesh"] = tinygltf::Value(std::move(rt));
+    }
+    prim.extras = tinygltf::Value(std::move(extras));
+  }
+  w.pad();
+  if (binary && m.buffers[0].data.size() > std::numeric_limits<std::uint32_t>::max() - (1u << 20))
+    return make_error(O + ": the binary chunk would exceed 4 GiB");
+
+  std::ostringstream os;
+  tinygltf::TinyGLTF writer;
+  writer.SetImageWriter(&embed_image, nullptr);
+  bool ok = false;
+  try {
+    ok = writer.WriteGltfSceneToStream(&m, os, /*prettyPrint=*/!binary, binary);
+  } catch (const std::exception& e) {
+    return make_error(O + ": " + one_line(e.what()));
+  }
+  if (!ok || !os) return make_error(O + ": serialization failed");
+  return write_file_atomically(out, os.str());
+}
+
+}  // namespace
+
+Status write_asset(const SourceScene& scene, std::span<const BakedMesh> baked, const std::filesystem::path& out) {
+  return write_asset_impl(scene, baked, out, nullptr);
+}
+
+Status write_morph_asset(const MorphMesh& morph, const std::filesystem::path& out) {
+  if (auto s = check_morph(morph, out.string()); !s) return s;
+  SourceScene scene;
+  SourcePrimitive sp;
+  sp.name = "morph";
+  sp.mesh.positions = morph.position0;
+  sp.mesh.triangles = morph.source_triangles;
+  weld_identity(sp);  // union vertices are distinct on purpose
+  scene.primitives.push_back(std::move(sp));
+  const BakedMesh baked = morph_source_baked(morph);
+  return write_asset_impl(scene, std::span<const BakedMesh>(&baked, 1), out, &morph);
+}
+
+}  // namespace rtm

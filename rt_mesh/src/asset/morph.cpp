@@ -1,0 +1,163 @@
+// The morph data model's own operations (asset/morph.h): validation, the
+// normals at both ends, the t = 0 end as a baked mesh.
+#include "rt_mesh/asset/morph.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+
+#include "rt_mesh/core/mesh.h"
+#include "rt_mesh/core/regular.h"
+#include "rt_mesh/core/triangulation.h"
+
+namespace rtm {
+namespace {
+constexpr double kTwoPi = 2 * std::numbers::pi;
+std::string str(std::size_t v) { return std::to_string(v); }
+}  // namespace
+
+Vec3 Similarity::apply(Vec3 p) const {
+  const auto& R = rotation;
+  return {scale * (R[0] * p.x + R[1] * p.y + R[2] * p.z) + translation[0],
+          scale * (R[3] * p.x + R[4] * p.y + R[5] * p.z) + translation[1],
+          scale * (R[6] * p.x + R[7] * p.y + R[8] * p.z) + translation[2]};
+}
+
+std::vector<Vec3> morph_vertex_normals(const MorphMesh& m, bool destination_end) {
+  const std::size_t nu = m.position0.size();
+  const std::vector<Vec3>& pos = destination_end ? m.position1 : m.position0;
+  std::vector<Tri> tris = m.source_triangles;
+  if (destination_end) {
+    tris.clear();
+    for (Tri t : m.destination_triangles) {
+      for (auto& v : t) v = m.destination_vertex[v];
+      tris.push_back(t);
+    }
+  }
+  std::vector<Vec3> n(nu, Vec3{});
+  std::vector<std::uint8_t> used(nu, 0);
+  for (const Tri& t : tris) {
+    const Vec3 a = pos[t[0]], b = pos[t[1]], c = pos[t[2]];
+    const Vec3 u{b.x - a.x, b.y - a.y, b.z - a.z}, w{c.x - a.x, c.y - a.y, c.z - a.z};
+    const Vec3 cr{u.y * w.z - u.z * w.y, u.z * w.x - u.x * w.z, u.x * w.y - u.y * w.x};  // 2 * area weighted
+    for (std::uint32_t v : t) n[v] = {n[v].x + cr.x, n[v].y + cr.y, n[v].z + cr.z}, used[v] = 1;
+  }
+  // A vertex absent at this end sits on a vertex that is present (the
+  // partner it starts or ends on): it takes that vertex's normal.
+  std::map<std::array<double, 3>, std::uint32_t> at;
+  for (std::uint32_t v = 0; v < nu; ++v)
+    if (used[v]) at[{pos[v].x, pos[v].y, pos[v].z}] = v;
+  for (std::uint32_t v = 0; v < nu; ++v) {
+    if (used[v]) continue;
+    const auto it = at.find({pos[v].x, pos[v].y, pos[v].z});
+    if (it != at.end()) n[v] = n[it->second];
+  }
+  for (Vec3& v : n) {
+    const double l = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+    v = l > 0 ? Vec3{v.x / l, v.y / l, v.z / l} : Vec3{0, 0, 1};
+  }
+  return n;
+}
+
+BakedMesh morph_source_baked(const MorphMesh& m) {
+  BakedMesh b;
+  std::map<Tri, std::uint32_t> chart_of;
+  for (std::uint32_t c = 0; c < m.charts.size(); ++c) {
+    const MorphChart& ch = m.charts[c];
+    BakedChart bc;
+    std::vector<std::pair<double, std::uint32_t>> rim;
+    std::vector<std::uint8_t> on_rim(ch.vertices.size(), 0);
+    for (std::uint32_t i : ch.boundary) on_rim[i] = 1;
+    for (std::uint32_t i = 0; i < ch.vertices.size(); ++i) {
+      const std::uint32_t u = ch.vertices[i];
+      if (!(double(m.decide0[u]) >= double(m.threshold))) continue;
+      if (on_rim[i]) {
+        double a = std::atan2(double(ch.uv0[2 * i + 1]), double(ch.uv0[2 * i]));
+        rim.push_back({a < 0 ? a + kTwoPi : a, std::uint32_t(bc.vertices.size())});
+      }
+      bc.vertices.push_back(u);
+      bc.uv.push_back(ch.uv0[2 * i]), bc.uv.push_back(ch.uv0[2 * i + 1]);
+      bc.weights.push_back(ch.weight0[i]);
+    }
+    std::sort(rim.begin(), rim.end());
+    for (const auto& r : rim) bc.boundary.push_back(r.second);
+    bc.method = "morph";
+    for (const Tri& t : canonical_triangles(regular_triangulation(bc.uv, bc.weights, bc.vertices).triangles)) chart_of[t] = c;
+    b.charts.push_back(std::move(bc));
+  }
+  const std::vector<Tri> canon = [&] {
+    std::vector<Tri> out;
+    for (Tri t : m.source_triangles) {
+      const auto r = std::min_element(t.begin(), t.end()) - t.begin();
+      std::rotate(t.begin(), t.begin() + r, t.end());
+      out.push_back(t);
+    }
+    return out;
+  }();
+  for (const Tri& t : canon) {
+    const auto it = chart_of.find(t);
+    b.face_chart.push_back(it == chart_of.end() ? 0 : it->second);
+  }
+  b.corners = m.corners;
+  return b;
+}
+
+Status check_morph(const MorphMesh& m, const std::string& where) {
+  const std::size_t nu = m.position0.size();
+  auto bad = [&](const std::string& what) { return make_error(where + ": morph: " + what); };
+  if (m.position1.size() != nu || m.decide0.size() != nu || m.decide1.size() != nu)
+    return bad("per-vertex arrays differ in size (" + str(nu) + " vertices)");
+  if (m.source_vertices > nu) return bad("source_vertices " + str(m.source_vertices) + " > " + str(nu) + " vertices");
+  if (!(m.negative_weight < m.threshold) || !std::isfinite(m.threshold) || !std::isfinite(m.negative_weight))
+    return bad("negative_weight must be finite and below threshold");
+  for (std::size_t i = 0; i < nu; ++i) {
+    for (const Vec3& p : {m.position0[i], m.position1[i]})
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        return bad("vertex " + str(i) + ": position not finite");
+    if (!std::isfinite(m.decide0[i]) || !std::isfinite(m.decide1[i]))
+      return bad("vertex " + str(i) + ": w_min not finite");
+  }
+  for (std::size_t c = 0; c < m.charts.size(); ++c) {
+    const MorphChart& ch = m.charts[c];
+    const std::size_t n = ch.vertices.size();
+    const std::string w = "chart " + str(c) + ": ";
+    if (ch.uv0.size() != 2 * n || ch.uv1.size() != 2 * n || ch.weight0.size() != n || ch.weight1.size() != n)
+      return bad(w + "uv/weight arrays do not match its " + str(n) + " vertices");
+    for (std::uint32_t v : ch.vertices)
+      if (v >= nu) return bad(w + "vertex " + str(v) + " out of range (" + str(nu) + " vertices)");
+    for (std::uint32_t k : ch.boundary)
+      if (k >= n) return bad(w + "boundary index " + str(k) + " out of range (" + str(n) + " chart vertices)");
+    for (const auto* arr : {&ch.uv0, &ch.uv1, &ch.weight0, &ch.weight1})
+      for (float f : *arr)
+        if (!std::isfinite(f)) return bad(w + "uv or weight not finite");
+    for (std::uint32_t k : ch.boundary)
+      for (const auto* arr : {&ch.uv0, &ch.uv1})
+        if (std::abs(std::hypot(double((*arr)[2 * k]), double((*arr)[2 * k + 1])) - 1.0) > 1e-5)
+          return bad(w + "boundary vertex " + str(ch.vertices[k]) + " is not on the unit circle");
+  }
+  for (const Tri& t : m.source_triangles)
+    for (std::uint32_t v : t)
+      if (v >= m.source_vertices) return bad("source triangle vertex " + str(v) + " out of range");
+  for (std::uint32_t v : m.destination_vertex)
+    if (v >= nu) return bad("destination_vertex " + str(v) + " out of range (" + str(nu) + " vertices)");
+  for (const Tri& t : m.destination_triangles)
+    for (std::uint32_t v : t)
+      if (v >= m.destination_vertex.size())
+        return bad("destination triangle vertex " + str(v) + " out of range (" + str(m.destination_vertex.size()) +
+                   " destination vertices)");
+  for (std::uint32_t v : m.corners)
+    if (v >= nu) return bad("corner " + str(v) + " out of range");
+  return {};
+}
+
+std::vector<Vec3> morph_positions(const MorphMesh& m, double t) {
+  std::vector<Vec3> out(m.position0.size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const Vec3 a = m.position0[i], b = m.position1[i];
+    out[i] = {(1 - t) * a.x + t * b.x, (1 - t) * a.y + t * b.y, (1 - t) * a.z + t * b.z};
+  }
+  return out;
+}
+
+}  // namespace rtm

@@ -1,0 +1,222 @@
+// The bake of one mesh (paper §IV "Mesh operations using RTs"): charts, a
+// Tutte parameterization per chart onto the unit disk, weights per chart, and
+// verification of every chart from its float32 values as stored.
+#include "rt_mesh/bake/bake.h"
+
+#include "rt_mesh/core/topology.h"
+#include "rt_mesh/core/triangulation.h"
+#include "rt_mesh/runtime/verify.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <numbers>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace rtm {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// Smallest uv triangle area over the disk's area (DESIGN.md: crowding).
+double crowding(const DiskMap& map, const Mesh& m) {
+  double amin = std::numeric_limits<double>::infinity();
+  for (const Tri& t : m.triangles) {
+    const Vec2 a = map.uv[t[0]], b = map.uv[t[1]], c = map.uv[t[2]];
+    amin = std::min(amin, 0.5 * std::abs((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x)));
+  }
+  return amin / std::numbers::pi;
+}
+
+/// Corner vertices (DESIGN.md "Crack-free boundaries").
+std::vector<std::uint32_t> find_corners(const Mesh& mesh, const std::vector<std::uint32_t>& face_chart,
+                                        const std::vector<BakedChart>& charts) {
+  // Boundary-type edges: between two charts, or on the mesh boundary. Label
+  // each by its chart pair; a curve is a maximal chain with one label.
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> edge_faces;
+  for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f)
+    for (int e = 0; e < 3; ++e)
+      edge_faces[edge_key(mesh.triangles[f][e], mesh.triangles[f][(e + 1) % 3])].push_back(f);
+  std::unordered_map<std::uint32_t, std::vector<std::pair<std::uint32_t, std::uint64_t>>> vertex_edges;
+  for (const auto& [k, fs] : edge_faces) {
+    std::uint32_t ca = face_chart[fs[0]], cb = fs.size() > 1 ? face_chart[fs[1]] : UINT32_MAX;
+    if (ca == cb) continue;
+    if (ca > cb) std::swap(ca, cb);
+    const std::uint64_t label = (std::uint64_t(ca) << 32) | cb;
+    const std::uint32_t a = std::uint32_t(k >> 32), b = std::uint32_t(k);
+    vertex_edges[a].push_back({b, label});
+    vertex_edges[b].push_back({a, label});
+  }
+  std::unordered_set<std::uint32_t> corner;
+  for (const auto& [v, es] : vertex_edges)
+    if (es.size() != 2 || es[0].second != es[1].second) corner.insert(v);
+  // Closed curves without a corner: fix three vertices, evenly spaced.
+  std::unordered_set<std::uint32_t> visited;
+  for (const auto& [v0, es0] : vertex_edges) {
+    if (corner.count(v0) || visited.count(v0)) continue;
+    std::vector<std::uint32_t> loop;
+    std::uint32_t prev = UINT32_MAX, v = v0;
+    bool closed = true;
+    while (true) {
+      loop.push_back(v);
+      visited.insert(v);
+      const auto& es = vertex_edges[v];
+      const std::uint32_t nxt = es[0].first != prev ? es[0].first : es[1].first;
+      if (corner.count(nxt)) {
+        closed = false;
+        break;
+      }
+      if (nxt == v0) break;
+      prev = v, v = nxt;
+      if (loop.size() > vertex_edges.size()) break;
+    }
+    if (closed && loop.size() >= 3)
+      for (int k = 0; k < 3; ++k) corner.insert(loop[loop.size() * std::size_t(k) / 3]);
+  }
+  // Every boundary loop of the mesh (a hole, an open rim) keeps at least
+  // three vertices, so no hole closes up at coarse levels: add evenly spaced
+  // ones to loops with fewer corners.
+  {
+    std::unordered_map<std::uint32_t, std::uint32_t> rim_next;
+    for (const auto& [k, fs] : edge_faces) {
+      if (fs.size() != 1) continue;
+      const Tri& t = mesh.triangles[fs[0]];
+      const std::uint32_t a = std::uint32_t(k >> 32), b = std::uint32_t(k);
+      // Orient along the face: the face holds a->b or b->a.
+      bool ab = false;
+      for (int e = 0; e < 3; ++e) ab |= t[e] == a && t[(e + 1) % 3] == b;
+      rim_next[ab ? a : b] = ab ? b : a;
+    }
+    std::unordered_set<std::uint32_t> seen;
+    for (const auto& [v0, n0] : rim_next) {
+      if (seen.count(v0)) continue;
+      std::vector<std::uint32_t> loop;
+      for (std::uint32_t v = v0; !seen.count(v);) {
+        seen.insert(v);
+        loop.push_back(v);
+        auto it = rim_next.find(v);
+        if (it == rim_next.end()) break;
+        v = it->second;
+      }
+      std::size_t have = 0;
+      for (std::uint32_t v : loop) have += corner.count(v);
+      if (have < 3 && loop.size() >= 3)
+        for (int k = 0; k < 3; ++k) corner.insert(loop[loop.size() * std::size_t(k) / 3]);
+    }
+  }
+  // Every chart keeps at least three boundary vertices: split its longest
+  // run between corners until it has three. A curve is shared by both of its
+  // charts, so the added corner is kept on both sides.
+  for (const BakedChart& c : charts) {
+    for (int guard = 0; guard < 3; ++guard) {
+      std::vector<std::size_t> at;
+      for (std::size_t i = 0; i < c.boundary.size(); ++i)
+        if (corner.count(c.vertices[c.boundary[i]])) at.push_back(i);
+      if (at.size() >= 3) break;
+      const std::size_t nb = c.boundary.size();
+      std::size_t best_start = 0, best_len = nb;
+      if (!at.empty()) {
+        best_len = 0;
+        for (std::size_t k = 0; k < at.size(); ++k) {
+          const std::size_t len = (at[(k + 1) % at.size()] + nb - at[k]) % nb;
+          const std::size_t l = len == 0 ? nb : len;
+          if (l > best_len) best_len = l, best_start = at[k];
+        }
+      }
+      if (at.empty()) {
+        for (int k = 0; k < 3; ++k) corner.insert(c.vertices[c.boundary[nb * std::size_t(k) / 3]]);
+        break;
+      }
+      corner.insert(c.vertices[c.boundary[(best_start + best_len / 2) % nb]]);
+    }
+  }
+  std::vector<std::uint32_t> out(corner.begin(), corner.end());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+Result<BakedMesh> bake_mesh(const Mesh& input, const BakeOptions& options, BakeReport* report) {
+  BakeReport local;
+  BakeReport& rep = report ? *report : local;
+  rep = {};
+  if (auto s = check_manifold(input, /*allow_pinched_vertices=*/true); !s) return s.error();
+  // Only referenced vertices take part (welded inputs leave the others unused).
+  BakedMesh out;
+  auto t0 = Clock::now();
+  auto grown = grow_charts(input, options.charts);
+  if (!grown) return grown.error();
+  Charting charting = std::move(grown).value();
+  rep.timings.charts = since(t0);
+
+  std::deque<std::uint32_t> work;
+  for (std::uint32_t c = 0; c < charting.count; ++c) work.push_back(c);
+  std::vector<BakedChart> charts(charting.count);
+  std::size_t done = 0;
+  while (!work.empty()) {
+    const std::uint32_t c = work.front();
+    work.pop_front();
+    auto tp = Clock::now();
+    ChartMesh cm = extract_chart(input, charting, c);
+    auto map = tutte_disk(cm.mesh, options.parameterization);
+    if (!map) return make_error("chart " + std::to_string(c) + ": " + map.error().message);
+    rep.timings.parameterization += since(tp);
+    auto split = [&](const std::string& why) -> Status {
+      if (cm.faces.size() < 2)
+        return make_error("chart " + std::to_string(c) + " (face " + std::to_string(cm.faces[0]) + "): " + why +
+                          ", and it cannot be split further");
+      auto fresh = split_chart(input, charting, c);
+      if (!fresh) return make_error("chart " + std::to_string(c) + ": " + why + "; " + fresh.error().message);
+      charts.resize(charting.count);
+      work.push_back(c);
+      for (std::uint32_t f : *fresh) work.push_back(f);
+      rep.splits += fresh->size();
+      return {};
+    };
+    if (crowding(*map, cm.mesh) < options.crowding_limit && cm.faces.size() > 1) {
+      if (auto s = split("crowded parameterization"); !s) return s.error();
+      continue;
+    }
+    auto tw = Clock::now();
+    Triangulation2 t{map->uv, cm.mesh.triangles};
+    WeightOptions wo;
+    wo.method = options.weights;
+    wo.objective = options.objective;
+    auto info = analyze_triangulation(t);
+    if (!info) return make_error("chart " + std::to_string(c) + ": parameterization is not an embedding: " +
+                                 info.error().message);
+    wo.edge_stress = edge_stress(*map, *info);
+    auto f32 = float32_weights(t, wo);
+    rep.timings.weights += since(tw);
+    if (!f32 || !f32->exact) {
+      if (auto s = split(f32 ? "float32 weights do not verify" : f32.error().message); !s) return s.error();
+      continue;
+    }
+    BakedChart& bc = charts[c];
+    bc.vertices = cm.global;
+    bc.uv = std::move(f32->uv);
+    bc.weights = std::move(f32->weights);
+    bc.boundary = map->boundary;
+    bc.method = f32->method;
+    if (rep.margin_over_float.size() < charts.size()) rep.margin_over_float.resize(charts.size(), 0.0);
+    rep.margin_over_float[c] = f32->min_margin_over_float_resolution;
+    ++done;
+    if (options.progress) options.progress(double(done) / double(done + work.size()));
+  }
+  out.face_chart = std::move(charting.face_chart);
+  out.charts = std::move(charts);
+  out.corners = find_corners(input, out.face_chart, out.charts);
+  auto tv = Clock::now();
+  const VerifyReport verified = verify_charts(out.charts, input.triangles);
+  rep.timings.verification = since(tv);
+  if (!verified.exact())
+    return make_error("verification failed: " + std::to_string(verified.mismatched_triangles) +
+                      " mismatched triangles in " + std::to_string(verified.bad_charts.size()) + " chart(s)");
+  return out;
+}
+
+}  // namespace rtm

@@ -1,0 +1,75 @@
+// The whole bake of one primitive (bake/primitive.h).
+#include "rt_mesh/bake/primitive.h"
+
+#include <chrono>
+
+#include "rt_mesh/bake/lod_keys.h"
+#include "rt_mesh/bake/subdiv.h"
+#include "rt_mesh/core/topology.h"
+#include "rt_mesh/runtime/keys.h"
+
+namespace rtm {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+}  // namespace
+
+Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBakeOptions& options,
+                                 PrimitiveBakeReport* report) {
+  PrimitiveBakeReport local;
+  PrimitiveBakeReport& rep = report ? *report : local;
+  rep = {};
+  Mesh mesh = welded_mesh(primitive);
+  if (options.repair && !check_manifold(mesh, true)) {
+    if (primitive.gltf_mesh >= 0) return make_error("--repair is supported for .obj input only (it adds vertices)");
+    const auto t = Clock::now();
+    auto r = repair_manifold(mesh);
+    if (!r) return r.error();
+    // Split copies become new attribute vertices of the primitive.
+    primitive.mesh.positions = r->mesh.positions;
+    primitive.mesh.triangles = r->mesh.triangles;
+    weld_identity(primitive);
+    mesh = std::move(r->mesh);
+    rep.repaired = true;
+    rep.split_vertices = r->split_vertices, rep.dropped_faces = r->dropped_faces, rep.flipped_faces = r->flipped_faces;
+    rep.repair_seconds = since(t);
+  }
+  LodKeys subdiv_keys;
+  if (options.subdiv > 0) {
+    if (primitive.gltf_mesh >= 0) return make_error("--subdiv is supported for .obj input only (it adds vertices)");
+    const auto t = Clock::now();
+    auto r = loop_subdivide(mesh, options.subdiv);
+    if (!r) return r.error();
+    // The refined limit mesh replaces the primitive (new attribute vertices).
+    primitive.mesh = r->mesh;
+    weld_identity(primitive);
+    mesh = std::move(r->mesh);
+    subdiv_keys = std::move(r->keys);
+    rep.subdiv_seconds = since(t);
+  }
+  auto b = bake_mesh(mesh, options.bake, &rep.bake);
+  if (!b) return b.error();
+  // LOD keys, made crack-free for this bake's charts.
+  const auto tk = Clock::now();
+  b->lod_curvature = curvature_keys(mesh);
+  protect_keys(*b, b->lod_curvature);
+  if (!options.roi.empty()) {
+    auto k = roi_keys(mesh, options.roi);
+    if (!k) return k.error();
+    b->lod_roi = std::move(k.value());
+    protect_keys(*b, b->lod_roi);
+  }
+  if (!subdiv_keys.empty()) {
+    b->lod_subdiv = std::move(subdiv_keys);
+    protect_keys(*b, b->lod_subdiv);
+  }
+  rep.lod_keys_seconds = since(tk);
+  const std::vector<std::uint8_t> used = used_vertices(mesh);
+  for (std::uint8_t u : used) rep.vertices += u;
+  rep.triangles = mesh.triangles.size();
+  return b;
+}
+
+}  // namespace rtm
