@@ -1,4 +1,4 @@
-# engine: the Vulkan renderer (DESIGN.md "Data flow", "Runtime and threading").
+# engine: the Vulkan renderer (docs/DESIGN.md "Data flow", "Runtime and threading").
 # Public headers in include/engine/, one concept per source file in src/.
 find_package(Vulkan REQUIRED)
 find_package(glm REQUIRED)

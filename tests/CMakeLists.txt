@@ -1,7 +1,13 @@
 find_package(GTest REQUIRED)
+find_package(Python3 COMPONENTS Interpreter)
 include(GoogleTest)
 
-set(RTMESH_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data/meshes" CACHE PATH "the shared mesh data set")
+# The meshes the tests use live in the repository (tests/data/meshes, with
+# LICENSES.md and MANIFEST.tsv). RTMESH_EXTRA_MESH_DIR may name a folder of
+# more meshes (.obj/.gltf/.glb) that bake_all_meshes also bakes and verifies;
+# nothing requires it.
+set(RTMESH_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data/meshes" CACHE PATH "the test mesh set")
+set(RTMESH_EXTRA_MESH_DIR "" CACHE PATH "extra meshes for bake_all_meshes (optional)")
 set(RTMESH_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # rtmesh_test(NAME sources... [LIBS libs...]): one gtest executable, one ctest entry per test case.
@@ -23,25 +29,32 @@ if(RTMESH_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 
-# Every shared mesh through the CLI: bake, verify from the file, Khronos glTF-Validator.
+# Every test mesh through the CLI: bake, verify from the file, Khronos glTF-Validator.
 if(TARGET rtmesh)
 set(RTMESH_GLTF_VALIDATOR_DIR "${CMAKE_BINARY_DIR}/gltf-validator" CACHE PATH "npm prefix holding gltf-validator")
-add_test(NAME bake_all_shared_meshes
+add_test(NAME bake_all_meshes
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/bake_all.sh $<TARGET_FILE:rtmesh> ${RTMESH_DATA_DIR}
-          ${CMAKE_CURRENT_BINARY_DIR}/baked ${RTMESH_GLTF_VALIDATOR_DIR})
-set_tests_properties(bake_all_shared_meshes PROPERTIES TIMEOUT 900)
+          ${CMAKE_CURRENT_BINARY_DIR}/baked ${RTMESH_GLTF_VALIDATOR_DIR} "${RTMESH_EXTRA_MESH_DIR}")
+set_tests_properties(bake_all_meshes PROPERTIES TIMEOUT 900)
 endif()
 
 # Hardening (issue 8): every bad input of tests/data/bad/CASES.tsv through the CLI: non-zero exit,
 # one stderr line naming the file and element, no crash, no output or temp file left behind.
 if(TARGET rtmesh)
-  find_package(Python3 COMPONENTS Interpreter)
   if(Python3_Interpreter_FOUND)
     add_test(NAME bad_inputs
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/bad_inputs.py $<TARGET_FILE:rtmesh>
               ${CMAKE_CURRENT_SOURCE_DIR}/data/bad ${CMAKE_CURRENT_BINARY_DIR}/bad_inputs ${PROJECT_SOURCE_DIR}/samples/data)
     set_tests_properties(bad_inputs PROPERTIES TIMEOUT 600)
   endif()
+endif()
+# The include rules of docs/DESIGN.md "Parts" (rt_mesh never includes Vulkan,
+# GLFW or the engine; the engine never CGAL, CLP, OpenSubdiv or Eigen; the
+# runtime never the bake; samples never CGAL; third-party headers only in the
+# units that own them), and a self-test that plants each forbidden include.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME include_rules
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/include_rules.py ${PROJECT_SOURCE_DIR} --self-test)
 endif()
 if(RTMESH_FUZZ)
   add_subdirectory(fuzz)

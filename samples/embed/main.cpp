@@ -1,5 +1,5 @@
 // embed — a host program that owns its Vulkan instance, device and queue and
-// uses rtmesh as a library (DESIGN.md "Runtime and threading": the embedding
+// uses rtmesh as a library (docs/DESIGN.md "Runtime and threading": the embedding
 // case; issue 7). Builds inside the rtmesh tree and, standalone, against an
 // installed rtmesh (find_package(rtmesh), see CMakeLists.txt).
 //

@@ -1,4 +1,4 @@
-// rtmesh — command-line front end of the rt_mesh library (DESIGN.md "Command line").
+// rtmesh — command-line front end of the rt_mesh library (docs/DESIGN.md "Command line").
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>

@@ -6,7 +6,7 @@ target_link_libraries(walkthrough PRIVATE rtmesh::engine rtmesh::rt_mesh nlohman
 # The assets of scene.json, baked with this build's rtmesh (not part of ALL):
 #   ninja walkthrough_assets && bin/walkthrough --scene ../samples/walkthrough/scene.json \
 #       --asset-dir samples/walkthrough/assets
-set(WALKTHROUGH_MESHES "${PROJECT_SOURCE_DIR}/../shared/data/meshes")
+set(WALKTHROUGH_MESHES "${PROJECT_SOURCE_DIR}/tests/data/meshes")
 set(WALKTHROUGH_ASSETS "${CMAKE_CURRENT_BINARY_DIR}/assets")
 if(TARGET rtmesh)
   add_custom_command(

@@ -1,9 +1,9 @@
-# Benchmarks: their own executables, never run by ctest (DESIGN.md, Tests).
+# Benchmarks: their own executables, never run by ctest (docs/DESIGN.md, Tests).
 find_package(benchmark REQUIRED)
 
 # regular_bench: weights (paper LP, margin LP, Maxwell–Cremona lifting), CGAL
 # reconstruction and validation on uniform Tutte disks of 1k/10k/100k vertices
-# (and the shared mountain.obj).
+# (and mountain.obj of tests/data/meshes).
 add_executable(regular_bench regular_bench.cpp)
 target_link_libraries(regular_bench PRIVATE rtmesh::rt_mesh benchmark::benchmark rtmesh_warnings)
 target_compile_definitions(regular_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}")

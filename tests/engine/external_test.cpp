@@ -1,4 +1,4 @@
-// The embedding case (DESIGN.md "Runtime and threading"): a host creates the
+// The embedding case (docs/DESIGN.md "Runtime and threading"): a host creates the
 // instance and device with raw Vulkan, hands them to the engine, and destroys
 // them itself after the engine is gone.
 #include <gtest/gtest.h>

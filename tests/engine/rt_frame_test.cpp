@@ -1,7 +1,7 @@
 // Offscreen frames of RT mesh instances on lavapipe (validation on, zero
 // messages): golden images (Filament renderdiff style: tolerance, actual and
 // diff written on failure, tests/golden/accept.sh accepts new ones) and the
-// image-space crack test (DESIGN.md "Tests").
+// image-space crack test (docs/DESIGN.md "Tests").
 #include <gtest/gtest.h>
 
 #include <ostream>

@@ -90,7 +90,7 @@ TEST_F(RtMeshInstanceTest, LowerLevelsKeepFewerVerticesAndRebuildOnlyChangedChar
 
 // Index-space crack test: on a closed input every shown index list is
 // watertight and consistently oriented — each directed edge once, and its
-// reverse once — at every level (DESIGN.md "Crack-free boundaries").
+// reverse once — at every level (docs/DESIGN.md "Crack-free boundaries").
 TEST_F(RtMeshInstanceTest, ShownConnectivityIsWatertightAtEveryLevel) {
   for (const char* mesh : {"spot.obj", "bunny.obj"}) {
     make(mesh);

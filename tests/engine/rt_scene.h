@@ -30,7 +30,7 @@
 
 namespace rtm::engine::test {
 
-/// Bakes ../shared/data/meshes/NAME (default options), writes the asset into
+/// Bakes tests/data/meshes/NAME (default options), writes the asset into
 /// the test output folder and loads it back (load_asset fills what a reader
 /// computes, e.g. LOD keys). Cached per process. Fails the test on error.
 inline Result<AssetPrimitive> baked_primitive(const std::string& name) {
@@ -55,7 +55,7 @@ inline Result<AssetPrimitive> baked_primitive(const std::string& name) {
   return cache.emplace(name, asset->primitives.front()).first->second;
 }
 
-/// A morph asset between two shared meshes with committed pairs
+/// A morph asset between two test meshes with committed pairs
 /// (tests/data/morph/PAIRS), baked, written and loaded back. Cached.
 inline Result<AssetPrimitive> morph_primitive(const std::string& src, const std::string& dst,
                                               const std::string& pairs_file) {

@@ -1,5 +1,5 @@
-// Mesh input (.obj/.gltf/.glb) and the baked asset format (DESIGN.md "Asset
-// format"): the shared meshes load with the counts of MANIFEST.tsv, baked
+// Mesh input (.obj/.gltf/.glb) and the baked asset format (docs/DESIGN.md "Asset
+// format"): the test meshes load with the counts of MANIFEST.tsv, baked
 // assets round-trip bit for bit through .gltf and .glb, and malformed or
 // hostile files are rejected with an error that names the file.
 #include <gtest/gtest.h>
@@ -241,7 +241,7 @@ struct TinyGltf {
 };
 
 // ---------------------------------------------------------------------------
-// Loading the shared meshes
+// Loading the test meshes
 
 TEST(AssetSource, TorusKnot) {
   auto s = rtm::load_source(data("torusknot.gltf"));

@@ -1,5 +1,5 @@
 // Level of detail from regular triangulations (paper §V.B, issue 4): for every
-// manifold mesh of the shared set, both keys (curvature, roi) and levels
+// manifold mesh of the test set, both keys (curvature, roi) and levels
 // 0.02 .. 1, the rebuilt mesh is watertight where the input was (edge-manifold,
 // no boundary edges on closed meshes, the input's boundary loop count on open
 // ones), no triangle is degenerate or inverted in its chart's stored uv, the

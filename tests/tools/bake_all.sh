@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Bakes every mesh of the shared data set with the rtmesh CLI, verifies each
-# asset from the file alone, and runs the Khronos glTF-Validator on it.
-# usage: bake_all.sh RTMESH_BIN DATA_DIR OUT_DIR VALIDATOR_DIR
+# Bakes every mesh of the test data set (tests/data/meshes) with the rtmesh
+# CLI, verifies each asset from the file alone, and runs the Khronos
+# glTF-Validator on it. EXTRA_DIR (optional) adds every .obj/.gltf/.glb in it.
+# usage: bake_all.sh RTMESH_BIN DATA_DIR OUT_DIR VALIDATOR_DIR [EXTRA_DIR]
 set -euo pipefail
-bin=$1 data=$2 out=$3 validator=$4
+bin=$1 data=$2 out=$3 validator=$4 extra_dir=${5:-}
 mkdir -p "$out"
 fail=0
 for f in bunny.obj hand_lowres.obj blub_lowres.obj spot.obj skull_lowres.obj armadillo.obj mountain.obj \
@@ -19,6 +20,20 @@ for f in bunny.obj hand_lowres.obj blub_lowres.obj spot.obj skull_lowres.obj arm
   fi
   echo "ok $f: $(cat "$out/$name.verify.json")"
 done
+if [ -n "$extra_dir" ] && [ -d "$extra_dir" ]; then
+  for path in "$extra_dir"/*.obj "$extra_dir"/*.gltf "$extra_dir"/*.glb; do
+    [ -f "$path" ] || continue
+    f=$(basename "$path"); name=extra_${f%.*}
+    ext=gltf; [ "${f##*.}" = glb ] && ext=glb
+    if ! "$bin" bake "$path" -o "$out/$name.$ext" --force --json --repair > "$out/$name.bake.json"; then
+      echo "FAIL bake extra $f"; fail=1; continue
+    fi
+    if ! "$bin" verify "$out/$name.$ext" --json > "$out/$name.verify.json"; then
+      echo "FAIL verify extra $f: $(cat "$out/$name.verify.json")"; fail=1; continue
+    fi
+    echo "ok extra $f: $(cat "$out/$name.verify.json")"
+  done
+fi
 # dragon_res2 without --repair must fail with a one-line error naming an element.
 if "$bin" bake "$data/dragon_res2.obj" -o "$out/dragon_norepair.gltf" --force 2> "$out/dragon_norepair.err"; then
   echo "FAIL dragon_res2 baked without --repair"; fail=1

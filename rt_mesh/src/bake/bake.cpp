@@ -21,7 +21,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-/// Smallest uv triangle area over the disk's area (DESIGN.md: crowding).
+/// Smallest uv triangle area over the disk's area (docs/DESIGN.md: crowding).
 double crowding(const DiskMap& map, const Mesh& m) {
   double amin = std::numeric_limits<double>::infinity();
   for (const Tri& t : m.triangles) {
@@ -31,7 +31,7 @@ double crowding(const DiskMap& map, const Mesh& m) {
   return amin / std::numbers::pi;
 }
 
-/// Corner vertices (DESIGN.md "Crack-free boundaries").
+/// Corner vertices (docs/DESIGN.md "Crack-free boundaries").
 std::vector<std::uint32_t> find_corners(const Mesh& mesh, const std::vector<std::uint32_t>& face_chart,
                                         const std::vector<BakedChart>& charts) {
   // Boundary-type edges: between two charts, or on the mesh boundary. Label

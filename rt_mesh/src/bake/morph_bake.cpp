@@ -1,232 +1,34 @@
 // The morph bake (paper §V.A; bake/morph_bake.h).
 //
-// Bake: corresponding charts (region growing from control pairs), a
-// mass-spring relaxation of the control points (a similarity applied to the
-// destination), corners matched chart by chart, each chart pair laid onto the
-// unit disk with corners at common angles (DESIGN.md "Morph boundaries"),
-// weights per side, vertex correspondence (corners, boundary curves by
-// arc-length fraction, interior by nearest uv), invalid mappings and fade-ins.
+// Bake: corresponding charts (region growing from control pairs), corners
+// matched chart by chart, each chart pair laid onto the unit disk with corners
+// at common angles, weights per side (morph_sides.cpp), a mass-spring
+// relaxation of the control points (a similarity applied to the destination,
+// morph_align.cpp); here: vertex correspondence (corners, boundary curves by
+// arc-length fraction, interior by nearest uv), invalid mappings and fade-ins,
+// and the verification of both ends.
 // The runtime side (threshold insertion on w_min, interpolated uv and
 // weights, one regular triangulation per chart) is runtime/morph_eval.cpp.
 #include "rt_mesh/bake/morph_bake.h"
 
-#include <Eigen/Dense>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <numbers>
 #include <unordered_map>
 
-#include "rt_mesh/bake/charts.h"
-#include "rt_mesh/core/regular.h"
+#include "morph_internal.h"
 #include "rt_mesh/core/topology.h"
+#include "rt_mesh/core/triangulation.h"
 #include "rt_mesh/core/weights.h"
 #include "rt_mesh/runtime/morph_eval.h"
 
 namespace rtm {
 namespace {
 
-constexpr std::uint32_t kNone = UINT32_MAX;
+using namespace morph_detail;
+
 constexpr double kTwoPi = 2 * std::numbers::pi;
-
-std::string str(std::size_t v) { return std::to_string(v); }
-
-// ---------------------------------------------------------------------------
-// Mass-spring relaxation (paper §V.A.1): masses at the control points of
-// both meshes; springs between control points of adjacent charts inside each
-// mesh (rest length = their distance) and between the two points of each
-// pair (rest length 0). The source is the fixed frame; the destination's
-// masses move under the spring forces and are projected after every step
-// onto the nearest similar copy of their original configuration (shape
-// matching), so the destination moves as one rigid body with a uniform
-// scale. The transform at rest is what is applied to the destination.
-
-Similarity fit_similarity(const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
-  // Umeyama: the similarity minimizing sum |s R from_i + T - to_i|^2.
-  const std::size_t n = from.size();
-  Eigen::Vector3d mf = Eigen::Vector3d::Zero(), mt = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    mf += Eigen::Vector3d(from[i].x, from[i].y, from[i].z);
-    mt += Eigen::Vector3d(to[i].x, to[i].y, to[i].z);
-  }
-  mf /= double(n), mt /= double(n);
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  double var = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d f = Eigen::Vector3d(from[i].x, from[i].y, from[i].z) - mf;
-    const Eigen::Vector3d t = Eigen::Vector3d(to[i].x, to[i].y, to[i].z) - mt;
-    cov += t * f.transpose();
-    var += f.squaredNorm();
-  }
-  Similarity s;
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  double scale = 1;
-  if (n >= 3 && var > 0) {
-    Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
-    if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) S(2, 2) = -1;
-    R = svd.matrixU() * S * svd.matrixV().transpose();
-    scale = (svd.singularValues().asDiagonal() * S).trace() / var;
-    if (!(scale > 0)) scale = 1;
-  } else if (n >= 2 && var > 0) {
-    double vt = 0;
-    for (std::size_t i = 0; i < n; ++i) vt += (Eigen::Vector3d(to[i].x, to[i].y, to[i].z) - mt).squaredNorm();
-    scale = std::sqrt(vt / var);
-  }
-  const Eigen::Vector3d T = mt - scale * R * mf;
-  s.scale = scale;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) s.rotation[std::size_t(3 * r + c)] = R(r, c);
-  s.translation = {T.x(), T.y(), T.z()};
-  return s;
-}
-
-struct Relaxed {
-  Similarity transform;
-  double residual = 0;
-};
-
-Relaxed relax(const std::vector<Vec3>& src, const std::vector<Vec3>& dst,
-              const std::vector<std::pair<std::uint32_t, std::uint32_t>>& springs) {
-  const std::size_t n = src.size();
-  // Start from the centroid/size match so the spring forces are well scaled.
-  std::vector<Vec3> x = dst, v(n, Vec3{});
-  Similarity current;
-  {
-    Vec3 cs{}, cd{};
-    for (std::size_t i = 0; i < n; ++i)
-      cs = {cs.x + src[i].x / n, cs.y + src[i].y / n, cs.z + src[i].z / n},
-      cd = {cd.x + dst[i].x / n, cd.y + dst[i].y / n, cd.z + dst[i].z / n};
-    double rs = 0, rd = 0;
-    for (std::size_t i = 0; i < n; ++i) rs += distance(src[i], cs), rd += distance(dst[i], cd);
-    current.scale = rd > 0 ? rs / rd : 1;
-    current.translation = {cs.x - current.scale * cd.x, cs.y - current.scale * cd.y, cs.z - current.scale * cd.z};
-    for (std::size_t i = 0; i < n; ++i) x[i] = current.apply(dst[i]);
-  }
-  std::vector<double> rest(springs.size());
-  for (std::size_t k = 0; k < springs.size(); ++k) rest[k] = distance(x[springs[k].first], x[springs[k].second]);
-  const double k_pair = 0.2, k_mesh = 0.2, damping = 0.6;
-  for (int it = 0; it < 500; ++it) {
-    std::vector<Vec3> f(n, Vec3{});
-    for (std::size_t i = 0; i < n; ++i)
-      f[i] = {k_pair * (src[i].x - x[i].x), k_pair * (src[i].y - x[i].y), k_pair * (src[i].z - x[i].z)};
-    for (std::size_t k = 0; k < springs.size(); ++k) {
-      const auto [a, b] = springs[k];
-      const double l = distance(x[a], x[b]);
-      if (l <= 0) continue;
-      const double s = k_mesh * (l - rest[k]) / l;
-      const Vec3 d{(x[b].x - x[a].x) * s, (x[b].y - x[a].y) * s, (x[b].z - x[a].z) * s};
-      f[a] = {f[a].x + d.x, f[a].y + d.y, f[a].z + d.z};
-      f[b] = {f[b].x - d.x, f[b].y - d.y, f[b].z - d.z};
-    }
-    double moved = 0;
-    std::vector<Vec3> goal(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      v[i] = {damping * (v[i].x + f[i].x), damping * (v[i].y + f[i].y), damping * (v[i].z + f[i].z)};
-      goal[i] = {x[i].x + v[i].x, x[i].y + v[i].y, x[i].z + v[i].z};
-    }
-    current = fit_similarity(dst, goal);  // shape matching: stay a similar copy
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 p = current.apply(dst[i]);
-      moved = std::max(moved, distance(p, x[i]));
-      v[i] = {p.x - x[i].x, p.y - x[i].y, p.z - x[i].z};
-      x[i] = p;
-    }
-    if (it > 10 && moved < 1e-12 * (1 + current.scale)) break;
-  }
-  Relaxed r;
-  r.transform = current;
-  double sum = 0;
-  for (std::size_t i = 0; i < n; ++i) sum += std::pow(distance(current.apply(dst[i]), src[i]), 2);
-  r.residual = std::sqrt(sum / double(std::max<std::size_t>(n, 1)));
-  return r;
-}
-
-// ---------------------------------------------------------------------------
-// One side (source or destination) of the chart graph.
-
-struct SideChart {
-  std::vector<std::uint32_t> global;     // local -> side vertex
-  std::unordered_map<std::uint32_t, std::uint32_t> local;  // side vertex -> local
-  Mesh mesh;                             // local positions / triangles
-  std::vector<std::uint32_t> loop;       // local, counter-clockwise
-  std::vector<std::uint32_t> label;      // per loop edge (loop[i], loop[i+1]): chart across it (K = outside)
-  std::vector<std::size_t> corner_at;    // loop positions of corners; corner_at[0] matches the other side's
-  std::vector<double> arc_fraction;      // per loop position: arc-length fraction within its arc
-  std::vector<double> corner_fraction;   // per corner: loop-length fraction from corner 0
-  std::vector<std::uint8_t> on_loop;     // per local vertex
-  std::vector<float> uv, w;              // stored values (float32, verified)
-};
-
-struct Side {
-  const Mesh* mesh = nullptr;
-  std::vector<SideChart> charts;
-  std::vector<std::uint8_t> corner;  // per vertex
-};
-
-Status build_side(const Mesh& mesh, const std::vector<MorphPair>& pairs, bool source, Side& side) {
-  const char* who = source ? "source" : "destination";
-  ChartOptions co;
-  co.exact_seeds = true;
-  for (const MorphPair& p : pairs) co.seeds.push_back(source ? p.source : p.destination);
-  auto charting = grow_charts(mesh, co);
-  if (!charting) return make_error(std::string(who) + ": " + charting.error().message);
-  const std::uint32_t K = charting->count;
-  side.mesh = &mesh;
-  side.charts.resize(K);
-  side.corner.assign(mesh.positions.size(), 0);
-  const EdgeTable edges(mesh.triangles);
-  for (std::uint32_t c = 0; c < K; ++c) {
-    ChartMesh cm = extract_chart(mesh, *charting, c);
-    SideChart& sc = side.charts[c];
-    auto loop = disk_boundary_loop(cm.mesh);
-    if (!loop) return make_error(std::string(who) + ": chart " + str(c) + ": " + loop.error().message);
-    sc.loop = std::move(loop.value());
-    sc.global = cm.global;
-    for (std::uint32_t i = 0; i < sc.global.size(); ++i) sc.local[sc.global[i]] = i;
-    sc.mesh = std::move(cm.mesh);
-    sc.on_loop.assign(sc.global.size(), 0);
-    for (std::uint32_t v : sc.loop) sc.on_loop[v] = 1;
-    const std::size_t nb = sc.loop.size();
-    sc.label.resize(nb);
-    for (std::size_t i = 0; i < nb; ++i) {
-      const std::uint32_t a = sc.global[sc.loop[i]], b = sc.global[sc.loop[(i + 1) % nb]];
-      std::uint32_t other = K;
-      for (std::uint32_t side_id : edges.sides(edges.find(a, b)))
-        if (charting->face_chart[side_id / 3] != c) other = charting->face_chart[side_id / 3];
-      sc.label[i] = other;
-    }
-    for (std::size_t i = 0; i < nb; ++i)
-      if (sc.label[(i + nb - 1) % nb] != sc.label[i]) side.corner[sc.global[sc.loop[i]]] = 1;
-  }
-  return {};
-}
-
-/// Loop positions of the corners of a chart (label changes or marked corners).
-std::vector<std::size_t> corners_of(const SideChart& sc, const Side& side) {
-  std::vector<std::size_t> at;
-  for (std::size_t i = 0; i < sc.loop.size(); ++i)
-    if (side.corner[sc.global[sc.loop[i]]]) at.push_back(i);
-  return at;
-}
-
-double loop_edge_length(const SideChart& sc, std::size_t i) {
-  const std::size_t nb = sc.loop.size();
-  return distance(sc.mesh.positions[sc.loop[i]], sc.mesh.positions[sc.loop[(i + 1) % nb]]);
-}
-
-/// Arc-length fractions of the loop positions start..end (cyclic, inclusive).
-std::vector<double> arc_fractions(const SideChart& sc, std::size_t start, std::size_t end) {
-  const std::size_t nb = sc.loop.size();
-  std::vector<double> cum{0.0};
-  for (std::size_t i = start; i != end; i = (i + 1) % nb) cum.push_back(cum.back() + loop_edge_length(sc, i));
-  const double total = cum.back();
-  for (double& c : cum) c = total > 0 ? c / total : 0.0;
-  cum.back() = 1.0;
-  return cum;
-}
 
 // ---------------------------------------------------------------------------
 // Nearest neighbour in the unit disk (uniform grid).
@@ -267,8 +69,6 @@ class Grid {
   std::vector<std::vector<std::uint32_t>> cells_;
   int n_ = 1;
 };
-
-Vec2 uv_of(const SideChart& sc, std::uint32_t local) { return {sc.uv[2 * local], sc.uv[2 * local + 1]}; }
 
 // ---------------------------------------------------------------------------
 // Assembly shared by the 3D and the 2D bake: both sides' charts are matched
@@ -497,212 +297,6 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
 }
 
 /// Fills corner_at (aligned between the sides), arc_fraction, corner_fraction.
-Status match_corners(Side& S, Side& D) {
-  const std::uint32_t K = std::uint32_t(S.charts.size());
-  // Corners where the neighbour changes, matched by (label before, label after).
-  std::unordered_map<std::uint32_t, std::uint32_t> s2d;
-  auto signature = [](const SideChart& sc, std::size_t i) {
-    const std::size_t nb = sc.loop.size();
-    return std::pair{sc.label[(i + nb - 1) % nb], sc.label[i]};
-  };
-  for (std::uint32_t c = 0; c < K; ++c) {
-    SideChart &a = S.charts[c], &b = D.charts[c];
-    const auto ca = corners_of(a, S), cb = corners_of(b, D);
-    if (ca.size() != cb.size())
-      return make_error("chart " + str(c) + ": " + str(ca.size()) + " corners on the source, " + str(cb.size()) +
-                        " on the destination (the chart graphs differ; move or add control pairs)");
-    if (ca.empty()) continue;
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> sa, sb;
-    for (std::size_t i : ca) sa.push_back(signature(a, i));
-    for (std::size_t i : cb) sb.push_back(signature(b, i));
-    std::size_t rotation = SIZE_MAX, matches = 0;
-    for (std::size_t r = 0; r < sb.size(); ++r) {
-      bool ok = true;
-      for (std::size_t i = 0; i < sa.size() && ok; ++i) ok = sa[i] == sb[(i + r) % sb.size()];
-      if (ok) rotation = r, ++matches;
-    }
-    if (matches == 0)
-      return make_error("chart " + str(c) + ": its neighbours differ between source and destination "
-                        "(the chart graphs differ; move or add control pairs)");
-    if (matches > 1)
-      return make_error("chart " + str(c) + ": meets the same neighbours in a repeating pattern; "
-                        "the corner correspondence is ambiguous (add control pairs)");
-    for (std::size_t i = 0; i < ca.size(); ++i) {
-      const std::uint32_t s = a.global[a.loop[ca[i]]], d = b.global[b.loop[cb[(i + rotation) % cb.size()]]];
-      if (auto [it, fresh] = s2d.emplace(s, d); !fresh && it->second != d)
-        return make_error("source vertex " + str(s) + ": corner matched to destination vertices " +
-                          str(it->second) + " and " + str(d) + " (the chart graphs differ)");
-    }
-  }
-  // Charts with fewer than three corners get extra ones in the middle of
-  // their longest arc, on both sides (the curve's other chart sees them too).
-  for (int guard = 0; guard < 64; ++guard) {
-    bool changed = false;
-    for (std::uint32_t c = 0; c < K; ++c) {
-      SideChart &a = S.charts[c], &b = D.charts[c];
-      const auto ca = corners_of(a, S);
-      if (ca.size() >= 3) continue;
-      if (ca.empty())
-        return make_error("chart " + str(c) + ": its boundary is one closed curve without corners "
-                          "(add a control pair next to it)");
-      // Matched positions in b.
-      std::vector<std::size_t> cb;
-      for (std::size_t i : ca) {
-        const std::uint32_t d = s2d.at(a.global[a.loop[i]]);
-        cb.push_back(std::find(b.loop.begin(), b.loop.end(), b.local.at(d)) - b.loop.begin());
-      }
-      std::size_t best = 0;
-      double best_len = -1;
-      for (std::size_t i = 0; i < ca.size(); ++i) {
-        const std::size_t e = ca[(i + 1) % ca.size()];
-        double l = 0;
-        for (std::size_t p = ca[i];; p = (p + 1) % a.loop.size()) {
-          l += loop_edge_length(a, p);
-          if ((p + 1) % a.loop.size() == e) break;
-        }
-        if (l > best_len) best_len = l, best = i;
-      }
-      auto midpoint = [](const SideChart& sc, std::size_t s, std::size_t e) -> std::size_t {
-        const std::size_t nb = sc.loop.size();
-        const std::vector<double> f = arc_fractions(sc, s, e == s ? s : e);
-        std::size_t pick = SIZE_MAX;
-        double bd = 2;
-        std::size_t k = 0;
-        for (std::size_t p = s;; p = (p + 1) % nb, ++k) {
-          if (k > 0 && p != e && std::abs(f[k] - 0.5) < bd) bd = std::abs(f[k] - 0.5), pick = p;
-          if (k > 0 && p == e) break;
-        }
-        return pick;
-      };
-      const std::size_t pa = midpoint(a, ca[best], ca[(best + 1) % ca.size()]);
-      const std::size_t pb = midpoint(b, cb[best], cb[(best + 1) % cb.size()]);
-      if (pa == SIZE_MAX || pb == SIZE_MAX)
-        return make_error("chart " + str(c) + ": fewer than three corners and no vertex to add one");
-      const std::uint32_t s = a.global[a.loop[pa]], d = b.global[b.loop[pb]];
-      S.corner[s] = 1, D.corner[d] = 1;
-      s2d[s] = d;
-      changed = true;
-    }
-    if (!changed) break;
-  }
-  // Align every chart's corner list with the other side's; fractions.
-  for (std::uint32_t c = 0; c < K; ++c) {
-    SideChart &a = S.charts[c], &b = D.charts[c];
-    a.corner_at = corners_of(a, S);
-    const auto cb = corners_of(b, D);
-    if (a.corner_at.size() != cb.size() || a.corner_at.size() < 3)
-      return make_error("chart " + str(c) + ": corners do not match between source and destination");
-    b.corner_at.clear();
-    for (std::size_t i : a.corner_at) {
-      const auto it = s2d.find(a.global[a.loop[i]]);
-      if (it == s2d.end()) return make_error("chart " + str(c) + ": a corner without partner");
-      const auto lb = b.local.find(it->second);
-      const auto pos = lb == b.local.end() ? b.loop.end() : std::find(b.loop.begin(), b.loop.end(), lb->second);
-      if (pos == b.loop.end())
-        return make_error("chart " + str(c) + ": corner partner " + str(it->second) + " is not on the chart's boundary");
-      b.corner_at.push_back(std::size_t(pos - b.loop.begin()));
-    }
-    // The destination corners must come in the same cyclic order.
-    const std::size_t k = b.corner_at.size();
-    for (std::size_t i = 0; i < k; ++i) {
-      const std::size_t nb = b.loop.size();
-      const std::size_t p = b.corner_at[i], q = b.corner_at[(i + 1) % k], r = b.corner_at[(i + 2) % k];
-      if ((q + nb - p) % nb + (r + nb - q) % nb > nb && k > 2)
-        return make_error("chart " + str(c) + ": corners in a different cyclic order on the destination");
-    }
-    for (SideChart* sc : {&a, &b}) {
-      const std::size_t nb = sc->loop.size();
-      sc->arc_fraction.assign(nb, 0.0);
-      sc->corner_fraction.clear();
-      double total = 0;
-      for (std::size_t i = 0; i < nb; ++i) total += loop_edge_length(*sc, i);
-      double run = 0;
-      for (std::size_t i = 0; i < k; ++i) {
-        const std::size_t s = sc->corner_at[i], e = sc->corner_at[(i + 1) % k];
-        sc->corner_fraction.push_back(total > 0 ? run / total : double(i) / double(k));
-        const auto f = arc_fractions(*sc, s, e);
-        std::size_t j = 0;
-        for (std::size_t p = s; p != e || j == 0; p = (p + 1) % nb, ++j) {
-          sc->arc_fraction[p] = f[j];
-          run += loop_edge_length(*sc, p);
-          if ((p + 1) % nb == e) break;
-        }
-      }
-    }
-  }
-  return {};
-}
-
-/// The lifted heights h = |uv|^2 - w of a regular triangulation can be
-/// scaled by any positive factor and shifted by any affine function without
-/// changing it. Source and destination weights are interpolated against each
-/// other, so both sides are brought to the same scale: heights with their
-/// affine part removed and a range of 1. Kept only if the float32 values
-/// still rebuild the chart exactly.
-void normalize_heights(SideChart& sc) {
-  const std::size_t n = sc.w.size();
-  std::vector<Vec2> pts(n);
-  std::vector<double> h(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    pts[i] = uv_of(sc, std::uint32_t(i));
-    h[i] = pts[i].x * pts[i].x + pts[i].y * pts[i].y - double(sc.w[i]);
-  }
-  subtract_affine_fit(pts, h);
-  const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
-  if (!(*hi > *lo)) return;
-  const double scale = 1.0 / (*hi - *lo), base = *lo;
-  std::vector<float> w(n);
-  for (std::size_t i = 0; i < n; ++i)
-    w[i] = float(pts[i].x * pts[i].x + pts[i].y * pts[i].y - scale * (h[i] - base));
-  const RegularTriangulation rt = regular_triangulation(sc.uv, w);
-  if (rt.hidden == 0 && compare_triangles(sc.mesh.triangles, rt.triangles).exact()) sc.w = std::move(w);
-}
-
-Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeighting weighting) {
-  const std::size_t k = a.corner_at.size();
-  std::vector<double> theta(k + 1);
-  for (std::size_t i = 0; i < k; ++i) theta[i] = std::numbers::pi * (a.corner_fraction[i] + b.corner_fraction[i]);
-  theta[k] = kTwoPi;
-  for (SideChart* sc : {&a, &b}) {
-    const char* who = sc == &a ? "source" : "destination";
-    const std::size_t nb = sc->loop.size();
-    std::vector<Vec2> at(nb);
-    for (std::size_t i = 0; i < k; ++i) {
-      const std::size_t s = sc->corner_at[i], e = sc->corner_at[(i + 1) % k];
-      for (std::size_t p = s;; p = (p + 1) % nb) {
-        const double ang = theta[i] + (theta[i + 1] - theta[i]) * (p == s ? 0.0 : sc->arc_fraction[p]);
-        at[p] = {std::cos(ang), std::sin(ang)};
-        if ((p + 1) % nb == e) break;
-      }
-    }
-    auto map = tutte_disk_fixed(sc->mesh, sc->loop, at, weighting);
-    if (!map) return make_error(std::string(who) + " chart " + str(c) + ": " + map.error().message);
-    Triangulation2 t{map->uv, sc->mesh.triangles};
-    auto info = analyze_triangulation(t);
-    if (!info) return make_error(std::string(who) + " chart " + str(c) + ": parameterization is not an embedding: " +
-                                 info.error().message);
-    // The paper LP (smallest weights, w >= 0) keeps the weights close to
-    // Delaunay's, so interpolating them between two different meshes hides
-    // few vertices; the lift is the fallback.
-    WeightOptions wo;
-    wo.method = WeightMethod::lp;
-    wo.objective = LpObjective::paper;
-    wo.edge_stress = edge_stress(*map, *info);
-    auto f32 = float32_weights(t, wo);
-    if (!f32 || !f32->exact) {
-      wo.method = WeightMethod::automatic;
-      f32 = float32_weights(t, wo);
-    }
-    if (!f32) return make_error(std::string(who) + " chart " + str(c) + ": " + f32.error().message);
-    if (!f32->exact)
-      return make_error(std::string(who) + " chart " + str(c) + ": float32 weights do not reproduce the chart (" +
-                        str(f32->mismatched_triangles) + " triangles differ); add control pairs to make charts smaller");
-    sc->uv = std::move(f32->uv);
-    sc->w = std::move(f32->weights);
-    normalize_heights(*sc);
-  }
-  return {};
-}
 
 Status check_meshes(const Mesh& src, const Mesh& dst) {
   for (const auto& [m, who] : {std::pair{&src, "source"}, std::pair{&dst, "destination"}})
@@ -723,65 +317,6 @@ Status check_meshes(const Mesh& src, const Mesh& dst) {
 }
 
 }  // namespace
-
-std::vector<MorphPair> spread_pairs(const Mesh& source, const Mesh& destination, std::size_t count,
-                                    std::uint32_t attempt) {
-  // Directions: octahedron (<= 6), cube corners (7..8) or icosahedron (more);
-  // attempt > 0 turns them by a pseudo-random rotation (same for both meshes).
-  std::vector<Eigen::Vector3d> dirs;
-  if (count <= 6) {
-    for (int a = 0; a < 3; ++a)
-      for (int s : {1, -1}) dirs.push_back(Eigen::Vector3d::Unit(a) * s);
-  } else if (count <= 8) {
-    for (int x : {1, -1})
-      for (int y : {1, -1})
-        for (int z : {1, -1}) dirs.push_back(Eigen::Vector3d(x, y, z).normalized());
-  } else {
-    const double g = (1 + std::sqrt(5.0)) / 2;
-    for (int s1 : {1, -1})
-      for (int s2 : {1, -1}) {
-        dirs.push_back(Eigen::Vector3d(0, s1, s2 * g).normalized());
-        dirs.push_back(Eigen::Vector3d(s1, s2 * g, 0).normalized());
-        dirs.push_back(Eigen::Vector3d(s2 * g, 0, s1).normalized());
-      }
-  }
-  dirs.resize(std::min(dirs.size(), std::max<std::size_t>(count, 2)));
-  if (attempt > 0) {
-    std::uint64_t state = 0x9E3779B97F4A7C15ull * (attempt + 1);
-    auto next = [&] {
-      state ^= state << 13, state ^= state >> 7, state ^= state << 17;
-      return double(state >> 11) / double(1ull << 53);
-    };
-    const Eigen::Quaterniond q = Eigen::Quaterniond(next() - 0.5, next() - 0.5, next() - 0.5, next() - 0.5).normalized();
-    for (auto& d : dirs) d = q * d;
-  }
-  auto extremes = [&](const Mesh& m) {
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
-    for (const Tri& t : m.triangles)
-      for (std::uint32_t v : t) {
-        const Eigen::Vector3d p(m.positions[v].x, m.positions[v].y, m.positions[v].z);
-        lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-      }
-    const Eigen::Vector3d c = (lo + hi) / 2, h = ((hi - lo) / 2).cwiseMax(Eigen::Vector3d::Constant(1e-300));
-    std::vector<Vec3> out;
-    for (const auto& d : dirs) {
-      double best = -1e300;
-      Vec3 bp{};
-      for (const Tri& t : m.triangles)
-        for (std::uint32_t v : t) {
-          const Eigen::Vector3d p(m.positions[v].x, m.positions[v].y, m.positions[v].z);
-          const double s = ((p - c).cwiseQuotient(h)).dot(d);
-          if (s > best) best = s, bp = m.positions[v];
-        }
-      out.push_back(bp);
-    }
-    return out;
-  };
-  const auto a = extremes(source), b = extremes(destination);
-  std::vector<MorphPair> out;
-  for (std::size_t i = 0; i < a.size(); ++i) out.push_back({a[i], b[i]});
-  return out;
-}
 
 Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::span<const MorphPair> pairs_in,
                              const MorphOptions& options, MorphBakeReport* report) {

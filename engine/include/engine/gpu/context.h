@@ -3,7 +3,7 @@
 // A Context is the one place that talks to the loader. It either creates
 // everything itself (Context::create, vk-bootstrap style: an options struct with
 // defaults, an error value instead of exceptions or exit()), or adopts handles a
-// host engine already owns (Context::adopt, DESIGN.md "Runtime and threading":
+// host engine already owns (Context::adopt, docs/DESIGN.md "Runtime and threading":
 // the embedding case), in which case it never destroys them.
 //
 // Threads: create/adopt and destruction from one thread. debug_messages() may be

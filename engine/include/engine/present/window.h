@@ -1,5 +1,5 @@
 // engine/window.h — a GLFW window, its VkSurfaceKHR and swapchain, and the
-// copy of an offscreen frame into the swapchain image (DESIGN.md "Data flow":
+// copy of an offscreen frame into the swapchain image (docs/DESIGN.md "Data flow":
 // "GLFW window when a display exists").
 //
 // The Renderer keeps rendering into an OffscreenTarget (target.h) exactly as

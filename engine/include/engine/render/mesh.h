@@ -1,6 +1,6 @@
 // engine/mesh.h — a mesh on the GPU: one vertex buffer (MeshVertex) and one
 // uint32 index buffer that the rt_mesh rebuild replaces whenever connectivity
-// changes (DESIGN.md "Runtime and threading").
+// changes (docs/DESIGN.md "Runtime and threading").
 //
 // Replacing the index buffer retires the old one through the Device's
 // per-frame deletion list, so a frame still in flight keeps reading it.

@@ -2,7 +2,7 @@
 // D32_SFLOAT), its render pass and framebuffer, readback to CPU memory and PNG
 // output.
 //
-// Lavapipe is the default device (DESIGN.md "Data flow"), so every frame test
+// Lavapipe is the default device (docs/DESIGN.md "Data flow"), so every frame test
 // renders here and reads the pixels back, Filament renderdiff style.
 #pragma once
 

@@ -1,6 +1,6 @@
 // engine/rt_mesh_instance.h — an RT mesh on the GPU: static vertices and
 // connectivity that a worker thread rebuilds for the newest Selection,
-// double-buffered (DESIGN.md "Runtime and threading"; paper §IV: the regular
+// double-buffered (docs/DESIGN.md "Runtime and threading"; paper §IV: the regular
 // triangulation of the kept weighted uv points, rebuilt on the fly).
 //
 // Buffers. One static vertex buffer (MeshVertex: position, morph target,
@@ -27,7 +27,7 @@
 //
 // Morph: positions are drawn at the morph t of the *shown* connectivity (each
 // slot carries the Selection it was built for), never at a newer t, so no
-// triangle folds (DESIGN.md "Morphing").
+// triangle folds (docs/DESIGN.md "Morphing").
 //
 // Threads (bgfx style; each function names who may call it):
 //   any thread     post(), latest_request(), stats()

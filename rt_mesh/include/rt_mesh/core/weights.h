@@ -107,7 +107,7 @@ Result<std::vector<double>> rebalance_stress(const Triangulation2& t, const Tria
 /// (uniform or given stresses) first and falls back to the paper LP.
 Result<WeightResult> regularize(const Triangulation2& t, const WeightOptions& options = {});
 
-/// Weights for float32 storage (DESIGN.md "Verification is mandatory"): the
+/// Weights for float32 storage (docs/DESIGN.md "Verification is mandatory"): the
 /// points are rounded to float32 first, the weights are computed for the
 /// rounded points (lifting with the stresses rebalanced for the rounded
 /// points, or the LP), rounded in turn, and the regular triangulation of the

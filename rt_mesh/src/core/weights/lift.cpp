@@ -1,4 +1,4 @@
-// Closed-form weights by Maxwell–Cremona lifting (beyond the paper; DESIGN.md
+// Closed-form weights by Maxwell–Cremona lifting (beyond the paper; docs/DESIGN.md
 // "Weights in closed form"). A planar framework in equilibrium under positive
 // edge stresses lifts to a convex polyhedral surface: crossing an interior
 // edge (j,k) from the triangle on its left to the one on its right changes the

@@ -76,7 +76,7 @@ Outcome solve(const Lp& lp, std::vector<double>& solution, std::string& why,
     model.loadProblem(matrix, lp.col_lower.data(), lp.col_upper.data(), lp.objective.data(),
                       lp.row_lower.data(), lp.row_upper.data());
     // Geometric scaling: with CLP's default scaling the optimum can carry
-    // small unscaled infeasibilities on these rows (measured, DESIGN.md).
+    // small unscaled infeasibilities on these rows (measured, docs/DESIGN.md).
     model.scaling(at.scaling);
     model.setPrimalTolerance(at.tolerance);
     ClpSolve options;

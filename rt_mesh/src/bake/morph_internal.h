@@ -1,0 +1,72 @@
+// Internal to the bake part: the morph bake's two sides (source and
+// destination) of the common chart graph, shared by morph_sides.cpp (charts,
+// corners, the parameterization of each chart pair), morph_bake.cpp (vertex
+// correspondence, assembly, verification) and morph_align.cpp (the
+// mass-spring relaxation).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "rt_mesh/bake/morph_bake.h"
+
+namespace rtm::morph_detail {
+
+inline constexpr std::uint32_t kNone = UINT32_MAX;
+
+inline std::string str(std::size_t v) { return std::to_string(v); }
+
+// One side (source or destination) of the chart graph.
+
+struct SideChart {
+  std::vector<std::uint32_t> global;     // local -> side vertex
+  std::unordered_map<std::uint32_t, std::uint32_t> local;  // side vertex -> local
+  Mesh mesh;                             // local positions / triangles
+  std::vector<std::uint32_t> loop;       // local, counter-clockwise
+  std::vector<std::uint32_t> label;      // per loop edge (loop[i], loop[i+1]): chart across it (K = outside)
+  std::vector<std::size_t> corner_at;    // loop positions of corners; corner_at[0] matches the other side's
+  std::vector<double> arc_fraction;      // per loop position: arc-length fraction within its arc
+  std::vector<double> corner_fraction;   // per corner: loop-length fraction from corner 0
+  std::vector<std::uint8_t> on_loop;     // per local vertex
+  std::vector<float> uv, w;              // stored values (float32, verified)
+};
+
+struct Side {
+  const Mesh* mesh = nullptr;
+  std::vector<SideChart> charts;
+  std::vector<std::uint8_t> corner;  // per vertex
+};
+
+
+inline Vec2 uv_of(const SideChart& sc, std::uint32_t local) { return {sc.uv[2 * local], sc.uv[2 * local + 1]}; }
+
+/// Region growing from the pairs (chart i from pair i), boundary loops and
+/// their labels, corners where the label changes.
+Status build_side(const Mesh& mesh, const std::vector<MorphPair>& pairs, bool source, Side& side);
+/// Loop positions of the corners of a chart (label changes or marked corners).
+std::vector<std::size_t> corners_of(const SideChart& sc, const Side& side);
+double loop_edge_length(const SideChart& sc, std::size_t i);
+/// Arc-length fractions of the loop positions start..end (cyclic, inclusive).
+std::vector<double> arc_fractions(const SideChart& sc, std::size_t start, std::size_t end);
+/// Fills corner_at (aligned between the sides), arc_fraction, corner_fraction.
+Status match_corners(Side& S, Side& D);
+/// Heights of both sides at one scale (kept only if still exact in float32).
+void normalize_heights(SideChart& sc);
+/// Both charts of pair c on the unit circle, corners at common angles, Tutte
+/// inside, float32 weights verified.
+Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeighting weighting);
+
+/// The similarity that the mass-spring relaxation of the control points
+/// comes to rest at, and the RMS distance left.
+struct Relaxed {
+  Similarity transform;
+  double residual = 0;
+};
+Relaxed relax(const std::vector<Vec3>& src, const std::vector<Vec3>& dst,
+              const std::vector<std::pair<std::uint32_t, std::uint32_t>>& springs);
+
+}  // namespace rtm::morph_detail
