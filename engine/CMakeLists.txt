@@ -18,6 +18,7 @@ add_library(rtmesh_engine STATIC
   src/gpu/device.cpp
   src/gpu/buffer.cpp
   src/gpu/image.cpp
+  src/gpu/barriers.cpp
   src/render/target.cpp
   src/render/png.cpp
   src/render/pipeline.cpp

@@ -35,6 +35,7 @@
 #include "engine/render/renderer.h"
 #include "engine/rt/rt_mesh_instance.h"
 #include "engine/render/target.h"
+#include "host_vulkan.h"
 #include "rt_mesh/asset/gltf.h"
 
 #ifndef EMBED_SHADER_DIR
@@ -56,9 +57,6 @@ void step(const std::string& m) {
   std::fflush(stdout);
 }
 
-void check(VkResult r, const char* what) {
-  if (r != VK_SUCCESS) fail(std::string(what) + ": " + vk_result_name(r));
-}
 
 std::vector<float> numbers(const std::string& s) {
   std::string t = s;
@@ -70,16 +68,6 @@ std::vector<float> numbers(const std::string& s) {
   while (in >> x) v.push_back(x);
   if (!in.eof()) return {};
   return v;
-}
-
-bool has_layer(const char* name) {
-  uint32_t n = 0;
-  vkEnumerateInstanceLayerProperties(&n, nullptr);
-  std::vector<VkLayerProperties> v(n);
-  vkEnumerateInstanceLayerProperties(&n, v.data());
-  for (const auto& l : v)
-    if (std::strcmp(l.layerName, name) == 0) return true;
-  return false;
 }
 
 const char* device_type(VkPhysicalDeviceType t) {
@@ -150,87 +138,23 @@ int main(int argc, char** argv) {
     shader_dir = env && *env ? env : EMBED_SHADER_DIR;
   }
 
-  // ---- host: instance (optionally with the validation layer and debug utils)
-  if (validation && !has_layer("VK_LAYER_KHRONOS_validation"))
-    fail("--validation: VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers)");
-  VkApplicationInfo app{};
-  app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
-  app.pApplicationName = "rtmesh embed sample";
-  app.apiVersion = VK_API_VERSION_1_1;
-  const char* layers[] = {"VK_LAYER_KHRONOS_validation"};
-  const char* exts[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
-  VkInstanceCreateInfo ici{};
-  ici.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
-  ici.pApplicationInfo = &app;
-  if (validation) {
-    ici.enabledLayerCount = 1;
-    ici.ppEnabledLayerNames = layers;
-    ici.enabledExtensionCount = 1;
-    ici.ppEnabledExtensionNames = exts;
-  }
-  VkInstance instance = VK_NULL_HANDLE;
-  check(vkCreateInstance(&ici, nullptr, &instance), "vkCreateInstance");
-  uint32_t n = 0;
-  check(vkEnumeratePhysicalDevices(instance, &n, nullptr), "vkEnumeratePhysicalDevices");
-  std::vector<VkPhysicalDevice> pds(n);
-  check(vkEnumeratePhysicalDevices(instance, &n, pds.data()), "vkEnumeratePhysicalDevices");
-  step("host instance: Vulkan 1.1, " + std::to_string(n) + " physical device(s)" +
+  // ---- host: its own instance (validation layer when asked), device choice
+  // (a CPU device first, so the picture is the same on every machine), device
+  host::VulkanOptions ho;
+  ho.application_name = "rtmesh embed sample";
+  ho.validation = validation;
+  host::Vulkan hv;
+  std::string why;
+  if (!host::create(ho, hv, why)) fail(why);
+  step("host instance: Vulkan 1.1, " + std::to_string(hv.physical_device_count) + " physical device(s)" +
        (validation ? ", validation on" : ""));
-
-  // ---- host: its own choice of device — a CPU device (lavapipe) first, so
-  // the picture is the same on every machine, else the first with graphics.
-  VkPhysicalDevice pd = VK_NULL_HANDLE;
-  uint32_t family = 0;
-  for (int pass = 0; pass < 2 && !pd; ++pass)
-    for (VkPhysicalDevice cand : pds) {
-      VkPhysicalDeviceProperties props{};
-      vkGetPhysicalDeviceProperties(cand, &props);
-      if (props.apiVersion < VK_API_VERSION_1_1) continue;
-      if (pass == 0 && props.deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU) continue;
-      uint32_t qn = 0;
-      vkGetPhysicalDeviceQueueFamilyProperties(cand, &qn, nullptr);
-      std::vector<VkQueueFamilyProperties> qf(qn);
-      vkGetPhysicalDeviceQueueFamilyProperties(cand, &qn, qf.data());
-      for (uint32_t i = 0; i < qn && !pd; ++i)
-        if (qf[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) pd = cand, family = i;
-      if (pd) break;
-    }
-  if (!pd) fail("no Vulkan 1.1 device with a graphics queue (Debian: mesa-vulkan-drivers for lavapipe)");
-  VkPhysicalDeviceProperties props{};
-  vkGetPhysicalDeviceProperties(pd, &props);
-  VkPhysicalDeviceFeatures supported{};
-  vkGetPhysicalDeviceFeatures(pd, &supported);
-  VkPhysicalDeviceFeatures features{};
-  features.fillModeNonSolid = supported.fillModeNonSolid;
-  const float prio = 1.0f;
-  VkDeviceQueueCreateInfo qci{};
-  qci.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
-  qci.queueFamilyIndex = family;
-  qci.queueCount = 1;
-  qci.pQueuePriorities = &prio;
-  VkDeviceCreateInfo dci{};
-  dci.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
-  dci.queueCreateInfoCount = 1;
-  dci.pQueueCreateInfos = &qci;
-  dci.pEnabledFeatures = &features;
-  VkDevice device = VK_NULL_HANDLE;
-  check(vkCreateDevice(pd, &dci, nullptr, &device), "vkCreateDevice");
-  VkQueue queue = VK_NULL_HANDLE;
-  vkGetDeviceQueue(device, family, 0, &queue);
-  step(std::string("host device: ") + props.deviceName + " (" + device_type(props.deviceType) + "), queue family " +
-       std::to_string(family) + ", fillModeNonSolid " + (features.fillModeNonSolid ? "on" : "off"));
+  step(std::string("host device: ") + hv.properties.deviceName + " (" + device_type(hv.properties.deviceType) +
+       "), queue family " + std::to_string(hv.queue_family) + ", fillModeNonSolid " +
+       (hv.fill_mode_non_solid ? "on" : "off"));
 
   {
     // ---- engine on the host's handles; it destroys none of them
-    ExternalHandles h;
-    h.instance = instance;
-    h.physical_device = pd;
-    h.device = device;
-    h.queue = queue;
-    h.queue_family = family;
-    h.api_version = VK_API_VERSION_1_1;
-    h.fill_mode_non_solid_enabled = features.fillModeNonSolid == VK_TRUE;
-    h.install_debug_messenger = validation;
+    const ExternalHandles h = host::external_handles(hv, validation);
     auto ctx = Context::adopt(h);
     if (!ctx) fail(ctx.error().message);
     auto dev = Device::create(**ctx);
@@ -321,9 +245,7 @@ int main(int argc, char** argv) {
     ctx->reset();
   }
   // ---- host: its handles outlived the engine; it destroys them itself
-  check(vkDeviceWaitIdle(device), "vkDeviceWaitIdle");
-  vkDestroyDevice(device, nullptr);
-  vkDestroyInstance(instance, nullptr);
+  host::destroy(hv);
   step(std::string("teardown: engine objects, then the host's device and instance destroyed") +
        (validation ? ", 0 validation messages" : ""));
   return 0;

@@ -8,6 +8,8 @@ rtmesh_test(engine_test
   window_test.cpp
   LIBS rtmesh::engine)
 # Frames the tests write (PNG), inside the build folder.
+# The embedding test uses the host setup of samples/embed (raw Vulkan).
+target_include_directories(engine_test PRIVATE ${PROJECT_SOURCE_DIR}/samples/embed)
 target_compile_definitions(engine_test PRIVATE RTMESH_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output"
   RTMESH_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden")
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/output)

@@ -13,6 +13,7 @@
 #include "engine/render/mesh.h"
 #include "engine/render/renderer.h"
 #include "engine/rt/rt_mesh_instance.h"
+#include "host_vulkan.h"
 #include "rt_scene.h"
 #include "test_scene.h"
 
@@ -34,104 +35,24 @@ VKAPI_ATTR VkBool32 VKAPI_CALL host_callback(VkDebugUtilsMessageSeverityFlagBits
   return VK_FALSE;
 }
 
-bool layer_installed(const char* name) {
-  uint32_t n = 0;
-  vkEnumerateInstanceLayerProperties(&n, nullptr);
-  std::vector<VkLayerProperties> layers(n);
-  vkEnumerateInstanceLayerProperties(&n, layers.data());
-  for (const auto& l : layers)
-    if (std::strcmp(l.layerName, name) == 0) return true;
-  return false;
-}
-
 TEST(External, HostOwnedInstanceAndDevice) {
-  ASSERT_TRUE(layer_installed("VK_LAYER_KHRONOS_validation"))
+  ASSERT_TRUE(host::has_layer("VK_LAYER_KHRONOS_validation"))
       << "VK_LAYER_KHRONOS_validation is required for the engine tests (Debian: vulkan-validationlayers)";
+  // ---- host: instance with validation and its own messenger, the first
+  // device with a graphics queue (any type, its own choice), device, queue
   HostLog log;
-  VkDebugUtilsMessengerCreateInfoEXT mci{};
-  mci.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
-  mci.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-  mci.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
-                    VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
-  mci.pfnUserCallback = host_callback;
-  mci.pUserData = &log;
-
-  // ---- host: instance
-  VkApplicationInfo app{};
-  app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
-  app.pApplicationName = "host";
-  app.apiVersion = VK_API_VERSION_1_1;
-  const char* layers[] = {"VK_LAYER_KHRONOS_validation"};
-  const char* exts[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
-  VkInstanceCreateInfo ici{};
-  ici.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
-  ici.pNext = &mci;
-  ici.pApplicationInfo = &app;
-  ici.enabledLayerCount = 1;
-  ici.ppEnabledLayerNames = layers;
-  ici.enabledExtensionCount = 1;
-  ici.ppEnabledExtensionNames = exts;
-  VkInstance instance = VK_NULL_HANDLE;
-  ASSERT_EQ(vkCreateInstance(&ici, nullptr, &instance), VK_SUCCESS);
-  auto create_messenger = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
-      vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT"));
-  auto destroy_messenger = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
-      vkGetInstanceProcAddr(instance, "vkDestroyDebugUtilsMessengerEXT"));
-  ASSERT_TRUE(create_messenger && destroy_messenger);
-  VkDebugUtilsMessengerEXT host_messenger = VK_NULL_HANDLE;
-  ASSERT_EQ(create_messenger(instance, &mci, nullptr, &host_messenger), VK_SUCCESS);
-
-  // ---- host: the first device with a graphics queue (any type), its own choice
-  uint32_t n = 0;
-  vkEnumeratePhysicalDevices(instance, &n, nullptr);
-  std::vector<VkPhysicalDevice> pds(n);
-  vkEnumeratePhysicalDevices(instance, &n, pds.data());
-  VkPhysicalDevice pd = VK_NULL_HANDLE;
-  uint32_t family = 0;
-  for (VkPhysicalDevice cand : pds) {
-    uint32_t qn = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(cand, &qn, nullptr);
-    std::vector<VkQueueFamilyProperties> qf(qn);
-    vkGetPhysicalDeviceQueueFamilyProperties(cand, &qn, qf.data());
-    for (uint32_t i = 0; i < qn && !pd; ++i)
-      if (qf[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) {
-        pd = cand;
-        family = i;
-      }
-    if (pd) break;
-  }
-  ASSERT_NE(pd, VK_NULL_HANDLE) << "no device with a graphics queue";
-  VkPhysicalDeviceFeatures supported{};
-  vkGetPhysicalDeviceFeatures(pd, &supported);
-  VkPhysicalDeviceFeatures features{};
-  features.fillModeNonSolid = supported.fillModeNonSolid;
-  const float prio = 1.0f;
-  VkDeviceQueueCreateInfo qci{};
-  qci.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
-  qci.queueFamilyIndex = family;
-  qci.queueCount = 1;
-  qci.pQueuePriorities = &prio;
-  VkDeviceCreateInfo dci{};
-  dci.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
-  dci.queueCreateInfoCount = 1;
-  dci.pQueueCreateInfos = &qci;
-  dci.pEnabledFeatures = &features;
-  VkDevice device = VK_NULL_HANDLE;
-  ASSERT_EQ(vkCreateDevice(pd, &dci, nullptr, &device), VK_SUCCESS);
-  VkQueue queue = VK_NULL_HANDLE;
-  vkGetDeviceQueue(device, family, 0, &queue);
+  host::VulkanOptions ho;
+  ho.validation = true;
+  ho.callback = host_callback;
+  ho.user_data = &log;
+  ho.prefer_cpu = false;
+  host::Vulkan hv;
+  std::string why;
+  ASSERT_TRUE(host::create(ho, hv, why)) << why;
 
   // ---- engine on the host's handles
   {
-    ExternalHandles h;
-    h.instance = instance;
-    h.physical_device = pd;
-    h.device = device;
-    h.queue = queue;
-    h.queue_family = family;
-    h.api_version = VK_API_VERSION_1_1;
-    h.fill_mode_non_solid_enabled = features.fillModeNonSolid == VK_TRUE;
-    h.install_debug_messenger = true;
+    const ExternalHandles h = host::external_handles(hv, true);
     auto ctx = Context::adopt(h);
     ASSERT_TRUE(ctx.ok()) << ctx.error().message;
     EXPECT_FALSE((*ctx)->owns_handles());
@@ -179,10 +100,8 @@ TEST(External, HostOwnedInstanceAndDevice) {
   }  // engine gone: the host's handles must still be valid
 
   // ---- host: its handles still work, then it destroys them itself
-  EXPECT_EQ(vkDeviceWaitIdle(device), VK_SUCCESS);
-  vkDestroyDevice(device, nullptr);
-  destroy_messenger(instance, host_messenger, nullptr);
-  vkDestroyInstance(instance, nullptr);
+  EXPECT_EQ(vkDeviceWaitIdle(hv.device), VK_SUCCESS);
+  host::destroy(hv);
   std::string all;
   for (const auto& s : log.messages) all += s + "\n";
   EXPECT_TRUE(log.messages.empty()) << "host messenger recorded:\n" << all;

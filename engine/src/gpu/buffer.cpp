@@ -26,8 +26,6 @@ MemoryChoice choice_for(MemoryUsage u) {
 
 }  // namespace
 
-// ---------------------------------------------------------------- buffers
-
 Result<Buffer> Device::create_buffer(const BufferCreateInfo& info) {
   if (info.size == 0) return make_error("create_buffer: size is 0");
   Buffer b;
@@ -38,27 +36,22 @@ Result<Buffer> Device::create_buffer(const BufferCreateInfo& info) {
   bci.size = info.size;
   bci.usage = info.usage;
   bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  if (VkResult r = vkCreateBuffer(device_, &bci, nullptr, &b.buffer_); r != VK_SUCCESS)
+  VkBuffer buffer = VK_NULL_HANDLE;
+  if (VkResult r = vkCreateBuffer(device_, &bci, nullptr, &buffer); r != VK_SUCCESS)
     return vk_error("vkCreateBuffer", r);
-  note_created();
+  b.buffer_ = own(buffer);
   VkMemoryRequirements req;
-  vkGetBufferMemoryRequirements(device_, b.buffer_, &req);
+  vkGetBufferMemoryRequirements(device_, buffer, &req);
   const MemoryChoice c = choice_for(info.memory);
-  auto type = find_memory_type(req.memoryTypeBits, c.required, c.preferred);
-  if (!type) return make_error("create_buffer: no memory type with the required properties");
-  VkMemoryAllocateInfo ai{};
-  ai.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
-  ai.allocationSize = req.size;
-  ai.memoryTypeIndex = *type;
-  if (VkResult r = vkAllocateMemory(device_, &ai, nullptr, &b.memory_); r != VK_SUCCESS)
-    return vk_error("vkAllocateMemory (" + std::to_string(req.size) + " bytes)", r);
-  note_created();
-  if (VkResult r = vkBindBufferMemory(device_, b.buffer_, b.memory_, 0); r != VK_SUCCESS)
+  VkMemoryPropertyFlags flags = 0;
+  auto memory = allocate_memory(req, c.required, c.preferred, "create_buffer", &flags);
+  if (!memory) return memory.error();
+  b.memory_ = std::move(memory).value();
+  if (VkResult r = vkBindBufferMemory(device_, buffer, b.memory_.get(), 0); r != VK_SUCCESS)
     return vk_error("vkBindBufferMemory", r);
-  const VkMemoryPropertyFlags flags = context_.memory_properties().memoryTypes[*type].propertyFlags;
   b.coherent_ = (flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT) != 0;
   if (flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) {
-    if (VkResult r = vkMapMemory(device_, b.memory_, 0, VK_WHOLE_SIZE, 0, &b.mapped_); r != VK_SUCCESS)
+    if (VkResult r = vkMapMemory(device_, b.memory_.get(), 0, VK_WHOLE_SIZE, 0, &b.mapped_); r != VK_SUCCESS)
       return vk_error("vkMapMemory", r);
   }
   if (info.initial_data) {
@@ -70,8 +63,8 @@ Result<Buffer> Device::create_buffer(const BufferCreateInfo& info) {
 
 Buffer::Buffer(Buffer&& o) noexcept
     : device_(o.device_),
-      buffer_(std::exchange(o.buffer_, VK_NULL_HANDLE)),
-      memory_(std::exchange(o.memory_, VK_NULL_HANDLE)),
+      buffer_(std::move(o.buffer_)),
+      memory_(std::move(o.memory_)),
       size_(std::exchange(o.size_, 0)),
       mapped_(std::exchange(o.mapped_, nullptr)),
       coherent_(o.coherent_) {}
@@ -80,8 +73,8 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
   if (this != &o) {
     reset();
     device_ = o.device_;
-    buffer_ = std::exchange(o.buffer_, VK_NULL_HANDLE);
-    memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
+    buffer_ = std::move(o.buffer_);
+    memory_ = std::move(o.memory_);
     size_ = std::exchange(o.size_, 0);
     mapped_ = std::exchange(o.mapped_, nullptr);
     coherent_ = o.coherent_;
@@ -89,11 +82,12 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
   return *this;
 }
 
+Buffer::~Buffer() { reset(); }
+
 void Buffer::reset() {
-  if (!device_) return;
   // Freeing the memory unmaps it; both are deferred until no frame uses them.
-  device_->destroy_later(std::exchange(buffer_, VK_NULL_HANDLE));
-  device_->destroy_later(std::exchange(memory_, VK_NULL_HANDLE));
+  buffer_.reset();
+  memory_.reset();
   mapped_ = nullptr;
   size_ = 0;
 }
@@ -104,25 +98,18 @@ void Buffer::write(const void* data, std::size_t bytes, std::size_t offset) {
   flush();
 }
 
-void Buffer::flush() {
-  if (!coherent_ && memory_) {
-    VkMappedMemoryRange range{};
-    range.sType = VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE;
-    range.memory = memory_;
-    range.offset = 0;
-    range.size = VK_WHOLE_SIZE;
-    vkFlushMappedMemoryRanges(device_->vk(), 1, &range);
-  }
-}
+void Buffer::flush() { sync_mapped(true); }
+void Buffer::invalidate() { sync_mapped(false); }
 
-void Buffer::invalidate() {
+void Buffer::sync_mapped(bool flush) {
   if (coherent_ || !memory_) return;
   VkMappedMemoryRange range{};
   range.sType = VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE;
-  range.memory = memory_;
+  range.memory = memory_.get();
   range.offset = 0;
   range.size = VK_WHOLE_SIZE;
-  vkInvalidateMappedMemoryRanges(device_->vk(), 1, &range);
+  if (flush) vkFlushMappedMemoryRanges(device_->vk(), 1, &range);
+  else vkInvalidateMappedMemoryRanges(device_->vk(), 1, &range);
 }
 
 }  // namespace rtm::engine

@@ -190,4 +190,20 @@ std::optional<uint32_t> Device::find_memory_type(uint32_t type_bits, VkMemoryPro
   return fallback;
 }
 
+Result<Unique<VkDeviceMemory>> Device::allocate_memory(const VkMemoryRequirements& req, VkMemoryPropertyFlags required,
+                                                       VkMemoryPropertyFlags preferred, const char* what,
+                                                       VkMemoryPropertyFlags* flags) {
+  const auto type = find_memory_type(req.memoryTypeBits, required, preferred);
+  if (!type) return make_error(std::string(what) + ": no memory type with the required properties");
+  VkMemoryAllocateInfo ai{};
+  ai.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
+  ai.allocationSize = req.size;
+  ai.memoryTypeIndex = *type;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  if (VkResult r = vkAllocateMemory(device_, &ai, nullptr, &memory); r != VK_SUCCESS)
+    return vk_error(std::string("vkAllocateMemory (") + what + ", " + std::to_string(req.size) + " bytes)", r);
+  if (flags) *flags = context_.memory_properties().memoryTypes[*type].propertyFlags;
+  return own(memory);
+}
+
 }  // namespace rtm::engine

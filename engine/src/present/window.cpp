@@ -2,6 +2,8 @@
 // into the acquired image, presentation and recreation (window.h).
 #include "engine/present/window.h"
 
+#include "engine/gpu/barriers.h"
+
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
@@ -332,27 +334,16 @@ struct Window::Impl {
   void record_copy(VkCommandBuffer cmd, const OffscreenTarget& target, VkImage dst) const {
     // The Device's frame wrote the target's color (its render pass left it in
     // TRANSFER_SRC_OPTIMAL): make those writes visible to the transfer read.
-    VkImageMemoryBarrier b[2]{};
-    b[0].sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER;
-    b[0].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-    b[0].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-    b[0].oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-    b[0].newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-    b[0].srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b[0].dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b[0].image = target.color().vk();
-    b[0].subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    // The acquired image: its old contents are not needed. The source stage
-    // (TRANSFER) is the stage the acquire semaphore is waited at, so the
-    // transition happens after the presentation engine released the image.
-    b[1] = b[0];
-    b[1].srcAccessMask = 0;
-    b[1].dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    b[1].oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    b[1].newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-    b[1].image = dst;
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
-                         VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 2, b);
+    const VkImageMemoryBarrier b[2] = {
+        image_barrier(target.color().vk(), VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
+                      VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL),
+        // The acquired image: its old contents are not needed. The source stage
+        // (TRANSFER) is the stage the acquire semaphore is waited at, so the
+        // transition happens after the presentation engine released the image.
+        image_barrier(dst, 0, VK_ACCESS_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                      VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL)};
+    pipeline_barrier(cmd, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                     VK_PIPELINE_STAGE_TRANSFER_BIT, {}, b);
     if (blit) {
       VkImageBlit region{};
       region.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
@@ -369,13 +360,10 @@ struct Window::Impl {
       vkCmdCopyImage(cmd, target.color().vk(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, dst,
                      VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
     }
-    VkImageMemoryBarrier to_present = b[1];
-    to_present.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    to_present.dstAccessMask = 0;  // the present's semaphore wait makes the writes available
-    to_present.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-    to_present.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr, 0,
-                         nullptr, 1, &to_present);
+    // The present's semaphore wait makes the writes available (dst access 0).
+    pipeline_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT,
+                     image_barrier(dst, VK_ACCESS_TRANSFER_WRITE_BIT, 0, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                                   VK_IMAGE_LAYOUT_PRESENT_SRC_KHR));
   }
 };
 

@@ -1,28 +1,22 @@
 // OffscreenTarget: images, render pass, framebuffer, readback.
 #include "engine/render/target.h"
 
+#include "engine/gpu/barriers.h"
+
 #include <cstring>
 
 namespace rtm::engine {
 
 Result<Unique<VkRenderPass>> create_offscreen_render_pass(Device& device) {
-  VkAttachmentDescription att[2]{};
-  att[0].format = kColorFormat;
-  att[0].samples = VK_SAMPLE_COUNT_1_BIT;
-  att[0].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-  att[0].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-  att[0].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-  att[0].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  att[0].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;  // cleared anyway
-  att[0].finalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-  att[1].format = kDepthFormat;
-  att[1].samples = VK_SAMPLE_COUNT_1_BIT;
-  att[1].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-  att[1].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  att[1].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-  att[1].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  att[1].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  att[1].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+  // {flags, format, samples, load, store, stencil load, stencil store, initial, final layout}
+  const VkAttachmentDescription att[2] = {
+      // Color: cleared (its old contents are not needed), stored, left for the readback copy.
+      {0, kColorFormat, VK_SAMPLE_COUNT_1_BIT, VK_ATTACHMENT_LOAD_OP_CLEAR, VK_ATTACHMENT_STORE_OP_STORE,
+       VK_ATTACHMENT_LOAD_OP_DONT_CARE, VK_ATTACHMENT_STORE_OP_DONT_CARE, VK_IMAGE_LAYOUT_UNDEFINED,
+       VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL},
+      {0, kDepthFormat, VK_SAMPLE_COUNT_1_BIT, VK_ATTACHMENT_LOAD_OP_CLEAR, VK_ATTACHMENT_STORE_OP_DONT_CARE,
+       VK_ATTACHMENT_LOAD_OP_DONT_CARE, VK_ATTACHMENT_STORE_OP_DONT_CARE, VK_IMAGE_LAYOUT_UNDEFINED,
+       VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL}};
 
   VkAttachmentReference color_ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
   VkAttachmentReference depth_ref{1, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
@@ -35,21 +29,17 @@ Result<Unique<VkRenderPass>> create_offscreen_render_pass(Device& device) {
   // In: the previous frame's readback copy (transfer read of color) and its
   // depth writes must finish before this frame clears the same images.
   // Out: color writes before the readback copy.
-  VkSubpassDependency deps[2]{};
-  deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
-  deps[0].dstSubpass = 0;
-  deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-  deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
-                         VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-  deps[0].srcAccessMask = VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
-  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
-                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
-  deps[1].srcSubpass = 0;
-  deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
-  deps[1].srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-  deps[1].dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
-  deps[1].srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-  deps[1].dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  // {src subpass, dst subpass, src stages, dst stages, src access, dst access, flags}
+  const VkSubpassDependency deps[2] = {
+      {VK_SUBPASS_EXTERNAL, 0, VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+       VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT |
+           VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+       VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+       VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
+           VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+       0},
+      {0, VK_SUBPASS_EXTERNAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+       VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT, 0}};
 
   VkRenderPassCreateInfo rpi{};
   rpi.sType = VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO;
@@ -101,17 +91,8 @@ Result<OffscreenTarget> OffscreenTarget::create(Device& device, VkRenderPass ren
 
 void OffscreenTarget::record_readback(VkCommandBuffer cmd) const {
   // The previous frame's copy into the same buffer (write-after-write across frames).
-  VkBufferMemoryBarrier prior{};
-  prior.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
-  prior.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-  prior.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-  prior.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  prior.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  prior.buffer = readback_.vk();
-  prior.offset = 0;
-  prior.size = VK_WHOLE_SIZE;
-  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 1, &prior,
-                       0, nullptr);
+  pipeline_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                   buffer_barrier(readback_.vk(), VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_TRANSFER_WRITE_BIT));
   VkBufferImageCopy region{};
   region.bufferOffset = 0;
   region.bufferRowLength = 0;  // tightly packed
@@ -119,17 +100,8 @@ void OffscreenTarget::record_readback(VkCommandBuffer cmd) const {
   region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
   region.imageExtent = {width(), height(), 1};
   vkCmdCopyImageToBuffer(cmd, color_.vk(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback_.vk(), 1, &region);
-  VkBufferMemoryBarrier b{};
-  b.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
-  b.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-  b.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-  b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.buffer = readback_.vk();
-  b.offset = 0;
-  b.size = VK_WHOLE_SIZE;
-  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, nullptr, 1, &b, 0,
-                       nullptr);
+  pipeline_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                   buffer_barrier(readback_.vk(), VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT));
 }
 
 Result<CpuImage> OffscreenTarget::read_back(Device& device) {

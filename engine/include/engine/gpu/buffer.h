@@ -1,4 +1,4 @@
-// engine/buffer.h — a GPU buffer with its own memory, made by Device::create_buffer.
+// engine/gpu/buffer.h — a GPU buffer with its own memory, made by Device::create_buffer.
 //
 // Move-only. Destroying (or reset()) retires the VkBuffer and its memory through
 // the Device's per-frame deletion list; see device.h.
@@ -8,6 +8,8 @@
 
 #include <cstddef>
 #include <cstdint>
+
+#include "engine/gpu/handle.h"
 
 namespace rtm::engine {
 
@@ -35,11 +37,11 @@ class Buffer {
   Buffer& operator=(const Buffer&) = delete;
   Buffer(Buffer&& o) noexcept;
   Buffer& operator=(Buffer&& o) noexcept;
-  ~Buffer() { reset(); }
+  ~Buffer();
 
-  VkBuffer vk() const { return buffer_; }
+  VkBuffer vk() const { return buffer_.get(); }
   VkDeviceSize size() const { return size_; }
-  explicit operator bool() const { return buffer_ != VK_NULL_HANDLE; }
+  explicit operator bool() const { return static_cast<bool>(buffer_); }
   /// Mapped pointer; nullptr for gpu_only.
   void* mapped() const { return mapped_; }
   /// Copies bytes into a mapped buffer and flushes them if the memory is not
@@ -57,9 +59,13 @@ class Buffer {
 
  private:
   friend class Device;
+  /// vkFlushMappedMemoryRanges or vkInvalidateMappedMemoryRanges of the whole
+  /// memory, when it is not coherent.
+  void sync_mapped(bool flush);
+
   Device* device_ = nullptr;
-  VkBuffer buffer_ = VK_NULL_HANDLE;
-  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  Unique<VkBuffer> buffer_;
+  Unique<VkDeviceMemory> memory_;
   VkDeviceSize size_ = 0;
   void* mapped_ = nullptr;
   bool coherent_ = true;

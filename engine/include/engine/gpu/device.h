@@ -95,6 +95,12 @@ class Device {
   /// one that also has all `preferred` flags; nullopt when none qualifies.
   std::optional<uint32_t> find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,
                                            VkMemoryPropertyFlags preferred = 0) const;
+  /// One allocation of a memory type chosen by find_memory_type() for
+  /// `requirements` (one allocation per buffer or image; enough here). `what`
+  /// names the user in errors. `flags` receives the chosen type's properties.
+  Result<Unique<VkDeviceMemory>> allocate_memory(const VkMemoryRequirements& requirements,
+                                                 VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred,
+                                                 const char* what, VkMemoryPropertyFlags* flags = nullptr);
 
   VkDevice vk() const { return device_; }
   Context& context() const { return context_; }

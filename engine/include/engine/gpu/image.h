@@ -1,4 +1,4 @@
-// engine/image.h — a 2D GPU image with its own memory and one view, made by
+// engine/gpu/image.h — a 2D GPU image with its own memory and one view, made by
 // Device::create_image.
 //
 // Move-only; retired through the Device's per-frame deletion list (device.h).
@@ -7,6 +7,8 @@
 #include <vulkan/vulkan.h>
 
 #include <cstdint>
+
+#include "engine/gpu/handle.h"
 
 namespace rtm::engine {
 
@@ -28,21 +30,20 @@ class Image {
   Image& operator=(const Image&) = delete;
   Image(Image&& o) noexcept;
   Image& operator=(Image&& o) noexcept;
-  ~Image() { reset(); }
+  ~Image();
 
-  VkImage vk() const { return image_; }
-  VkImageView view() const { return view_; }
+  VkImage vk() const { return image_.get(); }
+  VkImageView view() const { return view_.get(); }
   VkFormat format() const { return format_; }
   VkExtent2D extent() const { return extent_; }
-  explicit operator bool() const { return image_ != VK_NULL_HANDLE; }
+  explicit operator bool() const { return static_cast<bool>(image_); }
   void reset();
 
  private:
   friend class Device;
-  Device* device_ = nullptr;
-  VkImage image_ = VK_NULL_HANDLE;
-  VkDeviceMemory memory_ = VK_NULL_HANDLE;
-  VkImageView view_ = VK_NULL_HANDLE;
+  Unique<VkImage> image_;
+  Unique<VkDeviceMemory> memory_;
+  Unique<VkImageView> view_;
   VkFormat format_ = VK_FORMAT_UNDEFINED;
   VkExtent2D extent_{0, 0};
 };
