@@ -231,4 +231,71 @@ void BulkWriter::pad() {
   while (d.size() % 4 != 0) d.push_back(0);
 }
 
+Status ExtrasReader::version(int expected) const {
+  const auto v = r_.find("version");
+  if (v == r_.end()) return make_error(where_ + ".version: missing");
+  if (!v->is_number_integer() || v->get<std::int64_t>() != expected)
+    return make_error(where_ + ".version " + v->dump() + " unsupported (this reader knows " + std::to_string(expected) +
+                      ")");
+  return {};
+}
+
+Result<std::int64_t> ExtrasReader::integer(const char* key, std::int64_t lo, std::int64_t hi) const {
+  const auto it = r_.find(key);
+  if (it == r_.end() || !it->is_number_integer() || it->get<std::int64_t>() < lo || it->get<std::int64_t>() > hi)
+    return make_error(where_ + "." + key + ": missing or not an integer in [" + std::to_string(lo) + ", " +
+                      std::to_string(hi) + "]");
+  return it->get<std::int64_t>();
+}
+
+Result<double> ExtrasReader::number(const char* key) const {
+  const auto it = r_.find(key);
+  if (it == r_.end() || !it->is_number() || !std::isfinite(it->get<double>()))
+    return make_error(where_ + "." + key + ": missing or not a finite number");
+  return it->get<double>();
+}
+
+Result<std::optional<long long>> ExtrasReader::accessor(const char* key, bool required) const {
+  const auto it = r_.find(key);
+  if (it == r_.end()) {
+    if (required) return make_error(where_ + "." + key + ": missing");
+    return std::optional<long long>{};
+  }
+  if (!it->is_number_integer() || it->get<std::int64_t>() < 0 ||
+      std::uint64_t(it->get<std::int64_t>()) >= m_.accessors.size())
+    return make_error(where_ + "." + key + ": accessor " + it->dump() + " out of range (" + str(m_.accessors.size()) +
+                      " accessors)");
+  return std::optional<long long>{it->get<std::int64_t>()};
+}
+
+Result<std::vector<std::uint32_t>> ExtrasReader::u32s(const char* key, bool required) const {
+  auto idx = accessor(key, required);
+  if (!idx) return idx.error();
+  if (!idx.value()) return std::vector<std::uint32_t>{};
+  return read_u32(m_, *idx.value(), where_ + "." + key + ":");
+}
+
+Result<std::vector<float>> ExtrasReader::f32s(const char* key, bool required, int type) const {
+  auto idx = accessor(key, required);
+  if (!idx) return idx.error();
+  if (!idx.value()) return std::vector<float>{};
+  return read_floats(m_, *idx.value(), where_ + "." + key + ":", type);
+}
+
+Result<std::vector<std::uint32_t>> ExtrasReader::offsets(const char* key, std::size_t charts, std::size_t data_count,
+                                                         const char* data_key) const {
+  auto off = u32s(key, true);
+  if (!off) return off.error();
+  const std::vector<std::uint32_t>& o = off.value();
+  const std::string K = where_ + "." + key + ": ";
+  if (o.size() != charts + 1)
+    return make_error(K + str(o.size()) + " entries, expected chart_count + 1 = " + str(charts + 1));
+  if (o[0] != 0) return make_error(K + "first entry " + std::to_string(o[0]) + ", expected 0");
+  for (std::size_t i = 1; i < o.size(); ++i)
+    if (o[i] < o[i - 1]) return make_error(K + "decreasing at entry " + str(i));
+  if (o.back() != data_count)
+    return make_error(K + "last entry " + std::to_string(o.back()) + " but " + data_key + " has " + str(data_count));
+  return off;
+}
+
 }  // namespace rtm::gltf_io

@@ -152,6 +152,57 @@ class BulkWriter {
   int buffer_;
 };
 
+/// One extras object (extras.rtmesh or extras.rtmesh.morph): its typed keys
+/// and the accessors it names, each checked; every error starts with `where`
+/// and names the key ("...: extras.rtmesh.chart_uv: accessor 9 out of range").
+class ExtrasReader {
+ public:
+  ExtrasReader(const tinygltf::Model& m, const json& object, std::string where)
+      : m_(m), r_(object), where_(std::move(where)) {}
+  const std::string& where() const { return where_; }
+  /// "version" is the integer `expected`.
+  Status version(int expected) const;
+  /// An integer in [lo, hi].
+  Result<std::int64_t> integer(const char* key, std::int64_t lo, std::int64_t hi) const;
+  /// A finite number.
+  Result<double> number(const char* key) const;
+  /// An UNSIGNED_INT SCALAR accessor; absent and not required: empty.
+  Result<std::vector<std::uint32_t>> u32s(const char* key, bool required) const;
+  /// A FLOAT accessor of `type`; absent and not required: empty.
+  Result<std::vector<float>> f32s(const char* key, bool required, int type) const;
+  /// Prefix sums of a per-chart array: `charts` + 1 entries, the first 0,
+  /// never decreasing, the last equal to the size of `data_key`.
+  Result<std::vector<std::uint32_t>> offsets(const char* key, std::size_t charts, std::size_t data_count,
+                                             const char* data_key) const;
+
+ private:
+  /// Absent: nullopt (or an error when required); present: a valid index.
+  Result<std::optional<long long>> accessor(const char* key, bool required) const;
+  const tinygltf::Model& m_;
+  const json& r_;
+  std::string where_;
+};
+
+/// The elements [begin, end) of a per-chart array of `stride` values per element.
+template <class T>
+std::vector<T> slice(const std::vector<T>& all, std::size_t begin, std::size_t end, std::size_t stride = 1) {
+  return std::vector<T>(all.begin() + std::ptrdiff_t(stride * begin), all.begin() + std::ptrdiff_t(stride * end));
+}
+
+/// Per-chart arrays concatenated for writing, and their prefix sums.
+template <class Chart, class T>
+std::vector<T> concat(const std::vector<Chart>& charts, std::vector<T> Chart::*member) {
+  std::vector<T> out;
+  for (const Chart& c : charts) out.insert(out.end(), (c.*member).begin(), (c.*member).end());
+  return out;
+}
+template <class Chart, class T>
+std::vector<std::uint32_t> prefix_offsets(const std::vector<Chart>& charts, std::vector<T> Chart::*member) {
+  std::vector<std::uint32_t> out{0};
+  for (const Chart& c : charts) out.push_back(out.back() + std::uint32_t((c.*member).size()));
+  return out;
+}
+
 // ---- reading (gltf_read.cpp, gltf_morph.cpp)
 /// Every triangle primitive of every mesh, checked and read.
 Result<SourceScene> extract_primitives(const fs::path& path, Parsed& parsed);

@@ -48,18 +48,12 @@ tinygltf::Value morph_extras(BulkWriter& w, const MorphMesh& mm, tinygltf::Model
   prim.targets.push_back({{"POSITION", pos_target}, {"NORMAL", nrm_target}});
   m.meshes[mesh_index].weights = {0.0};
 
-  std::vector<std::uint32_t> vert_off{0}, verts, bnd_off{0}, bnd;
-  std::vector<float> uv0, uv1, w0, w1;
-  for (const MorphChart& c : mm.charts) {
-    verts.insert(verts.end(), c.vertices.begin(), c.vertices.end());
-    uv0.insert(uv0.end(), c.uv0.begin(), c.uv0.end());
-    uv1.insert(uv1.end(), c.uv1.begin(), c.uv1.end());
-    w0.insert(w0.end(), c.weight0.begin(), c.weight0.end());
-    w1.insert(w1.end(), c.weight1.begin(), c.weight1.end());
-    bnd.insert(bnd.end(), c.boundary.begin(), c.boundary.end());
-    vert_off.push_back(std::uint32_t(verts.size()));
-    bnd_off.push_back(std::uint32_t(bnd.size()));
-  }
+  const auto& c = mm.charts;
+  const std::vector<std::uint32_t> verts = concat(c, &MorphChart::vertices), bnd = concat(c, &MorphChart::boundary);
+  const std::vector<float> uv0 = concat(c, &MorphChart::uv0), uv1 = concat(c, &MorphChart::uv1);
+  const std::vector<float> w0 = concat(c, &MorphChart::weight0), w1 = concat(c, &MorphChart::weight1);
+  const std::vector<std::uint32_t> vert_off = prefix_offsets(c, &MorphChart::vertices);
+  const std::vector<std::uint32_t> bnd_off = prefix_offsets(c, &MorphChart::boundary);
   std::vector<std::uint32_t> dst_idx;
   for (const Tri& t : mm.destination_triangles) dst_idx.insert(dst_idx.end(), t.begin(), t.end());
   tinygltf::Value::Object o;
@@ -95,46 +89,12 @@ tinygltf::Value morph_extras(BulkWriter& w, const MorphMesh& mm, tinygltf::Model
 Result<std::shared_ptr<const MorphMesh>> read_morph(const tinygltf::Model& m, const json& r, const SourcePrimitive& sp,
                                                     const tinygltf::Primitive& prim, const std::string& X) {
   if (!r.is_object()) return make_error(X + ": not an object");
-  const auto version = r.find("version");
-  if (version == r.end() || !version->is_number_integer() || version->get<std::int64_t>() != kMorphVersion)
-    return make_error(X + ".version " + (version == r.end() ? std::string("missing") : version->dump()) +
-                      " unsupported (this reader knows " + std::to_string(kMorphVersion) + ")");
-  auto integer = [&](const char* key, std::int64_t lo, std::int64_t hi) -> Result<std::int64_t> {
-    const auto it = r.find(key);
-    if (it == r.end() || !it->is_number_integer() || it->get<std::int64_t>() < lo || it->get<std::int64_t>() > hi)
-      return make_error(X + "." + key + ": missing or not an integer in [" + std::to_string(lo) + ", " +
-                        std::to_string(hi) + "]");
-    return it->get<std::int64_t>();
-  };
-  auto number = [&](const char* key) -> Result<double> {
-    const auto it = r.find(key);
-    if (it == r.end() || !it->is_number() || !std::isfinite(it->get<double>()))
-      return make_error(X + "." + key + ": missing or not a finite number");
-    return it->get<double>();
-  };
-  auto accessor = [&](const char* key, bool required) -> Result<long long> {
-    const auto it = r.find(key);
-    if (it == r.end()) {
-      if (required) return make_error(X + "." + key + ": missing");
-      return -1LL;
-    }
-    if (!it->is_number_integer() || it->get<std::int64_t>() < 0 ||
-        std::uint64_t(it->get<std::int64_t>()) >= m.accessors.size())
-      return make_error(X + "." + key + ": accessor " + it->dump() + " out of range (" + str(m.accessors.size()) +
-                        " accessors)");
-    return static_cast<long long>(it->get<std::int64_t>());
-  };
-  auto u32s = [&](const char* key, bool required) -> Result<std::vector<std::uint32_t>> {
-    auto a = accessor(key, required);
-    if (!a) return a.error();
-    if (*a < 0) return std::vector<std::uint32_t>{};
-    return read_u32(m, *a, X + "." + key + ":");
-  };
-  auto f32s = [&](const char* key, int type) -> Result<std::vector<float>> {
-    auto a = accessor(key, true);
-    if (!a) return a.error();
-    return read_floats(m, *a, X + "." + key + ":", type);
-  };
+  const ExtrasReader rd(m, r, X);
+  if (auto s = rd.version(kMorphVersion); !s) return s.error();
+  auto u32s = [&](const char* key, bool required) { return rd.u32s(key, required); };
+  auto f32s = [&](const char* key, int type) { return rd.f32s(key, true, type); };
+  auto integer = [&](const char* key, std::int64_t lo, std::int64_t hi) { return rd.integer(key, lo, hi); };
+  auto number = [&](const char* key) { return rd.number(key); };
   auto mm = std::make_shared<MorphMesh>();
   const std::size_t nu = sp.mesh.positions.size();
   auto sv = integer("source_vertices", 0, std::int64_t(nu));
@@ -173,8 +133,6 @@ Result<std::shared_ptr<const MorphMesh>> read_morph(const tinygltf::Model& m, co
     mm->position1[v] = {double(float(p.x) + (*disp)[3 * v]), double(float(p.y) + (*disp)[3 * v + 1]),
                         double(float(p.z) + (*disp)[3 * v + 2])};
   }
-  auto off = u32s("chart_vertex_offsets", true);
-  if (!off) return off.error();
   auto verts = u32s("chart_vertices", true);
   if (!verts) return verts.error();
   auto uv0 = f32s("chart_uv0", TINYGLTF_TYPE_VEC2);
@@ -185,33 +143,19 @@ Result<std::shared_ptr<const MorphMesh>> read_morph(const tinygltf::Model& m, co
   if (!w0) return w0.error();
   auto w1 = f32s("chart_weight1", TINYGLTF_TYPE_SCALAR);
   if (!w1) return w1.error();
-  auto boff = u32s("boundary_offsets", true);
-  if (!boff) return boff.error();
   auto bnd = u32s("boundary", false);
   if (!bnd) return bnd.error();
   const std::size_t K = std::size_t(*charts), total = verts->size();
-  auto check_offsets = [&](const std::vector<std::uint32_t>& o, std::size_t count, const char* key) -> Status {
-    if (o.size() != K + 1 || o[0] != 0 || o.back() != count)
-      return make_error(X + "." + key + ": expected chart_count + 1 = " + str(K + 1) + " entries from 0 to " +
-                        str(count));
-    for (std::size_t i = 1; i < o.size(); ++i)
-      if (o[i] < o[i - 1]) return make_error(X + "." + key + ": decreasing at entry " + str(i));
-    return {};
-  };
-  if (auto s = check_offsets(*off, total, "chart_vertex_offsets"); !s) return s.error();
-  if (auto s = check_offsets(*boff, bnd->size(), "boundary_offsets"); !s) return s.error();
+  auto off = rd.offsets("chart_vertex_offsets", K, total, "chart_vertices");
+  if (!off) return off.error();
+  auto boff = rd.offsets("boundary_offsets", K, bnd->size(), "boundary");
+  if (!boff) return boff.error();
   if (uv0->size() != 2 * total || uv1->size() != 2 * total || w0->size() != total || w1->size() != total)
     return make_error(X + ": chart_uv0/uv1/weight0/weight1 do not match chart_vertices (" + str(total) + ")");
   for (std::size_t c = 0; c < K; ++c) {
-    MorphChart ch;
     const std::size_t a = (*off)[c], b = (*off)[c + 1];
-    ch.vertices.assign(verts->begin() + std::ptrdiff_t(a), verts->begin() + std::ptrdiff_t(b));
-    ch.uv0.assign(uv0->begin() + std::ptrdiff_t(2 * a), uv0->begin() + std::ptrdiff_t(2 * b));
-    ch.uv1.assign(uv1->begin() + std::ptrdiff_t(2 * a), uv1->begin() + std::ptrdiff_t(2 * b));
-    ch.weight0.assign(w0->begin() + std::ptrdiff_t(a), w0->begin() + std::ptrdiff_t(b));
-    ch.weight1.assign(w1->begin() + std::ptrdiff_t(a), w1->begin() + std::ptrdiff_t(b));
-    ch.boundary.assign(bnd->begin() + std::ptrdiff_t((*boff)[c]), bnd->begin() + std::ptrdiff_t((*boff)[c + 1]));
-    mm->charts.push_back(std::move(ch));
+    mm->charts.push_back({slice(*verts, a, b), slice(*uv0, a, b, 2), slice(*uv1, a, b, 2), slice(*w0, a, b),
+                          slice(*w1, a, b), slice(*bnd, (*boff)[c], (*boff)[c + 1])});
   }
   auto dv = u32s("destination_vertex", true);
   if (!dv) return dv.error();

@@ -63,17 +63,64 @@ bool get_index(const json& o, const char* key, std::uint64_t& v) {
   return true;
 }
 
+/// Runs check(i, element, base) on every element of the top-level array
+/// root[key] (absent: none) after checking that it is an array of objects;
+/// `base` names the element ("F: key[i]"). `count` receives the array's size.
+template <class Check>
+Status each_object(const std::string& F, const json& root, const char* key, std::size_t& count, Check&& check) {
+  count = 0;
+  const auto it = root.find(key);
+  if (it == root.end()) return {};
+  if (!it->is_array()) return make_error(F + ": " + key + " is not an array");
+  count = it->size();
+  for (std::size_t i = 0; i < it->size(); ++i) {
+    const json& o = (*it)[i];
+    const std::string base = F + ": " + key + "[" + str(i) + "]";
+    if (!o.is_object()) return make_error(base + ": not an object");
+    if (Status s = check(i, o, base); !s) return s;
+  }
+  return {};
+}
+
+/// A buffer: byteLength within the limit, its URI allowed, its bytes there
+/// (data URI, a file in the asset's folder, or the GLB binary chunk).
+Status check_buffer(std::size_t i, const json& b, const std::string& where, bool binary, std::uint64_t bin_size,
+                    const LoadLimits& limits, const fs::path& base, std::uint64_t& length) {
+  if (!get_index(b, "byteLength", length)) return make_error(where + "byteLength missing or not a non-negative integer");
+  if (length > limits.max_buffer_bytes)
+    return make_error(where + "byteLength " + str(length) + " exceeds the limit " + str(limits.max_buffer_bytes));
+  const auto uri = b.find("uri");
+  if (uri == b.end()) {
+    if (!binary) return make_error(where + "no uri");
+    if (i != 0) return make_error(where + "no uri (only buffers[0] may be the GLB binary chunk)");
+    if (length > bin_size)
+      return make_error(where + "byteLength " + str(length) + " exceeds the GLB binary chunk (" + str(bin_size) +
+                        " bytes)");
+    return {};
+  }
+  if (!uri->is_string()) return make_error(where + "uri is not a string");
+  const std::string u = uri->get<std::string>();
+  if (auto why = uri_problem(u)) return make_error(where + "uri \"" + u.substr(0, 80) + "\" " + *why);
+  if (auto held = data_uri_bytes(u); held && *held != length)
+    return make_error(where + "data URI holds " + str(*held) + " bytes, byteLength " + str(length));
+  if (is_data_uri(u)) return {};
+  // An external file in the asset's folder, exactly byteLength bytes (what
+  // tinygltf requires; checked here to name the buffer).
+  const fs::path file = base / percent_decode(u);
+  std::error_code ec;
+  if (!inside(base, file) || !fs::is_regular_file(file, ec))
+    return make_error(where + "uri \"" + u.substr(0, 80) + "\": no such file in the asset's folder");
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (ec) return make_error(where + "uri \"" + u.substr(0, 80) + "\": cannot read (" + ec.message() + ")");
+  if (size != length)
+    return make_error(where + "byteLength " + str(length) + ", but the file \"" + u.substr(0, 80) + "\" has " +
+                      str(size) + " bytes");
+  return {};
+}
+
 Status precheck_json(const std::string& F, const json& root, bool binary, std::uint64_t bin_size,
                      const LoadLimits& limits, const fs::path& base, std::vector<std::uint64_t>& buffer_lengths) {
   if (!root.is_object()) return make_error(F + ": the JSON root is not an object");
-  auto array = [&](const char* key, const json*& out) -> Status {
-    out = nullptr;
-    const auto it = root.find(key);
-    if (it == root.end()) return {};
-    if (!it->is_array()) return make_error(F + ": " + key + " is not an array");
-    out = &*it;
-    return {};
-  };
   if (const auto it = root.find("extensionsRequired"); it != root.end() && it->is_array()) {
     for (const json& e : *it) {
       if (!e.is_string()) continue;
@@ -83,156 +130,108 @@ Status precheck_json(const std::string& F, const json& root, bool binary, std::u
         return make_error(F + ": extensionsRequired: " + name + " is not supported");
     }
   }
-  const json* buffers = nullptr;
-  if (auto s = array("buffers", buffers); !s) return s;
-  if (buffers) {
-    for (std::size_t i = 0; i < buffers->size(); ++i) {
-      const json& b = (*buffers)[i];
-      const std::string where = F + ": buffers[" + str(i) + "]: ";
-      if (!b.is_object()) return make_error(where + "not an object");
-      std::uint64_t length = 0;
-      if (!get_index(b, "byteLength", length)) return make_error(where + "byteLength missing or not a non-negative integer");
-      if (length > limits.max_buffer_bytes)
-        return make_error(where + "byteLength " + str(length) + " exceeds the limit " + str(limits.max_buffer_bytes));
-      const auto uri = b.find("uri");
-      if (uri != b.end()) {
-        if (!uri->is_string()) return make_error(where + "uri is not a string");
-        const std::string u = uri->get<std::string>();
-        if (auto why = uri_problem(u)) return make_error(where + "uri \"" + u.substr(0, 80) + "\" " + *why);
-        if (auto held = data_uri_bytes(u); held && *held != length)
-          return make_error(where + "data URI holds " + str(*held) + " bytes, byteLength " + str(length));
-        if (!is_data_uri(u)) {
-          // An external file in the asset's folder, exactly byteLength bytes
-          // (what tinygltf requires; checked here to name the buffer).
-          const fs::path file = base / percent_decode(u);
-          std::error_code ec;
-          if (!inside(base, file) || !fs::is_regular_file(file, ec))
-            return make_error(where + "uri \"" + u.substr(0, 80) + "\": no such file in the asset's folder");
-          const std::uintmax_t size = fs::file_size(file, ec);
-          if (ec) return make_error(where + "uri \"" + u.substr(0, 80) + "\": cannot read (" + ec.message() + ")");
-          if (size != length)
-            return make_error(where + "byteLength " + str(length) + ", but the file \"" + u.substr(0, 80) + "\" has " +
-                              str(size) + " bytes");
-        }
-      } else if (!binary) {
-        return make_error(where + "no uri");
-      } else if (i != 0) {
-        return make_error(where + "no uri (only buffers[0] may be the GLB binary chunk)");
-      } else if (length > bin_size) {
-        return make_error(where + "byteLength " + str(length) + " exceeds the GLB binary chunk (" + str(bin_size) +
-                          " bytes)");
-      }
-      buffer_lengths.push_back(length);
+  auto check_buffers = [&](std::size_t i, const json& o, const std::string& e) -> Status {
+    std::uint64_t length = 0;
+    if (Status st = check_buffer(i, o, e + ": ", binary, bin_size, limits, base, length); !st) return st;
+    buffer_lengths.push_back(length);
+    return {};
+  };
+  std::size_t n_buffers = 0;
+  if (Status s = each_object(F, root, "buffers", n_buffers, check_buffers); !s) return s;
+  auto check_buffer_views = [&](std::size_t, const json& v, const std::string& e) -> Status {
+    const std::string where = e + ": ";
+    std::uint64_t buffer = 0, offset = 0, length = 0;
+    if (!get_index(v, "buffer", buffer) || buffer >= buffer_lengths.size())
+      return make_error(where + "buffer missing or out of range (" + str(buffer_lengths.size()) + " buffers)");
+    if (v.contains("byteOffset") && !get_index(v, "byteOffset", offset))
+      return make_error(where + "byteOffset is not a non-negative integer");
+    if (!get_index(v, "byteLength", length) || length == 0)
+      return make_error(where + "byteLength missing or not a positive integer");
+    if (offset > buffer_lengths[buffer] || length > buffer_lengths[buffer] - offset)
+      return make_error(where + "byteOffset " + str(offset) + " + byteLength " + str(length) + " exceeds buffers[" +
+                        str(buffer) + "] (" + str(buffer_lengths[buffer]) + " bytes)");
+    if (v.contains("byteStride")) {
+      std::uint64_t stride = 0;
+      if (!get_index(v, "byteStride", stride) || stride < 4 || stride > 252 || stride % 4 != 0)
+        return make_error(where + "byteStride must be a multiple of 4 in [4, 252]");
     }
-  }
-  const json* views = nullptr;
-  if (auto s = array("bufferViews", views); !s) return s;
-  if (views) {
-    for (std::size_t i = 0; i < views->size(); ++i) {
-      const json& v = (*views)[i];
-      const std::string where = F + ": bufferViews[" + str(i) + "]: ";
-      if (!v.is_object()) return make_error(where + "not an object");
-      std::uint64_t buffer = 0, offset = 0, length = 0;
-      if (!get_index(v, "buffer", buffer) || buffer >= buffer_lengths.size())
-        return make_error(where + "buffer missing or out of range (" + str(buffer_lengths.size()) + " buffers)");
-      if (v.contains("byteOffset") && !get_index(v, "byteOffset", offset))
-        return make_error(where + "byteOffset is not a non-negative integer");
-      if (!get_index(v, "byteLength", length) || length == 0)
-        return make_error(where + "byteLength missing or not a positive integer");
-      if (offset > buffer_lengths[buffer] || length > buffer_lengths[buffer] - offset)
-        return make_error(where + "byteOffset " + str(offset) + " + byteLength " + str(length) + " exceeds buffers[" +
-                          str(buffer) + "] (" + str(buffer_lengths[buffer]) + " bytes)");
-      if (v.contains("byteStride")) {
-        std::uint64_t stride = 0;
-        if (!get_index(v, "byteStride", stride) || stride < 4 || stride > 252 || stride % 4 != 0)
-          return make_error(where + "byteStride must be a multiple of 4 in [4, 252]");
-      }
+    return {};
+  };
+  std::size_t n_views = 0;
+  if (Status s = each_object(F, root, "bufferViews", n_views, check_buffer_views); !s) return s;
+  auto check_images = [&](std::size_t, const json& im, const std::string& e) -> Status {
+    const std::string where = e + ": ";
+    if (const auto uri = im.find("uri"); uri != im.end()) {
+      if (!uri->is_string()) return make_error(where + "uri is not a string");
+      const std::string u = uri->get<std::string>();
+      if (auto why = uri_problem(u)) return make_error(where + "uri \"" + u.substr(0, 80) + "\" " + *why);
     }
-  }
-  const json* images = nullptr;
-  if (auto s = array("images", images); !s) return s;
-  if (images) {
-    for (std::size_t i = 0; i < images->size(); ++i) {
-      const json& im = (*images)[i];
-      const std::string where = F + ": images[" + str(i) + "]: ";
-      if (!im.is_object()) return make_error(where + "not an object");
-      if (const auto uri = im.find("uri"); uri != im.end()) {
-        if (!uri->is_string()) return make_error(where + "uri is not a string");
-        const std::string u = uri->get<std::string>();
-        if (auto why = uri_problem(u)) return make_error(where + "uri \"" + u.substr(0, 80) + "\" " + *why);
-      }
-      if (im.contains("bufferView")) {
-        std::uint64_t view = 0;
-        if (!get_index(im, "bufferView", view) || !views || view >= views->size())
-          return make_error(where + "bufferView missing or out of range");
-      }
+    if (im.contains("bufferView")) {
+      std::uint64_t view = 0;
+      if (!get_index(im, "bufferView", view) || view >= n_views)
+        return make_error(where + "bufferView missing or out of range");
     }
-  }
+    return {};
+  };
+  std::size_t n_images = 0;
+  if (Status s = each_object(F, root, "images", n_images, check_images); !s) return s;
   // Accessors and the references to them (tinygltf's own messages name
   // neither the element nor the index).
-  const json* accessors = nullptr;
-  if (auto s = array("accessors", accessors); !s) return s;
-  const std::size_t n_views = views ? views->size() : 0, n_accessors = accessors ? accessors->size() : 0;
-  if (accessors) {
-    for (std::size_t i = 0; i < accessors->size(); ++i) {
-      const json& a = (*accessors)[i];
-      const std::string where = F + ": accessors[" + str(i) + "]: ";
-      if (!a.is_object()) return make_error(where + "not an object");
-      std::uint64_t v = 0;
-      if (a.contains("bufferView") && (!get_index(a, "bufferView", v) || v >= n_views))
-        return make_error(where + "bufferView " + a["bufferView"].dump() + " out of range (" + str(n_views) +
-                          " buffer views)");
-      if (a.contains("byteOffset") && !get_index(a, "byteOffset", v))
-        return make_error(where + "byteOffset is not a non-negative integer");
-      if (!get_index(a, "componentType", v) || component_size(int(std::min<std::uint64_t>(v, 1u << 30))) == 0)
-        return make_error(where + "componentType missing or invalid");
-      if (!get_index(a, "count", v) || v == 0) return make_error(where + "count missing or not a positive integer");
-      const auto type = a.find("type");
-      static const char* kTypes[] = {"SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4"};
-      if (type == a.end() || !type->is_string() ||
-          std::none_of(std::begin(kTypes), std::end(kTypes), [&](const char* t) { return *type == t; }))
-        return make_error(where + "type missing or invalid");
-    }
-  }
-  const json* meshes = nullptr;
-  if (auto s = array("meshes", meshes); !s) return s;
-  if (meshes) {
-    auto ref = [&](const json& o, const std::string& where) -> Status {
-      if (!o.is_number_integer() || (!o.is_number_unsigned() && o.get<std::int64_t>() < 0))
-        return make_error(where + ": accessor " + o.dump().substr(0, 40) + " is not a valid index");
-      const std::uint64_t v = o.get<std::uint64_t>();
-      if (v >= n_accessors)
-        return make_error(where + ": accessor " + str(v) + " out of range (" + str(n_accessors) + " accessors)");
-      return {};
-    };
-    for (std::size_t mi = 0; mi < meshes->size(); ++mi) {
-      const json& mj = (*meshes)[mi];
-      const std::string mw = F + ": meshes[" + str(mi) + "]";
-      if (!mj.is_object()) return make_error(mw + ": not an object");
-      const auto prims = mj.find("primitives");
-      if (prims == mj.end() || !prims->is_array()) return make_error(mw + ".primitives: missing or not an array");
-      for (std::size_t pi = 0; pi < prims->size(); ++pi) {
-        const json& pj = (*prims)[pi];
-        const std::string pw = mw + ".primitives[" + str(pi) + "]";
-        if (!pj.is_object()) return make_error(pw + ": not an object");
-        if (const auto idx = pj.find("indices"); idx != pj.end())
-          if (auto s = ref(*idx, pw + ".indices"); !s) return s;
-        const auto attrs = pj.find("attributes");
-        if (attrs == pj.end() || !attrs->is_object()) return make_error(pw + ".attributes: missing or not an object");
-        for (const auto& [name, acc] : attrs->items())
-          if (auto s = ref(acc, pw + ".attributes." + name.substr(0, 40)); !s) return s;
-        if (const auto targets = pj.find("targets"); targets != pj.end()) {
-          if (!targets->is_array()) return make_error(pw + ".targets: not an array");
-          for (std::size_t t = 0; t < targets->size(); ++t) {
-            const json& tj = (*targets)[t];
-            if (!tj.is_object()) return make_error(pw + ".targets[" + str(t) + "]: not an object");
-            for (const auto& [name, acc] : tj.items())
-              if (auto s = ref(acc, pw + ".targets[" + str(t) + "]." + name.substr(0, 40)); !s) return s;
-          }
+  auto check_accessors = [&](std::size_t, const json& a, const std::string& e) -> Status {
+    const std::string where = e + ": ";
+    std::uint64_t v = 0;
+    if (a.contains("bufferView") && (!get_index(a, "bufferView", v) || v >= n_views))
+      return make_error(where + "bufferView " + a["bufferView"].dump() + " out of range (" + str(n_views) +
+                        " buffer views)");
+    if (a.contains("byteOffset") && !get_index(a, "byteOffset", v))
+      return make_error(where + "byteOffset is not a non-negative integer");
+    if (!get_index(a, "componentType", v) || component_size(int(std::min<std::uint64_t>(v, 1u << 30))) == 0)
+      return make_error(where + "componentType missing or invalid");
+    if (!get_index(a, "count", v) || v == 0) return make_error(where + "count missing or not a positive integer");
+    const auto type = a.find("type");
+    static const char* kTypes[] = {"SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4"};
+    if (type == a.end() || !type->is_string() ||
+        std::none_of(std::begin(kTypes), std::end(kTypes), [&](const char* t) { return *type == t; }))
+      return make_error(where + "type missing or invalid");
+    return {};
+  };
+  std::size_t n_accessors = 0;
+  if (Status s = each_object(F, root, "accessors", n_accessors, check_accessors); !s) return s;
+  auto ref = [&](const json& o, const std::string& where) -> Status {
+    if (!o.is_number_integer() || (!o.is_number_unsigned() && o.get<std::int64_t>() < 0))
+      return make_error(where + ": accessor " + o.dump().substr(0, 40) + " is not a valid index");
+    const std::uint64_t v = o.get<std::uint64_t>();
+    if (v >= n_accessors)
+      return make_error(where + ": accessor " + str(v) + " out of range (" + str(n_accessors) + " accessors)");
+    return {};
+  };
+  auto check_meshes = [&](std::size_t, const json& mj, const std::string& mw) -> Status {
+    const auto prims = mj.find("primitives");
+    if (prims == mj.end() || !prims->is_array()) return make_error(mw + ".primitives: missing or not an array");
+    for (std::size_t pi = 0; pi < prims->size(); ++pi) {
+      const json& pj = (*prims)[pi];
+      const std::string pw = mw + ".primitives[" + str(pi) + "]";
+      if (!pj.is_object()) return make_error(pw + ": not an object");
+      if (const auto idx = pj.find("indices"); idx != pj.end())
+        if (auto s = ref(*idx, pw + ".indices"); !s) return s;
+      const auto attrs = pj.find("attributes");
+      if (attrs == pj.end() || !attrs->is_object()) return make_error(pw + ".attributes: missing or not an object");
+      for (const auto& [name, acc] : attrs->items())
+        if (auto s = ref(acc, pw + ".attributes." + name.substr(0, 40)); !s) return s;
+      if (const auto targets = pj.find("targets"); targets != pj.end()) {
+        if (!targets->is_array()) return make_error(pw + ".targets: not an array");
+        for (std::size_t t = 0; t < targets->size(); ++t) {
+          const json& tj = (*targets)[t];
+          if (!tj.is_object()) return make_error(pw + ".targets[" + str(t) + "]: not an object");
+          for (const auto& [name, acc] : tj.items())
+            if (auto s = ref(acc, pw + ".targets[" + str(t) + "]." + name.substr(0, 40)); !s) return s;
         }
       }
     }
-  }
+    return {};
+  };
+  std::size_t n_meshes = 0;
+  if (Status s = each_object(F, root, "meshes", n_meshes, check_meshes); !s) return s;
   return {};
 }
 

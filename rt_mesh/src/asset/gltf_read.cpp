@@ -103,69 +103,25 @@ Result<BakedMesh> read_rtmesh(const tinygltf::Model& m, const json& prim_json, c
   const json& r = (*extras)["rtmesh"];
   const std::string X = where + ": extras.rtmesh";
   if (!r.is_object()) return make_error(X + ": not an object");
-
-  const auto version = r.find("version");
-  if (version == r.end()) return make_error(X + ".version: missing");
-  if (!version->is_number_integer() || version->get<std::int64_t>() != kVersion)
-    return make_error(X + ".version " + version->dump() + " unsupported (this reader knows " + std::to_string(kVersion) +
-                      ")");
+  const ExtrasReader rd(m, r, X);
+  if (auto s = rd.version(kVersion); !s) return s.error();
   const auto count_it = r.find("chart_count");
   if (count_it == r.end() || !count_it->is_number_integer() || count_it->get<std::int64_t>() < 0 ||
       count_it->get<std::int64_t>() > std::numeric_limits<std::int32_t>::max())
     return make_error(X + ".chart_count: missing or not a non-negative integer");
   const std::size_t n = count_it->get<std::size_t>();
 
-  // An accessor key: absent -> nullopt; present -> a valid accessor index.
-  auto key_index = [&](const char* key, bool required) -> Result<std::optional<long long>> {
-    const auto it = r.find(key);
-    if (it == r.end()) {
-      if (required) return make_error(X + "." + key + ": missing");
-      return std::optional<long long>{};
-    }
-    if (!it->is_number_integer() || it->get<std::int64_t>() < 0 ||
-        std::uint64_t(it->get<std::int64_t>()) >= m.accessors.size())
-      return make_error(X + "." + key + ": accessor " + it->dump() + " out of range (" + str(m.accessors.size()) +
-                        " accessors)");
-    return std::optional<long long>{it->get<std::int64_t>()};
-  };
-  auto u32s = [&](const char* key, bool required) -> Result<std::vector<std::uint32_t>> {
-    auto idx = key_index(key, required);
-    if (!idx) return idx.error();
-    if (!idx.value()) return std::vector<std::uint32_t>{};
-    return read_u32(m, *idx.value(), X + "." + key + ":");
-  };
-  auto f32s = [&](const char* key, bool required, int type) -> Result<std::vector<float>> {
-    auto idx = key_index(key, required);
-    if (!idx) return idx.error();
-    if (!idx.value()) return std::vector<float>{};
-    return read_floats(m, *idx.value(), X + "." + key + ":", type);
-  };
-  auto offsets = [&](const char* key, std::size_t data_count, const char* data_key) -> Result<std::vector<std::uint32_t>> {
-    auto off = u32s(key, true);
-    if (!off) return off.error();
-    const std::vector<std::uint32_t>& o = off.value();
-    if (o.size() != n + 1)
-      return make_error(X + "." + key + ": " + str(o.size()) + " entries, expected chart_count + 1 = " + str(n + 1));
-    if (o[0] != 0) return make_error(X + "." + key + ": first entry " + std::to_string(o[0]) + ", expected 0");
-    for (std::size_t i = 1; i < o.size(); ++i)
-      if (o[i] < o[i - 1]) return make_error(X + "." + key + ": decreasing at entry " + str(i));
-    if (o.back() != data_count)
-      return make_error(X + "." + key + ": last entry " + std::to_string(o.back()) + " but " + data_key + " has " +
-                        str(data_count));
-    return off;
-  };
-
-  auto verts = u32s("chart_vertices", false);
+  auto verts = rd.u32s("chart_vertices", false);
   if (!verts) return verts.error();
-  auto uv = f32s("chart_uv", false, TINYGLTF_TYPE_VEC2);
+  auto uv = rd.f32s("chart_uv", false, TINYGLTF_TYPE_VEC2);
   if (!uv) return uv.error();
-  auto weights = f32s("chart_weights", false, TINYGLTF_TYPE_SCALAR);
+  auto weights = rd.f32s("chart_weights", false, TINYGLTF_TYPE_SCALAR);
   if (!weights) return weights.error();
-  auto boundary = u32s("boundary", false);
+  auto boundary = rd.u32s("boundary", false);
   if (!boundary) return boundary.error();
-  auto corners = u32s("corners", false);
+  auto corners = rd.u32s("corners", false);
   if (!corners) return corners.error();
-  auto face_chart = u32s("face_chart", !sp.mesh.triangles.empty());
+  auto face_chart = rd.u32s("face_chart", !sp.mesh.triangles.empty());
   if (!face_chart) return face_chart.error();
 
   const std::size_t total = verts->size();
@@ -173,9 +129,9 @@ Result<BakedMesh> read_rtmesh(const tinygltf::Model& m, const json& prim_json, c
     return make_error(X + ".chart_uv: " + str(uv->size() / 2) + " entries, chart_vertices has " + str(total));
   if (weights->size() != total)
     return make_error(X + ".chart_weights: " + str(weights->size()) + " entries, chart_vertices has " + str(total));
-  auto vert_off = offsets("chart_vertex_offsets", total, "chart_vertices");
+  auto vert_off = rd.offsets("chart_vertex_offsets", n, total, "chart_vertices");
   if (!vert_off) return vert_off.error();
-  auto bnd_off = offsets("boundary_offsets", boundary->size(), "boundary");
+  auto bnd_off = rd.offsets("boundary_offsets", n, boundary->size(), "boundary");
   if (!bnd_off) return bnd_off.error();
 
   const std::size_t nv = sp.mesh.positions.size();
@@ -211,10 +167,10 @@ Result<BakedMesh> read_rtmesh(const tinygltf::Model& m, const json& prim_json, c
     BakedChart& ch = b.charts[c];
     const std::size_t v0 = (*vert_off)[c], v1 = (*vert_off)[c + 1];
     const std::size_t b0 = (*bnd_off)[c], b1 = (*bnd_off)[c + 1];
-    ch.vertices.assign(verts->begin() + std::ptrdiff_t(v0), verts->begin() + std::ptrdiff_t(v1));
-    ch.uv.assign(uv->begin() + std::ptrdiff_t(2 * v0), uv->begin() + std::ptrdiff_t(2 * v1));
-    ch.weights.assign(weights->begin() + std::ptrdiff_t(v0), weights->begin() + std::ptrdiff_t(v1));
-    ch.boundary.assign(boundary->begin() + std::ptrdiff_t(b0), boundary->begin() + std::ptrdiff_t(b1));
+    ch.vertices = slice(*verts, v0, v1);
+    ch.uv = slice(*uv, v0, v1, 2);
+    ch.weights = slice(*weights, v0, v1);
+    ch.boundary = slice(*boundary, b0, b1);
     for (std::size_t k = 0; k < ch.boundary.size(); ++k)
       if (ch.boundary[k] >= ch.vertices.size())
         return make_error(X + ".boundary: entry " + str(b0 + k) + " = " + std::to_string(ch.boundary[k]) +
@@ -227,7 +183,7 @@ Result<BakedMesh> read_rtmesh(const tinygltf::Model& m, const json& prim_json, c
   // picks a fallback when the asset has none, runtime/keys.h).
   for (const auto& [key, values] : {std::pair{"lod_curvature", &b.lod_curvature}, std::pair{"lod_roi", &b.lod_roi},
                                     std::pair{"lod_subdiv", &b.lod_subdiv}}) {
-    auto k = f32s(key, false, TINYGLTF_TYPE_SCALAR);
+    auto k = rd.f32s(key, false, TINYGLTF_TYPE_SCALAR);
     if (!k) return k.error();
     if (k->empty()) continue;
     if (k->size() != nv)

@@ -64,18 +64,13 @@ tinygltf::Model build_model(const SourceScene& scene) {
 
 
 tinygltf::Value rtmesh_extras(BulkWriter& w, const BakedMesh& b) {
-  std::vector<std::uint32_t> vert_off{0}, verts, bnd_off{0}, bnd;
-  std::vector<float> uv, weights;
+  const auto& c = b.charts;
+  const std::vector<std::uint32_t> verts = concat(c, &BakedChart::vertices), bnd = concat(c, &BakedChart::boundary);
+  const std::vector<float> uv = concat(c, &BakedChart::uv), weights = concat(c, &BakedChart::weights);
+  const std::vector<std::uint32_t> vert_off = prefix_offsets(c, &BakedChart::vertices);
+  const std::vector<std::uint32_t> bnd_off = prefix_offsets(c, &BakedChart::boundary);
   tinygltf::Value::Array methods;
-  for (const BakedChart& c : b.charts) {
-    verts.insert(verts.end(), c.vertices.begin(), c.vertices.end());
-    uv.insert(uv.end(), c.uv.begin(), c.uv.end());
-    weights.insert(weights.end(), c.weights.begin(), c.weights.end());
-    bnd.insert(bnd.end(), c.boundary.begin(), c.boundary.end());
-    vert_off.push_back(std::uint32_t(verts.size()));
-    bnd_off.push_back(std::uint32_t(bnd.size()));
-    methods.emplace_back(c.method);
-  }
+  for (const BakedChart& chart : c) methods.emplace_back(chart.method);
   tinygltf::Value::Object o;
   o["version"] = tinygltf::Value(kVersion);
   o["chart_count"] = tinygltf::Value(int(b.charts.size()));

@@ -298,6 +298,12 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
 
 /// Fills corner_at (aligned between the sides), arc_fraction, corner_fraction.
 
+Status check_options(const MorphOptions& options) {
+  if (!(options.negative_weight < options.threshold) || !(options.threshold <= 0))
+    return make_error("morph options: need negative_weight < threshold <= 0");
+  return {};
+}
+
 Status check_meshes(const Mesh& src, const Mesh& dst) {
   for (const auto& [m, who] : {std::pair{&src, "source"}, std::pair{&dst, "destination"}})
     if (auto s = check_manifold(*m, false); !s) return make_error(std::string(who) + ": " + s.error().message);
@@ -320,11 +326,9 @@ Status check_meshes(const Mesh& src, const Mesh& dst) {
 
 Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::span<const MorphPair> pairs_in,
                              const MorphOptions& options, MorphBakeReport* report) {
+  if (Status st = check_options(options); !st) return st.error();
   MorphBakeReport local;
-  MorphBakeReport& rep = report ? *report : local;
-  rep = {};
-  if (!(options.negative_weight < options.threshold) || !(options.threshold <= 0))
-    return make_error("morph options: need negative_weight < threshold <= 0");
+  MorphBakeReport& rep = report ? (*report = {}) : local;
   if (pairs_in.size() < 2) return make_error("morph: at least 2 control pairs are needed");
   if (auto s = check_meshes(source, destination); !s) return s.error();
   const std::vector<MorphPair> pairs(pairs_in.begin(), pairs_in.end());
@@ -359,11 +363,9 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
 
 Result<MorphMesh> morph_bake_2d(const Triangulation2& source, const Triangulation2& destination,
                                 const MorphOptions& options, MorphBakeReport* report) {
+  if (Status st = check_options(options); !st) return st.error();
   MorphBakeReport local;
-  MorphBakeReport& rep = report ? *report : local;
-  rep = {};
-  if (!(options.negative_weight < options.threshold) || !(options.threshold <= 0))
-    return make_error("morph options: need negative_weight < threshold <= 0");
+  MorphBakeReport& rep = report ? (*report = {}) : local;
   Side S, D;
   Mesh ms, md;
   for (const auto& [t, side, mesh, who] : {std::tuple{&source, &S, &ms, "source"},
