@@ -35,6 +35,7 @@
 #include "engine/render/renderer.h"
 #include "engine/rt/rt_mesh_instance.h"
 #include "engine/render/target.h"
+#include "cli.h"
 #include "host_vulkan.h"
 #include "rt_mesh/asset/gltf.h"
 
@@ -47,28 +48,13 @@ namespace {
 using namespace rtm;
 using namespace rtm::engine;
 
-[[noreturn]] void fail(const std::string& m) {
-  std::fprintf(stderr, "embed: error: %s\n", m.c_str());
-  std::exit(1);
-}
+[[noreturn]] void fail(const std::string& m) { throw cli::Failure{"error: " + m}; }
 
 void step(const std::string& m) {
   std::printf("embed: %s\n", m.c_str());
   std::fflush(stdout);
 }
 
-
-std::vector<float> numbers(const std::string& s) {
-  std::string t = s;
-  for (char& c : t)
-    if (c == ',') c = ' ';
-  std::istringstream in(t);
-  std::vector<float> v;
-  float x;
-  while (in >> x) v.push_back(x);
-  if (!in.eof()) return {};
-  return v;
-}
 
 const char* device_type(VkPhysicalDeviceType t) {
   switch (t) {
@@ -97,42 +83,35 @@ std::string fmt(double v, int prec = 2) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  std::string asset_path, out, shader_dir;
-  std::vector<float> levels = {0.4f, 1.0f};
-  int frames = 3;
-  uint32_t size = 320;
-  bool validation = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) fail(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
-      std::printf(
-          "usage: embed ASSET -o OUT.png [--levels 0.4,1] [--frames 3] [--size 320] [--shaders DIR] [--validation]\n"
-          "  ASSET: an rtmesh asset (.gltf/.glb from rtmesh bake)\n"
-          "  --shaders: folder with mesh.vert.spv/mesh.frag.spv (default: $RTMESH_SHADER_DIR, else %s)\n",
-          EMBED_SHADER_DIR[0] ? EMBED_SHADER_DIR : "the engine's build folder");
-      return 0;
-    }
-    if (a == "-o") out = value();
-    else if (a == "--levels") levels = numbers(value());
-    else if (a == "--frames") frames = std::atoi(value().c_str());
-    else if (a == "--size") size = uint32_t(std::max(0, std::atoi(value().c_str())));
-    else if (a == "--shaders") shader_dir = value();
-    else if (a == "--validation") validation = true;
-    else if (!a.empty() && a[0] == '-') fail("unknown option " + a);
-    else if (asset_path.empty()) asset_path = a;
-    else fail("unexpected argument " + a);
+int embed(const std::vector<std::string>& argv) {
+  cli::Args args("embed", "embed ASSET -o OUT.png [--levels 0.4,1] [--frames 3] [--size 320] [--shaders DIR] [--validation]",
+                 R"(A host program that owns its Vulkan instance, device and queue and renders a baked asset with
+rtmesh on them: a few offscreen frames per LOD level, one panel per level in OUT.png.)");
+  args.positional("ASSET", "an rtmesh asset (.gltf/.glb from rtmesh bake)")
+      .option("-o", "OUT.png", "output image")
+      .option("--levels", "L1,L2,..", "LOD levels in [0, 1]", "0.4,1")
+      .option("--frames", "N", "frames per level, in [1, 1000]", "3")
+      .option("--size", "PX", "panel size, in [16, 4096]", "320")
+      .option("--shaders", "DIR", "folder with mesh.vert.spv/mesh.frag.spv (default: $RTMESH_SHADER_DIR, else " +
+                                      std::string(EMBED_SHADER_DIR[0] ? EMBED_SHADER_DIR : "the engine's build folder") +
+                                      ")")
+      .flag("--validation", "VK_LAYER_KHRONOS_validation on the host's instance; any message fails the run");
+  if (!args.parse(argv)) return 0;
+  const std::string asset_path = args.get("ASSET"), out = args.get("-o");
+  std::string shader_dir = args.get("--shaders");
+  const bool validation = args.flag_set("--validation");
+  if (out.empty()) throw cli::UsageError{"embed: -o OUT.png is required"};
+  std::vector<float> levels;
+  for (double l : cli::parse_numbers(args.get("--levels"), "embed: --levels")) {
+    if (!(l >= 0 && l <= 1)) throw cli::UsageError{"embed: --levels: " + fmt(l) + " is not in [0,1]"};
+    levels.push_back(float(l));
   }
-  if (asset_path.empty() || out.empty()) fail("usage: embed ASSET -o OUT.png (see --help)");
-  if (levels.empty()) fail("--levels wants numbers in [0,1], e.g. 0.4,1");
-  for (float l : levels)
-    if (!(l >= 0.0f && l <= 1.0f)) fail("--levels: " + fmt(l) + " is not in [0,1]");
-  if (frames < 1 || frames > 1000) fail("--frames must be in 1..1000");
-  if (size < 16 || size > 4096) fail("--size must be in 16..4096");
+  if (levels.empty()) throw cli::UsageError{"embed: --levels wants numbers in [0,1], e.g. 0.4,1"};
+  const double frames_arg = args.number("--frames"), size_arg = args.number("--size");
+  if (!(frames_arg >= 1 && frames_arg <= 1000)) throw cli::UsageError{"embed: --frames must be in 1..1000"};
+  if (!(size_arg >= 16 && size_arg <= 4096)) throw cli::UsageError{"embed: --size must be in 16..4096"};
+  const int frames = int(frames_arg);
+  const uint32_t size = uint32_t(size_arg);
   if (shader_dir.empty()) {
     const char* env = std::getenv("RTMESH_SHADER_DIR");
     shader_dir = env && *env ? env : EMBED_SHADER_DIR;
@@ -250,3 +229,5 @@ int main(int argc, char** argv) {
        (validation ? ", 0 validation messages" : ""));
   return 0;
 }
+
+int main(int argc, char** argv) { return cli::run_main("embed", argc, argv, embed); }

@@ -9,21 +9,15 @@
 // baked in memory (rtm::bake_primitive, as `rtmesh bake` does), each level
 // selected and rebuilt with ChartRebuilder exactly as `rtmesh lod`.
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
 
-#include "engine/gpu/context.h"
-#include "engine/gpu/device.h"
-#include "engine/render/mesh.h"
-#include "engine/render/renderer.h"
-#include "engine/render/target.h"
+#include "cli.h"
+#include "offscreen.h"
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/bake/primitive.h"
 #include "rt_mesh/runtime/kept.h"
@@ -32,22 +26,6 @@
 namespace {
 
 using namespace rtm;
-
-[[noreturn]] void fail(const std::string& m) {
-  std::fprintf(stderr, "lod_strip: %s\n", m.c_str());
-  std::exit(1);
-}
-
-std::vector<double> numbers(const std::string& s) {
-  std::string t = s;
-  for (char& c : t)
-    if (c == ',') c = ' ';
-  std::istringstream in(t);
-  std::vector<double> v;
-  double x;
-  while (in >> x) v.push_back(x);
-  return v;
-}
 
 /// mesh.frag colors a chart id c by a hash; find ids whose color is nearest
 /// to a blue -> red ramp, so "chart" ids can carry a heat map.
@@ -73,149 +51,92 @@ std::vector<uint32_t> ramp_ids(int steps) {
   return ids;
 }
 
-}  // namespace
+std::vector<uint32_t> flat(std::span<const Tri> tris) {
+  std::vector<uint32_t> idx;
+  for (const Tri& t : tris) idx.insert(idx.end(), {t[0], t[1], t[2]});
+  return idx;
+}
 
-int main(int argc, char** argv) {
-  std::string mesh_path, key = "curvature", out, levels_arg = "0.05,0.15,0.4,1", view_arg;
+int lod_strip(const std::vector<std::string>& argv) {
+  cli::Args args("lod_strip", "lod_strip MESH --key curvature|roi [--roi x,y,z ...] [--levels L1,L2,..] [--size PX] "
+                 "[--view x,y,z] -o OUT.png",
+                 R"(A strip of LOD levels (paper Figure 9): the key, then the rebuilt mesh at each level.)");
+  args.positional("MESH", "input mesh (.obj/.gltf/.glb), baked in memory")
+      .option("--key", "curvature|roi", "LOD key", "curvature")
+      .option("--roi", "x,y,z", "region-of-interest points (--key roi)", std::nullopt, true)
+      .option("--levels", "L1,L2,..", "levels in [0, 1]", "0.05,0.15,0.4,1")
+      .option("--size", "PX", "panel size", "360")
+      .option("--view", "x,y,z", "view direction", "0,0,1")
+      .option("-o", "OUT.png", "output image");
+  if (!args.parse(argv)) return 0;
+  const std::string key = args.get("--key"), out = args.get("-o");
+  if (out.empty()) throw cli::UsageError{"lod_strip: -o OUT.png is required"};
+  if (key != "curvature" && key != "roi") throw cli::UsageError{"lod_strip: --key must be curvature or roi"};
   std::vector<Vec3> roi;
-  int size = 360;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) fail(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::printf("usage: lod_strip MESH --key curvature|roi [--roi x,y,z ...] [--levels L1,L2,..] [--size PX] "
-                  "[--view x,y,z] -o OUT.png\n");
-      return 0;
-    }
-    if (a == "--key") key = next();
-    else if (a == "--levels") levels_arg = next();
-    else if (a == "--size") size = std::atoi(next().c_str());
-    else if (a == "--view") view_arg = next();
-    else if (a == "-o") out = next();
-    else if (a == "--roi") {
-      while (i + 1 < argc && (argv[i + 1][0] != '-' || std::isdigit(static_cast<unsigned char>(argv[i + 1][1])) ||
-                              argv[i + 1][1] == '.')) {
-        const auto v = numbers(argv[++i]);
-        if (v.size() != 3) fail("--roi wants x,y,z");
-        roi.push_back({v[0], v[1], v[2]});
-      }
-    } else if (mesh_path.empty()) mesh_path = a;
-    else fail("unexpected argument " + a);
+  for (const std::string& r : args.all("--roi")) {
+    const auto p = cli::parse_vec3(r, "lod_strip: --roi");
+    roi.push_back({p[0], p[1], p[2]});
   }
-  if (mesh_path.empty() || out.empty()) fail("usage: lod_strip MESH --key curvature|roi -o OUT.png");
-  if (key != "curvature" && key != "roi") fail("--key must be curvature or roi");
-  const std::vector<double> levels = numbers(levels_arg);
+  if (key == "roi" && roi.empty()) throw cli::UsageError{"lod_strip: --key roi needs --roi x,y,z"};
+  const std::vector<double> levels = cli::parse_numbers(args.get("--levels"), "lod_strip: --levels");
+  const auto view = cli::parse_vec3(args.get("--view"), "lod_strip: --view");
+  const double size = args.number("--size");
+  if (!(size >= 16 && size <= 4096)) throw cli::UsageError{"lod_strip: --size must be in [16, 4096]"};
 
-  auto scene = load_source(mesh_path);
-  if (!scene) fail(scene.error().message);
-  if (key == "roi" && roi.empty()) fail("--key roi needs --roi x,y,z");
+  auto scene = load_source(args.get("MESH"));
+  if (!scene) throw cli::Failure{scene.error().message};
   SourcePrimitive& prim = scene->primitives[0];
   PrimitiveBakeOptions opt;
   if (key == "roi") opt.roi = roi;
   auto baked = bake_primitive(prim, opt);
-  if (!baked) fail(mesh_path + ": " + baked.error().message);
+  if (!baked) throw cli::Failure{args.get("MESH") + ": " + baked.error().message};
   const Mesh mesh = welded_mesh(prim);
   const LodKeys keys = key == "curvature" ? baked->lod_curvature : baked->lod_roi;
 
-  // Camera: bounding box, looking from --view direction (default +z).
   glm::vec3 lo(1e30f), hi(-1e30f);
   for (const Tri& t : mesh.triangles)
-    for (auto v : t) {
-      const glm::vec3 p(mesh.positions[v].x, mesh.positions[v].y, mesh.positions[v].z);
-      lo = glm::min(lo, p), hi = glm::max(hi, p);
-    }
-  const glm::vec3 center = (lo + hi) * 0.5f;
-  const float radius = glm::length(hi - lo) * 0.5f;
-  glm::vec3 dir(0, 0, 1);
-  if (!view_arg.empty()) {
-    const auto v = numbers(view_arg);
-    if (v.size() != 3) fail("--view wants x,y,z");
-    dir = glm::normalize(glm::vec3(float(v[0]), float(v[1]), float(v[2])));
-  }
-  const float fov = glm::radians(35.0f);
-  const float dist = radius / std::sin(fov / 2) * 1.02f;
-  const glm::vec3 eye = center + dir * dist;
-  const glm::vec3 up = std::abs(dir.y) > 0.9f ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
+    for (auto v : t) lo = glm::min(lo, sample::gv(mesh.positions[v])), hi = glm::max(hi, sample::gv(mesh.positions[v]));
+  const sample::BoxView camera = sample::box_view(lo, hi, glm::vec3(float(view[0]), float(view[1]), float(view[2])));
 
-  // Vertices with smooth normals of the full mesh; the chart id carries the key color.
+  // The chart id of each vertex carries the key's color (panel a).
   const auto ramp = ramp_ids(9);
-  std::vector<engine::MeshVertex> verts(mesh.positions.size());
-  std::vector<glm::vec3> normals(mesh.positions.size(), glm::vec3(0));
-  for (const Tri& t : mesh.triangles) {
-    const glm::vec3 a(mesh.positions[t[0]].x, mesh.positions[t[0]].y, mesh.positions[t[0]].z);
-    const glm::vec3 b(mesh.positions[t[1]].x, mesh.positions[t[1]].y, mesh.positions[t[1]].z);
-    const glm::vec3 c(mesh.positions[t[2]].x, mesh.positions[t[2]].y, mesh.positions[t[2]].z);
-    const glm::vec3 n = glm::cross(b - a, c - a);
-    for (auto v : t) normals[v] += n;
-  }
-  for (std::size_t v = 0; v < verts.size(); ++v) {
-    const glm::vec3 p(mesh.positions[v].x, mesh.positions[v].y, mesh.positions[v].z);
-    verts[v].position = verts[v].target = p;
-    const float l = glm::length(normals[v]);
-    verts[v].normal = verts[v].target_normal = l > 0 ? normals[v] / l : glm::vec3(0, 0, 1);
+  std::vector<uint32_t> color(mesh.positions.size());
+  for (std::size_t v = 0; v < color.size(); ++v) {
     const float k = v < keys.size() ? keys[v] : 0.0f;
-    verts[v].chart = ramp[std::size_t(std::clamp(int(k * float(ramp.size())), 0, int(ramp.size()) - 1))];
+    color[v] = ramp[std::size_t(std::clamp(int(k * float(ramp.size())), 0, int(ramp.size()) - 1))];
   }
+  const auto verts = sample::smooth_vertices(mesh.positions, mesh.triangles, color);
 
-  engine::ContextOptions copt;
-  auto ctx = engine::Context::create(copt);
-  if (!ctx) fail(ctx.error().message);
-  auto dev = engine::Device::create(**ctx);
-  if (!dev) fail(dev.error().message);
-  auto ren = engine::Renderer::create(**dev);
-  if (!ren) fail(ren.error().message);
-  const uint32_t w = uint32_t(size), h = uint32_t(size);
-  auto target = (*ren)->create_target(w, h);
-  if (!target) fail(target.error().message);
-
-  engine::CpuImage strip;
-  strip.width = w * uint32_t(levels.size() + 1);
-  strip.height = h;
-  strip.rgba.assign(std::size_t(strip.width) * h * 4, 0);
-  engine::DrawParams p;
-  p.view_proj = engine::view_projection(eye, center, up, fov, 1.0f, dist * 0.05f, dist * 4.0f);
-  p.light_dir = glm::normalize(-dir + glm::vec3(0.3f, -0.4f, 0.0f));
-  p.clear_color = {1.0f, 1.0f, 1.0f, 1.0f};
-
+  const uint32_t px = uint32_t(size);
+  auto off = sample::make_offscreen(px, px);
+  if (!off) throw cli::Failure{off.error().message};
+  engine::DrawParams p = camera.params();
+  sample::PanelStrip strip(px, px, uint32_t(levels.size() + 1));
   ChartRebuilder rebuilder(*baked);
-  std::printf("%s, %s keys: %zu vertices, %zu triangles, %zu charts\n", mesh_path.c_str(), key.c_str(),
+  std::printf("%s, %s keys: %zu vertices, %zu triangles, %zu charts\n", args.get("MESH").c_str(), key.c_str(),
               kept_count(*baked, std::vector<std::uint8_t>(mesh.positions.size(), 1)), mesh.triangles.size(),
               baked->charts.size());
   for (std::size_t panel = 0; panel <= levels.size(); ++panel) {
     std::vector<uint32_t> idx;
     if (panel == 0) {
-      for (const Tri& t : mesh.triangles) idx.insert(idx.end(), {t[0], t[1], t[2]});
+      idx = flat(mesh.triangles);
       p.chart_colors = true, p.wireframe = false;
     } else {
       const float level = float(levels[panel - 1]);
       const auto kept = kept_vertices(*baked, keys, level);
       const auto& tris = rebuilder.rebuild(kept);
-      for (const Tri& t : tris) idx.insert(idx.end(), {t[0], t[1], t[2]});
+      idx = flat(tris);
       p.chart_colors = false, p.wireframe = true;
       std::printf("  L = %.3g: %zu vertices, %zu triangles\n", double(level), kept_count(*baked, kept), tris.size());
     }
-    auto gpu = engine::upload_mesh(**dev, verts, idx);
-    if (!gpu) fail(gpu.error().message);
-    auto drawn = (*ren)->draw_indexed(*target, *gpu, p);
-    if (!drawn) fail(drawn.error().message);
-    auto img = (*ren)->read_back(*target);
-    if (!img) fail(img.error().message);
-    for (uint32_t y = 0; y < h; ++y)
-      std::memcpy(&strip.rgba[(std::size_t(y) * strip.width + panel * w) * 4], &img->rgba[std::size_t(y) * w * 4],
-                  std::size_t(w) * 4);
-    auto waited = (*dev)->wait_idle();
-    (void)waited;
+    auto img = sample::render_mesh(*off, verts, idx, p);
+    if (!img) throw cli::Failure{img.error().message};
+    strip.put(uint32_t(panel), *img);
   }
-  // A thin grey separator between panels.
-  for (std::size_t panel = 1; panel <= levels.size(); ++panel)
-    for (uint32_t y = 0; y < h; ++y) {
-      uint8_t* px = &strip.rgba[(std::size_t(y) * strip.width + panel * w) * 4];
-      px[0] = px[1] = px[2] = 180, px[3] = 255;
-    }
-  if (auto s = engine::write_png(strip, out); !s) fail(s.error().message);
-  std::printf("wrote %s (%ux%u)\n", out.c_str(), strip.width, strip.height);
+  if (Status s = strip.write(out); !s) throw cli::Failure{s.error().message};
   return 0;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return cli::run_main("lod_strip", argc, argv, lod_strip); }

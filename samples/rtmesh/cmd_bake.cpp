@@ -152,9 +152,9 @@ std::optional<std::string> chart_disk_problem(const rtm::AssetPrimitive& p) {
 
 int cmd_bake(const std::vector<std::string>& argv) {
   cli::Args args("bake", "rtmesh bake IN -o OUT.gltf [--charts N] [--param tutte|cotan] [--weights lift|lp|auto] [--json]",
-                 "Cuts every triangle primitive of IN (.obj, .gltf, .glb) into disk charts, maps each chart onto\n"
-                 "the unit disk, computes weights that make each chart's triangulation regular, verifies every\n"
-                 "chart from its float32 values as written, and writes a glTF asset with extras.rtmesh.");
+                 R"(Cuts every triangle primitive of IN (.obj, .gltf, .glb) into disk charts, maps each chart onto
+the unit disk, computes weights that make each chart's triangulation regular, verifies every
+chart from its float32 values as written, and writes a glTF asset with extras.rtmesh.)");
   args.positional("IN", "input mesh: .obj, .gltf or .glb")
       .option("-o", "OUT.gltf", "output asset (.gltf, or .glb); never the input file")
       .option("--charts", "N", "number of charts per primitive (0: from --chart-faces)", "0")
@@ -270,8 +270,8 @@ int cmd_bake(const std::vector<std::string>& argv) {
 
 int cmd_verify(const std::vector<std::string>& argv) {
   cli::Args args("verify", "rtmesh verify ASSET [--json]",
-                 "Rebuilds every chart of a baked asset from the stored float32 uv and weights alone and\n"
-                 "compares the triangles with the asset's full-detail indices. Exit 0 iff every chart is exact.");
+                 R"(Rebuilds every chart of a baked asset from the stored float32 uv and weights alone and
+compares the triangles with the asset's full-detail indices. Exit 0 iff every chart is exact.)");
   args.positional("ASSET", "a baked .gltf/.glb").flag("--json", "print one JSON object on stdout");
   if (!args.parse(argv)) return 0;
   auto asset = rtm::load_asset(args.get("ASSET"));
@@ -304,7 +304,8 @@ int cmd_verify(const std::vector<std::string>& argv) {
 }
 
 int cmd_info(const std::vector<std::string>& argv) {
-  cli::Args args("info", "rtmesh info ASSET [--json]", "Summarizes a baked asset: primitives, charts, corners, sizes.");
+  cli::Args args("info", "rtmesh info ASSET [--json]",
+                 R"(Summarizes a baked asset: primitives, charts, corners, sizes.)");
   args.positional("ASSET", "a baked .gltf/.glb").flag("--json", "print one JSON object on stdout");
   if (!args.parse(argv)) return 0;
   auto asset = rtm::load_asset(args.get("ASSET"));

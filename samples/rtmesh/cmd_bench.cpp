@@ -28,9 +28,9 @@ double best_of(int repeats, F&& f) {
 
 int cmd_bench(const std::vector<std::string>& argv) {
   cli::Args args("bench", "rtmesh bench ASSET [--repeats N] [--json]",
-                 "Times the full connectivity rebuild of every chart of a baked asset (all vertices kept),\n"
-                 "against a CGAL baseline measured in the same run: one Regular_triangulation_2 of as many\n"
-                 "random weighted points as the asset's chart vertices. Prints a table; --json the figures.");
+                 R"(Times the full connectivity rebuild of every chart of a baked asset (all vertices kept),
+against a CGAL baseline measured in the same run: one Regular_triangulation_2 of as many
+random weighted points as the asset's chart vertices. Prints a table; --json the figures.)");
   args.positional("ASSET", "a baked .gltf/.glb")
       .option("--repeats", "N", "best of N runs", "5")
       .flag("--json", "print one JSON object on stdout");

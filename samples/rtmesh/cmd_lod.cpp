@@ -14,36 +14,22 @@
 #include "rt_mesh/runtime/keys.h"
 #include "rt_mesh/runtime/rebuilder.h"
 
-namespace {
-
-/// "x,y,z" (or "x y z") -> a finite point.
-rtm::Vec3 parse_point(const std::string& s, const std::string& what) {
-  std::string t = s;
-  for (char& c : t)
-    if (c == ',') c = ' ';
-  std::istringstream in(t);
-  rtm::Vec3 p;
-  std::string rest;
-  if (!(in >> p.x >> p.y >> p.z) || (in >> rest) || !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-    throw cli::UsageError{what + ": '" + s + "' is not a point x,y,z"};
-  return p;
-}
-
-}  // namespace
 
 std::vector<rtm::Vec3> parse_roi_points(const std::vector<std::string>& values, const std::string& command) {
   std::vector<rtm::Vec3> points;
-  for (const std::string& v : values) points.push_back(parse_point(v, command + ": --roi"));
+  for (const std::string& v : values) {
+    const auto p = cli::parse_vec3(v, command + ": --roi");
+    points.push_back({p[0], p[1], p[2]});
+  }
   return points;
 }
 
 int cmd_lod(const std::vector<std::string>& argv) {
-  cli::Args args("lod",
-                 "rtmesh lod ASSET (--level L | --target-vertices N) [--key curvature|roi|subdiv] [--roi x,y,z ...] "
+  cli::Args args("lod", "rtmesh lod ASSET (--level L | --target-vertices N) [--key curvature|roi|subdiv] [--roi x,y,z ...] "
                  "-o OUT.obj [--json]",
-                 "Selects the kept vertices of a baked asset for a level of detail (per-vertex keys: kept iff\n"
-                 "key >= 1 - L; chart corners always kept), rebuilds each chart's regular triangulation from its\n"
-                 "stored uv and weights, and writes the mesh as OBJ with every vertex in asset order.");
+                 R"(Selects the kept vertices of a baked asset for a level of detail (per-vertex keys: kept iff
+key >= 1 - L; chart corners always kept), rebuilds each chart's regular triangulation from its
+stored uv and weights, and writes the mesh as OBJ with every vertex in asset order.)");
   args.positional("ASSET", "a baked .gltf/.glb")
       .option("--level", "L", "level in [0,1]: 1 = full detail, about a fraction L of the vertices kept")
       .option("--target-vertices", "N", "choose the smallest level that keeps at least N vertices")

@@ -57,15 +57,14 @@ void write_pairs(const std::filesystem::path& path, const std::vector<rtm::Morph
 }  // namespace
 
 int cmd_morph_bake(const std::vector<std::string>& argv) {
-  cli::Args args("morph-bake",
-                 "rtmesh morph-bake SRC DST -o OUT.gltf [--pairs PAIRS.json | --auto-pairs N] [--write-pairs P.json] "
+  cli::Args args("morph-bake", "rtmesh morph-bake SRC DST -o OUT.gltf [--pairs PAIRS.json | --auto-pairs N] [--write-pairs P.json] "
                  "[--negative-weight W] [--threshold T] [--no-align] [--force] [--json]",
-                 "Bakes a morph between two meshes of equal genus with different vertex counts and connectivity\n"
-                 "(paper §V.A): charts grown from control-point pairs on both meshes (the same chart graph on both\n"
-                 "sides), corners matched, boundaries mapped by arc length, interior vertices by nearest uv, invalid\n"
-                 "mappings and fade-ins decided by threshold insertion on w_min. The asset holds the source positions\n"
-                 "with the destination as glTF morph target 0; t = 0 rebuilds the source's triangles exactly and\n"
-                 "t = 1 the destination's. Without --pairs, spread pairs are tried (meshes in the same pose).");
+                 R"(Bakes a morph between two meshes of equal genus with different vertex counts and connectivity
+(paper §V.A): charts grown from control-point pairs on both meshes (the same chart graph on both
+sides), corners matched, boundaries mapped by arc length, interior vertices by nearest uv, invalid
+mappings and fade-ins decided by threshold insertion on w_min. The asset holds the source positions
+with the destination as glTF morph target 0; t = 0 rebuilds the source's triangles exactly and
+t = 1 the destination's. Without --pairs, spread pairs are tried (meshes in the same pose).)");
   args.positional("SRC", "source mesh (.obj/.gltf/.glb, one triangle primitive)")
       .positional("DST", "destination mesh")
       .option("-o", "OUT", "output asset (.gltf or .glb)")
@@ -145,9 +144,9 @@ int cmd_morph_bake(const std::vector<std::string>& argv) {
 
 int cmd_morph(const std::vector<std::string>& argv) {
   cli::Args args("morph", "rtmesh morph ASSET --t T -o OUT.obj [--force] [--json]",
-                 "Rebuilds the connectivity of a morph asset at t (regular triangulation per chart of the vertices\n"
-                 "whose interpolated w_min reaches the threshold) and writes the mesh at t as OBJ with every\n"
-                 "vertex of the asset in order.");
+                 R"(Rebuilds the connectivity of a morph asset at t (regular triangulation per chart of the vertices
+whose interpolated w_min reaches the threshold) and writes the mesh at t as OBJ with every
+vertex of the asset in order.)");
   args.positional("ASSET", "a morph asset from rtmesh morph-bake")
       .option("--t", "T", "morph parameter in [0, 1]")
       .option("-o", "OUT.obj", "output mesh")

@@ -13,11 +13,11 @@
 
 int cmd_regularize(const std::vector<std::string>& argv) {
   cli::Args args("regularize", "rtmesh regularize IN.json [--method lp|lift|auto] [--objective paper|margin] [--json]",
-                 "Reads {\"points\": [[x,y],...], \"triangles\": [[i,j,k],...]}, a triangulation of the points'\n"
-                 "convex hull, and computes weights that make it the regular triangulation of the weighted\n"
-                 "points. The weights are verified with CGAL (exact predicates) before they are reported.\n"
-                 "When the triangulation is not regular it says so and names the failing edges.\n"
-                 "Exit 0 when regular, 1 when not regular or on bad input, 2 on usage errors.");
+                 R"(Reads {"points": [[x,y],...], "triangles": [[i,j,k],...]}, a triangulation of the points'
+convex hull, and computes weights that make it the regular triangulation of the weighted
+points. The weights are verified with CGAL (exact predicates) before they are reported.
+When the triangulation is not regular it says so and names the failing edges.
+Exit 0 when regular, 1 when not regular or on bad input, 2 on usage errors.)");
   args.positional("IN.json", "the triangulation")
       .option("--method", "lp|lift|auto", "lift: Maxwell-Cremona lifting (uniform stresses); lp: CLP; auto: lift, else LP", "auto")
       .option("--objective", "paper|margin", "LP objective: minimize the sum of weights, or maximize the smallest margin", "paper")

@@ -18,32 +18,12 @@
 #include "engine/render/target.h"
 #include "rt_mesh/asset/gltf.h"
 
-namespace {
-
-void parse_size(const std::string& s, uint32_t& w, uint32_t& h) {
-  const auto x = s.find('x');
-  try {
-    if (x == std::string::npos) throw std::invalid_argument(s);
-    std::size_t used = 0;
-    const long a = std::stol(s.substr(0, x), &used);
-    if (used != x) throw std::invalid_argument(s);
-    const long b = std::stol(s.substr(x + 1), &used);
-    if (used != s.size() - x - 1) throw std::invalid_argument(s);
-    if (a < 1 || b < 1 || a > 16384 || b > 16384) throw std::invalid_argument(s);
-    w = uint32_t(a), h = uint32_t(b);
-  } catch (const std::exception&) {
-    throw cli::UsageError{"render: --size must be WxH with 1 <= W, H <= 16384 (got '" + s + "')"};
-  }
-}
-
-}  // namespace
 
 int cmd_render(const std::vector<std::string>& argv) {
-  cli::Args args("render",
-                 "rtmesh render ASSET -o OUT.png [--t T] [--level L] [--size WxH] [--wireframe] [--charts] [--json]",
-                 "Renders a baked asset offscreen (Vulkan, lavapipe when headless) with its connectivity rebuilt\n"
-                 "for LOD level L (1 = full detail) and morph t, the camera fitting the bounding sphere.\n"
-                 "glTF node transforms are not applied (primitives are drawn in mesh space).");
+  cli::Args args("render", "rtmesh render ASSET -o OUT.png [--t T] [--level L] [--size WxH] [--wireframe] [--charts] [--json]",
+                 R"(Renders a baked asset offscreen (Vulkan, lavapipe when headless) with its connectivity rebuilt
+for LOD level L (1 = full detail) and morph t, the camera fitting the bounding sphere.
+glTF node transforms are not applied (primitives are drawn in mesh space).)");
   args.positional("ASSET", "baked asset (.gltf/.glb from rtmesh bake)")
       .option("-o", "OUT.png", "output image")
       .option("--level", "L", "LOD level in [0, 1]", "1")
@@ -63,7 +43,7 @@ int cmd_render(const std::vector<std::string>& argv) {
   if (!(level >= 0 && level <= 1)) throw cli::UsageError{"render: --level must be in [0, 1]"};
   if (!(t >= 0 && t <= 1)) throw cli::UsageError{"render: --t must be in [0, 1]"};
   uint32_t width = 0, height = 0;
-  parse_size(args.get("--size"), width, height);
+  cli::parse_size(args.get("--size"), 1, 16384, width, height, "render: --size");
   glm::vec3 view{0.3f, 0.2f, 1.0f};
   {
     std::istringstream s(args.get("--view"));

@@ -61,24 +61,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 2, argv + argc);
   bool json = false;
   for (const std::string& a : args) json |= a == "--json";
-  for (const Command& c : kCommands) {
-    if (name != c.name) continue;
-    try {
-      return c.run(args);
-    } catch (const cli::UsageError& e) {
-      std::fprintf(stderr, "rtmesh %s\n", e.message.c_str());
-      if (json) cli::print_json({{"error", e.message}});
-      return 2;
-    } catch (const cli::Failure& e) {
-      std::fprintf(stderr, "rtmesh %s: %s\n", c.name, e.message.c_str());
-      if (json) cli::print_json({{"error", e.message}});
-      return e.code;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "rtmesh %s: internal error: %s\n", c.name, e.what());
-      if (json) cli::print_json({{"error", std::string("internal error: ") + e.what()}});
-      return 3;
-    }
-  }
+  for (const Command& c : kCommands)
+    if (name == c.name) return cli::run_tool("rtmesh", c.name, json, [&] { return c.run(args); });
   std::fprintf(stderr, "rtmesh: unknown command '%s'\n", name.c_str());
   usage(stderr);
   return 2;

@@ -48,11 +48,16 @@ TEST(Context, DebugMessagesAreThreadSafeAndCounted) {
   EXPECT_EQ(m.count(), 0u);
 }
 
-TEST(Context, DeviceFramesAndDeferredDestruction) {
+/// A Context with the validation layer (and synchronization validation).
+Result<std::unique_ptr<Context>> validated_context(bool synchronization) {
   ContextOptions opt;
   opt.validation = true;
-  opt.synchronization_validation = true;
-  auto ctx = Context::create(opt);
+  opt.synchronization_validation = synchronization;
+  return Context::create(opt);
+}
+
+TEST(Context, DeviceFramesAndDeferredDestruction) {
+  auto ctx = validated_context(true);
   ASSERT_TRUE(ctx.ok()) << ctx.error().message;
   auto dev = Device::create(**ctx);
   ASSERT_TRUE(dev.ok()) << dev.error().message;
@@ -85,9 +90,7 @@ TEST(Context, DeviceFramesAndDeferredDestruction) {
 TEST(Context, MessengerRecordsValidationErrors) {
   // The zero-message checks of the frame tests mean something only if a real
   // mistake is caught: usage = 0 violates VUID-VkBufferCreateInfo-usage-requiredbitmask.
-  ContextOptions opt;
-  opt.validation = true;
-  auto ctx = Context::create(opt);
+  auto ctx = validated_context(false);
   ASSERT_TRUE(ctx.ok()) << ctx.error().message;
   VkBufferCreateInfo bci{};
   bci.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
@@ -103,10 +106,7 @@ TEST(Context, MessengerRecordsValidationErrors) {
 TEST(Context, SynchronizationValidationIsActive) {
   // Two fills of one buffer without a barrier: a write-after-write hazard that
   // only synchronization validation reports.
-  ContextOptions opt;
-  opt.validation = true;
-  opt.synchronization_validation = true;
-  auto ctx = Context::create(opt);
+  auto ctx = validated_context(true);
   ASSERT_TRUE(ctx.ok()) << ctx.error().message;
   {
     auto dev = Device::create(**ctx);

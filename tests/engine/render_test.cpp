@@ -22,7 +22,24 @@ constexpr uint32_t kSize = 256;
 
 // Validation (and synchronization validation) on; TearDown requires zero
 // messages and zero live objects (test::ValidatedTest).
-class RenderTest : public test::ValidatedTest {};
+class RenderTest : public test::ValidatedTest {
+ protected:
+  /// One frame of `m` in a kSize x kSize target, read back and written as
+  /// output/NAME; `result` receives the draw's result.
+  Result<CpuImage> frame(const test::Mesh& m, const DrawParams& p, const char* name, DrawResult* result = nullptr) {
+    auto mesh = upload_mesh(*device_, m.vertices, m.indices);
+    if (!mesh) return mesh.error();
+    auto target = renderer_->create_target(kSize, kSize);
+    if (!target) return target.error();
+    auto drawn = renderer_->draw_indexed(*target, *mesh, p);
+    if (!drawn) return drawn.error();
+    if (result) *result = *drawn;
+    auto img = renderer_->read_back(*target);
+    if (!img) return img.error();
+    if (Status s = write_png(*img, test::output_path(name)); !s) return s.error();
+    return img;
+  }
+};
 
 // Inside the silhouette (a disc of 0.8 of its radius): never the clear color.
 // Corners: exactly the clear color.
@@ -50,21 +67,12 @@ class RenderTest : public test::ValidatedTest {};
 }
 
 TEST_F(RenderTest, IcosphereLitFromUpperLeft) {
-  const test::Mesh m = test::icosphere(3);
-  auto mesh = upload_mesh(*device_, m.vertices, m.indices);
-  ASSERT_TRUE(mesh.ok()) << mesh.error().message;
-  auto target = renderer_->create_target(kSize, kSize);
-  ASSERT_TRUE(target.ok()) << target.error().message;
-
   DrawParams p;
   p.view_proj = test::front_camera();
   p.light_dir = {1.0f, -1.0f, -1.0f};  // light comes from the upper left, in front
   p.clear_color = {0.1f, 0.2f, 0.3f, 1.0f};
-  auto drawn = renderer_->draw_indexed(*target, *mesh, p);
-  ASSERT_TRUE(drawn.ok()) << drawn.error().message;
-  auto img = renderer_->read_back(*target);
+  auto img = frame(test::icosphere(3), p, "icosphere_lit.png");
   ASSERT_TRUE(img.ok()) << img.error().message;
-  ASSERT_TRUE(write_png(*img, test::output_path("icosphere_lit.png")).ok());
 
   EXPECT_TRUE(sphere_frame_ok(*img, p.clear_color));
   // Orientation (y up, outward normals, front faces): the upper-left quadrant
@@ -79,26 +87,19 @@ TEST_F(RenderTest, IcosphereLitFromUpperLeft) {
 }
 
 TEST_F(RenderTest, WireframeOverlayAndChartColors) {
-  const test::Mesh m = test::icosphere(2);
-  auto mesh = upload_mesh(*device_, m.vertices, m.indices);
-  ASSERT_TRUE(mesh.ok()) << mesh.error().message;
-  auto target = renderer_->create_target(kSize, kSize);
-  ASSERT_TRUE(target.ok()) << target.error().message;
   DrawParams p;
   p.view_proj = test::front_camera();
   p.chart_colors = true;
   p.wireframe = true;
-  auto drawn = renderer_->draw_indexed(*target, *mesh, p);
-  ASSERT_TRUE(drawn.ok()) << drawn.error().message;
-  auto img = renderer_->read_back(*target);
+  DrawResult drawn;
+  auto img = frame(test::icosphere(2), p, "icosphere_wire_charts.png", &drawn);
   ASSERT_TRUE(img.ok()) << img.error().message;
-  ASSERT_TRUE(write_png(*img, test::output_path("icosphere_wire_charts.png")).ok());
   EXPECT_TRUE(sphere_frame_ok(*img, p.clear_color));
   if (!renderer_->wireframe_supported()) {
-    EXPECT_TRUE(drawn->wireframe_skipped);
+    EXPECT_TRUE(drawn.wireframe_skipped);
     GTEST_SKIP() << "device has no fillModeNonSolid: wireframe overlay skipped";
   }
-  EXPECT_TRUE(drawn->wireframe_drawn);
+  EXPECT_TRUE(drawn.wireframe_drawn);
   // Line pixels are the overlay's dark color (0.06, 0.06, 0.08).
   int dark = 0;
   for (uint32_t y = 64; y < 192; ++y)

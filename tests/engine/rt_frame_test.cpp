@@ -16,6 +16,8 @@
 namespace rtm::engine {
 namespace {
 
+constexpr glm::vec4 kMagenta{1.0f, 0.0f, 1.0f, 1.0f};
+
 using test::baked_primitive;
 
 class RtFrameTest : public test::ValidatedTest {
@@ -28,6 +30,14 @@ class RtFrameTest : public test::ValidatedTest {
     auto prim = baked_primitive(mesh);
     ASSERT_TRUE(prim.ok()) << prim.error().message;
     make(std::move(prim).value(), size);
+  }
+  /// A camera on the instance from `from`, over a pure magenta background
+  /// (kMagenta), so that a crack shows as a background pixel.
+  DrawParams magenta_view(glm::vec3 from) const {
+    DrawParams p;
+    p.view_proj = test::fit_camera(instance_->center(), instance_->radius(), from);
+    p.clear_color = kMagenta;
+    return p;
   }
   void make(AssetPrimitive prim, uint32_t size) {
     auto inst = RtMeshInstance::create(*device_, std::move(prim));
@@ -133,7 +143,14 @@ struct CrackCase {
 // Readable parameter names in gtest and ctest output.
 [[maybe_unused]] void PrintTo(const CrackCase& c, std::ostream* os) { *os << c.mesh << " " << c.view; }
 
-class CrackTest : public RtFrameTest, public ::testing::WithParamInterface<CrackCase> {};
+class CrackTest : public RtFrameTest, public ::testing::WithParamInterface<CrackCase> {
+ protected:
+  /// The instance of the case's mesh, and a camera on it over magenta.
+  DrawParams setup(const CrackCase& c) {
+    make(c.mesh, 256);
+    return magenta_view(c.from);
+  }
+};
 
 // A closed mesh on a pure magenta background (back-face culling off, both
 // sides shaded, so a pixel is background only where the view passes through
@@ -147,12 +164,8 @@ class CrackTest : public RtFrameTest, public ::testing::WithParamInterface<Crack
 // Index-space watertightness is checked exactly in rt_mesh_instance_test.
 TEST_P(CrackTest, NoBackgroundInsideTheSilhouette) {
   const CrackCase& c = GetParam();
-  make(c.mesh, 256);
-  const glm::vec4 magenta{1.0f, 0.0f, 1.0f, 1.0f};
-  const auto bg = test::to_rgba8(magenta);
-  DrawParams p;
-  p.view_proj = test::fit_camera(instance_->center(), instance_->radius(), c.from);
-  p.clear_color = magenta;
+  DrawParams p = setup(c);
+  const auto bg = test::to_rgba8(kMagenta);
   const CpuImage full = render({1.0f, 0.0f}, p);
   const test::Mask full_inside = test::erode(test::not_color(full, bg), 2);
   ASSERT_GT(full_inside.count(), 5000u) << "silhouette too small";
@@ -195,19 +208,15 @@ TEST_P(CrackTest, NoBackgroundInsideTheSilhouette) {
 // a distorted chart). Reported per level; asserted only at L = 1.
 TEST_P(CrackTest, BackFacingFoldsPerLevel) {
   const CrackCase& c = GetParam();
-  make(c.mesh, 256);
-  const glm::vec4 magenta{1.0f, 0.0f, 1.0f, 1.0f};
-  const auto bg = test::to_rgba8(magenta);
-  DrawParams p;
-  p.view_proj = test::fit_camera(instance_->center(), instance_->radius(), c.from);
-  p.clear_color = magenta;
-  p.back_face_color = magenta;
+  DrawParams p = setup(c);
+  const auto bg = test::to_rgba8(kMagenta);
+  p.back_face_color = kMagenta;
   std::string report;
   for (float l : {0.05f, 0.2f, 0.4f, 0.6f, 0.8f, 1.0f}) {
     const CpuImage img = render({l, 0.0f}, p);
     p.back_face_color = glm::vec4(0.0f);
     const CpuImage shaded = render({l, 0.0f}, p);
-    p.back_face_color = magenta;
+    p.back_face_color = kMagenta;
     const test::Mask inside = test::erode(test::not_color(shaded, bg), 2);
     std::size_t back = 0;
     for (uint32_t y = 0; y < img.height; ++y)
@@ -247,11 +256,8 @@ TEST_P(MorphCrackTest, NoCracksAtFiveT) {
   auto prim = test::morph_primitive("spot.obj", "bunny.obj", "spot_bunny.pairs.json");
   ASSERT_TRUE(prim.ok()) << prim.error().message;
   make(std::move(prim).value(), 256);
-  const glm::vec4 magenta{1.0f, 0.0f, 1.0f, 1.0f};
-  const auto bg = test::to_rgba8(magenta);
-  DrawParams p;
-  p.view_proj = test::fit_camera(instance_->center(), instance_->radius(), c.from);
-  p.clear_color = magenta;
+  const DrawParams p = magenta_view(c.from);
+  const auto bg = test::to_rgba8(kMagenta);
   for (float t : {0.0f, 0.25f, 0.5f, 0.75f, 1.0f}) {
     const CpuImage img = render({1.0f, t}, p);
     ASSERT_FALSE(img.rgba.empty());

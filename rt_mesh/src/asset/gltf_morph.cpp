@@ -10,6 +10,7 @@
 #include <limits>
 #include <string>
 #include <system_error>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -135,14 +136,16 @@ Result<std::shared_ptr<const MorphMesh>> read_morph(const tinygltf::Model& m, co
   }
   auto verts = u32s("chart_vertices", true);
   if (!verts) return verts.error();
-  auto uv0 = f32s("chart_uv0", TINYGLTF_TYPE_VEC2);
-  if (!uv0) return uv0.error();
-  auto uv1 = f32s("chart_uv1", TINYGLTF_TYPE_VEC2);
-  if (!uv1) return uv1.error();
-  auto w0 = f32s("chart_weight0", TINYGLTF_TYPE_SCALAR);
-  if (!w0) return w0.error();
-  auto w1 = f32s("chart_weight1", TINYGLTF_TYPE_SCALAR);
-  if (!w1) return w1.error();
+  // Both ends' uv (VEC2) and weights (SCALAR), concatenated over the charts.
+  std::vector<float> uv0, uv1, w0, w1;
+  for (const auto& [key, out, type] : {std::tuple{"chart_uv0", &uv0, TINYGLTF_TYPE_VEC2},
+                                       std::tuple{"chart_uv1", &uv1, TINYGLTF_TYPE_VEC2},
+                                       std::tuple{"chart_weight0", &w0, TINYGLTF_TYPE_SCALAR},
+                                       std::tuple{"chart_weight1", &w1, TINYGLTF_TYPE_SCALAR}}) {
+    auto values = f32s(key, type);
+    if (!values) return values.error();
+    *out = std::move(values.value());
+  }
   auto bnd = u32s("boundary", false);
   if (!bnd) return bnd.error();
   const std::size_t K = std::size_t(*charts), total = verts->size();
@@ -150,12 +153,12 @@ Result<std::shared_ptr<const MorphMesh>> read_morph(const tinygltf::Model& m, co
   if (!off) return off.error();
   auto boff = rd.offsets("boundary_offsets", K, bnd->size(), "boundary");
   if (!boff) return boff.error();
-  if (uv0->size() != 2 * total || uv1->size() != 2 * total || w0->size() != total || w1->size() != total)
+  if (uv0.size() != 2 * total || uv1.size() != 2 * total || w0.size() != total || w1.size() != total)
     return make_error(X + ": chart_uv0/uv1/weight0/weight1 do not match chart_vertices (" + str(total) + ")");
   for (std::size_t c = 0; c < K; ++c) {
     const std::size_t a = (*off)[c], b = (*off)[c + 1];
-    mm->charts.push_back({slice(*verts, a, b), slice(*uv0, a, b, 2), slice(*uv1, a, b, 2), slice(*w0, a, b),
-                          slice(*w1, a, b), slice(*bnd, (*boff)[c], (*boff)[c + 1])});
+    mm->charts.push_back({slice(*verts, a, b), slice(uv0, a, b, 2), slice(uv1, a, b, 2), slice(w0, a, b),
+                          slice(w1, a, b), slice(*bnd, (*boff)[c], (*boff)[c + 1])});
   }
   auto dv = u32s("destination_vertex", true);
   if (!dv) return dv.error();

@@ -1,8 +1,10 @@
+// Argument parsing and error plumbing of the sample tools (cli.h).
 #include "cli.h"
 
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <string>
 #include <sstream>
 
 namespace cli {
@@ -136,6 +138,71 @@ void check_output(const std::filesystem::path& out, bool force) {
   if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
     throw Failure{out.string() + ": cannot write (" +
                   (std::filesystem::exists(parent, ec) ? "Not a directory" : "No such file or directory") + ")"};
+}
+
+std::vector<double> parse_numbers(const std::string& s, const std::string& what) {
+  std::string t = s;
+  for (char& c : t)
+    if (c == ',') c = ' ';
+  std::istringstream in(t);
+  std::vector<double> v;
+  std::string tok;
+  while (in >> tok) {
+    std::size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(tok, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != tok.size() || !std::isfinite(x)) throw UsageError{what + ": '" + s + "' is not a list of numbers"};
+    v.push_back(x);
+  }
+  return v;
+}
+
+std::array<double, 3> parse_vec3(const std::string& s, const std::string& what) {
+  std::vector<double> v;
+  try {
+    v = parse_numbers(s, what);
+  } catch (const UsageError&) {
+  }
+  if (v.size() != 3) throw UsageError{what + ": '" + s + "' is not a point x,y,z"};
+  return {v[0], v[1], v[2]};
+}
+
+void parse_size(const std::string& s, std::uint32_t lo, std::uint32_t hi, std::uint32_t& w, std::uint32_t& h,
+                const std::string& what) {
+  unsigned a = 0, b = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%u%c%u%c", &a, &x, &b, &extra) != 3 || x != 'x' || a < lo || b < lo || a > hi || b > hi)
+    throw UsageError{what + " must be WxH with " + std::to_string(lo) + " <= W, H <= " + std::to_string(hi) +
+                     " (got '" + s + "')"};
+  w = a, h = b;
+}
+
+int run_tool(const std::string& tool, const std::string& command, bool json, const std::function<int()>& body) {
+  const std::string name = command.empty() ? tool : tool + " " + command;
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s%s\n", command.empty() ? "" : (tool + " ").c_str(), e.message.c_str());
+    if (json) print_json({{"error", e.message}});
+    return 2;
+  } catch (const Failure& e) {
+    std::fprintf(stderr, "%s: %s\n", name.c_str(), e.message.c_str());
+    if (json) print_json({{"error", e.message}});
+    return e.code;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: internal error: %s\n", name.c_str(), e.what());
+    if (json) print_json({{"error", std::string("internal error: ") + e.what()}});
+    return 3;
+  }
+}
+
+int run_main(const char* tool, int argc, char** argv, int (*body)(const std::vector<std::string>&)) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  return run_tool(tool, "", false, [&] { return body(args); });
 }
 
 }  // namespace cli
