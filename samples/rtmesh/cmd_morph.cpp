@@ -11,6 +11,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "rt_mesh/asset/file_io.h"
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/asset/obj.h"
 #include "rt_mesh/bake/morph_bake.h"
@@ -39,19 +40,7 @@ void write_pairs(const std::filesystem::path& path, const std::vector<rtm::Morph
   for (const rtm::MorphPair& p : pairs)
     j["pairs"].push_back({{"source", {p.source.x, p.source.y, p.source.z}},
                           {"destination", {p.destination.x, p.destination.y, p.destination.z}}});
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw cli::Failure{path.string() + ": cannot write"};
-    f << j.dump(2) << "\n";
-    if (!f) throw cli::Failure{path.string() + ": write failed"};
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw cli::Failure{path.string() + ": cannot rename into place"};
-  }
+  if (rtm::Status s = rtm::write_file_atomically(path, j.dump(2) + "\n"); !s) throw cli::Failure{s.error().message};
 }
 
 }  // namespace

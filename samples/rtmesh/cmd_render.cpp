@@ -120,23 +120,7 @@ glTF node transforms are not applied (primitives are drawn in mesh space).)");
   }
   if ((*ctx)->debug_messages().count() > 0)
     throw cli::Failure{"validation messages:\n" + (*ctx)->debug_messages().to_string()};
-  {
-    // Written next to OUT and renamed into place: never a half-written PNG.
-    const std::filesystem::path tmp = out.string() + ".tmp";
-    std::error_code ec;
-    errno = 0;
-    if (rtm::Status s = write_png(image, tmp.string()); !s) {
-      std::filesystem::remove(tmp, ec);
-      throw cli::Failure{out.string() + ": cannot write (" +
-                         (errno ? std::generic_category().message(errno) : std::string("PNG encoder failed")) + ")"};
-    }
-    std::filesystem::rename(tmp, out, ec);
-    if (ec) {
-      std::error_code ec2;
-      std::filesystem::remove(tmp, ec2);
-      throw cli::Failure{out.string() + ": cannot rename into place (" + ec.message() + ")"};
-    }
-  }
+  if (rtm::Status s = write_png(image, out.string()); !s) throw cli::Failure{s.error().message};
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (wire_skipped) std::fprintf(stderr, "rtmesh render: note: the device has no fillModeNonSolid; no wireframe\n");
   if (args.flag_set("--json")) {

@@ -1,6 +1,10 @@
 // PNG output and input through stb_image_write / stb_image; the one translation unit with their implementations.
 #include "engine/render/target.h"
 
+#include <string>
+
+#include "rt_mesh/asset/file_io.h"
+
 #if defined(__GNUC__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmissing-field-initializers"
@@ -25,10 +29,14 @@ Status write_png(const CpuImage& image, const std::string& path) {
       image.rgba.size() != static_cast<std::size_t>(image.width) * image.height * 4)
     return make_error("write_png: empty image or pixel count does not match width x height");
   const int stride = static_cast<int>(image.width * 4);
-  if (!stbi_write_png(path.c_str(), static_cast<int>(image.width), static_cast<int>(image.height), 4,
-                      image.rgba.data(), stride))
-    return make_error("write_png: cannot write " + path);
-  return {};
+  std::string bytes;
+  auto append = [](void* context, void* data, int size) {
+    static_cast<std::string*>(context)->append(static_cast<const char*>(data), static_cast<std::size_t>(size));
+  };
+  if (!stbi_write_png_to_func(append, &bytes, static_cast<int>(image.width), static_cast<int>(image.height), 4,
+                              image.rgba.data(), stride))
+    return make_error(path + ": PNG encoding failed");
+  return write_file_atomically(path, bytes);  // never a half-written PNG
 }
 
 Result<CpuImage> read_png(const std::string& path) {

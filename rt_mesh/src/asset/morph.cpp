@@ -35,14 +35,10 @@ std::vector<Vec3> morph_vertex_normals(const MorphMesh& m, bool destination_end)
       tris.push_back(t);
     }
   }
-  std::vector<Vec3> n(nu, Vec3{});
+  std::vector<Vec3> n = vertex_normals(pos, tris);
   std::vector<std::uint8_t> used(nu, 0);
-  for (const Tri& t : tris) {
-    const Vec3 a = pos[t[0]], b = pos[t[1]], c = pos[t[2]];
-    const Vec3 u{b.x - a.x, b.y - a.y, b.z - a.z}, w{c.x - a.x, c.y - a.y, c.z - a.z};
-    const Vec3 cr{u.y * w.z - u.z * w.y, u.z * w.x - u.x * w.z, u.x * w.y - u.y * w.x};  // 2 * area weighted
-    for (std::uint32_t v : t) n[v] = {n[v].x + cr.x, n[v].y + cr.y, n[v].z + cr.z}, used[v] = 1;
-  }
+  for (const Tri& t : tris)
+    for (std::uint32_t v : t) used[v] = 1;
   // A vertex absent at this end sits on a vertex that is present (the
   // partner it starts or ends on): it takes that vertex's normal.
   std::map<std::array<double, 3>, std::uint32_t> at;
@@ -52,10 +48,6 @@ std::vector<Vec3> morph_vertex_normals(const MorphMesh& m, bool destination_end)
     if (used[v]) continue;
     const auto it = at.find({pos[v].x, pos[v].y, pos[v].z});
     if (it != at.end()) n[v] = n[it->second];
-  }
-  for (Vec3& v : n) {
-    const double l = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
-    v = l > 0 ? Vec3{v.x / l, v.y / l, v.z / l} : Vec3{0, 0, 1};
   }
   return n;
 }

@@ -7,7 +7,10 @@
 #include <CGAL/Regular_triangulation_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
+#include <algorithm>
 #include <cassert>
+#include <cmath>
+#include <limits>
 #include <utility>
 
 #include "rt_mesh/core/predicates.h"
@@ -82,6 +85,60 @@ RegularTriangulation regular_triangulation(std::span<const float> uv_xy, std::sp
                        ids.empty() ? static_cast<std::uint32_t>(i) : ids[i]);
   }
   return build(input);
+}
+
+namespace {
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+double angle_from(double a0, Vec2 p) {
+  double a = std::atan2(p.y, p.x) - a0;
+  while (a < 0) a += kTwoPi;
+  while (a >= kTwoPi) a -= kTwoPi;
+  return a;
+}
+}  // namespace
+
+void CirclePolygon::assign(std::span<const Vec2> ccw) {
+  p_.assign(ccw.begin(), ccw.end());
+  angle_.clear();
+  origin_inside_ = false;
+  inscribed_ = 0;
+  const std::size_t m = p_.size();
+  if (m < 3) return;
+  a0_ = std::atan2(p_[0].y, p_[0].x);
+  angle_.resize(m);
+  for (std::size_t k = 0; k < m; ++k) angle_[k] = angle_from(a0_, p_[k]);
+  origin_inside_ = true;
+  for (std::size_t k = 0; k < m && origin_inside_; ++k)
+    origin_inside_ = orientation(p_[k], p_[(k + 1) % m], Vec2{0, 0}) > 0;
+  if (!origin_inside_) return;
+  // Radius of the inscribed circle about the origin, shrunk well past the
+  // rounding of its computation: inside it, a point is inside every edge.
+  inscribed_ = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < m; ++k) {
+    const Vec2 a = p_[k], b = p_[(k + 1) % m];
+    inscribed_ = std::min(inscribed_, std::abs(a.x * b.y - a.y * b.x) / std::hypot(b.x - a.x, b.y - a.y));
+  }
+  inscribed_ *= 1 - 1e-9;
+}
+
+bool CirclePolygon::contains(Vec2 q) const {
+  const std::size_t m = p_.size();
+  if (m < 3) return false;
+  if (!origin_inside_) {
+    for (std::size_t e = 0; e < m; ++e)
+      if (orientation(p_[e], p_[(e + 1) % m], q) <= 0) return false;
+    return true;
+  }
+  if (std::hypot(q.x, q.y) < inscribed_) return true;
+  // The edge whose angular sector (seen from the origin, inside the polygon)
+  // holds q, and both neighbours (an angle rounded across a vertex).
+  const double a = angle_from(a0_, q);
+  const std::size_t g = std::size_t(std::upper_bound(angle_.begin(), angle_.end(), a) - angle_.begin() + m - 1) % m;
+  for (std::size_t d : {m - 1, std::size_t(0), std::size_t(1)}) {
+    const std::size_t e = (g + d) % m;
+    if (orientation(p_[e], p_[(e + 1) % m], q) <= 0) return false;
+  }
+  return true;
 }
 
 }  // namespace rtm

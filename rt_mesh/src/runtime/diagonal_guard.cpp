@@ -8,17 +8,6 @@
 #include "rt_mesh/runtime/rebuilder.h"
 
 namespace rtm {
-namespace {
-
-/// Whether uv point q lies strictly inside the convex polygon `poly` (ccw).
-bool inside_polygon(const std::vector<Vec2>& poly, Vec2 q) {
-  for (std::size_t e = 0; e < poly.size(); ++e)
-    if (orientation(poly[e], poly[(e + 1) % poly.size()], q) <= 0) return false;
-  return true;
-}
-
-}  // namespace
-
 DiagonalGuard::DiagonalGuard(const BakedMesh& baked)
     : baked_(baked), full_edges_(baked.charts.size()), full_done_(baked.charts.size(), 0) {
   for (std::uint32_t c = 0; c < baked.charts.size(); ++c)
@@ -30,10 +19,6 @@ std::vector<std::uint32_t> DiagonalGuard::repair(std::uint32_t c, std::vector<st
   std::vector<std::uint32_t> added;
   const BakedChart& ch = baked_.charts[c];
   const std::size_t nv = ch.vertices.size();
-  auto ekey = [](std::uint32_t a, std::uint32_t b) {
-    if (a > b) std::swap(a, b);
-    return (std::uint64_t(a) << 32) | b;
-  };
   auto linked = [&](std::uint32_t a, std::uint32_t b) {
     const auto ia = charts_of_.find(a), ib = charts_of_.find(b);
     if (ia == charts_of_.end() || ib == charts_of_.end()) return false;
@@ -44,7 +29,7 @@ std::vector<std::uint32_t> DiagonalGuard::repair(std::uint32_t c, std::vector<st
   auto full_edges = [&]() -> const std::vector<std::uint64_t>& {
     if (!full_done_[c]) {  // the chart's full triangulation: diagonals there are mesh edges
       for (const Tri& t : rebuild_chart(ch).triangles)
-        for (int k = 0; k < 3; ++k) full_edges_[c].push_back(ekey(t[k], t[(k + 1) % 3]));
+        for (int k = 0; k < 3; ++k) full_edges_[c].push_back(edge_key(t[k], t[(k + 1) % 3]));
       std::sort(full_edges_[c].begin(), full_edges_[c].end());
       full_done_[c] = 1;
     }
@@ -57,6 +42,7 @@ std::vector<std::uint32_t> DiagonalGuard::repair(std::uint32_t c, std::vector<st
   std::vector<Vec2> poly;
   for (auto i : ch.boundary)
     if (keep[i]) poly.push_back(uv(i));
+  const CirclePolygon inside(poly);
   std::unordered_map<std::uint64_t, int> count;
   for (int iteration = 0; iteration < 64; ++iteration) {
     std::size_t kept_here = 0;
@@ -72,7 +58,7 @@ std::vector<std::uint32_t> DiagonalGuard::repair(std::uint32_t c, std::vector<st
     }
     count.clear();
     for (const Tri& t : rt.triangles)
-      for (int k = 0; k < 3; ++k) ++count[ekey(t[k], t[(k + 1) % 3])];
+      for (int k = 0; k < 3; ++k) ++count[edge_key(t[k], t[(k + 1) % 3])];
     std::vector<std::pair<std::uint32_t, std::uint32_t>> bad;
     for (const auto& [e, n] : count) {
       if (n < 2) continue;  // hull edge
@@ -97,7 +83,7 @@ std::vector<std::uint32_t> DiagonalGuard::repair(std::uint32_t c, std::vector<st
         if (on_boundary[i] || keep[i]) continue;
         const Vec2 q = uv(i);
         const double d = (q.x - mid.x) * (q.x - mid.x) + (q.y - mid.y) * (q.y - mid.y);
-        if (d < bd && inside_polygon(poly, q)) bd = d, best = i;
+        if (d < bd && inside.contains(q)) bd = d, best = i;
       }
       if (best == nv) continue;
       keep[best] = 1;

@@ -63,56 +63,25 @@ float level_for_vertex_count(const BakedMesh& baked, std::span<const float> keys
 std::size_t drop_outside_hull(const BakedMesh& baked, std::vector<std::uint8_t>& kept) {
   std::size_t dropped = 0;
   std::vector<std::uint8_t> on_boundary;
-  std::vector<std::uint32_t> kb;
-  std::vector<double> ang;
+  std::vector<Vec2> rim;
+  CirclePolygon polygon;
   for (const BakedChart& c : baked.charts) {
     const std::size_t nv = c.vertices.size();
     on_boundary.assign(nv, 0);
     for (auto i : c.boundary) on_boundary[i] = 1;
     auto is_kept = [&](std::uint32_t i) { return c.vertices[i] < kept.size() && kept[c.vertices[i]]; };
-    kb.clear();
-    for (auto i : c.boundary)
-      if (is_kept(i)) kb.push_back(i);
     auto uv = [&](std::uint32_t i) { return Vec2{double(c.uv[2 * i]), double(c.uv[2 * i + 1])}; };
-    if (kb.size() < 3) {
-      for (std::size_t i = 0; i < nv; ++i)
-        if (!on_boundary[i] && is_kept(std::uint32_t(i))) kept[c.vertices[i]] = 0, ++dropped;
-      continue;
-    }
-    if (kb.size() == c.boundary.size()) continue;  // the full boundary: the bake verified it
-    // Angles of the kept boundary vertices, made increasing from the first.
-    const double two_pi = 2 * std::numbers::pi;
-    ang.resize(kb.size());
-    const Vec2 p0 = uv(kb[0]);
-    const double a0 = std::atan2(p0.y, p0.x);
-    for (std::size_t k = 0; k < kb.size(); ++k) {
-      const Vec2 p = uv(kb[k]);
-      double a = std::atan2(p.y, p.x) - a0;
-      while (a < 0) a += two_pi;
-      while (a >= two_pi) a -= two_pi;
-      ang[k] = a;
-    }
-    const std::size_t m = kb.size();
-    for (std::size_t i = 0; i < nv; ++i) {
-      if (on_boundary[i] || !is_kept(std::uint32_t(i))) continue;
-      const Vec2 q = uv(std::uint32_t(i));
-      double a = std::atan2(q.y, q.x) - a0;
-      while (a < 0) a += two_pi;
-      while (a >= two_pi) a -= two_pi;
-      // Gap g runs from kb[g] to kb[g+1]; test it and both neighbours (a
-      // point inside the polygon is inside every edge's half-plane).
-      const std::size_t g = std::size_t(std::upper_bound(ang.begin(), ang.end(), a) - ang.begin() + m - 1) % m;
-      bool inside = true;
-      for (std::size_t d : {m - 1, std::size_t(0), std::size_t(1)}) {
-        const std::size_t e = (g + d) % m;
-        if (orientation(uv(kb[e]), uv(kb[(e + 1) % m]), q) <= 0) inside = false;
-      }
-      if (!inside) kept[c.vertices[i]] = 0, ++dropped;
-    }
+    rim.clear();
+    for (auto i : c.boundary)
+      if (is_kept(i)) rim.push_back(uv(i));
+    if (rim.size() == c.boundary.size() && rim.size() >= 3) continue;  // the full boundary: the bake verified it
+    polygon.assign(rim);  // fewer than 3: contains nothing, every interior vertex goes
+    for (std::size_t i = 0; i < nv; ++i)
+      if (!on_boundary[i] && is_kept(std::uint32_t(i)) && !polygon.contains(uv(std::uint32_t(i))))
+        kept[c.vertices[i]] = 0, ++dropped;
   }
   return dropped;
 }
-
 
 std::size_t kept_count(const BakedMesh& baked, std::span<const std::uint8_t> kept) {
   const auto held = held_vertices(baked, kept.size());

@@ -73,26 +73,11 @@ std::size_t chart_points(const MorphMesh& m, std::size_t chart, double t, std::s
     ids.push_back(ch.vertices[r.i]);
   }
   // Interior points strictly inside the polygon of the inserted rim points.
-  // Quick accept inside the polygon's inscribed circle around the origin.
-  double r_in = 0;
   const std::size_t nr = rim.size();
-  bool origin_inside = nr >= 3;
-  for (std::size_t k = 0; k < nr && origin_inside; ++k)
-    origin_inside = orientation(rim[k].p, rim[(k + 1) % nr].p, Vec2{0, 0}) > 0;
-  if (origin_inside) {
-    r_in = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < nr; ++k) {
-      const Vec2 a = rim[k].p, b = rim[(k + 1) % nr].p;
-      const double len = std::hypot(b.x - a.x, b.y - a.y);
-      r_in = std::min(r_in, std::abs(a.x * b.y - a.y * b.x) / len);
-    }
-    r_in *= 1 - 1e-9;
-  }
+  const CirclePolygon polygon(std::span<const Vec2>(uv.data(), nr));
   for (std::size_t i : interior) {
     const Vec2 p = point(i);
-    bool inside = nr >= 3;
-    if (!(std::hypot(p.x, p.y) < r_in))
-      for (std::size_t k = 0; k < nr && inside; ++k) inside = orientation(rim[k].p, rim[(k + 1) % nr].p, p) > 0;
+    const bool inside = polygon.contains(p);
     if (!inside) {
       if (stats) ++stats->dropped;
       continue;

@@ -36,8 +36,9 @@ struct CpuImage {
   }
 };
 
-/// Writes an RGBA PNG (stb_image_write). Fails on an empty image or an
-/// unwritable path.
+/// Writes an RGBA PNG (stb_image_write), through rtm::write_file_atomically
+/// (never a half-written file). Fails on an empty image or an unwritable
+/// path, naming the path.
 Status write_png(const CpuImage& image, const std::string& path);
 /// Reads a PNG as RGBA8 (any channel count is expanded). Fails with the path
 /// and stb_image's reason.
