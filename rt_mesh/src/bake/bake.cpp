@@ -12,8 +12,6 @@
 #include <cmath>
 #include <deque>
 #include <numbers>
-#include <unordered_map>
-#include <unordered_set>
 
 namespace rtm {
 namespace {
@@ -31,81 +29,62 @@ double crowding(const DiskMap& map, const Mesh& m) {
   return amin / std::numbers::pi;
 }
 
-/// Corner vertices (docs/DESIGN.md "Crack-free boundaries").
+/// Corner vertices (docs/DESIGN.md "Crack-free boundaries"). Deterministic:
+/// edges in key order, loops from their smallest vertex.
 std::vector<std::uint32_t> find_corners(const Mesh& mesh, const std::vector<std::uint32_t>& face_chart,
                                         const std::vector<BakedChart>& charts) {
+  const std::size_t n = mesh.positions.size();
+  const EdgeTable edges(mesh.triangles);
   // Boundary-type edges: between two charts, or on the mesh boundary. Label
   // each by its chart pair; a curve is a maximal chain with one label.
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> edge_faces;
-  for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f)
-    for (int e = 0; e < 3; ++e)
-      edge_faces[edge_key(mesh.triangles[f][e], mesh.triangles[f][(e + 1) % 3])].push_back(f);
-  std::unordered_map<std::uint32_t, std::vector<std::pair<std::uint32_t, std::uint64_t>>> vertex_edges;
-  for (const auto& [k, fs] : edge_faces) {
-    std::uint32_t ca = face_chart[fs[0]], cb = fs.size() > 1 ? face_chart[fs[1]] : UINT32_MAX;
+  std::vector<std::vector<std::pair<std::uint32_t, EdgeKey>>> vertex_edges(n);
+  for (std::uint32_t e = 0; e < edges.edge_count(); ++e) {
+    const auto sides = edges.sides(e);
+    std::uint32_t ca = face_chart[sides[0] / 3], cb = sides.size() > 1 ? face_chart[sides[1] / 3] : UINT32_MAX;
     if (ca == cb) continue;
     if (ca > cb) std::swap(ca, cb);
-    const std::uint64_t label = (std::uint64_t(ca) << 32) | cb;
-    const std::uint32_t a = std::uint32_t(k >> 32), b = std::uint32_t(k);
+    const EdgeKey label = directed_key(ca, cb);
+    const std::uint32_t a = key_first(edges.key(e)), b = key_second(edges.key(e));
     vertex_edges[a].push_back({b, label});
     vertex_edges[b].push_back({a, label});
   }
-  std::unordered_set<std::uint32_t> corner;
-  for (const auto& [v, es] : vertex_edges)
-    if (es.size() != 2 || es[0].second != es[1].second) corner.insert(v);
+  std::vector<std::uint8_t> corner(n, 0);
+  for (std::uint32_t v = 0; v < n; ++v) {
+    const auto& es = vertex_edges[v];
+    if (!es.empty() && (es.size() != 2 || es[0].second != es[1].second)) corner[v] = 1;
+  }
+  auto fix_three = [&](std::span<const std::uint32_t> loop) {
+    for (std::uint32_t v : evenly_spaced(loop, 3)) corner[v] = 1;
+  };
   // Closed curves without a corner: fix three vertices, evenly spaced.
-  std::unordered_set<std::uint32_t> visited;
-  for (const auto& [v0, es0] : vertex_edges) {
-    if (corner.count(v0) || visited.count(v0)) continue;
+  std::vector<std::uint8_t> visited(n, 0);
+  for (std::uint32_t v0 = 0; v0 < n; ++v0) {
+    if (vertex_edges[v0].empty() || corner[v0] || visited[v0]) continue;
     std::vector<std::uint32_t> loop;
     std::uint32_t prev = UINT32_MAX, v = v0;
     bool closed = true;
     while (true) {
       loop.push_back(v);
-      visited.insert(v);
+      visited[v] = 1;
       const auto& es = vertex_edges[v];
       const std::uint32_t nxt = es[0].first != prev ? es[0].first : es[1].first;
-      if (corner.count(nxt)) {
+      if (corner[nxt]) {
         closed = false;
         break;
       }
       if (nxt == v0) break;
       prev = v, v = nxt;
-      if (loop.size() > vertex_edges.size()) break;
+      if (loop.size() > n) break;
     }
-    if (closed && loop.size() >= 3)
-      for (int k = 0; k < 3; ++k) corner.insert(loop[loop.size() * std::size_t(k) / 3]);
+    if (closed && loop.size() >= 3) fix_three(loop);
   }
   // Every boundary loop of the mesh (a hole, an open rim) keeps at least
   // three vertices, so no hole closes up at coarse levels: add evenly spaced
   // ones to loops with fewer corners.
-  {
-    std::unordered_map<std::uint32_t, std::uint32_t> rim_next;
-    for (const auto& [k, fs] : edge_faces) {
-      if (fs.size() != 1) continue;
-      const Tri& t = mesh.triangles[fs[0]];
-      const std::uint32_t a = std::uint32_t(k >> 32), b = std::uint32_t(k);
-      // Orient along the face: the face holds a->b or b->a.
-      bool ab = false;
-      for (int e = 0; e < 3; ++e) ab |= t[e] == a && t[(e + 1) % 3] == b;
-      rim_next[ab ? a : b] = ab ? b : a;
-    }
-    std::unordered_set<std::uint32_t> seen;
-    for (const auto& [v0, n0] : rim_next) {
-      if (seen.count(v0)) continue;
-      std::vector<std::uint32_t> loop;
-      for (std::uint32_t v = v0; !seen.count(v);) {
-        seen.insert(v);
-        loop.push_back(v);
-        auto it = rim_next.find(v);
-        if (it == rim_next.end()) break;
-        v = it->second;
-      }
-      std::size_t have = 0;
-      for (std::uint32_t v : loop) have += corner.count(v);
-      if (have < 3 && loop.size() >= 3)
-        for (int k = 0; k < 3; ++k) corner.insert(loop[loop.size() * std::size_t(k) / 3]);
-    }
+  for (const auto& loop : boundary_loops(mesh.triangles, edges)) {
+    std::size_t have = 0;
+    for (std::uint32_t v : loop) have += corner[v];
+    if (have < 3 && loop.size() >= 3) fix_three(loop);
   }
   // Every chart keeps at least three boundary vertices: split its longest
   // run between corners until it has three. A curve is shared by both of its
@@ -114,7 +93,7 @@ std::vector<std::uint32_t> find_corners(const Mesh& mesh, const std::vector<std:
     for (int guard = 0; guard < 3; ++guard) {
       std::vector<std::size_t> at;
       for (std::size_t i = 0; i < c.boundary.size(); ++i)
-        if (corner.count(c.vertices[c.boundary[i]])) at.push_back(i);
+        if (corner[c.vertices[c.boundary[i]]]) at.push_back(i);
       if (at.size() >= 3) break;
       const std::size_t nb = c.boundary.size();
       std::size_t best_start = 0, best_len = nb;
@@ -127,14 +106,15 @@ std::vector<std::uint32_t> find_corners(const Mesh& mesh, const std::vector<std:
         }
       }
       if (at.empty()) {
-        for (int k = 0; k < 3; ++k) corner.insert(c.vertices[c.boundary[nb * std::size_t(k) / 3]]);
+        for (std::uint32_t i : evenly_spaced(c.boundary, 3)) corner[c.vertices[i]] = 1;
         break;
       }
-      corner.insert(c.vertices[c.boundary[(best_start + best_len / 2) % nb]]);
+      corner[c.vertices[c.boundary[(best_start + best_len / 2) % nb]]] = 1;
     }
   }
-  std::vector<std::uint32_t> out(corner.begin(), corner.end());
-  std::sort(out.begin(), out.end());
+  std::vector<std::uint32_t> out;
+  for (std::uint32_t v = 0; v < n; ++v)
+    if (corner[v]) out.push_back(v);
   return out;
 }
 

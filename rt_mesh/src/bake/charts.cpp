@@ -94,8 +94,7 @@ std::string chart_disk_problem(const ChartMesh& chart) {
   const long euler = long(m.positions.size()) - long(edges.edge_count()) + long(m.triangles.size());
   if (boundary < 3) return "no boundary (a closed piece)";
   if (euler != 1) return "Euler characteristic " + std::to_string(euler) + " (not a disk)";
-  auto loops = boundary_loops(m.triangles, edges);
-  if (!loops || loops->size() != 1) return "more than one boundary loop";
+  if (boundary_loops(m.triangles, edges).size() != 1) return "more than one boundary loop";
   return {};
 }
 

@@ -9,12 +9,10 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <unordered_map>
 
 namespace rtm {
 namespace {
 
-std::uint64_t key(std::uint32_t a, std::uint32_t b) { return (std::uint64_t(a) << 32) | b; }
 double len(Vec3 a, Vec3 b) { return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z)); }
 double cot_at(Vec3 o, Vec3 a, Vec3 b) {
   const double ux = a.x - o.x, uy = a.y - o.y, uz = a.z - o.z, vx = b.x - o.x, vy = b.y - o.y, vz = b.z - o.z;
@@ -49,24 +47,25 @@ Result<DiskMap> tutte_disk_fixed(const Mesh& mesh, std::span<const std::uint32_t
     return make_error("mesh: boundary loop and its uv differ in size or have fewer than 3 vertices");
   DiskMap map;
   map.boundary.assign(loop.begin(), loop.end());
-  // Edge weights.
-  std::unordered_map<std::uint64_t, double> weight;
-  for (const Tri& t : mesh.triangles) {
-    for (int e = 0; e < 3; ++e) {
-      const std::uint32_t a = t[e], b = t[(e + 1) % 3], o = t[(e + 2) % 3];
-      const double w = weighting == EdgeWeighting::uniform
-                           ? 0.5
-                           : 0.5 * cot_at(mesh.positions[o], mesh.positions[a], mesh.positions[b]);
-      weight[key(std::min(a, b), std::max(a, b))] += w;
+  // Edge weights, one per edge of the table (in key order: deterministic sums).
+  const EdgeTable edges(mesh.triangles);
+  std::vector<double> weight(edges.edge_count(), 0.0);
+  for (std::uint32_t e = 0; e < edges.edge_count(); ++e) {
+    for (std::uint32_t side : edges.sides(e)) {
+      const Tri& t = mesh.triangles[side / 3];
+      const std::uint32_t a = t[side % 3], b = t[(side % 3 + 1) % 3], o = t[(side % 3 + 2) % 3];
+      weight[e] += weighting == EdgeWeighting::uniform
+                       ? 0.5
+                       : 0.5 * cot_at(mesh.positions[o], mesh.positions[a], mesh.positions[b]);
     }
   }
   if (weighting == EdgeWeighting::uniform) {
-    for (auto& [k, w] : weight) w = 1.0;
+    for (double& w : weight) w = 1.0;
   } else {
     double mean = 0;
-    for (auto& [k, w] : weight) mean += std::abs(w);
+    for (double w : weight) mean += std::abs(w);
     mean /= double(weight.size());
-    for (auto& [k, w] : weight) w = std::max(w, 1e-2 * mean);  // clamp: symmetric, positive
+    for (double& w : weight) w = std::max(w, 1e-2 * mean);  // clamp: symmetric, positive
   }
 
   map.uv.assign(n, Vec2{});
@@ -84,8 +83,9 @@ Result<DiskMap> tutte_disk_fixed(const Mesh& mesh, std::span<const std::uint32_t
     std::vector<Eigen::Triplet<double>> trip;
     Eigen::VectorXd bx = Eigen::VectorXd::Zero(m), by = Eigen::VectorXd::Zero(m);
     std::vector<double> diag(m, 0.0);
-    for (const auto& [k, w] : weight) {
-      const std::uint32_t a = std::uint32_t(k >> 32), b = std::uint32_t(k);
+    for (std::uint32_t e = 0; e < edges.edge_count(); ++e) {
+      const double w = weight[e];
+      const std::uint32_t a = key_first(edges.key(e)), b = key_second(edges.key(e));
       for (auto [p, q] : {std::pair{a, b}, std::pair{b, a}}) {
         if (col[p] < 0) continue;
         diag[col[p]] += w;
@@ -106,10 +106,9 @@ Result<DiskMap> tutte_disk_fixed(const Mesh& mesh, std::span<const std::uint32_t
     for (std::size_t v = 0; v < n; ++v)
       if (col[v] >= 0) map.uv[v] = {x[col[v]], y[col[v]]};
   }
-  map.edge_weights.reserve(weight.size());
-  for (const auto& [k, w] : weight) map.edge_weights.push_back({std::uint32_t(k >> 32), std::uint32_t(k), w});
-  std::sort(map.edge_weights.begin(), map.edge_weights.end(),
-            [](const auto& p, const auto& q) { return std::pair(p.a, p.b) < std::pair(q.a, q.b); });
+  map.edge_weights.reserve(weight.size());  // sorted by (a, b): the table's key order
+  for (std::uint32_t e = 0; e < edges.edge_count(); ++e)
+    map.edge_weights.push_back({key_first(edges.key(e)), key_second(edges.key(e)), weight[e]});
   return map;
 }
 

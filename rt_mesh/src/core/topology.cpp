@@ -39,6 +39,16 @@ std::uint32_t EdgeTable::find(std::uint32_t a, std::uint32_t b) const {
   return it != keys_.end() && *it == k ? std::uint32_t(it - keys_.begin()) : npos;
 }
 
+std::uint32_t EdgeTable::face_with_side(std::span<const Tri> triangles, std::uint32_t a, std::uint32_t b) const {
+  const std::uint32_t e = find(a, b);
+  if (e == npos) return npos;
+  for (std::uint32_t s : sides(e)) {
+    const Tri& t = triangles[s / 3];
+    if (t[s % 3] == a && t[(s % 3 + 1) % 3] == b) return s / 3;
+  }
+  return npos;
+}
+
 std::array<std::uint32_t, 3> EdgeTable::face_neighbours(std::uint32_t face) const {
   std::array<std::uint32_t, 3> out{npos, npos, npos};
   for (int k = 0; k < 3; ++k) {
@@ -90,32 +100,43 @@ std::vector<std::vector<std::uint32_t>> incident_faces(const Mesh& mesh) {
 
 }  // namespace
 
-Result<std::vector<std::vector<std::uint32_t>>> boundary_loops(std::span<const Tri> triangles,
-                                                               const EdgeTable& edges) {
-  std::unordered_map<std::uint32_t, std::uint32_t> next;
-  std::vector<std::uint32_t> starts;
-  for (std::uint32_t e = 0; e < edges.edge_count(); ++e) {
-    if (edges.face_count(e) != 1) continue;
-    const auto [a, b] = side_vertices(triangles, edges.sides(e)[0]);
-    if (!next.emplace(a, b).second) return make_error("vertex " + std::to_string(a) + ": boundary not manifold");
-    starts.push_back(a);
-  }
-  std::sort(starts.begin(), starts.end());
+std::vector<std::vector<std::uint32_t>> chain_edges(std::span<const std::pair<std::uint32_t, std::uint32_t>> directed) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> e(directed.begin(), directed.end());
+  std::sort(e.begin(), e.end());
+  std::vector<std::uint8_t> used(e.size(), 0);
+  auto next_out = [&](std::uint32_t v) -> std::size_t {
+    auto it = std::lower_bound(e.begin(), e.end(), std::pair{v, 0u});
+    for (std::size_t k = std::size_t(it - e.begin()); k < e.size() && e[k].first == v; ++k)
+      if (!used[k]) return k;
+    return SIZE_MAX;
+  };
   std::vector<std::vector<std::uint32_t>> loops;
-  std::unordered_map<std::uint32_t, bool> seen;
-  for (std::uint32_t s : starts) {
-    if (seen[s]) continue;
-    std::vector<std::uint32_t> loop;
-    for (std::uint32_t v = s; !seen[v];) {
-      seen[v] = true;
-      loop.push_back(v);
-      const auto it = next.find(v);
-      if (it == next.end()) break;
-      v = it->second;
+  for (std::size_t s = 0; s < e.size(); ++s) {
+    if (used[s]) continue;
+    std::vector<std::uint32_t> loop{e[s].first};
+    for (std::size_t k = s; k != SIZE_MAX;) {
+      used[k] = 1;
+      const std::uint32_t to = e[k].second;
+      if (to == loop.front()) break;  // closed
+      loop.push_back(to);
+      k = next_out(to);
     }
     loops.push_back(std::move(loop));
   }
   return loops;
+}
+
+std::vector<std::vector<std::uint32_t>> boundary_loops(std::span<const Tri> triangles, const EdgeTable& edges) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> directed;
+  for (std::uint32_t e = 0; e < edges.edge_count(); ++e)
+    if (edges.face_count(e) == 1) directed.push_back(side_vertices(triangles, edges.sides(e)[0]));
+  return chain_edges(directed);
+}
+
+std::vector<std::uint32_t> evenly_spaced(std::span<const std::uint32_t> loop, std::size_t count) {
+  std::vector<std::uint32_t> out;
+  for (std::size_t k = 0; k < count && !loop.empty(); ++k) out.push_back(loop[loop.size() * k / count]);
+  return out;
 }
 
 Result<std::vector<std::uint32_t>> disk_boundary_loop(const Mesh& mesh) {
@@ -133,12 +154,15 @@ Result<std::vector<std::uint32_t>> disk_boundary_loop(const Mesh& mesh) {
     }
   }
   auto loops = boundary_loops(mesh.triangles, edges);
-  if (!loops) return loops.error();
   std::size_t boundary_edges = 0;
-  for (const auto& l : *loops) boundary_edges += l.size();
+  for (const auto& l : loops) boundary_edges += l.size();
   if (boundary_edges < 3) return make_error("mesh: not a disk (no boundary loop)");
-  if (loops->size() != 1) return make_error("mesh: not a disk (more than one boundary loop)");
-  return std::move(loops->front());
+  if (loops.size() != 1) return make_error("mesh: not a disk (more than one boundary loop)");
+  std::vector<std::uint32_t> sorted = loops.front();
+  std::sort(sorted.begin(), sorted.end());
+  if (const auto twice = std::adjacent_find(sorted.begin(), sorted.end()); twice != sorted.end())
+    return make_error("vertex " + std::to_string(*twice) + ": boundary not manifold");
+  return std::move(loops.front());
 }
 
 long long euler_characteristic(std::span<const Tri> triangles, const EdgeTable& edges) {

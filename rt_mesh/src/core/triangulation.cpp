@@ -5,9 +5,9 @@
 #include <cmath>
 #include <numbers>
 #include <string>
-#include <unordered_map>
 
 #include "rt_mesh/core/predicates.h"
+#include "rt_mesh/core/topology.h"
 
 namespace rtm {
 namespace {
@@ -54,22 +54,22 @@ Result<TriangulationInfo> analyze_triangulation(const Triangulation2& t) {
 
   // Directed edges of counter-clockwise triangles. Two triangles holding the
   // same directed edge lie on the same side of it: they overlap.
-  std::unordered_map<std::uint64_t, std::uint32_t> edge_tri;
-  edge_tri.reserve(info.triangles.size() * 3 * 2);
+  const EdgeTable edges(info.triangles);
   for (std::uint32_t f = 0; f < info.triangles.size(); ++f) {
     const Tri& tri = info.triangles[f];
     for (int e = 0; e < 3; ++e) {
-      const std::uint32_t a = tri[e], b = tri[(e + 1) % 3];
-      auto [it, inserted] = edge_tri.emplace(directed_key(a, b), f);
-      if (!inserted)
-        return make_error(tri_name(f) + " and " + tri_name(it->second) + " overlap at edge (" +
-                          std::to_string(a) + "," + std::to_string(b) + ")" +
+      const std::uint32_t a = tri[std::size_t(e)], b = tri[std::size_t((e + 1) % 3)];
+      const std::uint32_t g = edges.face_with_side(info.triangles, a, b);
+      if (g != f)
+        return make_error(tri_name(f) + " and " + tri_name(g) + " overlap at edge (" + std::to_string(a) + "," +
+                          std::to_string(b) + ")" +
                           (canonical_triangles(std::span<const Tri>(&tri, 1)) ==
-                                   canonical_triangles(std::span<const Tri>(&info.triangles[it->second], 1))
+                                   canonical_triangles(std::span<const Tri>(&info.triangles[g], 1))
                                ? " (duplicate triangle)"
                                : ""));
     }
   }
+  auto face_with = [&](std::uint32_t a, std::uint32_t b) { return edges.face_with_side(info.triangles, a, b); };
 
   // Interior edges and boundary edges.
   std::size_t undirected = 0;
@@ -80,8 +80,8 @@ Result<TriangulationInfo> analyze_triangulation(const Triangulation2& t) {
     const Tri& tri = info.triangles[f];
     for (int e = 0; e < 3; ++e) {
       const std::uint32_t j = tri[e], k = tri[(e + 1) % 3], i = tri[(e + 2) % 3];
-      auto twin = edge_tri.find(directed_key(k, j));
-      if (twin == edge_tri.end()) {
+      const std::uint32_t twin = face_with(k, j);
+      if (twin == EdgeTable::npos) {
         ++undirected;
         ++boundary_edges;
         if (boundary_next[j] != UINT32_MAX)
@@ -91,9 +91,9 @@ Result<TriangulationInfo> analyze_triangulation(const Triangulation2& t) {
         info.on_boundary[j] = true;
       } else if (j < k) {
         ++undirected;
-        const Tri& other = info.triangles[twin->second];
+        const Tri& other = info.triangles[twin];
         std::uint32_t l = other[0] + other[1] + other[2] - j - k;
-        info.interior_edges.push_back({i, j, k, l, f, twin->second});
+        info.interior_edges.push_back({i, j, k, l, f, twin});
       }
     }
   }
@@ -150,7 +150,7 @@ Result<TriangulationInfo> analyze_triangulation(const Triangulation2& t) {
       for (std::uint32_t c : info.triangles[f])
         if (first_tri[c] == UINT32_MAX) first_tri[c] = f;
     for (std::uint32_t c = 0; c < n; ++c) {
-      std::uint32_t f = info.on_boundary[c] ? edge_tri.at(directed_key(c, boundary_next[c])) : first_tri[c];
+      std::uint32_t f = info.on_boundary[c] ? face_with(c, boundary_next[c]) : first_tri[c];
       const std::uint32_t f0 = f;
       std::uint32_t count = 0;
       while (true) {
@@ -158,9 +158,9 @@ Result<TriangulationInfo> analyze_triangulation(const Triangulation2& t) {
         const Tri& tri = info.triangles[f];
         const int at = tri[0] == c ? 0 : (tri[1] == c ? 1 : 2);
         const std::uint32_t b = tri[(at + 2) % 3];
-        auto next = edge_tri.find(directed_key(c, b));
-        if (next == edge_tri.end() || next->second == f0 || count > uses[c]) break;
-        f = next->second;
+        const std::uint32_t next = face_with(c, b);
+        if (next == EdgeTable::npos || next == f0 || count > uses[c]) break;
+        f = next;
       }
       if (count != uses[c])
         return make_error("points[" + std::to_string(c) + "]: not manifold (its triangles form " +

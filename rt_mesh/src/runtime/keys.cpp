@@ -124,28 +124,15 @@ ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<cons
     for (std::size_t i = 0; i < c.boundary.size(); ++i)
       directed.emplace_back(c.vertices[c.boundary[i]], c.vertices[c.boundary[(i + 1) % c.boundary.size()]]);
   std::sort(directed.begin(), directed.end());
-  std::unordered_map<std::uint32_t, std::uint32_t> next;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> rim;
   for (auto [a, b] : directed)
-    if (!std::binary_search(directed.begin(), directed.end(), std::pair{b, a})) next[a] = b;
-  std::unordered_map<std::uint32_t, std::uint8_t> seen;
-  for (const auto& [start, unused] : next) {
-    (void)unused;
-    if (seen[start]) continue;
-    std::vector<std::uint32_t> loop;
-    for (std::uint32_t v = start; !seen[v];) {
-      seen[v] = 1;
-      loop.push_back(v);
-      const auto it = next.find(v);
-      if (it == next.end()) break;
-      v = it->second;
-    }
+    if (!std::binary_search(directed.begin(), directed.end(), std::pair{b, a})) rim.emplace_back(a, b);
+  for (const auto& loop : chain_edges(rim)) {
     std::size_t fixed = 0;
     for (auto v : loop) fixed += v < always.size() && always[v];
     if (fixed >= 3 || loop.size() < 3) continue;
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t v = loop[loop.size() * std::size_t(k) / 3];
+    for (const std::uint32_t v : evenly_spaced(loop, 3))
       if (v < keys.size() && !always[v]) keys[v] = 1.0f, always[v] = 1, ++rep.loop_vertices;
-    }
   }
 
   // 2. Diagonals between linked boundary vertices, level by level.

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "rt_mesh/core/math.h"
@@ -41,6 +42,9 @@ class EdgeTable {
   std::size_t face_count(std::uint32_t edge) const { return offsets_[edge + 1] - offsets_[edge]; }
   /// The edge of side k of face f.
   std::uint32_t side_edge(std::uint32_t face, int k) const { return side_edge_[3 * std::size_t(face) + std::size_t(k)]; }
+  /// The first face (in face order) holding the directed side a -> b, or
+  /// npos. `triangles` is the list the table was built from.
+  std::uint32_t face_with_side(std::span<const Tri> triangles, std::uint32_t a, std::uint32_t b) const;
   /// The faces across the sides of face f that share their edge with exactly
   /// one other face (npos where the edge is a boundary or in 3+ faces).
   std::array<std::uint32_t, 3> face_neighbours(std::uint32_t face) const;
@@ -52,12 +56,20 @@ class EdgeTable {
   std::vector<std::uint32_t> side_edge_;  // side id -> edge
 };
 
-/// The boundary loops of an edge-manifold, consistently oriented triangle
-/// list: every edge with one face, chained in the direction of its face (the
-/// faces lie to the left), each loop starting at its smallest vertex id,
-/// loops ordered by that id. Errors: a vertex where two boundary chains
-/// meet (not manifold). O(F log F).
-Result<std::vector<std::vector<std::uint32_t>>> boundary_loops(std::span<const Tri> triangles, const EdgeTable& edges);
+/// Chains directed edges a -> b into loops: from the smallest unused start,
+/// follow an unused edge out of the current vertex (the smallest target
+/// first) until none is left; a vertex with several outgoing edges (a
+/// pinched vertex) is passed once per loop through it. A chain that cannot
+/// continue ends there (an open chain). Deterministic. O(E log E).
+std::vector<std::vector<std::uint32_t>> chain_edges(std::span<const std::pair<std::uint32_t, std::uint32_t>> directed);
+
+/// The boundary loops of a consistently oriented triangle list: every edge
+/// with one face, chained in the direction of its face (the faces lie to the
+/// left) by chain_edges(). O(F log F).
+std::vector<std::vector<std::uint32_t>> boundary_loops(std::span<const Tri> triangles, const EdgeTable& edges);
+
+/// `count` vertices of a loop spaced evenly by position: loop[size * k / count].
+std::vector<std::uint32_t> evenly_spaced(std::span<const std::uint32_t> loop, std::size_t count);
 
 /// The one boundary loop of a disk-like mesh, counter-clockwise with respect
 /// to the faces, starting at the smallest boundary vertex id. Errors: ids out
