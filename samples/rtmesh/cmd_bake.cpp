@@ -62,92 +62,6 @@ std::vector<rtm::Vec3> read_seeds(const std::string& path) {
   return seeds;
 }
 
-/// Every chart's faces (by face_chart) must form a disk over exactly the
-/// chart's vertices, bounded by its stored boundary loop: one connected piece,
-/// every edge in at most two of its faces, Euler characteristic 1, and the
-/// boundary edges exactly the stored loop's. (The rebuild itself never reads
-/// face_chart, so verify_charts cannot see this.) Returns the first problem.
-std::optional<std::string> chart_disk_problem(const rtm::AssetPrimitive& p) {
-  const auto& charts = p.baked.charts;
-  const auto& face_chart = p.baked.face_chart;
-  const auto& tris = p.source.mesh.triangles;
-  if (face_chart.size() != tris.size())
-    return "face_chart has " + std::to_string(face_chart.size()) + " entries for " + std::to_string(tris.size()) +
-           " triangles";
-  std::vector<std::vector<std::uint32_t>> faces(charts.size());
-  for (std::uint32_t f = 0; f < face_chart.size(); ++f) {
-    if (face_chart[f] >= charts.size()) return "face_chart[" + std::to_string(f) + "] out of range";
-    faces[face_chart[f]].push_back(f);
-  }
-  const auto& wv = p.source.weld;
-  auto weld = [&](std::uint32_t v) { return v < wv.size() ? wv[v] : v; };
-  for (std::size_t c = 0; c < charts.size(); ++c) {
-    const rtm::BakedChart& ch = charts[c];
-    const std::string W = "chart " + std::to_string(c) + ": ";
-    const std::size_t nv = ch.vertices.size();
-    if (faces[c].empty() || nv < 3) return W + "no faces in face_chart or fewer than 3 vertices";
-    std::unordered_map<std::uint32_t, std::uint32_t> local;
-    local.reserve(nv);
-    for (std::uint32_t k = 0; k < nv; ++k)
-      if (!local.emplace(ch.vertices[k], k).second)
-        return W + "vertex " + std::to_string(ch.vertices[k]) + " listed twice in chart_vertices";
-    std::vector<std::uint32_t> parent(nv);
-    for (std::uint32_t k = 0; k < nv; ++k) parent[k] = k;
-    auto find = [&](std::uint32_t x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
-    std::vector<bool> used(nv, false);
-    std::unordered_map<std::uint64_t, std::uint32_t> edges;  // undirected local edge -> faces holding it
-    edges.reserve(faces[c].size() * 2);
-    for (std::uint32_t f : faces[c]) {
-      std::array<std::uint32_t, 3> l{};
-      for (std::size_t e = 0; e < 3; ++e) {
-        // Chart vertices are the bake's ids: the welded representative of a
-        // glTF vertex, or the vertex itself where the bake did not weld (an
-        // OBJ split by --repair, whose copies weld again by position on load).
-        const std::uint32_t raw = tris[f][e];
-        auto it = local.find(raw);
-        if (it == local.end()) it = local.find(weld(raw));
-        if (it == local.end())
-          return W + "face " + std::to_string(f) + " (face_chart) uses vertex " + std::to_string(weld(raw)) +
-                 ", which is not a vertex of the chart";
-        l[e] = it->second;
-        used[it->second] = true;
-      }
-      for (std::size_t e = 0; e < 3; ++e) {
-        std::uint32_t a = l[e], b = l[(e + 1) % 3];
-        if (a == b) return W + "face " + std::to_string(f) + " repeats a vertex";
-        parent[find(a)] = find(b);
-        if (a > b) std::swap(a, b);
-        if (++edges[(std::uint64_t(a) << 32) | b] > 2)
-          return W + "not a disk: edge (" + std::to_string(ch.vertices[a]) + "," + std::to_string(ch.vertices[b]) +
-                 ") is in more than two of its faces";
-      }
-    }
-    for (std::uint32_t k = 0; k < nv; ++k)
-      if (!used[k]) return W + "not a disk: vertex " + std::to_string(ch.vertices[k]) + " is in none of its faces";
-    for (std::uint32_t k = 0; k < nv; ++k)
-      if (find(k) != find(0)) return W + "not a disk: its faces (face_chart) are not connected";
-    const long long euler = (long long)nv - (long long)edges.size() + (long long)faces[c].size();
-    if (euler != 1) return W + "not a disk: its faces (face_chart) have Euler characteristic " + std::to_string(euler);
-    std::size_t boundary_edges = 0;
-    for (const auto& [e, count] : edges) boundary_edges += count == 1;
-    const std::size_t nb = ch.boundary.size();
-    bool matches = nb == boundary_edges && nb >= 3;
-    for (std::size_t k = 0; matches && k < nb; ++k) {
-      std::uint32_t a = ch.boundary[k], b = ch.boundary[(k + 1) % nb];
-      if (a > b) std::swap(a, b);
-      const auto it = edges.find((std::uint64_t(a) << 32) | b);
-      matches = it != edges.end() && it->second == 1;
-    }
-    if (!matches)
-      return W + "the stored boundary (" + std::to_string(nb) + " vertices) is not the boundary loop of its faces (" +
-             std::to_string(boundary_edges) + " boundary edges)";
-  }
-  return std::nullopt;
-}
-
 }  // namespace
 
 int cmd_bake(const std::vector<std::string>& argv) {
@@ -278,7 +192,7 @@ compares the triangles with the asset's full-detail indices. Exit 0 iff every ch
   if (!asset) throw cli::Failure{asset.error().message};
   for (std::size_t i = 0; i < asset->primitives.size(); ++i) {
     const auto& p = asset->primitives[i];
-    if (auto why = chart_disk_problem(p))
+    if (auto why = rtm::chart_faces_problem(p))
       throw cli::Failure{args.get("ASSET") + ": meshes[" + std::to_string(p.source.gltf_mesh) + "].primitives[" +
                          std::to_string(p.source.gltf_primitive) + "]: extras.rtmesh: " + *why};
   }

@@ -4,10 +4,13 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <span>
 #include <vector>
 
 #include "rt_mesh/asset/baked.h"
+#include "rt_mesh/asset/scene.h"
 #include "rt_mesh/core/math.h"
 
 namespace rtm {
@@ -26,5 +29,13 @@ struct VerifyReport {
 /// triangle once. O(n log n) over all charts; any thread.
 VerifyReport verify_charts(std::span<const BakedChart> charts, std::span<const Tri> triangles,
                            std::span<const std::uint32_t> weld = {});
+
+/// Every chart's faces (by face_chart) must form a disk over exactly the
+/// chart's vertices, bounded by its stored boundary loop: one connected
+/// piece, every edge in at most two of its faces, Euler characteristic 1, and
+/// the boundary edges exactly the stored loop's. (The rebuild never reads
+/// face_chart, so verify_charts cannot see this.) The first problem, or
+/// nullopt. O(F log F).
+std::optional<std::string> chart_faces_problem(const AssetPrimitive& primitive);
 
 }  // namespace rtm
