@@ -1,12 +1,14 @@
 # Engine tests: headless lavapipe with the Khronos validation layer required.
+# Mirroring the engine's folders; shared helpers (test_scene.h, rt_scene.h) here.
 rtmesh_test(engine_test
-  context_test.cpp
-  render_test.cpp
-  external_test.cpp
-  rt_mesh_instance_test.cpp
-  rt_frame_test.cpp
-  window_test.cpp
+  gpu/context_test.cpp
+  gpu/external_test.cpp
+  render/render_test.cpp
+  present/window_test.cpp
+  rt/rt_mesh_instance_test.cpp
+  rt/rt_frame_test.cpp
   LIBS rtmesh::engine)
+target_include_directories(engine_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Frames the tests write (PNG), inside the build folder.
 # The embedding test uses the host setup of samples/embed (raw Vulkan).
 target_include_directories(engine_test PRIVATE ${PROJECT_SOURCE_DIR}/samples/embed)
