@@ -13,8 +13,10 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   return()
 endif()
 
-# Coverage feedback inside the library, not only in the harness.
-target_compile_options(rt_mesh PRIVATE -fsanitize=fuzzer-no-link)
+# Coverage feedback inside the library's parts, not only in the harness.
+foreach(part rtmesh_core rtmesh_weights rtmesh_asset rtmesh_runtime rtmesh_bake)
+  target_compile_options(${part} PRIVATE -fsanitize=fuzzer-no-link)
+endforeach()
 
 function(rtmesh_fuzzer name)
   add_executable(${name} ${ARGN})

@@ -16,6 +16,7 @@ namespace rtm {
 /// keys are ignored). `name` (usually the file name) starts every error:
 /// "in.json: points[3]: expected [x, y] with two finite numbers". Only the
 /// format is checked here; analyze_triangulation() checks the geometry.
+/// O(text size), like the two readers below.
 Result<Triangulation2> parse_triangulation_json(std::string_view text, std::string_view name);
 
 /// A control point on each mesh of a morph, in that mesh's own coordinates.

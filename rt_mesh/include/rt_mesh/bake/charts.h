@@ -44,6 +44,7 @@ Result<Charting> grow_charts(const Mesh& mesh, const ChartOptions& options);
 /// Splits chart `chart` in two (region growing from two far-apart seeds of
 /// the chart), then splits further until every piece is a disk. New charts
 /// get new ids at the end; returns them. Fails for a single-face chart.
+/// O(F log F) (the face adjacency of the whole mesh, then the chart's faces).
 Result<std::vector<std::uint32_t>> split_chart(const Mesh& mesh, Charting& charting, std::uint32_t chart);
 
 /// The faces of a chart as a sub-mesh: local vertex ids, `global` maps back.
@@ -52,12 +53,12 @@ struct ChartMesh {
   std::vector<std::uint32_t> global;  ///< local vertex -> mesh vertex
   std::vector<std::uint32_t> faces;   ///< local triangle -> mesh face
 };
-ChartMesh extract_chart(const Mesh& mesh, const Charting& charting, std::uint32_t chart);
-/// Same, for an explicit list of faces.
+ChartMesh extract_chart(const Mesh& mesh, const Charting& charting, std::uint32_t chart);  // O(F)
+/// Same, for an explicit list of faces. O(faces).
 ChartMesh extract_faces(const Mesh& mesh, std::span<const std::uint32_t> faces);
 
 /// Empty when the chart is a topological disk with at least three boundary
-/// vertices; else why not.
+/// vertices; else why not. O(F log F) of the chart.
 std::string chart_disk_problem(const ChartMesh& chart);
 
 

@@ -37,6 +37,7 @@ namespace rtm {
 /// icosahedron up to 12) in its bounding box scaled to a cube. `attempt` > 0
 /// turns the directions by a pseudo-random rotation, the same for both meshes:
 /// `morph-bake --auto-pairs` tries attempts until the chart graphs match.
+/// O(V * count).
 std::vector<MorphPair> spread_pairs(const Mesh& source, const Mesh& destination, std::size_t count,
                                     std::uint32_t attempt = 0);
 
@@ -64,7 +65,9 @@ struct MorphBakeReport {
 /// Bakes a morph between two edge-manifold, consistently oriented meshes of
 /// equal genus and boundary count. `pairs` seed the charts (chart i grows from
 /// pair i on both meshes). Errors say which chart or curve differs between
-/// the two chart graphs, or which chart does not verify.
+/// the two chart graphs, or which chart does not verify. Cost: the charting
+/// of both meshes, one Tutte solve and one paper LP per chart and side, and
+/// two full morph evaluations (t = 0 and 1) for the verification.
 Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::span<const MorphPair> pairs,
                              const MorphOptions& options = {}, MorphBakeReport* report = nullptr);
 

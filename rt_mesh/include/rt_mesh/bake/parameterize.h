@@ -43,12 +43,13 @@ Result<DiskMap> tutte_disk(const Mesh& mesh, EdgeWeighting weighting = EdgeWeigh
 /// Tutte embedding with the boundary loop placed by the caller (`loop_uv[i]`
 /// for `loop[i]`; a strictly convex polygon, counter-clockwise, e.g. points
 /// on the unit circle at increasing angles). The morph bake uses it to put
-/// corresponding corners at the same angle on both meshes.
+/// corresponding corners at the same angle on both meshes. Cost as
+/// tutte_disk (one sparse Cholesky solve).
 Result<DiskMap> tutte_disk_fixed(const Mesh& mesh, std::span<const std::uint32_t> loop,
                                  std::span<const Vec2> loop_uv, EdgeWeighting weighting = EdgeWeighting::uniform);
 
 /// The stress of every interior edge of `info` (in its order) looked up in
-/// the map's edge weights: the input lift_weights() needs.
+/// the map's edge weights: the input lift_weights() needs. O(E log E).
 std::vector<double> edge_stress(const DiskMap& map, const TriangulationInfo& info);
 
 }  // namespace rtm

@@ -41,6 +41,8 @@ struct PrimitiveBakeReport {
 /// ids refer to `primitive` as it is on return. Keys: curvature always, roi
 /// and subdiv when asked, each protected (runtime/keys.h). Errors are
 /// bake_mesh()'s, repair's or subdivision's, without the primitive's name.
+/// Cost: bake_mesh() plus key protection (36 levels of rebuilds, about as
+/// long as the bake itself).
 Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBakeOptions& options,
                                  PrimitiveBakeReport* report = nullptr);
 

@@ -63,6 +63,7 @@ inline Status validate_triangulation(const Triangulation2& t) {
 
 /// Canonical form of a triangle set for comparison: each triangle rotated so
 /// its smallest id comes first (orientation kept), then the list sorted.
+/// O(F log F).
 std::vector<Tri> canonical_triangles(std::span<const Tri> triangles);
 
 struct TriangleComparison {

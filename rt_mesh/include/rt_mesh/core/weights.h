@@ -79,11 +79,13 @@ struct WeightResult {
 /// computed on the unit-scaled points: > 0 means locally regular. Same order as
 /// info.interior_edges followed by info.collinear_boundary.
 std::vector<double> edge_margins(const Triangulation2& t, const TriangulationInfo& info,
-                                 std::span<const double> w);
+                                 std::span<const double> w);  // O(n)
 
 /// The paper's LP (or the margin LP). On infeasibility the result is
 /// `regular = false` with the edges that a phase-1 LP (one slack per row) could
-/// not satisfy. Weights are not yet verified here; use regularize().
+/// not satisfy. Weights are not yet verified here; use regularize(). Cost:
+/// milliseconds to a second on bake-sized charts (~1k vertices); 2-5 s on a
+/// 100k-vertex Tutte disk; the margin objective is much slower (~17 s at 10k).
 Result<WeightResult> lp_weights(const Triangulation2& t, const TriangulationInfo& info,
                                 const WeightOptions& options);
 
@@ -91,20 +93,22 @@ Result<WeightResult> lp_weights(const Triangulation2& t, const TriangulationInfo
 /// embedding is not in equilibrium under the given stresses, or a stress is not
 /// positive. The returned weights have their least-squares affine part removed
 /// (it does not change the triangulation; it keeps float32 storage accurate).
+/// O(n): 8 ms at 100k vertices.
 Result<std::vector<double>> lift_weights(const Triangulation2& t, const TriangulationInfo& info,
                                          std::span<const double> edge_stress);
 
 /// Smallest correction of `edge_stress` (least squares) that puts the points
 /// of `t` in exact equilibrium; used when points were rounded (e.g. to
 /// float32) after the embedding was solved. Fails when a corrected stress is
-/// not positive.
+/// not positive. One sparse Cholesky solve of the normal equations (Eigen).
 Result<std::vector<double>> rebalance_stress(const Triangulation2& t, const TriangulationInfo& info,
                                              std::span<const double> edge_stress);
 
 /// Validates t, computes weights with the chosen method, and verifies them
 /// with CGAL: the result is either regular with weights that reproduce t
 /// exactly, or not regular with failed edges. `automatic` tries the lifting
-/// (uniform or given stresses) first and falls back to the paper LP.
+/// (uniform or given stresses) first and falls back to the paper LP. Cost:
+/// analyze_triangulation + the method + one regular triangulation.
 Result<WeightResult> regularize(const Triangulation2& t, const WeightOptions& options = {});
 
 /// Weights for float32 storage (docs/DESIGN.md "Verification is mandatory"): the
@@ -129,15 +133,16 @@ struct Float32Weights {
 /// verify). `edge_stress` as for lift_weights (uniform when empty). Errors:
 /// rounding made T invalid (a degenerate triangle), or no method produced
 /// weights (then `exact` would be false: the caller decides to split/fail).
+/// Cost: as regularize(), plus up to three re-roundings of the lift.
 Result<Float32Weights> float32_weights(const Triangulation2& t, const WeightOptions& options);
 
 /// Per interior edge: lifted determinant / sum of the magnitudes of its terms,
-/// computed in double from the given values (order of info.interior_edges).
+/// computed in double from the given values (order of info.interior_edges). O(n).
 std::vector<double> relative_margins(const Triangulation2& t, const TriangulationInfo& info,
                                      std::span<const double> weights);
 
 /// Removes the least-squares affine part a + b.x + c.y from the weights (the
-/// regular triangulation is unchanged by it).
+/// regular triangulation is unchanged by it). O(n).
 void subtract_affine_fit(std::span<const Vec2> points, std::span<double> weights);
 
 }  // namespace rtm

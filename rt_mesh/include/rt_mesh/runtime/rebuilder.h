@@ -41,7 +41,8 @@ class ChartRebuilder {
   ChartRebuilder& operator=(const ChartRebuilder&) = delete;
 
   /// `kept`: one flag per mesh vertex. Returns the triangles of all charts,
-  /// chart by chart, counter-clockwise in each chart's domain.
+  /// chart by chart, counter-clockwise in each chart's domain. Cost: one
+  /// regular triangulation (O(n log n)) and the guard per changed chart.
   const std::vector<Tri>& rebuild(std::span<const std::uint8_t> kept);
 
   /// Charts recomputed by the last rebuild() call.
@@ -78,7 +79,8 @@ class PrimitiveRebuilder {
   PrimitiveRebuilder(const PrimitiveRebuilder&) = delete;
   PrimitiveRebuilder& operator=(const PrimitiveRebuilder&) = delete;
 
-  /// Rebuilds for `selection`; returns the triangles of every chart.
+  /// Rebuilds for `selection`; returns the triangles of every chart. Cost:
+  /// the kept set (O(V)) and the changed charts (LOD), or every chart (morph).
   const std::vector<std::vector<Tri>>& rebuild(const Selection& selection);
   /// Charts recomputed by the last rebuild() (a morph recomputes them all).
   std::size_t last_rebuilt_charts() const { return last_rebuilt_; }
