@@ -67,13 +67,14 @@ rtmesh_part(rtmesh_runtime runtime
   src/runtime/vertex_data.cpp)
 target_link_libraries(rtmesh_runtime PUBLIC rtmesh_asset rtmesh_core)
 
-# bake: charts, parameterization (Eigen), LOD keys, Loop subdivision
+# bake: charts, parameterization (Eigen), LOD keys and the greedy removal order, Loop subdivision
 # (OpenSubdiv: subdiv.cpp only), the morph bake (Eigen), bake_primitive().
 rtmesh_part(rtmesh_bake bake
   src/bake/charts.cpp
   src/bake/parameterize.cpp
   src/bake/bake.cpp
   src/bake/lod_keys.cpp
+  src/bake/lod_error.cpp
   src/bake/subdiv.cpp
   src/bake/morph_bake.cpp
   src/bake/morph_sides.cpp

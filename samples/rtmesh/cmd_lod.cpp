@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
 #include <sstream>
 
 #include "cli.h"
@@ -13,6 +14,7 @@
 #include "rt_mesh/runtime/kept.h"
 #include "rt_mesh/runtime/keys.h"
 #include "rt_mesh/runtime/rebuilder.h"
+#include "rt_mesh/runtime/selection.h"
 
 
 std::vector<rtm::Vec3> parse_roi_points(const std::vector<std::string>& values, const std::string& command) {
@@ -25,16 +27,28 @@ std::vector<rtm::Vec3> parse_roi_points(const std::vector<std::string>& values, 
 }
 
 int cmd_lod(const std::vector<std::string>& argv) {
-  cli::Args args("lod", "rtmesh lod ASSET (--level L | --target-vertices N) [--key curvature|roi|subdiv] [--roi x,y,z ...] "
-                 "-o OUT.obj [--json]",
+  cli::Args args("lod",
+                 "rtmesh lod ASSET (--level L | --target-vertices N | --eye x,y,z --pixel-error P [--fov F] [--height H])\n"
+                 "           [--key default|greedy|curvature|roi|subdiv] [--roi x,y,z ...] -o OUT.obj [--json]",
                  R"(Selects the kept vertices of a baked asset for a level of detail (per-vertex keys: kept iff
 key >= 1 - L; chart corners always kept), rebuilds each chart's regular triangulation from its
-stored uv and weights, and writes the mesh as OBJ with every vertex in asset order.)");
+stored uv and weights, and writes the mesh as OBJ with every vertex in asset order.
+
+With --eye and --pixel-error the selection is view-dependent instead: a vertex is kept while the
+geometric error at which the bake's greedy removed it (lod_error), projected at its distance from
+the eye (model coordinates) with the vertical field of view F and a viewport H pixels high,
+exceeds P pixels.)");
   args.positional("ASSET", "a baked .gltf/.glb")
       .option("--level", "L", "level in [0,1]: 1 = full detail, about a fraction L of the vertices kept")
       .option("--target-vertices", "N", "choose the smallest level that keeps at least N vertices")
-      .option("--key", "curvature|roi|subdiv", "which per-vertex keys: stored in the asset, or roi from --roi",
-              "curvature")
+      .option("--eye", "x,y,z", "view-dependent LOD: the camera position in model coordinates")
+      .option("--pixel-error", "P", "view-dependent LOD: the screen-space tolerance in pixels (> 0)")
+      .option("--fov", "DEG", "vertical field of view in degrees", "60")
+      .option("--height", "H", "viewport height in pixels", "1080")
+      .option("--key", "default|greedy|curvature|roi|subdiv",
+              "which per-vertex keys: default is the renderer's choice (greedy when stored), the others as "
+              "stored in the asset, or roi from --roi",
+              "default")
       .option("--roi", "x,y,z", "control points of the region of interest (geodesic distance keys)", std::nullopt,
               true)
       .option("-o", "OUT.obj", "output mesh")
@@ -43,8 +57,23 @@ stored uv and weights, and writes the mesh as OBJ with every vertex in asset ord
   if (!args.parse(argv)) return 0;
   const std::filesystem::path out = args.get("-o");
   if (out.empty()) throw cli::UsageError{"lod: -o OUT.obj is required"};
-  if (args.has("--level") == args.has("--target-vertices"))
-    throw cli::UsageError{"lod: give exactly one of --level L and --target-vertices N"};
+  const bool view = args.has("--eye") || args.has("--pixel-error");
+  if (view && !(args.has("--eye") && args.has("--pixel-error")))
+    throw cli::UsageError{"lod: --eye and --pixel-error go together"};
+  if (int(args.has("--level")) + int(args.has("--target-vertices")) + int(view) != 1)
+    throw cli::UsageError{"lod: give exactly one of --level L, --target-vertices N and --eye/--pixel-error"};
+  rtm::Selection view_sel;
+  if (view) {
+    const auto e = cli::parse_vec3(args.get("--eye"), "lod: --eye");
+    view_sel.eye = {e[0], e[1], e[2]};
+    const double p = args.number("--pixel-error"), fov = args.number("--fov"), h = args.number("--height");
+    if (!(p > 0) || !std::isfinite(p)) throw cli::UsageError{"lod: --pixel-error must be > 0"};
+    if (!(fov > 0 && fov < 180)) throw cli::UsageError{"lod: --fov must be in (0, 180) degrees"};
+    if (!(h >= 1) || !std::isfinite(h)) throw cli::UsageError{"lod: --height must be >= 1"};
+    view_sel.pixel_error = float(p);
+    view_sel.fov_y = float(fov * std::numbers::pi / 180);
+    view_sel.viewport_height = float(h);
+  }
   double level_arg = 1;
   if (args.has("--level")) {
     level_arg = args.number("--level");
@@ -57,8 +86,10 @@ stored uv and weights, and writes the mesh as OBJ with every vertex in asset ord
       throw cli::UsageError{"lod: --target-vertices must be a non-negative integer"};
   }
   const std::string key = args.get("--key");
-  if (key != "curvature" && key != "roi" && key != "subdiv")
-    throw cli::UsageError{"lod: --key must be curvature, roi or subdiv"};
+  if (key != "default" && key != "greedy" && key != "curvature" && key != "roi" && key != "subdiv")
+    throw cli::UsageError{"lod: --key must be default, greedy, curvature, roi or subdiv"};
+  if (view && key != "default" && key != "greedy")
+    throw cli::UsageError{"lod: --eye/--pixel-error select by the greedy's errors (no --key " + key + ")"};
   std::vector<rtm::Vec3> roi;
   if (args.has("--roi")) {
     roi = parse_roi_points(args.all("--roi"), "lod");
@@ -78,7 +109,18 @@ stored uv and weights, and writes the mesh as OBJ with every vertex in asset ord
   for (const rtm::AssetPrimitive& p : asset->primitives) {
     const rtm::BakedMesh& b = p.baked;
     rtm::LodKeys keys;
-    if (key == "curvature") {
+    if (view) {
+      if (b.lod_error.empty())
+        throw cli::Failure{args.get("ASSET") + ": " + p.source.name +
+                           ": no lod_error stored (bake it again with this version of rtmesh bake)"};
+    } else if (key == "default") {
+      keys = rtm::primitive_keys(p);
+    } else if (key == "greedy") {
+      if (b.lod_greedy.empty())
+        throw cli::Failure{args.get("ASSET") + ": " + p.source.name +
+                           ": no greedy keys stored (bake it again with this version of rtmesh bake)"};
+      keys = b.lod_greedy;
+    } else if (key == "curvature") {
       keys = b.lod_curvature;
     } else if (key == "subdiv") {
       if (b.lod_subdiv.empty())
@@ -98,7 +140,7 @@ stored uv and weights, and writes the mesh as OBJ with every vertex in asset ord
     }
     const auto ts = std::chrono::steady_clock::now();
     float level = float(level_arg);
-    if (args.has("--target-vertices")) {
+    if (args.has("--target-vertices") && !keys.empty()) {
       // Split a total target over primitives by their vertex share.
       const double share = asset->primitives.size() == 1
                                ? 1.0
@@ -110,7 +152,8 @@ stored uv and weights, and writes the mesh as OBJ with every vertex in asset ord
       level = rtm::level_for_vertex_count(b, keys, std::size_t(std::llround(target_arg * share)));
     }
     level_used = level;
-    const auto kept = rtm::kept_vertices(b, keys, level);
+    const auto kept = view ? rtm::kept_for_view(b, b.lod_error, p.source.mesh.positions, view_sel)
+                           : rtm::kept_vertices(b, keys, level);
     const auto tr = std::chrono::steady_clock::now();
     rtm::ChartRebuilder rebuilder(b);
     const std::vector<rtm::Tri>& tris = rebuilder.rebuild(kept);
@@ -131,9 +174,15 @@ stored uv and weights, and writes the mesh as OBJ with every vertex in asset ord
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (args.flag_set("--json")) {
     cli::print_json({{"vertices", kept_total}, {"triangles", all.triangles.size()}, {"charts", charts},
-                     {"charts_rebuilt", rebuilt}, {"level", level_used}, {"key", key}, {"seconds", seconds},
+                     {"charts_rebuilt", rebuilt}, {"level", view ? -1.0f : level_used},
+                     {"key", view ? std::string("view") : key}, {"seconds", seconds},
                      {"stages", {{"load", load_s}, {"select", select_s}, {"rebuild", rebuild_s}}},
                      {"output", out.string()}});
+  } else if (view) {
+    std::printf("%s: view-dependent (%.3g px at eye %g,%g,%g): %zu vertices kept, %zu triangles, %zu charts rebuilt "
+                "(%.3f s)\n",
+                out.string().c_str(), double(view_sel.pixel_error), view_sel.eye.x, view_sel.eye.y, view_sel.eye.z,
+                kept_total, all.triangles.size(), rebuilt, seconds);
   } else {
     std::printf("%s: level %.6g (%s keys): %zu vertices kept, %zu triangles, %zu charts rebuilt (%.3f s)\n",
                 out.string().c_str(), double(level_used), key.c_str(), kept_total, all.triangles.size(), rebuilt,

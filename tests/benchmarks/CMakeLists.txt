@@ -13,13 +13,14 @@ add_executable(bake_bench bake_bench.cpp)
 target_link_libraries(bake_bench PRIVATE rtmesh::rt_mesh benchmark::benchmark rtmesh_warnings)
 target_compile_definitions(bake_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}")
 
-# lod_bench: LOD by rebuild (curvature/roi keys) vs meshopt_simplify at equal
-# triangle counts: Hausdorff/RMS distance to the input and time per level.
+# lod_bench: LOD by rebuild (greedy and curvature keys) vs meshopt_simplify at
+# equal triangle counts: Hausdorff (CGAL PMP, mesh_distance.cpp only) and RMS
+# distance to the input, worst ratios, bake cost; time per level.
 find_package(meshoptimizer QUIET)
 if(TARGET meshoptimizer::meshoptimizer)
-  add_executable(lod_bench lod_bench.cpp)
+  add_executable(lod_bench lod_bench.cpp mesh_distance.cpp)
   target_link_libraries(lod_bench PRIVATE rtmesh::rt_mesh benchmark::benchmark meshoptimizer::meshoptimizer
-                                          rtmesh_warnings)
+                                          CGAL::CGAL rtmesh_warnings)
   target_compile_definitions(lod_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}")
 else()
   message(STATUS "meshoptimizer not found: lod_bench not built")

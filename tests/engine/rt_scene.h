@@ -25,14 +25,15 @@
 #include "rt_mesh/asset/obj.h"
 #include "rt_mesh/bake/bake.h"
 #include "rt_mesh/bake/morph_bake.h"
+#include "rt_mesh/bake/primitive.h"
 #include "rt_mesh/core/mesh.h"
 #include "test_scene.h"
 
 namespace rtm::engine::test {
 
-/// Bakes tests/data/meshes/NAME (default options), writes the asset into
-/// the test output folder and loads it back (load_asset fills what a reader
-/// computes, e.g. LOD keys). Cached per process. Fails the test on error.
+/// Bakes tests/data/meshes/NAME as `rtmesh bake` does (bake_primitive,
+/// default options: charts, LOD keys, the greedy removal order), writes the
+/// asset into the test output folder and loads it back. Cached per process. Fails the test on error.
 inline Result<AssetPrimitive> baked_primitive(const std::string& name) {
   static std::mutex mutex;
   static std::map<std::string, AssetPrimitive> cache;
@@ -42,8 +43,8 @@ inline Result<AssetPrimitive> baked_primitive(const std::string& name) {
   auto scene = load_source(in);
   if (!scene) return scene.error();
   std::vector<BakedMesh> baked;
-  for (const SourcePrimitive& p : scene->primitives) {
-    auto b = bake_mesh(welded_mesh(p), BakeOptions{});
+  for (SourcePrimitive& p : scene->primitives) {
+    auto b = bake_primitive(p, PrimitiveBakeOptions{});  // what rtmesh bake stores: keys, removal order, errors
     if (!b) return make_error(name + ": " + b.error().message);
     baked.push_back(std::move(b).value());
   }

@@ -33,7 +33,7 @@ RULES = [
 
 # Third-party headers confined to the translation units that own them.
 CONFINED = [
-    ("CGAL/", ["rt_mesh/src/core/regular_cgal.cpp"]),
+    ("CGAL/", ["rt_mesh/src/core/regular_cgal.cpp", "tests/benchmarks/mesh_distance.cpp"]),
     ("coin/", ["rt_mesh/src/core/weights/lp_clp.cpp"]),
     ("opensubdiv/", ["rt_mesh/src/bake/subdiv.cpp"]),
     ("tiny_gltf", ["rt_mesh/src/asset/", "tests/fuzz/"]),

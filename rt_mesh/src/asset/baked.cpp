@@ -38,13 +38,21 @@ Status check_baked(const BakedMesh& b, std::size_t vertex_count, std::size_t tri
   for (std::uint32_t v : b.corners)
     if (v >= nv) return make_error(where + ": corner " + std::to_string(v) + " out of range (" + str(nv) + " vertices)");
   for (const auto& [key, values] : {std::pair{"lod_curvature", &b.lod_curvature}, std::pair{"lod_roi", &b.lod_roi},
-                                    std::pair{"lod_subdiv", &b.lod_subdiv}}) {
+                                    std::pair{"lod_subdiv", &b.lod_subdiv},
+                                    std::pair{"lod_greedy", &b.lod_greedy}}) {
     if (values->empty()) continue;
     if (values->size() != nv)
       return make_error(where + ": " + key + " has " + str(values->size()) + " keys for " + str(nv) + " vertices");
     for (std::size_t v = 0; v < nv; ++v)
       if (!((*values)[v] >= 0.0f && (*values)[v] <= 1.0f))
         return make_error(where + ": " + key + "[" + str(v) + "] not in [0, 1]");
+  }
+  if (!b.lod_error.empty()) {
+    if (b.lod_error.size() != nv)
+      return make_error(where + ": lod_error has " + str(b.lod_error.size()) + " values for " + str(nv) + " vertices");
+    for (std::size_t v = 0; v < nv; ++v)
+      if (!(std::isfinite(b.lod_error[v]) && b.lod_error[v] >= 0.0f))
+        return make_error(where + ": lod_error[" + str(v) + "] not finite and >= 0");
   }
   for (std::size_t f = 0; f < b.face_chart.size(); ++f)
     if (b.face_chart[f] >= b.charts.size())

@@ -182,7 +182,8 @@ Result<BakedMesh> read_rtmesh(const tinygltf::Model& m, const json& prim_json, c
   // LOD keys: optional, one FLOAT per vertex, each in [0, 1] (the runtime
   // picks a fallback when the asset has none, runtime/keys.h).
   for (const auto& [key, values] : {std::pair{"lod_curvature", &b.lod_curvature}, std::pair{"lod_roi", &b.lod_roi},
-                                    std::pair{"lod_subdiv", &b.lod_subdiv}}) {
+                                    std::pair{"lod_subdiv", &b.lod_subdiv},
+                                    std::pair{"lod_greedy", &b.lod_greedy}}) {
     auto k = rd.f32s(key, false, TINYGLTF_TYPE_SCALAR);
     if (!k) return k.error();
     if (k->empty()) continue;
@@ -192,6 +193,16 @@ Result<BakedMesh> read_rtmesh(const tinygltf::Model& m, const json& prim_json, c
       if (!((*k)[v] >= 0.0f && (*k)[v] <= 1.0f))
         return make_error(X + "." + key + ": entry " + str(v) + " = " + std::to_string((*k)[v]) + " not in [0, 1]");
     *values = std::move(k.value());
+  }
+  // Removal errors: optional, one FLOAT per vertex, finite and >= 0.
+  auto e = rd.f32s("lod_error", false, TINYGLTF_TYPE_SCALAR);
+  if (!e) return e.error();
+  if (!e->empty()) {
+    if (e->size() != nv) return make_error(X + ".lod_error: " + str(e->size()) + " entries for " + str(nv) + " vertices");
+    for (std::size_t v = 0; v < nv; ++v)
+      if (!(std::isfinite((*e)[v]) && (*e)[v] >= 0.0f))
+        return make_error(X + ".lod_error: entry " + str(v) + " = " + std::to_string((*e)[v]) + " not finite and >= 0");
+    b.lod_error = std::move(e.value());
   }
   return b;
 }

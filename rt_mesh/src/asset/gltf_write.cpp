@@ -87,8 +87,10 @@ tinygltf::Value rtmesh_extras(BulkWriter& w, const BakedMesh& b) {
   if (!b.face_chart.empty()) o["face_chart"] = tinygltf::Value(w.u32(b.face_chart));
   // Per-vertex LOD keys (FLOAT SCALAR, one per vertex), each only when present.
   for (const auto& [key, values] : {std::pair{"lod_curvature", &b.lod_curvature}, std::pair{"lod_roi", &b.lod_roi},
-                                    std::pair{"lod_subdiv", &b.lod_subdiv}})
+                                    std::pair{"lod_subdiv", &b.lod_subdiv},
+                                    std::pair{"lod_greedy", &b.lod_greedy}})
     if (!values->empty()) o[key] = tinygltf::Value(w.f32(*values, TINYGLTF_TYPE_SCALAR));
+  if (!b.lod_error.empty()) o["lod_error"] = tinygltf::Value(w.f32(b.lod_error, TINYGLTF_TYPE_SCALAR));
   o["methods"] = tinygltf::Value(std::move(methods));
   return tinygltf::Value(std::move(o));
 }

@@ -3,6 +3,7 @@
 
 #include <chrono>
 
+#include "rt_mesh/bake/lod_error.h"
 #include "rt_mesh/bake/lod_keys.h"
 #include "rt_mesh/bake/subdiv.h"
 #include "rt_mesh/core/topology.h"
@@ -66,6 +67,14 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
     protect_keys(*b, b->lod_subdiv);
   }
   rep.lod_keys_seconds = since(tk);
+  // The error-driven removal order and its per-vertex errors.
+  const auto tg = Clock::now();
+  auto order = removal_order(mesh, *b);
+  if (!order) return order.error();
+  b->lod_greedy = std::move(order->keys);
+  b->lod_error = std::move(order->error);
+  rep.greedy_removed = order->removed, rep.greedy_kept = order->kept;
+  rep.lod_greedy_seconds = since(tg);
   const std::vector<std::uint8_t> used = used_vertices(mesh);
   for (std::uint8_t u : used) rep.vertices += u;
   rep.triangles = mesh.triangles.size();

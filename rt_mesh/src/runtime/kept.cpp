@@ -34,6 +34,24 @@ std::vector<std::uint8_t> kept_vertices(const BakedMesh& baked, std::span<const 
   return kept;
 }
 
+std::vector<std::uint8_t> kept_for_view(const BakedMesh& baked, std::span<const float> errors,
+                                        std::span<const Vec3> positions, const Selection& view) {
+  const std::size_t n = std::min(errors.size(), positions.size());
+  std::vector<std::uint8_t> kept(n, 0);
+  // Pixels per model unit at distance 1.
+  const double fov = std::clamp(double(view.fov_y), 1e-4, std::numbers::pi - 1e-4);
+  const double scale = double(view.viewport_height) / (2.0 * std::tan(fov / 2));
+  const double tolerance = double(view.pixel_error);
+  for (std::size_t v = 0; v < n; ++v) {
+    const double d = distance(positions[v], view.eye);
+    kept[v] = double(errors[v]) * scale > tolerance * d;
+  }
+  for (std::uint32_t c : baked.corners)
+    if (c < kept.size()) kept[c] = 1;
+  drop_outside_hull(baked, kept);
+  return kept;
+}
+
 float level_for_vertex_count(const BakedMesh& baked, std::span<const float> keys, std::size_t target) {
   const auto held = held_vertices(baked, keys.size());
   // Candidate levels: 1 - k for each distinct key k of a held vertex, plus 0.

@@ -112,13 +112,11 @@ LodKeys view_keys(const Vec3& camera, std::span<const Vec3> positions, std::span
   return rank_keys(imp, used);
 }
 
-ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<const float> levels) {
-  ProtectReport rep;
-  std::vector<std::uint8_t> always(keys.size(), 0);
+std::vector<std::uint8_t> always_kept(const BakedMesh& baked, std::size_t vertex_count) {
+  std::vector<std::uint8_t> always(vertex_count, 0);
   for (auto c : baked.corners)
     if (c < always.size()) always[c] = 1;
-
-  // 1. Mesh boundary loops: chart boundary edges whose reverse no chart has.
+  // Mesh boundary loops: chart boundary edges whose reverse no chart has.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> directed;
   for (const BakedChart& c : baked.charts)
     for (std::size_t i = 0; i < c.boundary.size(); ++i)
@@ -132,8 +130,20 @@ ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<cons
     for (auto v : loop) fixed += v < always.size() && always[v];
     if (fixed >= 3 || loop.size() < 3) continue;
     for (const std::uint32_t v : evenly_spaced(loop, 3))
-      if (v < keys.size() && !always[v]) keys[v] = 1.0f, always[v] = 1, ++rep.loop_vertices;
+      if (v < always.size()) always[v] = 1;
   }
+  return always;
+}
+
+ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<const float> levels) {
+  ProtectReport rep;
+  // 1. What every level keeps beyond the corners.
+  const std::vector<std::uint8_t> always = always_kept(baked, keys.size());
+  std::vector<std::uint8_t> corner(keys.size(), 0);
+  for (auto c : baked.corners)
+    if (c < corner.size()) corner[c] = 1;
+  for (std::size_t v = 0; v < keys.size(); ++v)
+    if (always[v] && !corner[v]) keys[v] = 1.0f, ++rep.loop_vertices;
 
   // 2. Diagonals between linked boundary vertices, level by level.
   const std::vector<float> grid = levels.empty() ? default_grid() : std::vector<float>(levels.begin(), levels.end());
@@ -159,6 +169,7 @@ ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<cons
 LodKeys primitive_keys(const AssetPrimitive& primitive) {
   if (primitive.morph) return {};
   const std::size_t n = primitive.source.mesh.positions.size();
+  if (primitive.baked.lod_greedy.size() == n) return primitive.baked.lod_greedy;
   if (primitive.baked.lod_curvature.size() == n) return primitive.baked.lod_curvature;
   LodKeys keys = curvature_keys(welded_mesh(primitive.source));
   protect_keys(primitive.baked, keys);

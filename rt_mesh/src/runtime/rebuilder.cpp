@@ -62,7 +62,10 @@ ChartRebuilder::~ChartRebuilder() = default;
 
 std::vector<std::uint8_t> kept_for_selection(const AssetPrimitive& primitive, std::span<const float> keys,
                                              const Selection& selection) {
-  return kept_vertices(primitive.baked, keys, selection.level);
+  const BakedMesh& b = primitive.baked;
+  if (selection.pixel_error > 0 && !b.lod_error.empty())
+    return kept_for_view(b, b.lod_error, primitive.source.mesh.positions, selection);
+  return kept_vertices(b, keys, selection.level);
 }
 
 PrimitiveRebuilder::PrimitiveRebuilder(const AssetPrimitive& primitive, std::span<const float> keys)

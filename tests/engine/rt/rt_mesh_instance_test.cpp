@@ -113,6 +113,37 @@ TEST_F(RtMeshInstanceTest, ShownConnectivityIsWatertightAtEveryLevel) {
   }
 }
 
+// View-dependent LOD by screen-space error: the selection carries the eye
+// and a pixel tolerance; the worker shows what a fresh rebuild gives, the
+// shown mesh stays watertight, and it gains vertices as the eye comes near.
+TEST_F(RtMeshInstanceTest, ScreenSpaceErrorFollowsTheEye) {
+  make("spot.obj");
+  ASSERT_FALSE(instance_->primitive().baked.lod_error.empty()) << "the bake stores no removal errors";
+  const auto count_vertices = [](std::span<const uint32_t> idx) { return std::set<uint32_t>(idx.begin(), idx.end()).size(); };
+  std::size_t prev = 0;
+  for (float d : {40.0f, 12.0f, 4.0f, 1.5f}) {
+    Selection sel;
+    sel.pixel_error = 1.0f;
+    sel.viewport_height = 720;
+    const glm::vec3 c = instance_->center();
+    sel.eye = {c.x, c.y, c.z + d * instance_->radius()};
+    const uint64_t id = instance_->post(sel);
+    ASSERT_TRUE(instance_->wait_shown(id).ok());
+    EXPECT_EQ(instance_->shown().selection, sel);
+    const auto& idx = instance_->shown().host_indices;
+    EXPECT_EQ(hash_indices(reference_indices(instance_->primitive(), instance_->keys(), sel)), hash_indices(idx));
+    std::map<std::pair<uint32_t, uint32_t>, int> directed;
+    for (std::size_t i = 0; i < idx.size(); i += 3)
+      for (int k = 0; k < 3; ++k) ++directed[{idx[i + k], idx[i + (k + 1) % 3]}];
+    std::size_t open = 0;
+    for (const auto& [e, n] : directed) open += n != 1 || !directed.count({e.second, e.first});
+    EXPECT_EQ(open, 0u) << "eye at " << d << " radii: not watertight";
+    const std::size_t now = count_vertices(idx);
+    EXPECT_GT(now, prev) << "eye at " << d << " radii";
+    prev = now;
+  }
+}
+
 TEST_F(RtMeshInstanceTest, MorphTIsCarriedWithTheConnectivity) {
   make("spot.obj");
   auto target = renderer_->create_target(96, 96);

@@ -1,5 +1,5 @@
 // Level of detail from regular triangulations (paper §V.B, issue 4): for every
-// manifold mesh of the test set, both keys (curvature, roi) and levels
+// manifold mesh of the test set, every key (curvature, roi, the greedy removal order) and levels
 // 0.02 .. 1, the rebuilt mesh is watertight where the input was (edge-manifold,
 // no boundary edges on closed meshes, the input's boundary loop count on open
 // ones), no triangle is degenerate or inverted in its chart's stored uv, the
@@ -21,6 +21,7 @@
 
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/bake/bake.h"
+#include "rt_mesh/bake/lod_error.h"
 #include "rt_mesh/bake/lod_keys.h"
 #include "rt_mesh/bake/subdiv.h"
 #include "rt_mesh/core/predicates.h"
@@ -112,7 +113,7 @@ struct Case {
 
 class LodMesh : public ::testing::TestWithParam<Case> {};
 
-TEST_P(LodMesh, CrackFreeAtEveryLevelForBothKeys) {
+TEST_P(LodMesh, CrackFreeAtEveryLevelForEveryKey) {
   const auto t0 = std::chrono::steady_clock::now();
   const rtm::Mesh mesh = load_welded(GetParam().file);
   ASSERT_FALSE(mesh.triangles.empty());
@@ -136,7 +137,10 @@ TEST_P(LodMesh, CrackFreeAtEveryLevelForBothKeys) {
     if (used[v] && std::isfinite(dist[v]) && dist[v] > dist[far]) far = v;
   auto roi = rtm::roi_keys(mesh, std::vector<rtm::Vec3>{mesh.positions[first], mesh.positions[far]});
   ASSERT_TRUE(roi.ok());
-  std::map<std::string, rtm::LodKeys> keys = {{"curvature", rtm::curvature_keys(mesh)}, {"roi", *roi}};
+  auto greedy = rtm::removal_order(mesh, *baked);
+  ASSERT_TRUE(greedy.ok()) << greedy.error().message;
+  std::map<std::string, rtm::LodKeys> keys = {
+      {"curvature", rtm::curvature_keys(mesh)}, {"roi", *roi}, {"greedy", greedy->keys}};
   for (auto& [name, k] : keys) {
     const auto rep = rtm::protect_keys(*baked, k);
     std::printf("%s %s: protect_keys: %zu hole vertices fixed, %zu keys raised, %zu unresolved\n",
@@ -201,21 +205,26 @@ TEST(LodGuard, UnprotectedKeysStayClosedAtHundredLevels) {
     const rtm::Mesh mesh = load_welded(name);
     auto baked = rtm::bake_mesh(mesh, {});
     ASSERT_TRUE(baked.ok()) << baked.error().message;
-    const rtm::LodKeys keys = rtm::curvature_keys(mesh);  // no protect_keys
-    rtm::ChartRebuilder rebuilder(*baked);
-    std::size_t bad_levels = 0;
-    for (int i = 1; i <= 100; ++i) {
-      const float level = 0.0137f * float(i) - 0.0037f;  // 0.01 .. 1.366, off the protect grid
-      const auto& tris = rebuilder.rebuild(rtm::kept_vertices(*baked, keys, std::min(level, 1.0f)));
-      const Topology t = topology(tris);
-      if (!t.edge_manifold || t.boundary_edges != 0) {
-        ++bad_levels;
-        ADD_FAILURE() << "L = " << level << ": " << (t.edge_manifold ? "open edges" : t.problem) << " ("
-                      << t.boundary_edges << " boundary edges)";
+    auto greedy = rtm::removal_order(mesh, *baked);
+    ASSERT_TRUE(greedy.ok()) << greedy.error().message;
+    // No protect_keys: curvature keys rely on the runtime guard, the greedy's on its own admissibility rules.
+    for (const auto& [key, keys] : {std::pair{"curvature", rtm::curvature_keys(mesh)}, std::pair{"greedy", greedy->keys}}) {
+      SCOPED_TRACE(key);
+      rtm::ChartRebuilder rebuilder(*baked);
+      std::size_t bad_levels = 0;
+      for (int i = 1; i <= 100; ++i) {
+        const float level = 0.0137f * float(i) - 0.0037f;  // 0.01 .. 1.366, off the protect grid
+        const auto& tris = rebuilder.rebuild(rtm::kept_vertices(*baked, keys, std::min(level, 1.0f)));
+        const Topology t = topology(tris);
+        if (!t.edge_manifold || t.boundary_edges != 0) {
+          ++bad_levels;
+          ADD_FAILURE() << "L = " << level << ": " << (t.edge_manifold ? "open edges" : t.problem) << " ("
+                        << t.boundary_edges << " boundary edges)";
+        }
+        EXPECT_EQ(bad_uv_triangles(*baked, rebuilder.chart_triangles()), 0u) << "L = " << level;
       }
-      EXPECT_EQ(bad_uv_triangles(*baked, rebuilder.chart_triangles()), 0u) << "L = " << level;
+      EXPECT_EQ(bad_levels, 0u);
     }
-    EXPECT_EQ(bad_levels, 0u);
   }
 }
 

@@ -41,11 +41,20 @@ struct BakedMesh {
   /// curvature, distance to the bake's regions of interest, and the
   /// limit-surface curvature of a Loop-subdivided cage.
   LodKeys lod_curvature, lod_roi, lod_subdiv;
+  /// The error-driven removal order (bake/lod_error.h) as rank keys: every
+  /// level is a state the bake's greedy measured.
+  LodKeys lod_greedy;
+  /// Per mesh vertex (empty = none): the geometric error, in model units, at
+  /// which the greedy removed it — non-decreasing along lod_greedy's order;
+  /// the largest float for vertices it never removes. Screen-space LOD keeps
+  /// a vertex while this error, projected, exceeds the tolerance
+  /// (runtime/kept.h kept_for_view).
+  std::vector<float> lod_error;
 };
 
 /// Checks that `baked` fits a primitive of `vertex_count` vertices and
 /// `triangle_count` triangles: sizes, id ranges, finite uv and weights, keys
-/// in [0, 1]. `where` starts every error. O(size).
+/// in [0, 1], errors finite and >= 0. `where` starts every error. O(size).
 Status check_baked(const BakedMesh& baked, std::size_t vertex_count, std::size_t triangle_count,
                    const std::string& where);
 

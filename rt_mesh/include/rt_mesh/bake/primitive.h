@@ -1,6 +1,6 @@
 // rt_mesh/bake/primitive.h — the whole bake of one input primitive, as
 // `rtmesh bake` runs it: weld -> (repair) -> (Loop subdivision) -> bake_mesh
-// -> LOD keys -> key protection. The CLI, the strips and the tests all call
+// -> LOD keys -> key protection -> the greedy removal order. The CLI, the strips and the tests all call
 // this one function.
 #pragma once
 
@@ -34,12 +34,15 @@ struct PrimitiveBakeReport {
   std::size_t vertices = 0;   ///< topological vertices the triangles use
   std::size_t triangles = 0;
   double repair_seconds = 0, subdiv_seconds = 0, lod_keys_seconds = 0;
+  double lod_greedy_seconds = 0;                    ///< removal_order() (bake/lod_error.h)
+  std::size_t greedy_removed = 0, greedy_kept = 0;  ///< its vertices removed / never removed
 };
 
 /// Bakes `primitive` (its welded mesh). Repair and subdivision replace the
 /// primitive's mesh (new attribute vertices, identity weld), so the baked
 /// ids refer to `primitive` as it is on return. Keys: curvature always, roi
-/// and subdiv when asked, each protected (runtime/keys.h). Errors are
+/// and subdiv when asked, each protected (runtime/keys.h); the greedy
+/// removal order and its errors (lod_greedy, lod_error: bake/lod_error.h). Errors are
 /// bake_mesh()'s, repair's or subdivision's, without the primitive's name.
 /// Cost: bake_mesh() plus key protection (36 levels of rebuilds, about as
 /// long as the bake itself).

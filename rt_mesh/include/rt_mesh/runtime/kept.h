@@ -14,6 +14,8 @@
 #include <vector>
 
 #include "rt_mesh/asset/baked.h"
+#include "rt_mesh/core/math.h"
+#include "rt_mesh/runtime/selection.h"
 
 namespace rtm {
 
@@ -21,6 +23,18 @@ namespace rtm {
 /// corners always. `keys` must hold one value per mesh vertex (vertices that
 /// no chart holds are ignored). Then drop_outside_hull(). O(V + chart sizes).
 std::vector<std::uint8_t> kept_vertices(const BakedMesh& baked, std::span<const float> keys, float level);
+
+/// Screen-space LOD (Selection::pixel_error > 0): vertex v is kept iff
+/// errors[v] (its removal error, BakedMesh::lod_error) projects to more than
+/// pixel_error pixels at its distance d from the eye:
+///   errors[v] * viewport_height / (2 d tan(fov_y / 2)) > pixel_error,
+/// with corners always kept (and a vertex at the eye). Then
+/// drop_outside_hull(). The kept set is not one of the greedy's states, so
+/// the rebuild's guards apply (ChartRebuilder); it is crack-free by the same
+/// per-vertex rule. `errors` and `positions` hold one entry per mesh vertex
+/// (sizes must match). O(V + chart sizes).
+std::vector<std::uint8_t> kept_for_view(const BakedMesh& baked, std::span<const float> errors,
+                                        std::span<const Vec3> positions, const Selection& view);
 
 /// In every chart, drops each kept interior vertex that does not lie strictly
 /// inside the convex polygon of the chart's kept boundary vertices (exact

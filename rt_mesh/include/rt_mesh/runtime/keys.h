@@ -49,11 +49,18 @@ LodKeys curvature_keys(const Mesh& mesh);
 LodKeys view_keys(const Vec3& camera, std::span<const Vec3> positions, std::span<const double> base = {},
                   std::span<const std::uint8_t> used = {});
 
+/// The vertices every level keeps, whatever the keys (one flag per vertex of
+/// a `vertex_count`-vertex primitive): the chart corners, and on each mesh
+/// boundary loop (a hole: chart boundary edges whose reverse no chart has)
+/// with fewer than three corners, three evenly spaced vertices — else the
+/// hole closes up. Key orders computed at bake (bake/lod_error.h) never
+/// remove them; protect_keys() raises their keys to 1. O(chart boundaries log).
+std::vector<std::uint8_t> always_kept(const BakedMesh& baked, std::size_t vertex_count);
+
 /// Makes a key set crack-free for the regular-triangulation rebuild, beyond
 /// what corners and drop_outside_hull() give (both measured on the shared
 /// meshes, lod_test):
-///  1. A boundary loop of an open mesh (a hole) with fewer than three always
-///     kept vertices gets three, evenly spaced, with key 1 — else it closes up.
+///  1. The vertices always_kept() adds to the corners get key 1.
 ///  2. For each level of `levels` (empty: a default grid of 36 levels from 1
 ///     down to 0, the test levels among them), highest first, every diagonal
 ///     between two linked boundary vertices (src/runtime/diagonal_guard.h) is
@@ -71,8 +78,9 @@ struct ProtectReport {
 };
 ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<const float> levels = {});
 
-/// The LOD keys a renderer uses for a primitive: the asset's curvature keys
-/// when it holds them (one per vertex), otherwise curvature_keys() of the
+/// The LOD keys a renderer uses for a primitive: the asset's greedy removal
+/// order (lod_greedy, bake/lod_error.h) when it holds one, else its
+/// curvature keys (one per vertex), otherwise curvature_keys() of the
 /// welded mesh made crack-free with protect_keys() — what `rtmesh bake`
 /// stores. Empty for a morph asset (its connectivity follows t, not a level).
 /// Any thread.

@@ -60,8 +60,9 @@ class ChartRebuilder {
   bool first_ = true;
 };
 
-/// Kept flag per attribute vertex for a selection (kept_vertices on the
-/// level; corners always kept). Any thread.
+/// Kept flag per attribute vertex for a selection: kept_for_view() when the
+/// selection asks for a screen-space error and the asset stores lod_error,
+/// else kept_vertices() on the level (corners always kept). Any thread.
 std::vector<std::uint8_t> kept_for_selection(const AssetPrimitive& primitive, std::span<const float> keys,
                                              const Selection& selection);
 

@@ -1,0 +1,59 @@
+// rt_mesh/bake/lod_error.h — an error-driven removal order computed at bake
+// time (beyond the paper; docs/DESIGN.md "LOD"): greedy vertex removal in the
+// charts' regular triangulations themselves.
+//
+// Removing a vertex from a regular triangulation retriangulates its star by
+// the regular triangulation of its link; a boundary vertex (on the unit
+// circle of both of its charts) is removed from both at once and its chord
+// becomes their shared boundary edge. Each removal is priced against the
+// original surface, sampled at its vertices and edge midpoints: every sample
+// of the affected region is measured to the new surface over it (the 3D
+// triangle whose uv triangle holds its uv, or the 3D chord of a boundary
+// run). The greedy takes the removal with the least integrated error (root of
+// the summed squared distances) first and records its largest distance.
+//
+// The key is the order in which the triangulation loses vertices, so every
+// level — every threshold on the key — is exactly a state the greedy
+// measured: the runtime's rebuild of that kept set gives the triangles the
+// greedy priced. A removal is not taken while it would leave a kept interior
+// vertex outside its chart's kept boundary polygon, put a diagonal between
+// two boundary vertices that share another chart (docs/DESIGN.md "Crack-free
+// boundaries"), or leave a chart fewer than three boundary vertices, so the
+// runtime guards have nothing to do at any level. What every level keeps
+// (always_kept(): corners, three vertices of an uncornered hole) is never
+// removed.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "rt_mesh/asset/baked.h"
+#include "rt_mesh/core/mesh.h"
+#include "rt_mesh/core/result.h"
+
+namespace rtm {
+
+struct RemovalOrder {
+  /// Rank keys (runtime/keys.h): the k-th of n removed vertices gets about
+  /// k/n; vertices never removed (corners, and the few every removal of which
+  /// stays blocked) get 1, so every level keeps them; unused vertices 0.
+  LodKeys keys;
+  /// Per vertex: the geometric error (model units) at which it leaves — the
+  /// largest distance of a sample to the surface after its removal, made
+  /// monotone along the order (a running maximum). The largest float for
+  /// vertices never removed, 0 for unused ones.
+  std::vector<float> error;
+  std::size_t removed = 0;    ///< vertices the greedy removed
+  std::size_t kept = 0;       ///< vertices it never removed (corners included)
+  std::size_t evaluations = 0;  ///< removal plans priced
+};
+
+/// The order for a baked mesh of `mesh` (the welded mesh bake_mesh() was
+/// given; BakedMesh ids are its ids). Errors: a chart vertex out of range.
+/// Cost: about 7 priced removals per vertex, each a small ear clipping
+/// (exact power tests) and the re-placement of the region's samples, plus a
+/// scan of the chart's kept vertices for a boundary vertex; 5-6 s per 100k
+/// vertices (lod_bench). Any thread (no shared state).
+Result<RemovalOrder> removal_order(const Mesh& mesh, const BakedMesh& baked);
+
+}  // namespace rtm

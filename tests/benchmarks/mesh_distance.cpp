@@ -1,0 +1,75 @@
+// mesh_distance (mesh_distance.h): CGAL PMP distance and AABB tree queries.
+#include "mesh_distance.h"
+
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/distance.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <cmath>
+#include <iterator>
+#include <limits>
+
+namespace bench {
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = K::Point_3;
+using SurfaceMesh = CGAL::Surface_mesh<Point>;
+using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+SurfaceMesh to_surface_mesh(const std::vector<rtm::Vec3>& positions, const std::vector<rtm::Tri>& tris) {
+  SurfaceMesh m;
+  std::vector<SurfaceMesh::Vertex_index> id(positions.size(), SurfaceMesh::null_vertex());
+  for (const rtm::Tri& t : tris) {
+    SurfaceMesh::Vertex_index v[3];
+    for (int k = 0; k < 3; ++k) {
+      auto& x = id[t[std::size_t(k)]];
+      if (x == SurfaceMesh::null_vertex()) {
+        const rtm::Vec3& p = positions[t[std::size_t(k)]];
+        x = m.add_vertex(Point(p.x, p.y, p.z));
+      }
+      v[k] = x;
+    }
+    m.add_face(v[0], v[1], v[2]);  // a face the halfedge structure refuses is left out (none for closed 2-manifolds)
+  }
+  return m;
+}
+
+/// Sum of squared distances from `count` uniform samples of `from` to `to`.
+double squared_sum(const SurfaceMesh& from, const Tree& to, std::size_t count) {
+  std::vector<Point> points;
+  PMP::sample_triangle_mesh(from, std::back_inserter(points),
+                            CGAL::parameters::number_of_points_on_faces(count)
+                                .do_sample_vertices(false)
+                                .do_sample_edges(false)
+                                .random_seed(7));
+  double sum = 0;
+  for (const Point& p : points) sum += CGAL::to_double(CGAL::squared_distance(p, to.closest_point(p)));
+  return sum / double(std::max<std::size_t>(points.size(), 1)) * double(count);
+}
+
+}  // namespace
+
+SurfaceDistance surface_distance(const std::vector<rtm::Vec3>& positions, const std::vector<rtm::Tri>& a,
+                                 const std::vector<rtm::Tri>& b, double bound, std::size_t samples) {
+  SurfaceDistance d;
+  const SurfaceMesh ma = to_surface_mesh(positions, a), mb = to_surface_mesh(positions, b);
+  if (ma.number_of_faces() == 0 || mb.number_of_faces() == 0) {
+    d.hausdorff = d.rms = std::numeric_limits<double>::infinity();
+    return d;
+  }
+  d.hausdorff = PMP::bounded_error_symmetric_Hausdorff_distance<CGAL::Sequential_tag>(ma, mb, bound);
+  Tree ta(faces(ma).first, faces(ma).second, ma), tb(faces(mb).first, faces(mb).second, mb);
+  ta.accelerate_distance_queries();
+  tb.accelerate_distance_queries();
+  const double sum = squared_sum(ma, tb, samples) + squared_sum(mb, ta, samples);
+  d.rms = std::sqrt(sum / double(2 * samples));
+  return d;
+}
+
+}  // namespace bench

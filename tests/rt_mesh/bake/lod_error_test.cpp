@@ -1,0 +1,198 @@
+// The error-driven removal order (bake/lod_error.h, issue 13) and the
+// screen-space selection built on its errors (runtime/kept.h kept_for_view).
+//
+// The greedy promises that every level of its keys is a state it measured:
+// the runtime's guards (drop_outside_hull, the linked-diagonal guard) never
+// have anything to do, the errors grow along the order, the vertices every
+// level keeps are never removed, and each removed vertex lies within the
+// level's recorded error of the rebuilt surface. The screen-space selection
+// keeps a closed mesh closed along a 200-step camera path.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <numeric>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/bake/bake.h"
+#include "rt_mesh/bake/lod_error.h"
+#include "rt_mesh/core/predicates.h"
+#include "rt_mesh/core/topology.h"
+#include "rt_mesh/runtime/kept.h"
+#include "rt_mesh/runtime/keys.h"
+#include "rt_mesh/runtime/rebuilder.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Baked {
+  rtm::Mesh mesh;
+  rtm::BakedMesh baked;
+  rtm::RemovalOrder order;
+};
+
+Baked bake(const std::string& name) {
+  Baked out;
+  auto s = rtm::load_source(fs::path(RTMESH_DATA_DIR) / name);
+  EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
+  if (!s.ok()) return out;
+  out.mesh = rtm::welded_mesh(s->primitives[0]);
+  auto b = rtm::bake_mesh(out.mesh, {});
+  EXPECT_TRUE(b.ok()) << (b.ok() ? "" : b.error().message);
+  if (!b.ok()) return out;
+  out.baked = std::move(b.value());
+  auto o = rtm::removal_order(out.mesh, out.baked);
+  EXPECT_TRUE(o.ok()) << (o.ok() ? "" : o.error().message);
+  if (o.ok()) out.order = std::move(o.value());
+  return out;
+}
+
+/// Edge-manifold and consistently oriented (every directed edge once) with
+/// `loops` boundary loops (0: closed). Empty when it is.
+std::string surface_problem(const std::vector<rtm::Tri>& tris, std::size_t loops) {
+  std::unordered_map<rtm::EdgeKey, int> directed;
+  for (const rtm::Tri& t : tris)
+    for (int k = 0; k < 3; ++k) {
+      if (t[k] == t[(k + 1) % 3]) return "repeated vertex";
+      if (++directed[rtm::directed_key(t[k], t[(k + 1) % 3])] > 1) return "directed edge twice";
+    }
+  const std::size_t found = rtm::boundary_loops(tris, rtm::EdgeTable(tris)).size();
+  if (found != loops) return std::to_string(found) + " boundary loops, the input has " + std::to_string(loops);
+  return {};
+}
+
+class RemovalOrderMesh : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RemovalOrderMesh, LevelsAreGreedyStatesAndErrorsGrow) {
+  const Baked b = bake(GetParam());
+  ASSERT_FALSE(b.baked.charts.empty());
+  const rtm::RemovalOrder& o = b.order;
+  const std::size_t input_loops = rtm::boundary_loops(b.mesh.triangles, rtm::EdgeTable(b.mesh.triangles)).size();
+  const std::size_t n = b.mesh.positions.size();
+  ASSERT_EQ(o.keys.size(), n);
+  ASSERT_EQ(o.error.size(), n);
+  const auto used = rtm::used_vertices(b.mesh);
+  std::size_t used_count = 0;
+  for (auto u : used) used_count += u;
+  EXPECT_EQ(o.removed + o.kept, used_count);
+  // Most vertices go; what stays is about the always-kept set.
+  const auto always = rtm::always_kept(b.baked, n);
+  std::size_t always_count = 0;
+  for (auto a : always) always_count += a;
+  EXPECT_GE(o.kept, always_count);
+  EXPECT_LT(o.kept, always_count + used_count / 20) << "the greedy stalled: " << o.kept << " never removed";
+  std::printf("%s: %zu vertices, %zu removed, %zu never removed (%zu always kept), %zu plans priced\n",
+              GetParam().c_str(), used_count, o.removed, o.kept, always_count, o.evaluations);
+
+  // Errors are non-decreasing along the order (by key), always-kept vertices never leave.
+  std::vector<std::uint32_t> order;
+  for (std::uint32_t v = 0; v < n; ++v)
+    if (used[v]) order.push_back(v);
+  std::sort(order.begin(), order.end(), [&](auto x, auto y) { return o.keys[x] < o.keys[y]; });
+  for (std::size_t i = 1; i < order.size(); ++i)
+    ASSERT_LE(o.error[order[i - 1]], o.error[order[i]]) << "error falls along the order at " << i;
+  for (std::uint32_t v = 0; v < n; ++v)
+    if (always[v]) {
+      EXPECT_EQ(o.error[v], FLT_MAX) << "always-kept vertex " << v << " removed";
+    }
+
+  // The runtime's guards have nothing to do at any level of the default grid.
+  rtm::LodKeys copy = o.keys;
+  const rtm::ProtectReport rep = rtm::protect_keys(b.baked, copy);
+  EXPECT_EQ(rep.raised, 0u);
+  EXPECT_EQ(rep.unresolved, 0u);
+  for (float level : {0.05f, 0.1f, 0.25f, 0.5f, 0.8f}) {
+    SCOPED_TRACE("L = " + std::to_string(level));
+    std::vector<std::uint8_t> kept(n, 0);
+    for (std::uint32_t v = 0; v < n; ++v) kept[v] = o.keys[v] >= 1.0f - level || always[v];
+    EXPECT_EQ(rtm::drop_outside_hull(b.baked, kept), 0u);
+
+    // Every removed vertex lies within the level's error of the rebuilt surface.
+    rtm::ChartRebuilder rebuilder(b.baked);
+    const std::vector<rtm::Tri>& tris = rebuilder.rebuild(kept);
+    EXPECT_EQ(surface_problem(tris, input_loops), "");
+    double recorded = 0, measured = 0;
+    for (std::uint32_t v = 0; v < n; ++v) {
+      if (!used[v] || kept[v]) continue;
+      recorded = std::max(recorded, double(o.error[v]));
+      double d = INFINITY;
+      const rtm::Vec3& p = b.mesh.positions[v];
+      for (const rtm::Tri& t : tris)
+        d = std::min(d, rtm::distance(p, rtm::closest_on_triangle(p, b.mesh.positions[t[0]], b.mesh.positions[t[1]],
+                                                                 b.mesh.positions[t[2]])));
+      measured = std::max(measured, d);
+    }
+    EXPECT_LE(measured, recorded * (1 + 1e-5) + 1e-12) << "a removed vertex is farther than the recorded error";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(SharedData, RemovalOrderMesh,
+                         ::testing::Values("spot.obj", "bunny.obj", "torusknot.gltf", "hand_lowres.obj",
+                                           "plane_holes.obj"),
+                         [](const auto& info) { return fs::path(info.param).stem().string(); });
+
+// A camera path of 200 steps (a spiral from far to close, around and over
+// the mesh): the screen-space selection keeps the surface closed at every
+// step, keeps more vertices when the camera is near, and everything at a
+// tolerance of zero.
+TEST(ScreenSpaceLod, CameraPathKeepsTheSurfaceClosed) {
+  for (const char* name : {"spot.obj", "torusknot.gltf"}) {
+    SCOPED_TRACE(name);
+    const Baked b = bake(name);
+    ASSERT_FALSE(b.baked.charts.empty());
+    rtm::BakedMesh baked = b.baked;
+    baked.lod_error = b.order.error;
+    rtm::Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    for (const rtm::Vec3& p : b.mesh.positions)
+      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)},
+      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+    const rtm::Vec3 centre = (lo + hi) * 0.5;
+    const double radius = rtm::distance(hi, lo) / 2;
+    rtm::ChartRebuilder rebuilder(baked);
+    std::size_t near_kept = 0, far_kept = 0, bad = 0;
+    for (int step = 0; step < 200; ++step) {
+      const double s = step / 199.0, angle = 6 * std::numbers::pi * s;
+      const double dist = radius * (8.0 - 6.9 * s);  // 8 radii out to just outside the surface
+      rtm::Selection sel;
+      sel.pixel_error = 1.0f;
+      sel.viewport_height = 720;
+      sel.eye = centre + rtm::Vec3{dist * std::cos(angle), radius * std::sin(3 * angle), dist * std::sin(angle)};
+      const auto kept = rtm::kept_for_view(baked, baked.lod_error, b.mesh.positions, sel);
+      const auto& tris = rebuilder.rebuild(kept);
+      const std::string problem = surface_problem(tris, 0);
+      if (!problem.empty()) {
+        ++bad;
+        ADD_FAILURE() << "step " << step << ": " << problem;
+      }
+      const std::size_t count = rtm::kept_count(baked, kept);
+      if (step == 0) far_kept = count;
+      if (step == 199) near_kept = count;
+    }
+    EXPECT_EQ(bad, 0u);
+    EXPECT_GT(near_kept, far_kept);
+    std::printf("%s: camera path: %zu vertices kept far, %zu near\n", name, far_kept, near_kept);
+    // Tolerance 0 keeps every vertex with a non-zero error; a huge one only what always stays.
+    rtm::Selection all;
+    all.pixel_error = 1e-30f;
+    all.eye = centre;
+    const auto kept_all = rtm::kept_for_view(baked, baked.lod_error, b.mesh.positions, all);
+    std::size_t nonzero = 0;
+    for (std::size_t v = 0; v < baked.lod_error.size(); ++v) nonzero += baked.lod_error[v] > 0 && kept_all[v];
+    std::size_t positive = 0;
+    for (float e : baked.lod_error) positive += e > 0;
+    EXPECT_EQ(nonzero, positive);
+    rtm::Selection none = all;
+    none.pixel_error = 1e30f;
+    EXPECT_EQ(rtm::kept_count(baked, rtm::kept_for_view(baked, baked.lod_error, b.mesh.positions, none)),
+              b.order.kept);
+  }
+}
+
+}  // namespace
