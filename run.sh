@@ -120,7 +120,12 @@ demo() {
   for level in 0.05 0.2 0.5 1; do
     "$bin/rtmesh" render out/spot.gltf -o "out/spot_lod_$level.png" --level "$level" --wireframe --force
   done
-  echo "== LOD strips (paper Figure 9): curvature keys and a region of interest at the head" >&2
+  echo "== LOD strips: the bake's greedy removal order (the default), then paper Figure 9's curvature keys" >&2
+  echo "   and a region of interest at the head; and the greedy vs meshopt_simplify at 10 % and 25 %" >&2
+  "$bin/lod_strip" samples/data/spot.obj --key greedy --levels 0.1,0.25,0.5,1 --size 300 --view 1,0.3,0.8 \
+    -o out/lod_greedy.png
+  "$bin/lod_strip" samples/data/spot.obj --fractions 0.1,0.25 --meshopt --size 300 --view -0.8,0.3,1 \
+    -o out/lod_vs_meshopt.png
   "$bin/lod_strip" samples/data/spot.obj --key curvature --levels 0.1,0.25,0.5,1 --size 300 --view 1,0.3,0.8 \
     -o out/lod_curvature.png
   "$bin/lod_strip" samples/data/spot.obj --key roi --roi 0,0.7,-0.45 --levels 0.1,0.25,0.5,1 --size 300 \
@@ -135,7 +140,7 @@ demo() {
   "$bin/morph_strip" out/blub_spot.glb --steps 8 --size 300 --view 1,0.3,0.8 --charts -o out/morph_charts.png
   echo "== contact sheet" >&2
   "$bin/morph_strip" --sheet out/contact_sheet.png out/morph_wire.png out/morph_charts.png \
-    out/lod_curvature.png out/lod_roi.png
+    out/lod_greedy.png out/lod_curvature.png out/lod_roi.png
   echo "demo outputs are in $(pwd)/out/:" >&2
   ls -1 out >&2
 }

@@ -1,11 +1,11 @@
-// walkthrough — a scene of baked assets (LOD from camera distance, morphing)
+// walkthrough — a scene of baked assets (screen-space LOD, morphing)
 // along a scripted camera path, rendered through engine::RtMeshInstance
 // exactly as the engine is meant to be used: every frame each object posts
 // its Selection (only when it changed), draw_instances() runs update() of each
 // instance at the frame boundary and draws the shown connectivity.
 //
 //   walkthrough [ASSET ...] [--scene SCENE.json] [--asset-dir DIR] [--headless | --window]
-//               [--frames N] [--size WxH] [-o OUT_DIR] [--no-png] [--lod-bias B] [--wireframe]
+//               [--frames N] [--size WxH] [-o OUT_DIR] [--no-png] [--pixel-error P] [--lod-bias B] [--wireframe]
 //               [--validation] [--json]
 //
 // Headless (no display, or --headless): N frames offscreen on lavapipe, a PNG
@@ -13,10 +13,21 @@
 // p95, rebuilds, frames from a selection change until it is shown).
 // With a display (engine::Window::available(), or --window): the user flies
 // the camera — W/A/S/D move, Q/E down/up, Shift faster, arrow keys or
-// left-drag turn — [ and ] change the LOD bias, , and . the morph t, Space
-// toggles the morph animation, Esc quits; the title shows the values.
+// left-drag turn — [ and ] change the pixel tolerance (and the LOD bias), ,
+// and . the morph t, Space toggles the morph animation, Esc quits; the title
+// shows the values.
 //
-// LOD from camera distance: an object's projected radius r (pixels, from its
+// Screen-space LOD (lod "screen", the default for assets that store removal
+// errors, i.e. any baked by this rtmesh): each object posts a Selection with
+// the eye, the pixel tolerance (--pixel-error, default 1), the field of view
+// and the image height; a vertex is kept while the geometric error at which
+// the bake removed it, projected at its distance, exceeds the tolerance
+// (rtm::kept_for_view). The errors are scaled with the object's placement.
+// A new selection is posted when the eye has moved by more than 2 % of its
+// distance to the object since the last one.
+//
+// LOD from camera distance (lod "distance", and the fallback for assets
+// without removal errors): an object's projected radius r (pixels, from its
 // bounding sphere, the camera's distance and field of view) against the
 // radius at which it is drawn at full detail (0.3 of the image height):
 // level = 2^bias * (r / r_full)^2 (the kept vertex fraction follows the
@@ -35,6 +46,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -81,7 +93,7 @@ struct ObjectSpec {
   glm::vec3 position{0.0f};
   float radius = 1.0f;   // world radius of the asset's bounding sphere
   float yaw_degrees = 0.0f;
-  std::string lod = "distance";  // distance | fixed
+  std::string lod = "screen";    // screen | distance | fixed
   float level = 1.0f;            // for lod = fixed
   std::string morph = "pingpong";  // pingpong | fixed (morph assets only)
   float t = 0.0f;                  // fixed t, or the phase offset of the ping-pong in [0, 1)
@@ -92,6 +104,7 @@ struct SceneSpec {
   std::vector<ObjectSpec> objects;
   std::vector<glm::vec3> eye, look;  // camera keyframes (Catmull-Rom); empty = generated
   float fov_degrees = 45.0f;
+  float pixel_error = 1.0f;  // screen-space tolerance, pixels
 };
 
 glm::vec3 vec3_of(const nlohmann::json& j, const std::string& where) {
@@ -146,8 +159,9 @@ SceneSpec load_scene(const fs::path& path, const fs::path& asset_dir) {
     spec.radius = number_of(o, "radius", 1.0f, where);
     if (!(spec.radius > 0)) fail(where + ".radius: must be > 0");
     spec.yaw_degrees = number_of(o, "yaw_degrees", 0.0f, where);
-    spec.lod = string_of(o, "lod", "distance", where);
-    if (spec.lod != "distance" && spec.lod != "fixed") fail(where + ".lod: must be \"distance\" or \"fixed\"");
+    spec.lod = string_of(o, "lod", "screen", where);
+    if (spec.lod != "screen" && spec.lod != "distance" && spec.lod != "fixed")
+      fail(where + ".lod: must be \"screen\", \"distance\" or \"fixed\"");
     spec.level = number_of(o, "level", 1.0f, where);
     if (!(spec.level >= 0 && spec.level <= 1)) fail(where + ".level: must be in [0, 1]");
     spec.morph = string_of(o, "morph", "pingpong", where);
@@ -164,6 +178,8 @@ SceneSpec load_scene(const fs::path& path, const fs::path& asset_dir) {
     if (!c.is_object()) fail(where + ": must be an object");
     s.fov_degrees = number_of(c, "fov_degrees", 45.0f, where);
     if (!(s.fov_degrees > 5 && s.fov_degrees < 170)) fail(where + ".fov_degrees: must be in (5, 170)");
+    s.pixel_error = number_of(c, "pixel_error", 1.0f, where);
+    if (!(s.pixel_error > 0 && s.pixel_error <= 1000)) fail(where + ".pixel_error: must be in (0, 1000]");
     if (c.contains("path")) {
       const auto& p = c["path"];
       if (!p.is_array() || p.size() < 2) fail(where + ".path: must be an array of at least 2 keyframes");
@@ -203,6 +219,9 @@ struct Object {
   glm::vec3 center{0.0f};
   float radius = 1.0f;
   Selection posted{};
+  bool screen = false;     // screen-space LOD (every primitive stores removal errors)
+  glm::vec3 posted_eye{0.0f};
+  bool eye_posted = false;
   float log_level = 0.0f;  // quantized log2 of the level (hysteresis state)
   bool level_init = false;
 };
@@ -238,6 +257,9 @@ AssetPrimitive placed(AssetPrimitive p, glm::dvec3 center, double scale, const O
     q.z = -sn * v.x + c * v.z + s.position.z;
   };
   for (Vec3& q : p.source.mesh.positions) xf(q);
+  // Removal errors are lengths: they scale with the object (the largest float stays "never removed").
+  for (float& e : p.baked.lod_error)
+    if (e < std::numeric_limits<float>::max()) e = float(double(e) * scale);
   if (p.morph) {
     auto m = std::make_shared<MorphMesh>(*p.morph);
     for (Vec3& q : m->position0) xf(q);
@@ -307,18 +329,21 @@ void parse_size(const std::string& s, uint32_t& w, uint32_t& h) {
 
 const char* kUsage =
     "usage: walkthrough [ASSET ...] [--scene SCENE.json] [--asset-dir DIR] [--headless | --window]\n"
-    "                   [--frames N] [--size WxH] [-o OUT_DIR] [--no-png] [--lod-bias B] [--wireframe]\n"
+    "                   [--frames N] [--size WxH] [-o OUT_DIR] [--no-png] [--pixel-error P] [--lod-bias B]\n"
+    "                   [--wireframe]\n"
     "                   [--validation] [--json]\n"
-    "A scene of baked assets (rtmesh bake / morph-bake) along a scripted camera path. LOD from camera\n"
-    "distance (projected size), morph assets ping-pong in t. Headless (no display or --headless): N\n"
-    "frames offscreen (lavapipe), PNGs in OUT_DIR, a timing summary. With a display: fly the camera\n"
-    "(WASD/QE, Shift, arrows or left-drag), [ ] LOD bias, , . morph t, Space animate, Esc quit.\n"
+    "A scene of baked assets (rtmesh bake / morph-bake) along a scripted camera path. Screen-space LOD\n"
+    "(a vertex stays while its removal error projects above the pixel tolerance), morph assets\n"
+    "ping-pong in t. Headless (no display or --headless): N frames offscreen (lavapipe), PNGs in\n"
+    "OUT_DIR, a timing summary. With a display: fly the camera (WASD/QE, Shift, arrows or left-drag),\n"
+    "[ ] tolerance / LOD bias, , . morph t, Space animate, Esc quit.\n"
     "  ASSET ...        assets placed in a row (radius 1, 3 apart); or --scene (see samples/walkthrough/scene.json)\n"
     "  --asset-dir DIR  folder the scene's relative asset paths are in (default: the scene's folder)\n"
     "  --frames N       headless frames (default 120); in a window: quit after N frames\n"
     "  --size WxH       image / initial window size (default 640x360)\n"
     "  -o OUT_DIR       PNG folder (default walkthrough_out)\n"
-    "  --lod-bias B     log2 bias on every distance level (default 0; +1 = twice the vertices)\n"
+    "  --pixel-error P  screen-space tolerance in pixels (default 1, or the scene's camera.pixel_error)\n"
+    "  --lod-bias B     log2 bias on every distance level (lod \"distance\" objects; +1 = twice the vertices)\n"
     "  --validation     VK_LAYER_KHRONOS_validation; any message fails the run\n"
     "  --json           print the summary as one JSON object\n";
 
@@ -332,6 +357,7 @@ int run(int argc, char** argv) {
   bool frames_given = false;
   uint32_t width = 640, height = 360;
   float lod_bias = 0.0f;
+  std::optional<float> pixel_error;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -362,6 +388,9 @@ int run(int argc, char** argv) {
     else if (a == "--lod-bias") {
       lod_bias = float(number(next()));
       if (std::abs(lod_bias) > 8) fail("--lod-bias must be in [-8, 8]");
+    } else if (a == "--pixel-error") {
+      pixel_error = float(number(next()));
+      if (!(*pixel_error > 0 && *pixel_error <= 1000)) fail("--pixel-error must be in (0, 1000]");
     } else if (a == "--wireframe") wireframe = true;
     else if (a == "--validation") validation = true;
     else if (a == "--json") json = true;
@@ -386,6 +415,8 @@ int run(int argc, char** argv) {
       scene.objects.push_back(s);
     }
   }
+
+  if (pixel_error) scene.pixel_error = *pixel_error;
 
   // ---- mode
   bool windowed = false;
@@ -473,6 +504,11 @@ int run(int argc, char** argv) {
         o.center = s.position;
         o.radius = s.radius;
         for (const AssetPrimitive& p : a.primitives) o.morph = o.morph || static_cast<bool>(p.morph);
+        o.screen = s.lod == "screen" && !o.morph;
+        for (const AssetPrimitive& p : a.primitives) o.screen = o.screen && !p.baked.lod_error.empty();
+        if (s.lod == "screen" && !o.morph && !o.screen)
+          std::fprintf(stderr, "walkthrough: note: %s stores no removal errors (baked by an older rtmesh): LOD from "
+                       "camera distance\n", o.name.c_str());
         objects.push_back(std::move(o));
         Object& obj = objects.back();
         // Frame 0's selection is the initial one: no rebuild needed before the first frame.
@@ -527,8 +563,23 @@ int run(int argc, char** argv) {
         for (std::size_t i = 0; i < objects.size(); ++i) {
           Object& o = objects[i];
           Selection s = o.posted;
-          if (o.morph) s.morph_t = user_t ? *user_t : scripted_t(o, script_f);
-          else if (o.spec.lod == "distance") s.level = distance_level(o, eye, fovy, image_h, bias);
+          if (o.morph) {
+            s.morph_t = user_t ? *user_t : scripted_t(o, script_f);
+          } else if (o.screen) {
+            // A new eye only when it moved by more than 2 % of its distance to the object.
+            const float d = std::max(glm::length(eye - o.center), 1e-6f);
+            if (!o.eye_posted || glm::length(eye - o.posted_eye) > 0.02f * d || s.pixel_error != scene.pixel_error ||
+                s.viewport_height != float(image_h)) {
+              s.eye = {eye.x, eye.y, eye.z};
+              s.pixel_error = scene.pixel_error;
+              s.fov_y = fovy;
+              s.viewport_height = float(image_h);
+              o.posted_eye = eye;
+              o.eye_posted = true;
+            }
+          } else if (o.spec.lod != "fixed") {
+            s.level = distance_level(o, eye, fovy, image_h, bias);
+          }
           if (s == o.posted) continue;
           o.posted = s;
           std::uint64_t id = 0;
@@ -609,8 +660,13 @@ int run(int argc, char** argv) {
           last = now;
           for (Key k : window.take_key_presses()) {
             if (k == Key::Escape) window.set_should_close(true);
-            else if (k == Key::LeftBracket) lod_bias = std::max(lod_bias - 0.5f, -8.0f);
-            else if (k == Key::RightBracket) lod_bias = std::min(lod_bias + 0.5f, 8.0f);
+            else if (k == Key::LeftBracket) {  // coarser
+              lod_bias = std::max(lod_bias - 0.5f, -8.0f);
+              scene.pixel_error = std::min(scene.pixel_error * 1.41421356f, 1000.0f);
+            } else if (k == Key::RightBracket) {  // finer
+              lod_bias = std::min(lod_bias + 0.5f, 8.0f);
+              scene.pixel_error = std::max(scene.pixel_error / 1.41421356f, 0.01f);
+            }
             else if (k == Key::Comma || k == Key::Period) {
               if (animate) {  // take over from the script at its current t
                 animate = false;
@@ -665,11 +721,12 @@ int run(int argc, char** argv) {
             last_title = now;
             std::ostringstream title;
             title.precision(3);
-            title << "walkthrough  LOD bias " << lod_bias << "  t ";
+            title << "walkthrough  " << scene.pixel_error << " px  LOD bias " << lod_bias << "  t ";
             if (animate) title << "animated";
             else title << user_t;
             for (const Object& o : objects)
-              title << "  " << o.name << (o.morph ? " t=" : " L=") << (o.morph ? o.posted.morph_t : o.posted.level);
+              if (o.screen) title << "  " << o.name << " " << o.prims[0]->shown().index_count / 3 << " tris";
+              else title << "  " << o.name << (o.morph ? " t=" : " L=") << (o.morph ? o.posted.morph_t : o.posted.level);
             title << "  " << (sum.frame_ms.empty() ? 0.0 : sum.frame_ms.back()) << " ms";
             window.set_title(title.str());
           }

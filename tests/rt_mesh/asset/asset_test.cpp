@@ -591,9 +591,10 @@ TEST(AssetErrors, BufferLimits) {
 
 /// Writes the square asset, lets `edit` change its rtmesh extras, reloads.
 rtm::Result<rtm::Asset> edited_square(const TempDir& dir, const std::string& name,
-                                      const std::function<void(json&, json&)>& edit) {
+                                      const std::function<void(json&, json&)>& edit,
+                                      const rtm::BakedMesh& baked = square_baked()) {
   const fs::path p = dir / name;
-  EXPECT_TRUE(rtm::write_asset(square_scene(), std::vector<rtm::BakedMesh>{square_baked()}, p).ok());
+  EXPECT_TRUE(rtm::write_asset(square_scene(), std::vector<rtm::BakedMesh>{baked}, p).ok());
   json j = json::parse(read_bytes(p));
   edit(j, j["meshes"][0]["primitives"][0]["extras"]["rtmesh"]);
   write_text(p, j.dump());
@@ -629,6 +630,12 @@ TEST(AssetErrors, ExtrasValues) {
   TempDir dir;
   // A NaN weight, a boundary index past its chart, a vertex id past the mesh:
   // edit the binary data of the .gltf's rtmesh buffer.
+  // The square with the greedy's keys and removal errors (one per vertex).
+  rtm::BakedMesh with_errors = square_baked();
+  const std::size_t nv = square_scene().primitives[0].mesh.positions.size();
+  with_errors.lod_greedy.assign(nv, 0.5f);
+  with_errors.lod_error.assign(nv, 0.25f);
+  with_errors.lod_error[0] = std::numeric_limits<float>::max();  // never removed
   auto edit_data = [&](const std::string& name, const char* key, std::size_t element, const void* value) {
     return edited_square(dir, name, [&](json& j, json& r) {
       const json& acc = j["accessors"][r[key].get<int>()];
@@ -657,8 +664,18 @@ TEST(AssetErrors, ExtrasValues) {
       const std::size_t at = view.value("byteOffset", 0u) + acc.value("byteOffset", 0u) + 4 * element;
       std::memcpy(&bytes[at], value, 4);
       buf["uri"] = "data:application/octet-stream;base64," + base64(bytes);
-    });
+    }, with_errors);
   };
+  {  // round trip
+    auto a = edited_square(dir, "errors.gltf", [](json&, json&) {}, with_errors);
+    ASSERT_TRUE(a.ok()) << err(a);
+    EXPECT_EQ(a->primitives[0].baked.lod_error, with_errors.lod_error);
+    EXPECT_EQ(a->primitives[0].baked.lod_greedy, with_errors.lod_greedy);
+  }
+  const float minus = -1.0f, inf = std::numeric_limits<float>::infinity(), two = 2.0f;
+  expect_error(edit_data("eneg.gltf", "lod_error", 1, &minus), "eneg.gltf", "extras.rtmesh.lod_error: entry 1");
+  expect_error(edit_data("einf.gltf", "lod_error", 2, &inf), "einf.gltf", "element 2 is not finite");
+  expect_error(edit_data("gkey.gltf", "lod_greedy", 1, &two), "gkey.gltf", "lod_greedy: entry 1 = 2");
   const float nan = std::numeric_limits<float>::quiet_NaN();
   expect_error(edit_data("nan.gltf", "chart_weights", 2, &nan), "nan.gltf", "chart_weights");
   const std::uint32_t nine = 9;
