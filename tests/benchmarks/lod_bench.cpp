@@ -13,8 +13,9 @@
 // summary gives each key's worst ratio per fraction. Then Google-benchmark
 // timings of a level rebuild and of meshopt_simplify (--table-only skips them).
 //
-// usage: lod_bench [--table-only] [--repair] [--fractions 0.1,0.25,0.5] [MESH...]
+// usage: lod_bench [--table-only] [--repair] [--chart-faces F] [--cotan] [--fractions 0.1,0.25,0.5] [MESH...]
 //   --repair: bake with rtmesh bake --repair (non-manifold input, OBJ only)
+//   --chart-faces F, --cotan: bake options (rtmesh bake --chart-faces, --param cotan)
 //   MESH: a path, or a file name in the test data folder; default: the
 //   closed shared meshes (bunny, spot, blub_lowres, armadillo, skull_lowres,
 //   torusknot, hammer).
@@ -25,6 +26,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -54,6 +56,8 @@ struct Prepared {
 };
 
 bool g_repair = false;
+std::uint32_t g_chart_faces = 0;  // 0: the bake's default
+bool g_cotan = false;
 
 Prepared prepare(const std::string& arg) {
   Prepared p;
@@ -69,6 +73,8 @@ Prepared prepare(const std::string& arg) {
   const auto t0 = std::chrono::steady_clock::now();
   rtm::PrimitiveBakeOptions options;
   options.repair = g_repair;
+  if (g_chart_faces) options.bake.charts.target_faces = g_chart_faces;
+  if (g_cotan) options.bake.parameterization = rtm::EdgeWeighting::cotan_clamped;
   rtm::PrimitiveBakeReport report;
   auto b = rtm::bake_primitive(prim, options, &report);
   p.greedy_seconds = report.lod_greedy_seconds;
@@ -194,6 +200,8 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--table-only") == 0) table_only = true;
     else if (std::strcmp(argv[i], "--repair") == 0) g_repair = true;
+    else if (std::strcmp(argv[i], "--cotan") == 0) g_cotan = true;
+    else if (std::strcmp(argv[i], "--chart-faces") == 0 && i + 1 < argc) g_chart_faces = std::uint32_t(std::atoi(argv[++i]));
     else if (std::strcmp(argv[i], "--fractions") == 0 && i + 1 < argc) fractions = parse_list(argv[++i]);
     else if (std::strncmp(argv[i], "--benchmark", 11) == 0) args.push_back(argv[i]);
     else meshes.push_back(argv[i]);

@@ -365,6 +365,11 @@ def derive(asset, out):
         struct.pack_into("<f", b, off + 4 * 3, 7.5)
     emit("baked_lod_key_range.glb", *variant(lod_range))
 
+    def lod_error_negative(d, b, r):
+        off, _, n = acc_bytes(r["lod_error"])
+        struct.pack_into("<f", b, off + 4 * 5, -0.5)
+    emit("baked_lod_error_negative.glb", *variant(lod_error_negative))
+
     def not_disk(d, b, r):
         # One face inside chart 0 (no vertex on its boundary) moves to chart 1:
         # chart 0 becomes an annulus (Euler characteristic 0).
