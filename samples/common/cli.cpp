@@ -30,6 +30,15 @@ Args& Args::flag(const std::string& name, const std::string& help) {
   return *this;
 }
 
+namespace {
+
+/// "-x", "--name", "--name=v": an option; "-0.5", "-.5", "-": values.
+bool is_option(const std::string& a) {
+  return a.size() > 1 && a[0] == '-' && !std::isdigit(static_cast<unsigned char>(a[1])) && a[1] != '.';
+}
+
+}  // namespace
+
 bool Args::parse(const std::vector<std::string>& argv) {
   std::size_t next_positional = 0;
   for (std::size_t i = 0; i < argv.size(); ++i) {
@@ -38,7 +47,7 @@ bool Args::parse(const std::vector<std::string>& argv) {
       std::cout << help();
       return false;
     }
-    if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))) {
+    if (is_option(a)) {
       std::string name = a, inline_value;
       bool has_inline = false;
       if (auto eq = a.find('='); eq != std::string::npos) {
@@ -64,9 +73,7 @@ bool Args::parse(const std::vector<std::string>& argv) {
       values_[name].push_back(value);
       // Repeatable options take following bare values too (--roi a b c).
       if (opt->repeatable)
-        while (i + 1 < argv.size() && !(argv[i + 1].size() > 1 && argv[i + 1][0] == '-' &&
-                                        std::isalpha(static_cast<unsigned char>(argv[i + 1][1]))))
-          values_[name].push_back(argv[++i]);
+        while (i + 1 < argv.size() && !is_option(argv[i + 1])) values_[name].push_back(argv[++i]);
       continue;
     }
     if (next_positional >= positionals_.size())
