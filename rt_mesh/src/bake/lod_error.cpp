@@ -238,8 +238,10 @@ bool Greedy::plan(std::uint32_t c, std::uint32_t l, Plan& out, std::vector<std::
   std::uint32_t start = link[0].first;
   if (out.boundary) {  // the chain starts at the x that is no triangle's y
     start = kNone;
-    for (const auto& [x, y] : link)
-      if (std::none_of(link.begin(), link.end(), [&](const auto& e) { return e.second == x; })) start = x;
+    for (const auto& xy : link) {
+      const std::uint32_t x = xy.first;
+      if (std::none_of(link.begin(), link.end(), [x](const auto& e) { return e.second == x; })) start = x;
+    }
     if (start == kNone) return false;
   }
   out.polygon.push_back(start);
