@@ -11,6 +11,7 @@
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/asset/obj.h"
 #include "rt_mesh/bake/lod_keys.h"
+#include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/kept.h"
 #include "rt_mesh/runtime/keys.h"
 #include "rt_mesh/runtime/rebuilder.h"
@@ -104,7 +105,8 @@ exceeds P pixels.)");
 
   rtm::Mesh all;
   std::size_t kept_total = 0, rebuilt = 0, charts = 0;
-  double select_s = 0, rebuild_s = 0;
+  double select_s = 0, setup_s = 0, rebuild_s = 0;
+  rtm::ThreadPool pool;  // charts rebuild in parallel
   float level_used = float(level_arg);
   for (const rtm::AssetPrimitive& p : asset->primitives) {
     const rtm::BakedMesh& b = p.baked;
@@ -154,11 +156,14 @@ exceeds P pixels.)");
     level_used = level;
     const auto kept = view ? rtm::kept_for_view(b, b.lod_error, p.source.mesh.positions, view_sel)
                            : rtm::kept_vertices(b, keys, level);
+    const auto tk = std::chrono::steady_clock::now();
+    const std::vector<rtm::Tri> welded = rtm::welded_mesh(p.source).triangles;
+    rtm::ChartRebuilder rebuilder(b, welded);
     const auto tr = std::chrono::steady_clock::now();
-    rtm::ChartRebuilder rebuilder(b);
-    const std::vector<rtm::Tri>& tris = rebuilder.rebuild(kept);
+    const std::vector<rtm::Tri>& tris = rebuilder.rebuild(kept, &pool);
     const auto te = std::chrono::steady_clock::now();
-    select_s += std::chrono::duration<double>(tr - ts).count();
+    select_s += std::chrono::duration<double>(tk - ts).count();
+    setup_s += std::chrono::duration<double>(tr - tk).count();
     rebuild_s += std::chrono::duration<double>(te - tr).count();
     kept_total += rtm::kept_count(b, kept);
     rebuilt += rebuilder.last_rebuilt_charts();
@@ -176,7 +181,7 @@ exceeds P pixels.)");
     cli::print_json({{"vertices", kept_total}, {"triangles", all.triangles.size()}, {"charts", charts},
                      {"charts_rebuilt", rebuilt}, {"level", view ? -1.0f : level_used},
                      {"key", view ? std::string("view") : key}, {"seconds", seconds},
-                     {"stages", {{"load", load_s}, {"select", select_s}, {"rebuild", rebuild_s}}},
+                     {"stages", {{"load", load_s}, {"select", select_s}, {"setup", setup_s}, {"rebuild", rebuild_s}}},
                      {"output", out.string()}});
   } else if (view) {
     std::printf("%s: view-dependent (%.3g px at eye %g,%g,%g): %zu vertices kept, %zu triangles, %zu charts rebuilt "

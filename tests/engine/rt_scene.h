@@ -27,6 +27,7 @@
 #include "rt_mesh/bake/morph_bake.h"
 #include "rt_mesh/bake/primitive.h"
 #include "rt_mesh/core/mesh.h"
+#include "rt_mesh/core/triangulation.h"
 #include "test_scene.h"
 
 namespace rtm::engine::test {
@@ -200,13 +201,19 @@ inline Mask operator&(const Mask& a, const Mask& b) {
 }
 
 /// FNV-1a over 32-bit words.
+/// A hash of the triangle set an index list holds (each triangle rotated to
+/// its smallest id, winding kept, then sorted): the incremental rebuild keeps
+/// each chart's triangulation alive, so its triangle order is its own.
 inline uint64_t hash_indices(std::span<const uint32_t> v) {
+  std::vector<Tri> tris;
+  for (std::size_t i = 0; i + 2 < v.size(); i += 3) tris.push_back({v[i], v[i + 1], v[i + 2]});
   uint64_t h = 1469598103934665603ull;
-  for (uint32_t x : v)
-    for (int b = 0; b < 4; ++b) {
-      h ^= (x >> (8 * b)) & 0xffu;
-      h *= 1099511628211ull;
-    }
+  for (const Tri& t : canonical_triangles(tris))
+    for (uint32_t x : t)
+      for (int b = 0; b < 4; ++b) {
+        h ^= (x >> (8 * b)) & 0xffu;
+        h *= 1099511628211ull;
+      }
   return h ^ v.size();
 }
 

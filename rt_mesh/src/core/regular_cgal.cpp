@@ -6,6 +6,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Regular_triangulation_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <CGAL/spatial_sort.h>
 
 #include <algorithm>
 #include <cassert>
@@ -85,6 +86,140 @@ RegularTriangulation regular_triangulation(std::span<const float> uv_xy, std::sp
                        ids.empty() ? static_cast<std::uint32_t>(i) : ids[i]);
   }
   return build(input);
+}
+
+// ---------------------------------------------------------------- DynamicRegular
+
+struct DynamicRegular::Impl {
+  std::vector<WP> points;
+  std::vector<RT::Vertex_handle> handle;  // per point; null when not inserted
+  std::vector<std::uint8_t> in;           // per point: asked for (inserted, maybe hidden)
+  std::size_t count = 0;
+  RT rt;
+  std::vector<std::uint32_t> batch;  // scratch
+
+  void clear() {
+    rt.clear();
+    std::fill(handle.begin(), handle.end(), RT::Vertex_handle());
+    std::fill(in.begin(), in.end(), 0);
+    count = 0;
+  }
+  /// Fresh range insertion of `keep`.
+  void build(std::span<const std::uint8_t> keep) {
+    clear();
+    std::vector<std::pair<WP, std::uint32_t>> input;
+    for (std::uint32_t i = 0; i < points.size(); ++i)
+      if (keep[i]) input.emplace_back(points[i], i), in[i] = 1, ++count;
+    rt.insert(input.begin(), input.end());
+    for (auto v : rt.finite_vertex_handles()) handle[v->info()] = v;
+  }
+  void add(std::uint32_t i, RT::Face_handle hint) {
+    in[i] = 1, ++count;
+    const RT::Vertex_handle v = rt.insert(points[i], hint);
+    if (v != RT::Vertex_handle() && !v->is_hidden()) {
+      v->info() = i;
+      handle[i] = v;
+    }
+  }
+  void drop(std::uint32_t i) {
+    in[i] = 0, --count;
+    if (handle[i] != RT::Vertex_handle()) rt.remove(handle[i]);
+    handle[i] = RT::Vertex_handle();
+  }
+};
+
+DynamicRegular::DynamicRegular(std::span<const float> uv_xy, std::span<const float> weights)
+    : impl_(std::make_unique<Impl>()) {
+  assert(uv_xy.size() == 2 * weights.size());
+  impl_->points.reserve(weights.size());
+  for (std::size_t i = 0; i < weights.size(); ++i)
+    impl_->points.emplace_back(K::Point_2(double(uv_xy[2 * i]), double(uv_xy[2 * i + 1])), double(weights[i]));
+  impl_->handle.assign(weights.size(), RT::Vertex_handle());
+  impl_->in.assign(weights.size(), 0);
+}
+DynamicRegular::~DynamicRegular() = default;
+DynamicRegular::DynamicRegular(DynamicRegular&&) noexcept = default;
+DynamicRegular& DynamicRegular::operator=(DynamicRegular&&) noexcept = default;
+
+std::size_t DynamicRegular::assign(std::span<const std::uint8_t> keep) {
+  Impl& d = *impl_;
+  assert(keep.size() == d.points.size());
+  std::size_t changes = 0, target = 0;
+  for (std::size_t i = 0; i < keep.size(); ++i) changes += (keep[i] != 0) != (d.in[i] != 0), target += keep[i] != 0;
+  if (changes == 0) return 0;
+  // Most of it changes: a fresh spatially sorted insertion is faster. Also
+  // while points are hidden (their handles are not tracked; never the case
+  // for a baked chart's subsets).
+  if (4 * changes > std::max(target, d.count) || d.rt.dimension() < 2 || d.rt.number_of_hidden_vertices() > 0) {
+    d.build(keep);
+    return changes;
+  }
+  // Removals first (the triangulation only shrinks), then insertions in
+  // spatial order, each located from the previous one.
+  for (std::uint32_t i = 0; i < keep.size(); ++i)
+    if (!keep[i] && d.in[i]) d.drop(i);
+  d.batch.clear();
+  for (std::uint32_t i = 0; i < keep.size(); ++i)
+    if (keep[i] && !d.in[i]) d.batch.push_back(i);
+  if (!d.batch.empty()) {
+    struct Traits {
+      const std::vector<WP>* p;
+      struct Less_x_2 {
+        const std::vector<WP>* p;
+        bool operator()(std::uint32_t a, std::uint32_t b) const { return (*p)[a].x() < (*p)[b].x(); }
+      };
+      struct Less_y_2 {
+        const std::vector<WP>* p;
+        bool operator()(std::uint32_t a, std::uint32_t b) const { return (*p)[a].y() < (*p)[b].y(); }
+      };
+      using Point_2 = std::uint32_t;
+      Less_x_2 less_x_2_object() const { return {p}; }
+      Less_y_2 less_y_2_object() const { return {p}; }
+    };
+    CGAL::spatial_sort(d.batch.begin(), d.batch.end(), Traits{&d.points});
+    RT::Face_handle hint;
+    for (std::uint32_t i : d.batch) {
+      d.add(i, hint);
+      if (d.handle[i] != RT::Vertex_handle()) hint = d.handle[i]->face();
+    }
+  }
+  if (d.rt.number_of_hidden_vertices() > 0) d.build(keep);  // hidden handles: start over
+  return changes;
+}
+
+void DynamicRegular::insert(std::uint32_t point) {
+  Impl& d = *impl_;
+  if (d.in[point]) return;
+  d.add(point, RT::Face_handle());
+  if (d.rt.dimension() < 2 || d.rt.number_of_hidden_vertices() > 0) {
+    const std::vector<std::uint8_t> keep(d.in.begin(), d.in.end());
+    d.build(keep);
+  }
+}
+
+bool DynamicRegular::has_vertex(std::uint32_t point) const { return impl_->handle[point] != RT::Vertex_handle(); }
+std::size_t DynamicRegular::size() const { return impl_->count; }
+std::size_t DynamicRegular::hidden() const { return impl_->rt.number_of_hidden_vertices(); }
+
+void DynamicRegular::triangles(std::span<const std::uint32_t> ids, std::vector<Tri>& out) const {
+  out.clear();
+  const RT& rt = impl_->rt;
+  if (rt.dimension() < 2) return;
+  out.reserve(rt.number_of_faces());
+  for (auto f : rt.finite_face_handles())
+    out.push_back({ids[f->vertex(0)->info()], ids[f->vertex(1)->info()], ids[f->vertex(2)->info()]});
+}
+
+void DynamicRegular::neighbours(std::uint32_t point, std::vector<std::uint32_t>& out) const {
+  out.clear();
+  const RT& rt = impl_->rt;
+  const RT::Vertex_handle v = impl_->handle[point];
+  if (v == RT::Vertex_handle() || rt.dimension() < 1) return;
+  auto c = rt.incident_vertices(v), done = c;
+  if (c == nullptr) return;
+  do {
+    if (!rt.is_infinite(c)) out.push_back(c->info());
+  } while (++c != done);
 }
 
 namespace {

@@ -5,11 +5,12 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <unordered_map>
+#include <span>
 #include <vector>
 
 #include "rt_mesh/asset/baked.h"
 #include "rt_mesh/core/math.h"
+#include "rt_mesh/core/regular.h"
 
 namespace rtm {
 
@@ -17,23 +18,39 @@ namespace rtm {
 /// between two of its boundary vertices that also share another chart, and
 /// that chart may build the same edge: an edge in four faces. repair() adds
 /// interior vertices (strictly inside the kept boundary polygon, nearest to
-/// the diagonal's midpoint) to `keep` (chart-local flags) until the chart's
-/// regular triangulation has no such diagonal that is not an edge of the
-/// chart's full triangulation. Returns the added chart-local vertices;
-/// `unresolved` counts diagonals no vertex removed; `triangles` receives the
-/// final triangulation. One per thread (it caches per-chart data); the
-/// BakedMesh must outlive it.
+/// the diagonal's midpoint) to the chart's triangulation until it has no
+/// such diagonal that is not an edge of the chart's full triangulation.
+///
+/// Immutable after construction: repair() is const and may run for
+/// different charts on different threads at once.
 class DiagonalGuard {
  public:
-  explicit DiagonalGuard(const BakedMesh& baked);
-  std::vector<std::uint32_t> repair(std::uint32_t chart, std::vector<std::uint8_t>& keep,
-                                    std::size_t* unresolved = nullptr, std::vector<Tri>* triangles = nullptr);
+  /// `mesh_triangles`: the mesh's faces in the ids of `baked`, in the order
+  /// of baked.face_chart (what bake_mesh() was given); the charts' full edges
+  /// come from them in O(F). Empty: from each chart's full regular
+  /// triangulation (one full rebuild at construction).
+  explicit DiagonalGuard(const BakedMesh& baked, std::span<const Tri> mesh_triangles = {});
+
+  /// Chart c's triangulation `rt` holds the kept set `keep` (chart-local
+  /// flags); inserts guard vertices into both until no bad diagonal is left
+  /// (at most 64 rounds). Returns the added chart-local vertices;
+  /// `unresolved` counts diagonals no vertex removed. Cost: the kept
+  /// boundary vertices' neighbourhoods, plus a scan of the chart per bad
+  /// diagonal (rare).
+  std::vector<std::uint32_t> repair(std::uint32_t c, DynamicRegular& rt, std::vector<std::uint8_t>& keep,
+                                    std::size_t* unresolved = nullptr) const;
 
  private:
+  struct Chart {
+    std::vector<std::uint8_t> on_boundary;                 // per chart vertex
+    std::vector<std::uint32_t> boundary;                   // loop order, chart-local
+    std::vector<std::vector<std::uint32_t>> other_charts;  // per boundary position: the other charts holding it
+    std::vector<std::uint32_t> position;                   // chart-local -> boundary position (or UINT32_MAX)
+    std::vector<EdgeKey> full_edges;                       // sorted, chart-local, both ends on the boundary
+  };
+  bool linked(const Chart& ch, std::uint32_t a, std::uint32_t b) const;
   const BakedMesh& baked_;
-  std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> charts_of_;  // boundary vertex -> charts
-  std::vector<std::vector<std::uint64_t>> full_edges_;
-  std::vector<std::uint8_t> full_done_;
+  std::vector<Chart> charts_;
 };
 
 }  // namespace rtm

@@ -1,6 +1,8 @@
 // Index buffer bounds and assembly (runtime/indices.h).
 #include "rt_mesh/runtime/indices.h"
 
+#include "rt_mesh/runtime/executor.h"
+
 #include <algorithm>
 
 namespace rtm {
@@ -42,9 +44,11 @@ std::vector<std::uint32_t> vertex_charts(const AssetPrimitive& primitive) {
 }
 
 std::size_t assemble_indices(std::span<const std::vector<Tri>> per_chart, std::span<const std::uint32_t> vertex_chart,
-                             std::span<std::uint32_t> out) {
-  std::size_t k = 0;
-  for (std::size_t c = 0; c < per_chart.size(); ++c)
+                             std::span<std::uint32_t> out, Executor* executor) {
+  std::vector<std::size_t> offset(per_chart.size() + 1, 0);
+  for (std::size_t c = 0; c < per_chart.size(); ++c) offset[c + 1] = offset[c] + 3 * per_chart[c].size();
+  parallel_for(executor, per_chart.size(), [&](std::size_t c) {
+    std::size_t k = offset[c];
     for (const Tri& t : per_chart[c]) {
       int first = 0;
       for (int i = 0; i < 3; ++i)
@@ -56,7 +60,8 @@ std::size_t assemble_indices(std::span<const std::vector<Tri>> per_chart, std::s
       out[k++] = t[std::size_t((first + 1) % 3)];
       out[k++] = t[std::size_t((first + 2) % 3)];
     }
-  return k;
+  });
+  return offset.back();
 }
 
 }  // namespace rtm

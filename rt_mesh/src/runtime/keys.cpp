@@ -2,6 +2,8 @@
 // curvature (paper §V.B, second variant), the view key, and key protection.
 #include "rt_mesh/runtime/keys.h"
 
+#include "rt_mesh/runtime/executor.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -135,7 +137,8 @@ std::vector<std::uint8_t> always_kept(const BakedMesh& baked, std::size_t vertex
   return always;
 }
 
-ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<const float> levels) {
+ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<const float> levels,
+                           std::span<const Tri> mesh_triangles, Executor* executor) {
   ProtectReport rep;
   // 1. What every level keeps beyond the corners.
   const std::vector<std::uint8_t> always = always_kept(baked, keys.size());
@@ -147,22 +150,33 @@ ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<cons
 
   // 2. Diagonals between linked boundary vertices, level by level.
   const std::vector<float> grid = levels.empty() ? default_grid() : std::vector<float>(levels.begin(), levels.end());
-  DiagonalGuard guard(baked);
-  std::vector<std::uint8_t> keep;
+  // Each chart's triangulation stays alive from level to level (the kept
+  // sets shrink: a few removals each), and charts run in parallel: the
+  // vertices the guard adds are interior, so each belongs to one chart.
+  const DiagonalGuard guard(baked, mesh_triangles);
+  const std::size_t K = baked.charts.size();
+  std::vector<DynamicRegular> rt;
+  rt.reserve(K);
+  for (const BakedChart& ch : baked.charts) rt.emplace_back(ch.uv, ch.weights);
+  std::vector<std::size_t> raised(K, 0), unresolved(K, 0);
   for (float level : grid) {
     std::vector<std::uint8_t> kept = kept_vertices(baked, keys, level);
     const float raised_key = std::clamp(1.0f - std::clamp(level, 0.0f, 1.0f), 0.0f, 1.0f);
-    for (std::uint32_t c = 0; c < baked.charts.size(); ++c) {
+    parallel_for(executor, K, [&](std::size_t c) {
       const BakedChart& ch = baked.charts[c];
-      keep.assign(ch.vertices.size(), 0);
+      std::vector<std::uint8_t> keep(ch.vertices.size(), 0);
       for (std::size_t i = 0; i < ch.vertices.size(); ++i) keep[i] = ch.vertices[i] < kept.size() && kept[ch.vertices[i]];
-      for (std::uint32_t i : guard.repair(c, keep, &rep.unresolved)) {
+      std::size_t count = 0;
+      for (auto k : keep) count += k;
+      if (count < 3) return;
+      rt[c].assign(keep);
+      for (std::uint32_t i : guard.repair(std::uint32_t(c), rt[c], keep, &unresolved[c])) {
         const std::uint32_t v = ch.vertices[i];
-        if (keys[v] < raised_key) keys[v] = raised_key, ++rep.raised;
-        kept[v] = 1;
+        if (keys[v] < raised_key) keys[v] = raised_key, ++raised[c];
       }
-    }
+    });
   }
+  for (std::size_t c = 0; c < K; ++c) rep.raised += raised[c], rep.unresolved += unresolved[c];
   return rep;
 }
 

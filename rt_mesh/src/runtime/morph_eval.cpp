@@ -4,6 +4,8 @@
 // every t a closed manifold.
 #include "rt_mesh/runtime/morph_eval.h"
 
+#include "rt_mesh/runtime/executor.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -97,16 +99,18 @@ void morph_chart_points(const MorphMesh& m, std::size_t chart, double t, std::ve
   chart_points(m, chart, t, {}, uv, weights, ids, stats);
 }
 
-std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t, MorphFrameStats* stats) {
+std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t, MorphFrameStats* stats,
+                                                    Executor* executor) {
   const std::size_t K = m.charts.size();
   std::vector<std::vector<Tri>> per(K);
   std::vector<std::vector<std::uint32_t>> rim_ids(K), rim_order(K);  // sorted / counter-clockwise
-  std::vector<Vec2> uv;
-  std::vector<double> w;
-  std::vector<std::uint32_t> ids;
-  std::vector<std::uint8_t> excluded;
   std::vector<MorphFrameStats> chart_stats(K);
+  std::vector<std::uint8_t> excluded;
+  // One chart from its excluded flags; scratch per call, so charts may run on several threads.
   auto build = [&](std::size_t c) {
+    std::vector<Vec2> uv;
+    std::vector<double> w;
+    std::vector<std::uint32_t> ids;
     chart_stats[c] = {};
     const std::size_t nrim = chart_points(m, c, t, excluded, uv, w, ids, &chart_stats[c]);
     rim_order[c].assign(ids.begin(), ids.begin() + std::ptrdiff_t(nrim));
@@ -118,7 +122,7 @@ std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t
     chart_stats[c].hidden = rt.hidden;
     per[c] = rt.triangles;
   };
-  for (std::size_t c = 0; c < K; ++c) build(c);
+  parallel_for(executor, K, build);
   // Two charts sharing a curve can both close a stretch of it with
   // triangles made of curve vertices only (no interior vertex of either
   // chart near it): both then have the chord between the stretch's ends, so
@@ -129,11 +133,28 @@ std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t
   auto on_rim = [&](std::size_t c, std::uint32_t v) {
     return std::binary_search(rim_ids[c].begin(), rim_ids[c].end(), v);
   };
+  std::vector<std::vector<EdgeKey>> rim_edges(K);
+  std::vector<std::pair<EdgeKey, int>> count;
   for (int round = 0; round < 64; ++round) {
-    std::unordered_map<std::uint64_t, int> count;
-    for (std::size_t c = 0; c < K; ++c)
+    // Only an edge between two rim vertices of its chart can be in more
+    // than two faces (a chord of two charts): count those, per chart in
+    // parallel, then merged in key order.
+    parallel_for(executor, K, [&](std::size_t c) {
+      rim_edges[c].clear();
       for (const Tri& f : per[c])
-        for (int k = 0; k < 3; ++k) ++count[edge_key(f[k], f[(k + 1) % 3])];
+        for (int k = 0; k < 3; ++k)
+          if (on_rim(c, f[k]) && on_rim(c, f[(k + 1) % 3])) rim_edges[c].push_back(edge_key(f[k], f[(k + 1) % 3]));
+    });
+    std::vector<EdgeKey> all;
+    for (const auto& e : rim_edges) all.insert(all.end(), e.begin(), e.end());
+    std::sort(all.begin(), all.end());
+    count.clear();
+    for (std::size_t i = 0; i < all.size();) {
+      std::size_t j = i;
+      while (j < all.size() && all[j] == all[i]) ++j;
+      count.emplace_back(all[i], int(j - i));
+      i = j;
+    }
     std::vector<std::uint32_t> drop;
     for (const auto& [key, n] : count) {
       if (n <= 2) continue;
@@ -169,8 +190,10 @@ std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t
       if (stats) ++stats->dropped;
       for (std::size_t c = 0; c < K; ++c) dirty[c] |= on_rim(c, v);
     }
+    std::vector<std::size_t> redo;
     for (std::size_t c = 0; c < K; ++c)
-      if (dirty[c]) build(c);
+      if (dirty[c]) redo.push_back(c);
+    parallel_for(executor, redo.size(), [&](std::size_t k) { build(redo[k]); });
   }
   for (std::size_t c = 0; c < K && stats; ++c) {
     stats->inserted += chart_stats[c].inserted;

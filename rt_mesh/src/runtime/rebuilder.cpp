@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "diagonal_guard.h"
+#include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/indices.h"
 #include "rt_mesh/runtime/kept.h"
 #include "rt_mesh/runtime/morph_eval.h"
@@ -23,42 +24,74 @@ RegularTriangulation rebuild_chart(const BakedChart& chart, std::span<const std:
   return regular_triangulation(uv, w, ids);
 }
 
-ChartRebuilder::ChartRebuilder(const BakedMesh& baked)
-    : baked_(baked), guard_(std::make_unique<DiagonalGuard>(baked)), last_keep_(baked.charts.size()), per_chart_(baked.charts.size()) {}
+ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh_triangles)
+    : baked_(baked),
+      guard_(std::make_unique<DiagonalGuard>(baked, mesh_triangles)),
+      target_(baked.charts.size()),
+      next_(baked.charts.size()),
+      changed_(baked.charts.size(), 0),
+      changes_(baked.charts.size(), 0),
+      per_chart_(baked.charts.size()) {
+  rt_.reserve(baked.charts.size());
+  for (const BakedChart& c : baked.charts) rt_.emplace_back(c.uv, c.weights);
+}
 
-const std::vector<Tri>& ChartRebuilder::rebuild(std::span<const std::uint8_t> kept) {
-  last_rebuilt_ = 0;
-  std::vector<std::uint8_t> keep;
-  for (std::size_t c = 0; c < baked_.charts.size(); ++c) {
+ChartRebuilder::~ChartRebuilder() = default;
+
+void ChartRebuilder::update_chart(std::size_t c) {
+  const BakedChart& chart = baked_.charts[c];
+  std::vector<std::uint8_t>& keep = next_[c];
+  std::size_t count = 0;
+  for (auto k : keep) count += k;
+  if (count < 3) {
+    std::vector<std::uint8_t> none(keep.size(), 0);
+    changes_[c] = rt_[c].assign(none);
+    per_chart_[c].clear();
+  } else {
+    // The kept set as asked, plus the interior vertices the guard adds so no
+    // diagonal between linked boundary vertices can double an edge.
+    std::vector<std::uint8_t> guarded = keep;
+    changes_[c] = rt_[c].assign(guarded);
+    changes_[c] += guard_->repair(static_cast<std::uint32_t>(c), rt_[c], guarded).size();
+    rt_[c].triangles(chart.vertices, per_chart_[c]);
+  }
+  target_[c].swap(keep);
+}
+
+void ChartRebuilder::update(std::span<const std::uint8_t> kept, Executor* executor) {
+  const std::size_t K = baked_.charts.size();
+  // Which charts' kept sets changed (a chart's vertices are one contiguous list: cheap to compare).
+  parallel_for(executor, K, [&](std::size_t c) {
     const BakedChart& chart = baked_.charts[c];
+    std::vector<std::uint8_t>& keep = next_[c];
     keep.resize(chart.vertices.size());
     for (std::size_t i = 0; i < chart.vertices.size(); ++i) {
       const std::uint32_t v = chart.vertices[i];
       keep[i] = v < kept.size() && kept[v];
     }
-    // Boundary vertices that are corners are kept regardless (kept_vertices
-    // already does it; a caller-made kept set may not).
-    if (!first_ && keep == last_keep_[c]) continue;
-    std::size_t count = 0;
-    for (auto k : keep) count += k;
-    if (count < 3) {
-      per_chart_[c].clear();
-    } else {
-      // The kept set as asked, plus the interior vertices DiagonalGuard adds
-      // so no diagonal between linked boundary vertices can double an edge.
-      std::vector<std::uint8_t> guarded = keep;
-      guard_->repair(static_cast<std::uint32_t>(c), guarded, nullptr, &per_chart_[c]);
-    }
-    last_keep_[c] = keep;
-    ++last_rebuilt_;
-  }
+    changed_[c] = first_ || keep != target_[c];
+    changes_[c] = 0;
+  });
+  std::vector<std::size_t> todo;
+  for (std::size_t c = 0; c < K; ++c)
+    if (changed_[c]) todo.push_back(c);
+  // Largest first: a big chart started last would finish last.
+  std::sort(todo.begin(), todo.end(), [&](std::size_t a, std::size_t b) {
+    return baked_.charts[a].vertices.size() > baked_.charts[b].vertices.size();
+  });
+  parallel_for(executor, todo.size(), [&](std::size_t k) { update_chart(todo[k]); });
+  last_rebuilt_ = todo.size();
+  last_changes_ = 0;
+  for (std::size_t c : todo) last_changes_ += changes_[c];
   first_ = false;
+}
+
+const std::vector<Tri>& ChartRebuilder::rebuild(std::span<const std::uint8_t> kept, Executor* executor) {
+  update(kept, executor);
   all_.clear();
   for (const auto& tris : per_chart_) all_.insert(all_.end(), tris.begin(), tris.end());
   return all_;
 }
-
-ChartRebuilder::~ChartRebuilder() = default;
 
 std::vector<std::uint8_t> kept_for_selection(const AssetPrimitive& primitive, std::span<const float> keys,
                                              const Selection& selection) {
@@ -70,19 +103,23 @@ std::vector<std::uint8_t> kept_for_selection(const AssetPrimitive& primitive, st
 
 PrimitiveRebuilder::PrimitiveRebuilder(const AssetPrimitive& primitive, std::span<const float> keys)
     : primitive_(primitive), keys_(keys), vertex_chart_(vertex_charts(primitive)), capacity_(rtm::index_capacity(primitive)) {
-  if (!primitive.morph) lod_ = std::make_unique<ChartRebuilder>(primitive.baked);
+  if (!primitive.morph) {
+    welded_triangles_ = welded_mesh(primitive.source).triangles;
+    lod_ = std::make_unique<ChartRebuilder>(primitive.baked, welded_triangles_);
+  }
 }
 
 PrimitiveRebuilder::~PrimitiveRebuilder() = default;
 
-const std::vector<std::vector<Tri>>& PrimitiveRebuilder::rebuild(const Selection& selection) {
+const std::vector<std::vector<Tri>>& PrimitiveRebuilder::rebuild(const Selection& selection, Executor* executor) {
   if (primitive_.morph) {
     // Every chart moves with t.
-    morph_tris_ = morph_chart_triangles(*primitive_.morph, std::clamp(double(selection.morph_t), 0.0, 1.0));
+    morph_tris_ = morph_chart_triangles(*primitive_.morph, std::clamp(double(selection.morph_t), 0.0, 1.0), nullptr,
+                                        executor);
     last_rebuilt_ = morph_tris_.size();
     current_ = &morph_tris_;
   } else {
-    lod_->rebuild(kept_for_selection(primitive_, keys_, selection));
+    lod_->update(kept_for_selection(primitive_, keys_, selection), executor);
     last_rebuilt_ = lod_->last_rebuilt_charts();
     current_ = &lod_->chart_triangles();
   }
@@ -96,9 +133,9 @@ std::size_t PrimitiveRebuilder::index_count() const {
   return n;
 }
 
-std::size_t PrimitiveRebuilder::write_indices(std::span<std::uint32_t> out) const {
+std::size_t PrimitiveRebuilder::write_indices(std::span<std::uint32_t> out, Executor* executor) const {
   if (!current_) return 0;
-  return assemble_indices(*current_, vertex_chart_, out);
+  return assemble_indices(*current_, vertex_chart_, out, executor);
 }
 
 std::vector<std::uint32_t> reference_indices(const AssetPrimitive& primitive, std::span<const float> keys,

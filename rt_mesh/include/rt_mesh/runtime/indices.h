@@ -14,6 +14,8 @@
 
 namespace rtm {
 
+class Executor;  // runtime/executor.h
+
 /// Upper bound of the index count of any rebuild: a regular triangulation of
 /// n' <= n points with h' >= 3 hull vertices has 2n' - h' - 2 <= 2n - 5
 /// triangles, summed over charts, times 3. At least 3. O(charts).
@@ -31,8 +33,9 @@ std::vector<std::uint32_t> vertex_charts(const AssetPrimitive& primitive);
 /// triangle rotated (winding kept) so that its first vertex — the provoking
 /// vertex that gives a flat chart id — belongs to that chart where one does.
 /// Returns the number of indices written. Precondition: `out` holds them all
-/// (index_capacity() is enough). O(indices).
+/// (index_capacity() is enough). O(indices); charts in parallel on
+/// `executor` (null: this thread).
 std::size_t assemble_indices(std::span<const std::vector<Tri>> per_chart, std::span<const std::uint32_t> vertex_chart,
-                             std::span<std::uint32_t> out);
+                             std::span<std::uint32_t> out, Executor* executor = nullptr);
 
 }  // namespace rtm

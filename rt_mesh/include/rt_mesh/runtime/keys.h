@@ -23,6 +23,8 @@
 
 namespace rtm {
 
+class Executor;  // runtime/executor.h
+
 /// Rank keys from an importance per vertex (larger = kept longer). `used`
 /// (one flag per vertex; empty = all) restricts the ranking; others get 0.
 /// Ties are broken by vertex id (smaller id first). NaN counts as -inf.
@@ -70,13 +72,16 @@ std::vector<std::uint8_t> always_kept(const BakedMesh& baked, std::size_t vertex
 ///     done stay clean, and raised keys keep the kept sets nested.
 /// ChartRebuilder runs the same guard at every rebuild, so levels between the
 /// grid's are safe too; protecting the keys keeps kept sets nested in L.
-/// O(grid * rebuild of every chart).
+/// Cost: one build per chart, then the changes from level to level.
 struct ProtectReport {
   std::size_t loop_vertices = 0;  ///< step 1
   std::size_t raised = 0;         ///< step 2: keys raised
   std::size_t unresolved = 0;     ///< diagonals no interior vertex could remove
 };
-ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<const float> levels = {});
+/// `mesh_triangles` (the welded mesh's faces, baked.face_chart order) saves
+/// one full triangulation per chart; charts run in parallel on `executor`.
+ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<const float> levels = {},
+                           std::span<const Tri> mesh_triangles = {}, Executor* executor = nullptr);
 
 /// The LOD keys a renderer uses for a primitive: the asset's greedy removal
 /// order (lod_greedy, bake/lod_error.h) when it holds one, else its

@@ -17,6 +17,8 @@
 
 namespace rtm {
 
+class Executor;  // runtime/executor.h
+
 struct MorphFrameStats {
   std::size_t inserted = 0;  ///< chart vertices inserted (a boundary vertex counts in each chart)
   std::size_t hidden = 0;    ///< inserted but not a vertex of the regular triangulation
@@ -35,9 +37,10 @@ void morph_chart_points(const MorphMesh& morph, std::size_t chart, double t, std
 /// Triangles (union ids) of every chart at t in [0, 1], counter-clockwise in
 /// the chart's domain. A curve stretch that two charts both close with
 /// boundary-only triangles has its inner vertices left out of both. Safe to
-/// call from several threads at once. O(n log n).
+/// call from several threads at once. O(n log n); charts in parallel on
+/// `executor` (null: this thread).
 std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& morph, double t,
-                                                    MorphFrameStats* stats = nullptr);
+                                                    MorphFrameStats* stats = nullptr, Executor* executor = nullptr);
 
 /// The same, concatenated: the whole mesh at t.
 std::vector<Tri> morph_triangles(const MorphMesh& morph, double t, MorphFrameStats* stats = nullptr);

@@ -18,45 +18,67 @@
 namespace rtm {
 
 class DiagonalGuard;  // src/runtime/diagonal_guard.h
+class Executor;       // runtime/executor.h
 
 /// The regular triangulation of a chart's stored values, in mesh vertex ids.
 /// `keep` (per chart vertex, empty = all) selects a subset (LOD).
 /// O(n log n) expected; any thread.
 RegularTriangulation rebuild_chart(const BakedChart& chart, std::span<const std::uint8_t> keep = {});
 
-/// Rebuilds the charts of one primitive for a kept set. Keeps each chart's
-/// last kept set and triangles, so a rebuild only recomputes charts whose
-/// kept set changed (docs/DESIGN.md "rebuilds only the charts whose
-/// kept-vertex set changed"). Every chart it rebuilds also goes through the
-/// linked-diagonal guard (docs/DESIGN.md "Crack-free boundaries"), so the
-/// result is crack-free at every level and for caller-made kept sets.
+/// Rebuilds the charts of one primitive for a kept set. Each chart keeps its
+/// regular triangulation alive (DynamicRegular): a rebuild inserts and
+/// removes only the vertices whose kept flag changed, and skips charts whose
+/// kept set did not change (docs/DESIGN.md "rebuild"). Every chart it
+/// rebuilds also goes through the linked-diagonal guard (docs/DESIGN.md
+/// "Crack-free boundaries"), so the result is crack-free at every level and
+/// for caller-made kept sets. The triangles of a chart are the same set as a
+/// fresh rebuild_chart() of the guarded kept set gives (in generic position;
+/// their order is the triangulation's); tests compare them as sets.
 ///
-/// Threading: one ChartRebuilder per thread; rebuild() runs CGAL and holds no
-/// lock. The BakedMesh must outlive it and not change.
+/// Charts are rebuilt in parallel on the executor given to rebuild() (null:
+/// on the calling thread).
+///
+/// Threading: one ChartRebuilder is used by one caller at a time (its
+/// parallel work stays inside rebuild()). The BakedMesh must outlive it and
+/// not change.
 class ChartRebuilder {
  public:
-  explicit ChartRebuilder(const BakedMesh& baked);
+  /// `mesh_triangles`: the welded mesh's faces (the order of
+  /// baked.face_chart), from which the guard takes the charts' full edges in
+  /// O(F); empty: one full triangulation per chart at construction.
+  explicit ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh_triangles = {});
   ~ChartRebuilder();
   ChartRebuilder(const ChartRebuilder&) = delete;
   ChartRebuilder& operator=(const ChartRebuilder&) = delete;
 
-  /// `kept`: one flag per mesh vertex. Returns the triangles of all charts,
-  /// chart by chart, counter-clockwise in each chart's domain. Cost: one
-  /// regular triangulation (O(n log n)) and the guard per changed chart.
-  const std::vector<Tri>& rebuild(std::span<const std::uint8_t> kept);
+  /// `kept`: one flag per mesh vertex. Updates every chart whose kept set
+  /// changed (in parallel on `executor`). Cost: O(V) to compare kept sets,
+  /// plus per changed chart O(changes log n) (or a fresh build when most of
+  /// it changed) and its triangle list.
+  void update(std::span<const std::uint8_t> kept, Executor* executor = nullptr);
+  /// update(), then the triangles of all charts, chart by chart,
+  /// counter-clockwise in each chart's domain.
+  const std::vector<Tri>& rebuild(std::span<const std::uint8_t> kept, Executor* executor = nullptr);
 
-  /// Charts recomputed by the last rebuild() call.
+  /// Charts recomputed by the last update().
   std::size_t last_rebuilt_charts() const { return last_rebuilt_; }
-  /// The triangles of every chart after the last rebuild().
+  /// Vertices inserted or removed by the last update(), guard vertices included.
+  std::size_t last_changes() const { return last_changes_; }
+  /// The triangles of every chart after the last update().
   const std::vector<std::vector<Tri>>& chart_triangles() const { return per_chart_; }
 
  private:
+  void update_chart(std::size_t c);
   const BakedMesh& baked_;
   std::unique_ptr<DiagonalGuard> guard_;
-  std::vector<std::vector<std::uint8_t>> last_keep_;  // per chart, per chart vertex
+  std::vector<DynamicRegular> rt_;                    // per chart
+  std::vector<std::vector<std::uint8_t>> target_;     // per chart: the kept set asked for last
+  std::vector<std::vector<std::uint8_t>> next_;       // per chart: the kept set asked for now
+  std::vector<std::uint8_t> changed_;
+  std::vector<std::size_t> changes_;
   std::vector<std::vector<Tri>> per_chart_;
   std::vector<Tri> all_;
-  std::size_t last_rebuilt_ = 0;
+  std::size_t last_rebuilt_ = 0, last_changes_ = 0;
   bool first_ = true;
 };
 
@@ -71,8 +93,9 @@ std::vector<std::uint8_t> kept_for_selection(const AssetPrimitive& primitive, st
 /// evaluation at t (runtime/morph_eval.h). What an engine's rebuild worker
 /// runs; the index list it writes is the one draw call of the primitive.
 ///
-/// Threading: one per thread; rebuild() runs CGAL and holds no lock. The
-/// primitive and the keys must outlive it and not change.
+/// Threading: one caller at a time; rebuild() runs CGAL (on `executor`'s
+/// threads too when given) and holds no lock. The primitive and the keys
+/// must outlive it and not change.
 class PrimitiveRebuilder {
  public:
   PrimitiveRebuilder(const AssetPrimitive& primitive, std::span<const float> keys);
@@ -81,8 +104,9 @@ class PrimitiveRebuilder {
   PrimitiveRebuilder& operator=(const PrimitiveRebuilder&) = delete;
 
   /// Rebuilds for `selection`; returns the triangles of every chart. Cost:
-  /// the kept set (O(V)) and the changed charts (LOD), or every chart (morph).
-  const std::vector<std::vector<Tri>>& rebuild(const Selection& selection);
+  /// the kept set (O(V)) and the changed charts (LOD, incremental), or every
+  /// chart (morph); charts run in parallel on `executor` (null: this thread).
+  const std::vector<std::vector<Tri>>& rebuild(const Selection& selection, Executor* executor = nullptr);
   /// Charts recomputed by the last rebuild() (a morph recomputes them all).
   std::size_t last_rebuilt_charts() const { return last_rebuilt_; }
   /// 3 * the triangles of the last rebuild().
@@ -90,14 +114,16 @@ class PrimitiveRebuilder {
   /// Upper bound of index_count() over every selection (index_capacity()).
   std::size_t index_capacity() const { return capacity_; }
   /// Writes the last rebuild's index list (assemble_indices) into `out`,
-  /// which holds at least index_count() entries; returns the count.
-  std::size_t write_indices(std::span<std::uint32_t> out) const;
+  /// which holds at least index_count() entries; returns the count. Charts
+  /// are written in parallel on `executor` (null: this thread).
+  std::size_t write_indices(std::span<std::uint32_t> out, Executor* executor = nullptr) const;
 
  private:
   const AssetPrimitive& primitive_;
   std::span<const float> keys_;
   std::vector<std::uint32_t> vertex_chart_;
   std::size_t capacity_ = 0;
+  std::vector<Tri> welded_triangles_;
   std::unique_ptr<ChartRebuilder> lod_;
   std::vector<std::vector<Tri>> morph_tris_;
   const std::vector<std::vector<Tri>>* current_ = nullptr;
