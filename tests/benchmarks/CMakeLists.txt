@@ -38,3 +38,10 @@ add_executable(morph_bench morph_bench.cpp)
 target_link_libraries(morph_bench PRIVATE rtmesh::rt_mesh benchmark::benchmark rtmesh_warnings)
 target_compile_definitions(morph_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}"
   RTMESH_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+
+# rebuild_bench: LOD rebuild on one baked primitive (--rtm_asset=FILE, default
+# armadillo baked in-process): full detail on 1 and N threads, fresh levels, an
+# incremental 1 % step, and a CGAL one-shot of as many points (issue 14).
+add_executable(rebuild_bench rebuild_bench.cpp)
+target_link_libraries(rebuild_bench PRIVATE rtmesh::rt_mesh benchmark::benchmark rtmesh_warnings)
+target_compile_definitions(rebuild_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}")

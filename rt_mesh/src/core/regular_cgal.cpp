@@ -90,13 +90,33 @@ RegularTriangulation regular_triangulation(std::span<const float> uv_xy, std::sp
 
 // ---------------------------------------------------------------- DynamicRegular
 
+namespace {
+// CGAL::spatial_sort traits over point indices (sorts ids, not copies).
+struct IndexSortTraits {
+  const std::vector<WP>* p;
+  using Point_2 = std::uint32_t;
+  struct Less_x_2 {
+    const std::vector<WP>* p;
+    bool operator()(std::uint32_t a, std::uint32_t b) const { return (*p)[a].x() < (*p)[b].x(); }
+  };
+  struct Less_y_2 {
+    const std::vector<WP>* p;
+    bool operator()(std::uint32_t a, std::uint32_t b) const { return (*p)[a].y() < (*p)[b].y(); }
+  };
+  Less_x_2 less_x_2_object() const { return {p}; }
+  Less_y_2 less_y_2_object() const { return {p}; }
+};
+}  // namespace
+
 struct DynamicRegular::Impl {
   std::vector<WP> points;
   std::vector<RT::Vertex_handle> handle;  // per point; null when not inserted
   std::vector<std::uint8_t> in;           // per point: asked for (inserted, maybe hidden)
   std::size_t count = 0;
   RT rt;
-  std::vector<std::uint32_t> batch;  // scratch
+  std::vector<std::uint32_t> batch;    // scratch
+  std::vector<std::uint32_t> touched;  // see DynamicRegular::touched()
+  bool incremental = false;            // the last assign() did not build afresh
 
   void clear() {
     rt.clear();
@@ -123,7 +143,14 @@ struct DynamicRegular::Impl {
   }
   void drop(std::uint32_t i) {
     in[i] = 0, --count;
-    if (handle[i] != RT::Vertex_handle()) rt.remove(handle[i]);
+    if (handle[i] == RT::Vertex_handle()) return;
+    if (rt.dimension() == 2) {
+      auto c = rt.incident_vertices(handle[i]), done = c;
+      if (c != nullptr) do {
+          if (!rt.is_infinite(c)) touched.push_back(c->info());
+        } while (++c != done);
+    }
+    rt.remove(handle[i]);
     handle[i] = RT::Vertex_handle();
   }
 };
@@ -146,7 +173,10 @@ std::size_t DynamicRegular::assign(std::span<const std::uint8_t> keep) {
   assert(keep.size() == d.points.size());
   std::size_t changes = 0, target = 0;
   for (std::size_t i = 0; i < keep.size(); ++i) changes += (keep[i] != 0) != (d.in[i] != 0), target += keep[i] != 0;
+  d.touched.clear();
+  d.incremental = true;
   if (changes == 0) return 0;
+  d.incremental = false;
   // Most of it changes: a fresh spatially sorted insertion is faster. Also
   // while points are hidden (their handles are not tracked; never the case
   // for a baked chart's subsets).
@@ -156,34 +186,22 @@ std::size_t DynamicRegular::assign(std::span<const std::uint8_t> keep) {
   }
   // Removals first (the triangulation only shrinks), then insertions in
   // spatial order, each located from the previous one.
+  d.incremental = true;
   for (std::uint32_t i = 0; i < keep.size(); ++i)
     if (!keep[i] && d.in[i]) d.drop(i);
   d.batch.clear();
   for (std::uint32_t i = 0; i < keep.size(); ++i)
     if (keep[i] && !d.in[i]) d.batch.push_back(i);
   if (!d.batch.empty()) {
-    struct Traits {
-      const std::vector<WP>* p;
-      struct Less_x_2 {
-        const std::vector<WP>* p;
-        bool operator()(std::uint32_t a, std::uint32_t b) const { return (*p)[a].x() < (*p)[b].x(); }
-      };
-      struct Less_y_2 {
-        const std::vector<WP>* p;
-        bool operator()(std::uint32_t a, std::uint32_t b) const { return (*p)[a].y() < (*p)[b].y(); }
-      };
-      using Point_2 = std::uint32_t;
-      Less_x_2 less_x_2_object() const { return {p}; }
-      Less_y_2 less_y_2_object() const { return {p}; }
-    };
-    CGAL::spatial_sort(d.batch.begin(), d.batch.end(), Traits{&d.points});
+    CGAL::spatial_sort(d.batch.begin(), d.batch.end(), IndexSortTraits{&d.points});
     RT::Face_handle hint;
     for (std::uint32_t i : d.batch) {
+      d.touched.push_back(i);
       d.add(i, hint);
       if (d.handle[i] != RT::Vertex_handle()) hint = d.handle[i]->face();
     }
   }
-  if (d.rt.number_of_hidden_vertices() > 0) d.build(keep);  // hidden handles: start over
+  if (d.rt.number_of_hidden_vertices() > 0) d.build(keep), d.incremental = false;  // hidden handles: start over
   return changes;
 }
 
@@ -208,6 +226,15 @@ void DynamicRegular::triangles(std::span<const std::uint32_t> ids, std::vector<T
   out.reserve(rt.number_of_faces());
   for (auto f : rt.finite_face_handles())
     out.push_back({ids[f->vertex(0)->info()], ids[f->vertex(1)->info()], ids[f->vertex(2)->info()]});
+}
+
+bool DynamicRegular::last_assign_incremental() const { return impl_->incremental; }
+const std::vector<std::uint32_t>& DynamicRegular::touched() const { return impl_->touched; }
+
+bool DynamicRegular::adjacent(std::uint32_t a, std::uint32_t b) const {
+  const Impl& d = *impl_;
+  if (d.handle[a] == RT::Vertex_handle() || d.handle[b] == RT::Vertex_handle() || d.rt.dimension() < 1) return false;
+  return d.rt.tds().is_edge(d.handle[a], d.handle[b]);
 }
 
 void DynamicRegular::neighbours(std::uint32_t point, std::vector<std::uint32_t>& out) const {

@@ -91,34 +91,58 @@ std::vector<std::uint32_t> DiagonalGuard::repair(std::uint32_t c, DynamicRegular
   const BakedChart& bc = baked_.charts[c];
   const Chart& ch = charts_[c];
   const std::size_t nv = bc.vertices.size();
+  if (rt.size() == nv || rt.size() < 3) return added;
   auto uv = [&](std::uint32_t i) { return Vec2{double(bc.uv[2 * i]), double(bc.uv[2 * i + 1])}; };
-  // The kept boundary cycle: consecutive kept boundary vertices are hull edges.
-  std::vector<std::uint32_t> cycle;
-  for (std::uint32_t i : ch.boundary)
-    if (keep[i]) cycle.push_back(i);
-  if (cycle.size() < 3 || rt.size() == nv || rt.size() < 3) return added;
-  std::vector<std::uint32_t> next(nv, kNone);
-  for (std::size_t k = 0; k < cycle.size(); ++k) next[cycle[k]] = cycle[(k + 1) % cycle.size()];
-  std::vector<Vec2> poly;
-  for (std::uint32_t i : cycle) poly.push_back(uv(i));
-  const CirclePolygon inside(poly);
-  std::vector<std::uint32_t> around;
+  // The kept boundary cycle: consecutive kept boundary vertices are hull
+  // edges. at[k]: the cycle position of boundary position k (kNone: not kept).
+  std::vector<std::uint32_t> at(ch.boundary.size(), kNone);
+  std::uint32_t len = 0;
+  for (std::size_t k = 0; k < ch.boundary.size(); ++k)
+    if (keep[ch.boundary[k]]) at[k] = len++;
+  if (len < 3) return added;
+  auto hull_edge = [&](std::uint32_t a, std::uint32_t b) {
+    const std::uint32_t x = at[ch.position[a]], y = at[ch.position[b]];
+    return (x + 1) % len == y || (y + 1) % len == x;
+  };
   std::vector<std::pair<std::uint32_t, std::uint32_t>> bad;
-  for (int iteration = 0; iteration < 64; ++iteration) {
-    bad.clear();
-    for (std::uint32_t a : cycle) {
-      rt.neighbours(a, around);
-      for (std::uint32_t b : around) {
-        if (b <= a || !ch.on_boundary[b] || next[a] == b || next[b] == a) continue;  // hull edge or not boundary
-        if (!linked(ch, a, b)) continue;
-        if (std::binary_search(ch.full_edges.begin(), ch.full_edges.end(), edge_key(a, b))) continue;
-        bad.emplace_back(a, b);
-      }
+  std::vector<std::uint32_t> around;
+  auto check = [&](std::uint32_t a) {
+    if (!ch.on_boundary[a] || !keep[a]) return;
+    rt.neighbours(a, around);
+    for (std::uint32_t b : around) {
+      if (!ch.on_boundary[b] || hull_edge(a, b) || !linked(ch, a, b)) continue;
+      if (std::binary_search(ch.full_edges.begin(), ch.full_edges.end(), edge_key(a, b))) continue;
+      bad.emplace_back(std::min(a, b), std::max(a, b));
     }
-    if (bad.empty()) return added;
+  };
+  // Only new edges can be bad diagonals (the state before was repaired):
+  // after an incremental assign() they all end at a touched point.
+  // A kept boundary point's insertion also turns the hull edge it splits
+  // into an inner edge: check its boundary neighbours too.
+  if (rt.last_assign_incremental()) {
+    std::vector<std::uint32_t> second;
+    for (std::uint32_t a : rt.touched()) {
+      check(a);
+      if (!ch.on_boundary[a] || !keep[a]) continue;
+      rt.neighbours(a, second);
+      for (std::uint32_t b : second)
+        if (ch.on_boundary[b]) check(b);
+    }
+  } else {
+    for (std::uint32_t a : ch.boundary) check(a);
+  }
+  if (bad.empty()) return added;
+  // Rare from here on: the kept boundary polygon, and guard vertices inside it.
+  std::vector<Vec2> poly;
+  for (std::uint32_t i : ch.boundary)
+    if (keep[i]) poly.push_back(uv(i));
+  const CirclePolygon inside(poly);
+  for (int iteration = 0; iteration < 64; ++iteration) {
     std::sort(bad.begin(), bad.end());  // deterministic
+    bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
     bool progress = false;
     for (auto [a, b] : bad) {
+      if (!rt.adjacent(a, b)) continue;  // an earlier guard vertex removed it
       const Vec2 pa = uv(a), pb = uv(b), mid{(pa.x + pb.x) / 2, (pa.y + pb.y) / 2};
       std::uint32_t best = kNone;
       double bd = std::numeric_limits<double>::infinity();
@@ -134,6 +158,10 @@ std::vector<std::uint32_t> DiagonalGuard::repair(std::uint32_t c, DynamicRegular
       added.push_back(best);
       progress = true;
     }
+    // Inserting an interior point only takes edges away: what is left bad is
+    // among the diagonals already found.
+    std::erase_if(bad, [&](const auto& e) { return !rt.adjacent(e.first, e.second); });
+    if (bad.empty()) return added;
     if (!progress) {
       if (unresolved) *unresolved += bad.size();
       return added;

@@ -74,6 +74,15 @@ class DynamicRegular {
   void triangles(std::span<const std::uint32_t> ids, std::vector<Tri>& out) const;
   /// The points adjacent to point i (finite neighbours); empty if i is not a vertex.
   void neighbours(std::uint32_t point, std::vector<std::uint32_t>& out) const;
+  /// Whether points a and b are adjacent now.
+  bool adjacent(std::uint32_t a, std::uint32_t b) const;
+  /// What the last assign() may have given a new edge: false when it built
+  /// the triangulation afresh (any edge may be new); else `touched()` lists
+  /// every endpoint of a new edge — the points it inserted and the former
+  /// neighbours of the points it removed (an insertion's new edges all end at
+  /// the inserted point; a removal's lie in the removed point's link).
+  bool last_assign_incremental() const;
+  const std::vector<std::uint32_t>& touched() const;
 
  private:
   struct Impl;
