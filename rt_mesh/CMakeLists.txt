@@ -64,6 +64,7 @@ rtmesh_part(rtmesh_runtime runtime
   src/runtime/morph_eval.cpp
   src/runtime/indices.cpp
   src/runtime/executor.cpp
+  src/runtime/scheduler.cpp
   src/runtime/verify.cpp
   src/runtime/vertex_data.cpp)
 target_link_libraries(rtmesh_runtime PUBLIC rtmesh_asset rtmesh_core)

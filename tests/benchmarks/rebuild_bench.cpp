@@ -22,6 +22,7 @@
 // Not a test; never run by ctest.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstring>
 #include <memory>
 #include <random>
@@ -95,11 +96,18 @@ void BM_CgalOneShot(benchmark::State& state) {
   for (std::size_t i = 0; i < in.points; ++i) pts[i] = {u(rng), u(rng)}, ws[i] = w(rng);
   for (auto _ : state) benchmark::DoNotOptimize(rtm::regular_triangulation(pts, ws).triangles.size());
   state.counters["points"] = double(in.points);
+  std::size_t largest = 0;
+  for (const auto& c : in.primitive->baked.charts) largest = std::max(largest, c.vertices.size());
+  state.counters["charts"] = double(in.primitive->baked.charts.size());
+  state.counters["largest_chart"] = double(largest);
 }
 
 void fresh(benchmark::State& state, std::span<const std::uint8_t> kept, rtm::Executor* ex) {
   const Input& in = input();
-  std::size_t tris = 0;
+  std::size_t tris = 0, changes = 0, kept_n = 0;
+  const auto& b = in.primitive->baked;
+  for (const auto& c : b.charts)
+    for (auto v : c.vertices) kept_n += v < kept.size() && kept[v];
   for (auto _ : state) {
     state.PauseTiming();
     auto r = std::make_unique<rtm::ChartRebuilder>(in.primitive->baked, in.welded);
@@ -108,10 +116,12 @@ void fresh(benchmark::State& state, std::span<const std::uint8_t> kept, rtm::Exe
     state.PauseTiming();
     tris = 0;
     for (const auto& t : r->chart_triangles()) tris += t.size();
+    changes = r->last_changes();
     r.reset();
     state.ResumeTiming();
   }
   state.counters["triangles"] = double(tris);
+  state.counters["guard_vertices"] = double(changes) - double(kept_n);
   state.counters["threads"] = ex ? double(ex->concurrency()) : 1.0;
 }
 
@@ -139,7 +149,10 @@ void BM_Step(benchmark::State& state) {
     r.update((flip = !flip) ? b : a, &pool());
     changed = r.last_changes();
   }
+  std::size_t diff = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) diff += a[i] != b[i];
   state.counters["changed"] = double(changed);
+  state.counters["kept_diff"] = double(diff);
   state.counters["charts_rebuilt"] = double(r.last_rebuilt_charts());
 }
 

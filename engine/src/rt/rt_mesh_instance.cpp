@@ -1,4 +1,4 @@
-// RtMeshInstance: static vertices, a worker that rebuilds connectivity for the
+// RtMeshInstance: static vertices, a rebuild job (on the scheduler) that rebuilds connectivity for the
 // newest Selection, two index slots swapped at frame boundaries.
 #include "engine/rt/rt_mesh_instance.h"
 
@@ -36,8 +36,12 @@ std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive) {
 
 // ---------------------------------------------------------------- instance
 
-RtMeshInstance::RtMeshInstance(Device& device, AssetPrimitive primitive)
-    : device_(device), primitive_(std::move(primitive)), keys_(primitive_keys(primitive_)) {}
+RtMeshInstance::RtMeshInstance(Device& device, AssetPrimitive primitive, RebuildScheduler& scheduler)
+    : device_(device),
+      primitive_(std::move(primitive)),
+      keys_(primitive_keys(primitive_)),
+      scheduler_(scheduler),
+      task_(scheduler, [this] { step(); }) {}
 
 Result<std::unique_ptr<RtMeshInstance>> RtMeshInstance::create(Device& device, AssetPrimitive primitive,
                                                                const RtMeshInstanceCreateInfo& info) {
@@ -51,7 +55,8 @@ Result<std::unique_ptr<RtMeshInstance>> RtMeshInstance::create(Device& device, A
         return make_error("RtMeshInstance::create: chart " + std::to_string(c) + ": vertex " + std::to_string(v) +
                           " out of range (" + std::to_string(n) + " vertices)");
 
-  std::unique_ptr<RtMeshInstance> inst(new RtMeshInstance(device, std::move(primitive)));
+  RebuildScheduler& scheduler = info.scheduler ? *info.scheduler : RebuildScheduler::shared();
+  std::unique_ptr<RtMeshInstance> inst(new RtMeshInstance(device, std::move(primitive), scheduler));
   const AssetPrimitive& p = inst->primitive_;
   inst->vertex_count_ = static_cast<std::uint32_t>(n);
   const std::vector<MeshVertex> vertices = rt_mesh_vertices(p);
@@ -79,21 +84,19 @@ Result<std::unique_ptr<RtMeshInstance>> RtMeshInstance::create(Device& device, A
     inst->slots_[s].buffer = std::move(ib).value();
     inst->free_.push_back(kSlots - 1 - s);  // slot 0 is taken first
   }
-  inst->worker_ = std::thread([raw = inst.get()] { raw->run(); });
+  inst->rebuilder_ = std::make_unique<PrimitiveRebuilder>(inst->primitive_, inst->keys_);
   const std::uint64_t first = inst->post(info.initial);
-  if (Status s = inst->wait_shown(first); !s) return s.error();  // the destructor joins the worker
+  if (Status s = inst->wait_shown(first); !s) return s.error();  // the destructor cancels the task
   return inst;
 }
 
-RtMeshInstance::~RtMeshInstance() { stop_worker(); }
-
-void RtMeshInstance::stop_worker() {
+RtMeshInstance::~RtMeshInstance() {
   {
     std::lock_guard lock(mutex_);
     stop_ = true;
   }
   cv_.notify_all();
-  if (worker_.joinable()) worker_.join();
+  task_.cancel();  // waits for a running job; a queued one will do nothing
   // Slots and the vertex buffer retire through the Device in their
   // destructors: frames in flight keep them until their fences signal.
 }
@@ -105,7 +108,7 @@ std::uint64_t RtMeshInstance::post(const Selection& selection) {
     id = ++next_request_;
     pending_ = Request{selection, id};  // newest wins
   }
-  cv_.notify_all();
+  task_.kick();
   return id;
 }
 
@@ -119,54 +122,57 @@ RebuildStats RtMeshInstance::stats() const {
   return stats_;
 }
 
-void RtMeshInstance::run() {
+void RtMeshInstance::step() {
   try {
-    PrimitiveRebuilder rebuilder(primitive_, keys_);
-    for (;;) {
+    if (!built_) {
       Request req;
       {
-        std::unique_lock lock(mutex_);
-        cv_.wait(lock, [&] { return stop_ || pending_.has_value(); });
-        if (stop_) return;
+        std::lock_guard lock(mutex_);
+        if (stop_ || !pending_) return;
         req = *pending_;
         pending_.reset();
       }
       const auto t0 = std::chrono::steady_clock::now();
-      rebuilder.rebuild(req.selection);  // CGAL runs here, with no lock held
-      const std::size_t charts_rebuilt = rebuilder.last_rebuilt_charts();
-      int slot;
-      {
-        std::unique_lock lock(mutex_);
-        cv_.wait(lock, [&] { return stop_ || !free_.empty(); });
-        if (stop_) return;
-        slot = free_.back();
-        free_.pop_back();
-      }
-      // The slot is ours: not shown, not published, no frame in flight reads it.
-      Slot& s = slots_[static_cast<std::size_t>(slot)];
-      const std::size_t count = rebuilder.index_count();
-      if (count > capacity_)  // impossible by index_capacity's bound; a programmer error if it happens
-        throw std::runtime_error("rebuild produced " + std::to_string(count) + " indices, capacity " +
-                                 std::to_string(capacity_));
-      std::span<std::uint32_t> dst(static_cast<std::uint32_t*>(s.buffer.mapped()), capacity_);
-      s.count = static_cast<std::uint32_t>(rebuilder.write_indices(dst));
-      s.buffer.flush();
-      s.selection = req.selection;
-      s.request = req.id;
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      {
-        std::lock_guard lock(mutex_);
-        stats_.rebuilds++;
-        stats_.last_charts_rebuilt = charts_rebuilt;
-        stats_.charts_rebuilt += charts_rebuilt;
-        stats_.last_seconds = seconds;
-        stats_.total_seconds += seconds;
-        // The release half publishes the slot's contents to update()'s acquire.
-        const int prev = published_.exchange(slot, std::memory_order_acq_rel);
-        if (prev >= 0) free_.push_back(prev);  // published but never taken: never drawn
-      }
-      cv_.notify_all();
+      rebuilder_->rebuild(req.selection, &scheduler_.executor());  // CGAL runs here, with no lock held
+      built_ = Built{req, rebuilder_->last_rebuilt_charts(),
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
     }
+    int slot;
+    {
+      std::lock_guard lock(mutex_);
+      if (stop_ || free_.empty()) return;  // update() kicks the task again when it frees a slot
+      slot = free_.back();
+      free_.pop_back();
+    }
+    // The slot is ours: not shown, not published, no frame in flight reads it.
+    const auto t0 = std::chrono::steady_clock::now();
+    Slot& s = slots_[static_cast<std::size_t>(slot)];
+    const std::size_t count = rebuilder_->index_count();
+    if (count > capacity_)  // impossible by index_capacity's bound; a programmer error if it happens
+      throw std::runtime_error("rebuild produced " + std::to_string(count) + " indices, capacity " +
+                               std::to_string(capacity_));
+    std::span<std::uint32_t> dst(static_cast<std::uint32_t*>(s.buffer.mapped()), capacity_);
+    s.count = static_cast<std::uint32_t>(rebuilder_->write_indices(dst, &scheduler_.executor()));
+    s.buffer.flush();
+    s.selection = built_->request.selection;
+    s.request = built_->request.id;
+    const double seconds =
+        built_->seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    {
+      std::lock_guard lock(mutex_);
+      stats_.rebuilds++;
+      stats_.last_charts_rebuilt = built_->charts_rebuilt;
+      stats_.charts_rebuilt += built_->charts_rebuilt;
+      stats_.last_seconds = seconds;
+      stats_.total_seconds += seconds;
+      // The release half publishes the slot's contents to update()'s acquire.
+      const int prev = published_.exchange(slot, std::memory_order_acq_rel);
+      if (prev >= 0) free_.push_back(prev);  // published but never taken: never drawn
+    }
+    built_.reset();
+    cv_.notify_all();
+    // A post() while this job ran kicked the task: it runs again, after the
+    // jobs queued before it (other instances get their turn).
   } catch (const std::exception& e) {
     {
       std::lock_guard lock(mutex_);
@@ -182,7 +188,7 @@ Result<bool> RtMeshInstance::update() {
     std::lock_guard lock(mutex_);
     if (error_) return *error_;
   }
-  // Retired slots whose last reader has completed become free for the worker.
+  // Retired slots whose last reader has completed become free for the rebuild job.
   bool freed = false;
   for (std::size_t i = 0; i < retiring_.size();) {
     if (device_.is_complete(retiring_[i].last_frame)) {
@@ -196,7 +202,7 @@ Result<bool> RtMeshInstance::update() {
       ++i;
     }
   }
-  if (freed) cv_.notify_all();
+  if (freed) task_.kick();  // a result may be waiting for a slot
 
   const int s = published_.exchange(-1, std::memory_order_acquire);
   if (s < 0) return false;
@@ -221,7 +227,7 @@ Status RtMeshInstance::wait_shown(std::uint64_t request, std::chrono::millisecon
     auto u = update();
     if (!u) return u.error();
     if (shown_.request >= request) return {};
-    // A retiring slot may be the one the worker waits for: finish its frames.
+    // A retiring slot may be the one a built result waits for: finish its frames.
     if (!retiring_.empty()) {
       for (const Retiring& r : retiring_)
         if (Status st = device_.wait(r.last_frame); !st) return st;

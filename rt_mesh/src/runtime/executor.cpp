@@ -80,7 +80,8 @@ struct Loop {
 
 }  // namespace
 
-void parallel_for(Executor* executor, std::size_t n, const std::function<void(std::size_t)>& body) {
+void parallel_for(Executor* executor, std::size_t n, const std::function<void(std::size_t)>& body,
+                  std::size_t grain) {
   if (n == 0) return;
   const std::size_t threads = executor ? executor->concurrency() : 1;
   if (threads <= 1 || n == 1) {
@@ -89,7 +90,7 @@ void parallel_for(Executor* executor, std::size_t n, const std::function<void(st
   }
   auto loop = std::make_shared<Loop>();
   loop->n = n;
-  loop->chunk = std::max<std::size_t>(1, n / (4 * threads));  // a few chunks per thread: load balance
+  loop->chunk = grain ? grain : std::max<std::size_t>(1, n / (4 * threads));  // a few chunks per thread: balance
   loop->body = &body;
   // Helpers: at most one per other thread, and no more than there are chunks.
   const std::size_t chunks = (n + loop->chunk - 1) / loop->chunk;

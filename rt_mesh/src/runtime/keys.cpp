@@ -174,7 +174,7 @@ ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<cons
         const std::uint32_t v = ch.vertices[i];
         if (keys[v] < raised_key) keys[v] = raised_key, ++raised[c];
       }
-    });
+    }, 1);
   }
   for (std::size_t c = 0; c < K; ++c) rep.raised += raised[c], rep.unresolved += unresolved[c];
   return rep;

@@ -122,7 +122,7 @@ std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t
     chart_stats[c].hidden = rt.hidden;
     per[c] = rt.triangles;
   };
-  parallel_for(executor, K, build);
+  parallel_for(executor, K, build, 1);
   // Two charts sharing a curve can both close a stretch of it with
   // triangles made of curve vertices only (no interior vertex of either
   // chart near it): both then have the chord between the stretch's ends, so
@@ -193,7 +193,7 @@ std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t
     std::vector<std::size_t> redo;
     for (std::size_t c = 0; c < K; ++c)
       if (dirty[c]) redo.push_back(c);
-    parallel_for(executor, redo.size(), [&](std::size_t k) { build(redo[k]); });
+    parallel_for(executor, redo.size(), [&](std::size_t k) { build(redo[k]); }, 1);
   }
   for (std::size_t c = 0; c < K && stats; ++c) {
     stats->inserted += chart_stats[c].inserted;

@@ -79,7 +79,7 @@ void ChartRebuilder::update(std::span<const std::uint8_t> kept, Executor* execut
   std::sort(todo.begin(), todo.end(), [&](std::size_t a, std::size_t b) {
     return baked_.charts[a].vertices.size() > baked_.charts[b].vertices.size();
   });
-  parallel_for(executor, todo.size(), [&](std::size_t k) { update_chart(todo[k]); });
+  parallel_for(executor, todo.size(), [&](std::size_t k) { update_chart(todo[k]); }, 1);
   last_rebuilt_ = todo.size();
   last_changes_ = 0;
   for (std::size_t c : todo) last_changes_ += changes_[c];

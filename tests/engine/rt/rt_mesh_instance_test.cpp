@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <deque>
+#include <fstream>
 #include <map>
+#include <random>
 #include <set>
 #include <thread>
 
@@ -15,6 +18,7 @@
 #include "rt_scene.h"
 #include "rt_mesh/runtime/indices.h"
 #include "rt_mesh/runtime/rebuilder.h"
+#include "rt_mesh/runtime/scheduler.h"
 
 namespace rtm::engine {
 namespace {
@@ -289,6 +293,103 @@ TEST_F(RtMeshStressTest, TenThousandSelectionChangesWhileRendering) {
   EXPECT_GT(distinct_shown, 20u);
   EXPECT_LE(st.rebuilds, uint64_t(kPosts) + 1);
   instance_.reset();  // clean shutdown: joins the worker; TearDown checks nothing is left
+}
+
+
+// One scheduler for all instances (issue 14): 200 instances on a pool of two
+// threads create no thread of their own; 10k posts per instance from four
+// threads coalesce (newest wins) and every instance ends showing its newest
+// request, with the connectivity a fresh rebuild gives for it.
+std::size_t thread_count() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("Threads:", 0) == 0) return std::stoul(line.substr(8));
+  return 0;
+}
+
+TEST_F(RtMeshStressTest, TwoHundredInstancesShareOnePool) {
+  auto prim = baked_primitive("hand_lowres.obj");
+  ASSERT_TRUE(prim.ok()) << prim.error().message;
+  RebuildScheduler scheduler(2);
+  // One frame first: the driver starts its own threads on the first submit.
+  auto target = renderer_->create_target(32, 32);
+  ASSERT_TRUE(target.ok());
+  DrawParams p;
+  ASSERT_TRUE(renderer_->draw(*target, std::span<const MeshDraw>(), p).ok());
+  ASSERT_TRUE(device_->wait_idle().ok());
+  const std::size_t threads_before = thread_count();
+  constexpr int kInstances = 200;
+  const int posts_per_instance = std::getenv("RTMESH_STRESS_POSTS") ? std::atoi(std::getenv("RTMESH_STRESS_POSTS"))
+                                                                     : 10000;
+  std::vector<std::unique_ptr<RtMeshInstance>> instances;
+  for (int i = 0; i < kInstances; ++i) {
+    RtMeshInstanceCreateInfo info;
+    info.initial = {1.0f, 0.0f};
+    info.scheduler = &scheduler;
+    auto inst = RtMeshInstance::create(*device_, *prim, info);
+    ASSERT_TRUE(inst.ok()) << inst.error().message;
+    instances.push_back(std::move(inst).value());
+  }
+  EXPECT_EQ(thread_count(), threads_before) << "instances started threads of their own";
+  std::map<float, uint64_t> expected;
+  for (float l : kLevels) expected[l] = hash_indices(reference_indices(*prim, instances[0]->keys(), {l, 0.0f}));
+
+  // Four posters; poster k posts to instances k, k + 4, ...: the newest post
+  // of each instance is known when the posters are done.
+  constexpr int kPosters = 4;
+  std::vector<Selection> last(kInstances);
+  std::vector<uint64_t> last_id(kInstances);
+  std::atomic<int> done{0};
+  std::vector<std::thread> posters;
+  for (int k = 0; k < kPosters; ++k)
+    posters.emplace_back([&, k] {
+      std::mt19937 rng(k);
+      for (int round = 0; round < posts_per_instance; ++round) {
+        if (round % 50 == 0) std::this_thread::sleep_for(std::chrono::microseconds(500));  // let frames interleave
+        for (int i = k; i < kInstances; i += kPosters) {
+          const Selection sel{kLevels[rng() % 8], 0.0f};
+          last_id[std::size_t(i)] = instances[std::size_t(i)]->post(sel);
+          last[std::size_t(i)] = sel;
+        }
+      }
+      done.fetch_add(1);
+    });
+  EXPECT_EQ(thread_count(), threads_before + kPosters);
+  p.view_proj = test::fit_camera(instances[0]->center(), instances[0]->radius(), {0.3f, 0.2f, 1.0f});
+  std::vector<RtMeshInstance*> raw;
+  for (auto& i : instances) raw.push_back(i.get());
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
+  std::uint64_t frames = 0;
+  for (;;) {
+    auto drawn = draw_instances(*renderer_, *target, raw, p);
+    ASSERT_TRUE(drawn.ok()) << drawn.error().message;
+    ++frames;
+    if (done.load() == kPosters) {
+      bool all = true;
+      for (int i = 0; i < kInstances && all; ++i) all = instances[std::size_t(i)]->shown().request == last_id[std::size_t(i)];
+      if (all) break;
+    }
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "an instance never showed its newest request";
+  }
+  for (auto& t : posters) t.join();
+  ASSERT_TRUE(device_->wait_idle().ok());
+  std::uint64_t rebuilds = 0, fewest = UINT64_MAX;
+  for (int i = 0; i < kInstances; ++i) {
+    const RtMeshInstance& inst = *instances[std::size_t(i)];
+    ASSERT_EQ(inst.shown().selection, last[std::size_t(i)]) << "instance " << i;
+    ASSERT_EQ(hash_indices(inst.shown().host_indices), expected.at(inst.shown().selection.level)) << "instance " << i;
+    const RebuildStats st = inst.stats();
+    rebuilds += st.rebuilds;
+    fewest = std::min(fewest, st.rebuilds);
+  }
+  std::printf("scheduler: %d instances x %d posts, %llu frames, %llu rebuilds (fewest for one instance: %llu)\n",
+              kInstances, posts_per_instance, (unsigned long long)frames, (unsigned long long)rebuilds,
+              (unsigned long long)fewest);
+  EXPECT_GE(fewest, 2u) << "an instance starved: only its initial build ran";
+  EXPECT_LE(rebuilds, std::uint64_t(kInstances) * std::uint64_t(posts_per_instance + 1));
+  instances.clear();
+  EXPECT_EQ(thread_count(), threads_before);
 }
 
 }  // namespace

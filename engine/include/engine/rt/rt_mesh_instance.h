@@ -1,27 +1,35 @@
 // engine/rt_mesh_instance.h — an RT mesh on the GPU: static vertices and
-// connectivity that a worker thread rebuilds for the newest Selection,
+// connectivity that a job on the application's RebuildScheduler rebuilds for
+// the newest Selection,
 // double-buffered (docs/DESIGN.md "Runtime and threading"; paper §IV: the regular
 // triangulation of the kept weighted uv points, rebuilt on the fly).
 //
 // Buffers. One static vertex buffer (MeshVertex: position, morph target,
 // normal, target normal, chart id) and two host-visible index buffers, the
-// slots. The render thread draws the *front* slot. The worker writes only a
+// slots. The render thread draws the *front* slot. The rebuild job writes only a
 // *free* slot: one that is neither shown, nor published and waiting, nor read
-// by a frame still in flight. Protocol:
-//   worker:  take the newest request (mutex, a few instructions)
-//            -> kept set + rtm::ChartRebuilder::rebuild (CGAL; no lock held;
-//               only charts whose kept set changed are recomputed)
-//            -> wait for a free slot (mutex + condition variable)
-//            -> write the indices into its mapped memory, flush
-//            -> publish: published_.store(slot, release)
+// by a frame still in flight. The rebuild is a job, never a thread of its
+// own: post() kicks the instance's SerialTask on the scheduler (runtime/
+// scheduler.h), which runs it on the scheduler's executor — a pool shared by
+// every instance, or the host engine's job system — one job per instance at a
+// time. Protocol of the job:
+//            take the newest request (mutex, a few instructions)
+//            -> kept set + rtm::PrimitiveRebuilder::rebuild (CGAL; no lock
+//               held; only the vertices whose kept flag changed are inserted
+//               or removed, charts in parallel on the same executor)
+//            -> take a free slot; if there is none, keep the result and end
+//               the job (update() kicks the task again when it frees one)
+//            -> write the indices into its mapped memory (charts in
+//               parallel), flush
+//            -> publish: published_.exchange(slot, release)
 //   render thread, at a frame boundary (update()):
 //            published_.exchange(-1, acquire) -> that slot becomes the front;
 //            the old front is retired with the ticket of the last frame that
 //            may read it (Device::frame_number()) and becomes free once
 //            Device::is_complete(ticket) — the same fences that the per-frame
 //            deletion lists wait for.
-// Requests coalesce: post() overwrites a request the worker has not taken
-// yet (newest wins). Lavapipe memory is host memory, so the worker writes the
+// Requests coalesce: post() overwrites a request no job has taken
+// yet (newest wins). Lavapipe memory is host memory, so the job writes the
 // mapped index buffer directly: no staging copy, no transfer queue; on
 // non-coherent memory it flushes before publishing.
 //
@@ -29,12 +37,14 @@
 // slot carries the Selection it was built for), never at a newer t, so no
 // triangle folds (docs/DESIGN.md "Morphing").
 //
-// Threads (bgfx style; each function names who may call it):
+// Threads (bgfx style; each function names who may call it; the rebuild job
+// runs on the scheduler's threads):
 //   any thread     post(), latest_request(), stats()
 //   render thread  the thread that runs the Device's frames: update(),
 //                  shown(), draw_view(), wait_shown(), draw_instance()
 //   owner          create() and destruction, with no other call in progress;
-//                  destruction joins the worker and retires every buffer.
+//                  destruction waits for a running job and retires every
+//                  buffer. The scheduler must outlive the instance.
 #pragma once
 
 #include <array>
@@ -46,7 +56,6 @@
 #include <mutex>
 #include <optional>
 #include <span>
-#include <thread>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -58,6 +67,7 @@
 #include "rt_mesh/asset/scene.h"
 #include "rt_mesh/core/result.h"
 #include "rt_mesh/runtime/rebuilder.h"
+#include "rt_mesh/runtime/scheduler.h"
 #include "rt_mesh/runtime/selection.h"
 
 namespace rtm::engine {
@@ -69,6 +79,9 @@ std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive);
 struct RtMeshInstanceCreateInfo {
   /// Built and shown before create() returns.
   Selection initial{};
+  /// Where rebuilds run; null: RebuildScheduler::shared(). Must outlive the
+  /// instance.
+  RebuildScheduler* scheduler = nullptr;
 };
 
 /// The connectivity the render thread draws now.
@@ -77,17 +90,17 @@ struct ShownConnectivity {
   std::uint64_t request = 0;  ///< the post() id it answers
   std::uint32_t index_count = 0;
   VkBuffer indices = VK_NULL_HANDLE;
-  /// The index list as the worker wrote it (the slot's host-visible memory
+  /// The index list as the rebuild job wrote it (the slot's host-visible memory
   /// the GPU reads): for CPU-side use of the shown connectivity (picking,
   /// collision, checks). Stable until the next update() of the render thread.
   std::span<const std::uint32_t> host_indices;
 };
 
 struct RebuildStats {
-  std::uint64_t rebuilds = 0;        ///< requests the worker rebuilt (coalesced ones not counted)
+  std::uint64_t rebuilds = 0;        ///< requests rebuilt (coalesced ones not counted)
   std::uint64_t charts_rebuilt = 0;  ///< charts recomputed over all rebuilds
   std::size_t last_charts_rebuilt = 0;
-  double last_seconds = 0;           ///< kept set + rebuild + write, last request
+  double last_seconds = 0;           ///< kept set + rebuild + write, last request (not the wait for a slot)
   double total_seconds = 0;
   std::uint64_t swaps = 0;           ///< publishes the render thread swapped in
 };
@@ -95,26 +108,26 @@ struct RebuildStats {
 class RtMeshInstance {
  public:
   /// Uploads the static vertices, allocates both index slots
-  /// (index_capacity), starts the worker and waits until the initial
-  /// selection is built and shown. Owner thread; the Device must be outside a
+  /// (index_capacity) and waits until the initial selection is built (on the
+  /// scheduler) and shown. Owner thread; the Device must be outside a
   /// frame and outlive the instance. The primitive is moved in.
   static Result<std::unique_ptr<RtMeshInstance>> create(Device& device, AssetPrimitive primitive,
                                                         const RtMeshInstanceCreateInfo& info = {});
-  /// Stops and joins the worker (it wakes from any wait), then retires every
+  /// Cancels the rebuild task (waits for a running job), then retires every
   /// buffer through the Device. Owner thread, no other call in progress.
   ~RtMeshInstance();
   RtMeshInstance(const RtMeshInstance&) = delete;
   RtMeshInstance& operator=(const RtMeshInstance&) = delete;
 
-  /// Asks for connectivity for `selection`; replaces a request the worker has
-  /// not started. Returns its id (increasing from 1). Any thread.
+  /// Asks for connectivity for `selection`; replaces a request no job has
+  /// taken yet (newest wins). Returns its id (increasing from 1). Any thread.
   std::uint64_t post(const Selection& selection);
   /// The id of the newest post(). Any thread.
   std::uint64_t latest_request() const;
 
   /// Frame boundary: frees retired slots whose last frame has completed and
   /// swaps in a published slot. Returns whether the shown connectivity
-  /// changed, or the worker's error (re-raised here, Filament style).
+  /// changed, or the rebuild job's error (re-raised here, Filament style).
   /// Render thread, outside a Device frame.
   Result<bool> update();
   /// The shown connectivity (valid until the next update()). Render thread.
@@ -126,7 +139,7 @@ class RtMeshInstance {
   }
   /// Blocks until a buffer answering `request` or a newer one is shown,
   /// waiting for frames in flight where a slot is still retiring. Fails on
-  /// the worker's error or after `timeout`. Render thread, outside a frame.
+  /// the rebuild's error or after `timeout`. Render thread, outside a frame.
   Status wait_shown(std::uint64_t request, std::chrono::milliseconds timeout = std::chrono::seconds(120));
 
   /// Any thread.
@@ -145,7 +158,7 @@ class RtMeshInstance {
  private:
   struct Slot {
     Buffer buffer;
-    // Written by the worker while it owns the slot; read by the render
+    // Written by the rebuild job while it owns the slot; read by the render
     // thread after acquiring the publish.
     std::uint32_t count = 0;
     Selection selection{};
@@ -157,9 +170,8 @@ class RtMeshInstance {
   };
   static constexpr int kSlots = 2;
 
-  RtMeshInstance(Device& device, AssetPrimitive primitive);
-  void run();  // the worker
-  void stop_worker();
+  RtMeshInstance(Device& device, AssetPrimitive primitive, RebuildScheduler& scheduler);
+  void step();  // the rebuild job (SerialTask)
 
   Device& device_;
   const AssetPrimitive primitive_;
@@ -180,7 +192,18 @@ class RtMeshInstance {
   std::vector<Retiring> retiring_;
   ShownConnectivity shown_;
 
-  // Shared. published_: the slot the worker published and the render thread
+  // The rebuild job's own (one job at a time): the rebuilder and a result
+  // built but not yet written because no slot was free.
+  RebuildScheduler& scheduler_;
+  std::unique_ptr<PrimitiveRebuilder> rebuilder_;
+  struct Built {
+    Request request;
+    std::size_t charts_rebuilt = 0;
+    double seconds = 0;
+  };
+  std::optional<Built> built_;
+
+  // Shared. published_: the slot the job published and the render thread
   // has not taken (-1: none); release store / acquire exchange.
   std::atomic<int> published_{-1};
   mutable std::mutex mutex_;  // guards everything below; never held while CGAL runs
@@ -192,7 +215,7 @@ class RtMeshInstance {
   std::optional<Error> error_;
   RebuildStats stats_;
 
-  std::thread worker_;  // last: started after everything above exists
+  SerialTask task_;  // last: cancelled first, before anything above goes
 };
 
 /// One frame of RT meshes: update() of each at the frame boundary, then one

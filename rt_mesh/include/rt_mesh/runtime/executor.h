@@ -58,7 +58,10 @@ class ThreadPool final : public Executor {
 /// the calling thread claims chunks too and returns when all are done. The
 /// first exception a body throws is rethrown here (the others are dropped).
 /// Safe to nest (a body may call parallel_for): a waiting caller only waits
-/// for chunks that other threads are running. Any thread.
-void parallel_for(Executor* executor, std::size_t n, const std::function<void(std::size_t)>& body);
+/// for chunks that other threads are running. Any thread. `grain`: indices
+/// per chunk (0: about four chunks per thread; 1 for heavy items of uneven
+/// cost, such as charts sorted largest first).
+void parallel_for(Executor* executor, std::size_t n, const std::function<void(std::size_t)>& body,
+                  std::size_t grain = 0);
 
 }  // namespace rtm
