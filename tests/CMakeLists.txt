@@ -48,6 +48,13 @@ if(TARGET rtmesh)
     set_tests_properties(bad_inputs PROPERTIES TIMEOUT 600)
   endif()
 endif()
+# rtmesh bake's progress (stage, charts done / total on a terminal; quiet with --json or a pipe)
+# and --json stage times that add up to the total (issue 14).
+if(TARGET rtmesh AND Python3_Interpreter_FOUND)
+  add_test(NAME bake_progress
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/bake_progress.py $<TARGET_FILE:rtmesh>
+            ${RTMESH_DATA_DIR}/spot.obj ${CMAKE_CURRENT_BINARY_DIR}/bake_progress)
+endif()
 # The include rules of docs/DESIGN.md "Parts" (rt_mesh never includes Vulkan,
 # GLFW or the engine; the engine never CGAL, CLP, OpenSubdiv or Eigen; the
 # runtime never the bake; samples never CGAL; third-party headers only in the

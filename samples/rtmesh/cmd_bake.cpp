@@ -24,24 +24,32 @@
 
 namespace {
 
-/// A progress bar on stderr, only when stderr is a terminal and not --json.
+/// Progress on stderr — the primitive, the stage, charts done of known —
+/// only when stderr is a terminal and not --json. One line, redrawn.
 class Progress {
  public:
   Progress(bool enabled, std::string label) : enabled_(enabled && isatty(2)), label_(std::move(label)) {}
   ~Progress() {
-    if (enabled_ && shown_) std::fprintf(stderr, "\n");
+    if (enabled_ && shown_) std::fprintf(stderr, "\r\033[K");
   }
-  void operator()(double fraction) {
+  void operator()(const rtm::BakeProgress& p) {
     if (!enabled_) return;
-    const int width = 30, filled = int(fraction * width + 0.5);
-    std::fprintf(stderr, "\r%s [%.*s%*s] %3d%%", label_.c_str(), filled, "##############################",
-                 width - filled, "", int(fraction * 100 + 0.5));
+    const auto now = std::chrono::steady_clock::now();
+    // Redraw on a new stage, or at most 20 times a second.
+    if (p.stage == last_stage_ && now - last_ < std::chrono::milliseconds(50)) return;
+    last_stage_ = p.stage, last_ = now;
+    if (p.total > 0)
+      std::fprintf(stderr, "\r\033[K%s: %s %zu/%zu", label_.c_str(), p.stage, p.done, p.total);
+    else
+      std::fprintf(stderr, "\r\033[K%s: %s", label_.c_str(), p.stage);
     shown_ = true;
   }
 
  private:
   bool enabled_, shown_ = false;
   std::string label_;
+  const char* last_stage_ = nullptr;
+  std::chrono::steady_clock::time_point last_{};
 };
 
 std::vector<rtm::Vec3> read_seeds(const std::string& path) {
@@ -124,6 +132,7 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
   const auto t0 = std::chrono::steady_clock::now();
   auto scene = rtm::load_source(in);
   if (!scene) throw cli::Failure{scene.error().message};
+  const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (scene->primitives.empty()) throw cli::Failure{in.string() + ": no triangle primitives"};
   for (const std::string& note : scene->notes)
     if (!json) std::fprintf(stderr, "rtmesh bake: note: %s\n", note.c_str());
@@ -131,7 +140,7 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
   std::vector<rtm::BakedMesh> baked;
   std::size_t n_charts = 0, vertices = 0, triangles = 0, exact = 0, splits = 0, repaired = 0;
   rtm::BakeTimings timings;
-  double lod_s = 0, repair_s = 0;
+  double lod_s = 0, repair_s = 0, weld_s = 0, subdiv_s = 0, protect_s = 0, greedy_s = 0;
   rtm::PrimitiveBakeOptions popt;
   popt.bake = opt;
   popt.repair = args.flag_set("--repair");
@@ -141,8 +150,9 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
     rtm::SourcePrimitive& prim = scene->primitives[p];
     // "in.gltf: mesh 0 primitive 1: ..."; an OBJ's one primitive is the file itself.
     const std::string where = prim.gltf_mesh >= 0 ? in.string() + ": " + prim.name : in.string();
-    Progress progress(!json, "baking " + prim.name);
-    popt.bake.progress = [&](double f) { progress(f); };
+    Progress progress(!json, "rtmesh bake: " + prim.name + " (" + std::to_string(p + 1) + "/" +
+                                 std::to_string(scene->primitives.size()) + ")");
+    popt.bake.progress = [&](const rtm::BakeProgress& b) { progress(b); };
     rtm::PrimitiveBakeReport report;
     auto b = rtm::bake_primitive(prim, popt, &report);
     if (!b) {
@@ -152,6 +162,8 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
     }
     lod_s += report.lod_keys_seconds;
     repair_s += report.repair_seconds;
+    weld_s += report.weld_seconds, subdiv_s += report.subdiv_seconds, protect_s += report.protect_seconds;
+    greedy_s += report.lod_greedy_seconds;
     repaired += report.repaired;
     n_charts += b->charts.size();
     exact += b->charts.size();  // bake_mesh returns only verified charts
@@ -171,13 +183,27 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
     cli::print_json({{"charts", n_charts}, {"vertices", vertices}, {"triangles", triangles}, {"exact_charts", exact},
                      {"primitives", baked.size()}, {"splits", splits}, {"repaired_primitives", repaired},
                      {"seconds", seconds},
-                     {"stages", {{"charts", timings.charts}, {"parameterization", timings.parameterization},
+                     // Stages in order; they add up to `seconds` ("other": the rest, loop and copies).
+                     {"stages", {{"load", load_s}, {"weld", weld_s}, {"repair", repair_s}, {"subdivision", subdiv_s},
+                                 {"charts", timings.charts}, {"parameterization", timings.parameterization},
                                  {"weights", timings.weights}, {"verification", timings.verification},
-                                 {"repair", repair_s}, {"lod_keys", lod_s}, {"writing", write_s}}},
+                                 {"lod_keys", lod_s}, {"key_protection", protect_s}, {"removal_order", greedy_s},
+                                 {"writing", write_s},
+                                 {"other", seconds - (load_s + weld_s + repair_s + subdiv_s + timings.charts +
+                                                      timings.parameterization + timings.weights +
+                                                      timings.verification + lod_s + protect_s + greedy_s +
+                                                      write_s)}}},
                      {"output", out.string()}});
   } else {
     std::printf("%s: %zu primitive(s), %zu vertices, %zu triangles, %zu charts, all verified exact (%.2f s)\n",
                 out.string().c_str(), baked.size(), vertices, triangles, n_charts, seconds);
+    const double other = seconds - (load_s + weld_s + repair_s + subdiv_s + timings.charts + timings.parameterization +
+                                    timings.weights + timings.verification + lod_s + protect_s + greedy_s + write_s);
+    std::printf("  stages (s): load %.2f, weld %.2f, repair %.2f, subdivision %.2f, charts %.2f, "
+                "parameterization %.2f, weights %.2f, verification %.2f, lod keys %.2f, key protection %.2f, "
+                "removal order %.2f, writing %.2f, other %.2f\n",
+                load_s, weld_s, repair_s, subdiv_s, timings.charts, timings.parameterization, timings.weights,
+                timings.verification, lod_s, protect_s, greedy_s, write_s, other);
   }
   return 0;
 }

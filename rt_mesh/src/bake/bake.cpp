@@ -185,7 +185,7 @@ Result<BakedMesh> bake_mesh(const Mesh& input, const BakeOptions& options, BakeR
     if (rep.margin_over_float.size() < charts.size()) rep.margin_over_float.resize(charts.size(), 0.0);
     rep.margin_over_float[c] = f32->min_margin_over_float_resolution;
     ++done;
-    if (options.progress) options.progress(double(done) / double(done + work.size()));
+    if (options.progress) options.progress({"charts", done, done + work.size()});
   }
   out.face_chart = std::move(charting.face_chart);
   out.charts = std::move(charts);

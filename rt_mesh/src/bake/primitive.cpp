@@ -22,8 +22,16 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   PrimitiveBakeReport local;
   PrimitiveBakeReport& rep = report ? *report : local;
   rep = {};
+  auto stage = [&](const char* name) {
+    if (options.bake.progress) options.bake.progress({name, 0, 0});
+  };
+  stage("weld");
+  const auto t_weld = Clock::now();
   Mesh mesh = welded_mesh(primitive);
-  if (options.repair && !check_manifold(mesh, true)) {
+  const bool manifold = !options.repair || check_manifold(mesh, true);
+  rep.weld_seconds = since(t_weld);
+  if (!manifold) {
+    stage("repair");
     if (primitive.gltf_mesh >= 0) return make_error("--repair is supported for .obj input only (it adds vertices)");
     const auto t = Clock::now();
     auto r = repair_manifold(mesh);
@@ -40,6 +48,7 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   LodKeys subdiv_keys;
   if (options.subdiv > 0) {
     if (primitive.gltf_mesh >= 0) return make_error("--subdiv is supported for .obj input only (it adds vertices)");
+    stage("subdivision");
     const auto t = Clock::now();
     auto r = loop_subdivide(mesh, options.subdiv);
     if (!r) return r.error();
@@ -53,21 +62,31 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   auto b = bake_mesh(mesh, options.bake, &rep.bake);
   if (!b) return b.error();
   // LOD keys, made crack-free for this bake's charts.
-  const auto tk = Clock::now();
+  stage("lod keys");
+  auto tk = Clock::now();
+  auto protect = [&](LodKeys& keys) {
+    rep.lod_keys_seconds += since(tk);
+    stage("key protection");
+    const auto tp = Clock::now();
+    protect_keys(*b, keys);
+    rep.protect_seconds += since(tp);
+    tk = Clock::now();
+  };
   b->lod_curvature = curvature_keys(mesh);
-  protect_keys(*b, b->lod_curvature);
+  protect(b->lod_curvature);
   if (!options.roi.empty()) {
     auto k = roi_keys(mesh, options.roi);
     if (!k) return k.error();
     b->lod_roi = std::move(k.value());
-    protect_keys(*b, b->lod_roi);
+    protect(b->lod_roi);
   }
   if (!subdiv_keys.empty()) {
     b->lod_subdiv = std::move(subdiv_keys);
-    protect_keys(*b, b->lod_subdiv);
+    protect(b->lod_subdiv);
   }
-  rep.lod_keys_seconds = since(tk);
+  rep.lod_keys_seconds += since(tk);
   // The error-driven removal order and its per-vertex errors.
+  stage("removal order");
   const auto tg = Clock::now();
   auto order = removal_order(mesh, *b);
   if (!order) return order.error();

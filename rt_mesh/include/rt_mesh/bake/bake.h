@@ -20,6 +20,14 @@
 
 namespace rtm {
 
+/// A progress report: `stage` ("weld", "repair", "subdivision", "charts",
+/// "lod keys", "key protection", "removal order"), and `done` of `total`
+/// items where the stage counts them (total 0: it does not).
+struct BakeProgress {
+  const char* stage = "";
+  std::size_t done = 0, total = 0;
+};
+
 struct BakeOptions {
   ChartOptions charts;
   EdgeWeighting parameterization = EdgeWeighting::uniform;
@@ -28,8 +36,9 @@ struct BakeOptions {
   /// A chart whose smallest uv triangle area over the disk's area falls
   /// below this is split (docs/DESIGN.md: float32 fails below about 1e-8).
   double crowding_limit = 1e-9;
-  /// Called with the fraction of charts done, from the calling thread.
-  std::function<void(double)> progress;
+  /// Called as the bake goes (stage, and for "charts" the charts done of
+  /// those known so far), from the calling thread.
+  std::function<void(const BakeProgress&)> progress;
 };
 
 struct BakeTimings {

@@ -33,7 +33,9 @@ struct PrimitiveBakeReport {
   std::size_t split_vertices = 0, dropped_faces = 0, flipped_faces = 0;
   std::size_t vertices = 0;   ///< topological vertices the triangles use
   std::size_t triangles = 0;
-  double repair_seconds = 0, subdiv_seconds = 0, lod_keys_seconds = 0;
+  double weld_seconds = 0, repair_seconds = 0, subdiv_seconds = 0;
+  double lod_keys_seconds = 0;  ///< curvature, roi and subdiv keys
+  double protect_seconds = 0;   ///< protect_keys() of each of them
   double lod_greedy_seconds = 0;                    ///< removal_order() (bake/lod_error.h)
   std::size_t greedy_removed = 0, greedy_kept = 0;  ///< its vertices removed / never removed
 };
