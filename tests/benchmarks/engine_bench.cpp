@@ -1,14 +1,20 @@
 // engine_bench: frame time of an RT mesh instance vs the same mesh as a static
 // indexed draw, and the frames from a selection change until it is shown
-// (worker rebuild + swap at a frame boundary), on the headless device
-// (lavapipe). Not run by ctest.
+// (rebuild job on the scheduler + swap at a frame boundary), on the headless
+// device (lavapipe). Then, paced at 60 Hz (each frame starts on a 16.7 ms
+// tick, as with vsync): 1 % LOD steps (L walks 0.5 -> 0.4 -> 0.6 ... by 0.01,
+// one step posted after each shown one) and full level jumps (L = 1 <-> 0.1):
+// frames from the post to the first frame that shows it, inclusive, mean and
+// max, and milliseconds. Not run by ctest.
 //   usage: engine_bench ASSET.gltf... [--frames N] [--changes K] [--size WxH]
+//                       [--steps S] [--threads T]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "engine/gpu/context.h"
@@ -34,13 +40,15 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 
 int main(int argc, char** argv) {
   std::vector<std::string> assets;
-  int frames = 200, changes = 30;
+  int frames = 200, changes = 30, steps = 60, threads = 0;
   uint32_t width = 512, height = 512;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc) frames = std::atoi(argv[++i]);
     else if (a == "--changes" && i + 1 < argc) changes = std::atoi(argv[++i]);
     else if (a == "--size" && i + 1 < argc) std::sscanf(argv[++i], "%ux%u", &width, &height);
+    else if (a == "--steps" && i + 1 < argc) steps = std::atoi(argv[++i]);
+    else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
     else assets.push_back(a);
   }
   if (assets.empty()) die("usage: engine_bench ASSET.gltf... [--frames N] [--changes K] [--size WxH]");
@@ -50,6 +58,7 @@ int main(int argc, char** argv) {
   auto dev = Device::create(**ctx);
   if (!dev) die(dev.error().message);
   Device& device = **dev;
+  rtm::RebuildScheduler scheduler{std::size_t(std::max(0, threads))};
   std::printf("device: %s, %ux%u, %d frames per measurement, %d selection changes\n\n",
               (*ctx)->properties().deviceName, width, height, frames, changes);
   std::printf("%-16s %8s %9s | %10s %10s %7s | %10s %7s | %8s %8s %8s %9s\n", "asset", "verts", "tris", "static ms",
@@ -66,7 +75,10 @@ int main(int argc, char** argv) {
       if (!asset) die(asset.error().message);
       rtm::AssetPrimitive prim = std::move(asset->primitives.at(0));
       const std::vector<MeshVertex> vertices = rt_mesh_vertices(prim);
-      auto inst = RtMeshInstance::create(device, prim, {rtm::Selection{1.0f, 0.0f}});
+      RtMeshInstanceCreateInfo info;
+      info.initial = rtm::Selection{1.0f, 0.0f};
+      info.scheduler = &scheduler;
+      auto inst = RtMeshInstance::create(device, prim, info);
       if (!inst) die(inst.error().message);
       RtMeshInstance& rt = **inst;
       // The static draw: the same vertices and the full-detail indices as shown.
@@ -136,6 +148,51 @@ int main(int argc, char** argv) {
                   rt_half_ms / static_half_ms, mean_f, *std::max_element(lat_frames.begin(), lat_frames.end()),
                   mean_ms, rebuild_ms);
       std::printf("%-16s %8s %9zu   (L=.5: static %.3f ms/frame)\n", "", "", half.size() / 3, static_half_ms);
+
+      // Paced at 60 Hz: the latency a player sees with vsync.
+      const auto period = std::chrono::microseconds(16667);
+      auto paced = [&](auto&& next_level, int count, double* mean_frames, int* max_frames, double* mean_ms,
+                       double* rebuild) {
+        std::vector<int> fr;
+        double total_ms = 0;
+        const double r0 = rt.stats().total_seconds;
+        const uint64_t n0 = rt.stats().rebuilds;
+        auto tick = Clock::now();
+        for (int k = 0; k < count; ++k) {
+          const auto t0 = Clock::now();
+          const uint64_t id = rt.post({next_level(k), 0.0f});
+          int n = 0;
+          for (;;) {
+            std::this_thread::sleep_until(tick);
+            tick = std::max(tick + period, Clock::now());
+            if (auto d = draw_instance(**ren, *target, rt, p); !d) die(d.error().message);
+            ++n;
+            if (rt.shown().request >= id) break;
+            if (n > 100000) die("selection never shown");
+          }
+          fr.push_back(n);
+          total_ms += ms_since(t0);
+        }
+        if (!device.wait_idle().ok()) die("wait_idle");
+        double m = 0;
+        for (int f : fr) m += f;
+        *mean_frames = m / double(count);
+        *max_frames = *std::max_element(fr.begin(), fr.end());
+        *mean_ms = total_ms / double(count);
+        const auto s2 = rt.stats();
+        *rebuild = 1000.0 * (s2.total_seconds - r0) / double(std::max<uint64_t>(1, s2.rebuilds - n0));
+      };
+      if (!rt.wait_shown(rt.post({0.5f, 0.0f})).ok()) die("wait_shown");
+      double step_f, step_ms, step_rb, jump_f, jump_ms, jump_rb;
+      int step_max, jump_max;
+      paced([](int k) { return 0.5f + 0.01f * float((k / 10) % 2 ? 10 - k % 10 : k % 10 + 1) - 0.05f; }, steps,
+            &step_f, &step_max, &step_ms, &step_rb);
+      paced([](int k) { return k % 2 ? 1.0f : 0.1f; }, std::max(4, changes / 2), &jump_f, &jump_max, &jump_ms,
+            &jump_rb);
+      std::printf("%-16s 60 Hz: 1%% step: %.2f frames (max %d), %.1f ms, rebuild %.2f ms | "
+                  "jump L=1<->0.1: %.2f frames (max %d), %.1f ms, rebuild %.2f ms  [%zu pool threads]\n",
+                  "", step_f, step_max, step_ms, step_rb, jump_f, jump_max, jump_ms, jump_rb,
+                  scheduler.executor().concurrency());
     }
   }
   if (!device.wait_idle().ok()) die("wait_idle");
