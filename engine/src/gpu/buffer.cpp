@@ -50,6 +50,7 @@ Result<Buffer> Device::create_buffer(const BufferCreateInfo& info) {
   if (VkResult r = vkBindBufferMemory(device_, buffer, b.memory_.get(), 0); r != VK_SUCCESS)
     return vk_error("vkBindBufferMemory", r);
   b.coherent_ = (flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT) != 0;
+  b.memory_flags_ = flags;
   if (flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) {
     if (VkResult r = vkMapMemory(device_, b.memory_.get(), 0, VK_WHOLE_SIZE, 0, &b.mapped_); r != VK_SUCCESS)
       return vk_error("vkMapMemory", r);
@@ -67,7 +68,8 @@ Buffer::Buffer(Buffer&& o) noexcept
       memory_(std::move(o.memory_)),
       size_(std::exchange(o.size_, 0)),
       mapped_(std::exchange(o.mapped_, nullptr)),
-      coherent_(o.coherent_) {}
+      coherent_(o.coherent_),
+      memory_flags_(o.memory_flags_) {}
 
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
   if (this != &o) {
@@ -78,6 +80,7 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
     size_ = std::exchange(o.size_, 0);
     mapped_ = std::exchange(o.mapped_, nullptr);
     coherent_ = o.coherent_;
+    memory_flags_ = o.memory_flags_;
   }
   return *this;
 }

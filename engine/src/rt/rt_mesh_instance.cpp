@@ -76,12 +76,23 @@ Result<std::unique_ptr<RtMeshInstance>> RtMeshInstance::create(Device& device, A
   if (!vb) return vb.error();
   inst->vertices_ = std::move(vb).value();
   inst->capacity_ = rtm::index_capacity(p);
+  const VkDeviceSize bytes = inst->capacity_ * sizeof(std::uint32_t);
   for (int s = 0; s < kSlots; ++s) {
     auto ib = device.create_buffer(
-        {inst->capacity_ * sizeof(std::uint32_t), VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryUsage::upload, nullptr});
+        {bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUsage::upload, nullptr});
     if (!ib) return ib.error();
     if (!ib->mapped()) return make_error("RtMeshInstance::create: index buffer memory is not host-visible");
+    if (s == 0)
+      inst->staged_ = info.index_upload == IndexUpload::staging ||
+                      (info.index_upload == IndexUpload::automatic &&
+                       !(ib->memory_flags() & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT));
     inst->slots_[s].buffer = std::move(ib).value();
+    if (inst->staged_) {
+      auto gpu = device.create_buffer(
+          {bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::gpu_only, nullptr});
+      if (!gpu) return gpu.error();
+      inst->slots_[s].gpu = std::move(gpu).value();
+    }
     inst->free_.push_back(kSlots - 1 - s);  // slot 0 is taken first
   }
   inst->rebuilder_ = std::make_unique<PrimitiveRebuilder>(inst->primitive_, inst->keys_);
@@ -191,7 +202,7 @@ Result<bool> RtMeshInstance::update() {
   // Retired slots whose last reader has completed become free for the rebuild job.
   bool freed = false;
   for (std::size_t i = 0; i < retiring_.size();) {
-    if (device_.is_complete(retiring_[i].last_frame)) {
+    if (device_.is_complete(retiring_[i].last_frame) && device_.is_complete(retiring_[i].copy)) {
       {
         std::lock_guard lock(mutex_);
         free_.push_back(retiring_[i].slot);
@@ -206,13 +217,40 @@ Result<bool> RtMeshInstance::update() {
 
   const int s = published_.exchange(-1, std::memory_order_acquire);
   if (s < 0) return false;
-  if (front_ >= 0) retiring_.push_back({front_, device_.frame_number()});  // frames up to now may read it
+  Slot& slot = slots_[static_cast<std::size_t>(s)];
+  if (staged_) {
+    // The transfer into the device-local buffer, submitted before any frame
+    // that draws it; the barrier makes its writes visible to their index reads.
+    auto cmd = device_.begin_frame();
+    if (!cmd) {
+      published_.store(s, std::memory_order_release);  // try again at the next update()
+      return cmd.error();
+    }
+    if (slot.count > 0) {
+      const VkBufferCopy region{0, 0, VkDeviceSize(slot.count) * sizeof(std::uint32_t)};
+      vkCmdCopyBuffer(*cmd, slot.buffer.vk(), slot.gpu.vk(), 1, &region);
+    }
+    VkBufferMemoryBarrier barrier{};
+    barrier.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
+    barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    barrier.dstAccessMask = VK_ACCESS_INDEX_READ_BIT;
+    barrier.srcQueueFamilyIndex = barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    barrier.buffer = slot.gpu.vk();
+    barrier.offset = 0;
+    barrier.size = VK_WHOLE_SIZE;
+    vkCmdPipelineBarrier(*cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_VERTEX_INPUT_BIT, 0, 0, nullptr, 1,
+                         &barrier, 0, nullptr);
+    auto ticket = device_.end_frame();
+    if (!ticket) return ticket.error();
+    slot.copy = *ticket;
+  }
+  if (front_ >= 0)  // frames up to now may read it
+    retiring_.push_back({front_, device_.frame_number(), slots_[static_cast<std::size_t>(front_)].copy});
   front_ = s;
-  const Slot& slot = slots_[static_cast<std::size_t>(s)];
   shown_.selection = slot.selection;
   shown_.request = slot.request;
   shown_.index_count = slot.count;
-  shown_.indices = slot.buffer.vk();
+  shown_.indices = staged_ ? slot.gpu.vk() : slot.buffer.vk();
   shown_.host_indices = {static_cast<const std::uint32_t*>(slot.buffer.mapped()), slot.count};
   {
     std::lock_guard lock(mutex_);
@@ -229,8 +267,10 @@ Status RtMeshInstance::wait_shown(std::uint64_t request, std::chrono::millisecon
     if (shown_.request >= request) return {};
     // A retiring slot may be the one a built result waits for: finish its frames.
     if (!retiring_.empty()) {
-      for (const Retiring& r : retiring_)
+      for (const Retiring& r : retiring_) {
+        if (Status st = device_.wait(r.copy); !st) return st;
         if (Status st = device_.wait(r.last_frame); !st) return st;
+      }
       continue;
     }
     std::unique_lock lock(mutex_);

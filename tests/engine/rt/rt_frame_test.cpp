@@ -26,10 +26,10 @@ class RtFrameTest : public test::ValidatedTest {
     target_.reset();
     instance_.reset();
   }
-  void make(const std::string& mesh, uint32_t size) {
+  void make(const std::string& mesh, uint32_t size, IndexUpload upload = IndexUpload::automatic) {
     auto prim = baked_primitive(mesh);
     ASSERT_TRUE(prim.ok()) << prim.error().message;
-    make(std::move(prim).value(), size);
+    make(std::move(prim).value(), size, upload);
   }
   /// A camera on the instance from `from`, over a pure magenta background
   /// (kMagenta), so that a crack shows as a background pixel.
@@ -39,8 +39,10 @@ class RtFrameTest : public test::ValidatedTest {
     p.clear_color = kMagenta;
     return p;
   }
-  void make(AssetPrimitive prim, uint32_t size) {
-    auto inst = RtMeshInstance::create(*device_, std::move(prim));
+  void make(AssetPrimitive prim, uint32_t size, IndexUpload upload = IndexUpload::automatic) {
+    RtMeshInstanceCreateInfo info;
+    info.index_upload = upload;
+    auto inst = RtMeshInstance::create(*device_, std::move(prim), info);
     ASSERT_TRUE(inst.ok()) << inst.error().message;
     instance_ = std::move(inst).value();
     auto t = renderer_->create_target(size, size);
@@ -68,6 +70,10 @@ struct GoldenCase {
   float level;
   bool charts, wireframe;
   glm::vec3 from;
+  /// Staging forces the device-local index buffers filled by a transfer
+  /// (what a discrete GPU gets); `golden` then names the direct case's image.
+  IndexUpload upload = IndexUpload::automatic;
+  const char* golden = nullptr;
 };
 
 [[maybe_unused]] void PrintTo(const GoldenCase& c, std::ostream* os) { *os << c.name; }
@@ -85,7 +91,12 @@ class GoldenTest : public RtFrameTest, public ::testing::WithParamInterface<Gold
 
 TEST_P(GoldenTest, MatchesGolden) {
   const GoldenCase& c = GetParam();
-  make(c.mesh, 256);
+  make(c.mesh, 256, c.upload);
+  if (c.upload == IndexUpload::staging) {
+    ASSERT_TRUE(instance_->staged());
+  } else {
+    ASSERT_FALSE(instance_->staged()) << "lavapipe's host-visible memory is device-local: direct writes";
+  }
   DrawParams p;
   p.view_proj = test::fit_camera(instance_->center(), instance_->radius(), c.from);
   p.chart_colors = c.charts;
@@ -97,7 +108,7 @@ TEST_P(GoldenTest, MatchesGolden) {
   const std::string actual_path = golden_out(std::string(c.name) + ".actual.png");
   ASSERT_TRUE(write_png(actual, actual_path).ok());
 
-  const std::string golden_path = std::string(RTMESH_GOLDEN_DIR) + "/" + c.name + ".png";
+  const std::string golden_path = std::string(RTMESH_GOLDEN_DIR) + "/" + (c.golden ? c.golden : c.name) + ".png";
   auto golden = read_png(golden_path);
   ASSERT_TRUE(golden.ok()) << golden.error().message << "\n  actual: " << actual_path
                            << "\n  accept with tests/golden/accept.sh after checking it";
@@ -129,8 +140,43 @@ TEST_P(GoldenTest, MatchesGolden) {
 INSTANTIATE_TEST_SUITE_P(Frames, GoldenTest,
                          ::testing::Values(GoldenCase{"bunny_full_lit", "bunny.obj", 1.0f, false, false, {0.2f, 0.15f, 1.0f}},
                                            GoldenCase{"spot_l030_charts_wire", "spot.obj", 0.3f, true, true, {1.0f, 0.3f, 0.6f}},
-                                           GoldenCase{"armadillo_l050_wire", "armadillo.obj", 0.5f, false, true, {0.0f, 0.1f, 1.0f}}),
+                                           GoldenCase{"armadillo_l050_wire", "armadillo.obj", 0.5f, false, true, {0.0f, 0.1f, 1.0f}},
+                                           GoldenCase{"spot_l030_charts_wire_staged", "spot.obj", 0.3f, true, true, {1.0f, 0.3f, 0.6f},
+                                                      IndexUpload::staging, "spot_l030_charts_wire"},
+                                           GoldenCase{"armadillo_l050_wire_staged", "armadillo.obj", 0.5f, false, true, {0.0f, 0.1f, 1.0f},
+                                                      IndexUpload::staging, "armadillo_l050_wire"}),
                          [](const auto& info) { return std::string(info.param.name); });
+
+// Staged index upload (device-local buffers filled by a transfer) over many
+// swaps: every frame is the image the direct path draws, validation clean.
+TEST_F(RtFrameTest, StagedUploadDrawsWhatDirectWritesDraw) {
+  make("spot.obj", 128, IndexUpload::staging);
+  ASSERT_TRUE(instance_->staged());
+  std::unique_ptr<RtMeshInstance> staged = std::move(instance_);
+  make("spot.obj", 128, IndexUpload::direct);
+  ASSERT_FALSE(instance_->staged());
+  std::unique_ptr<RtMeshInstance> direct = std::move(instance_);
+  const DrawParams p = [&] {
+    DrawParams d;
+    d.view_proj = test::fit_camera(direct->center(), direct->radius(), {1.0f, 0.3f, 0.6f});
+    d.chart_colors = true;
+    return d;
+  }();
+  auto shot = [&](RtMeshInstance& inst, float level) {
+    EXPECT_TRUE(inst.wait_shown(inst.post({level, 0.0f})).ok());
+    auto drawn = draw_instance(*renderer_, *target_, inst, p);
+    EXPECT_TRUE(drawn.ok());
+    auto img = renderer_->read_back(*target_);
+    EXPECT_TRUE(img.ok());
+    return img.ok() ? img->rgba : std::vector<uint8_t>{};
+  };
+  for (int k = 0; k < 40; ++k) {
+    const float level = 0.05f + 0.95f * float((k * 7) % 20) / 19.0f;
+    ASSERT_EQ(shot(*staged, level), shot(*direct, level)) << "level " << level;
+  }
+  staged.reset();
+  direct.reset();
+}
 
 // ---------------------------------------------------------------- cracks
 

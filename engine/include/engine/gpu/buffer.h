@@ -44,6 +44,8 @@ class Buffer {
   explicit operator bool() const { return static_cast<bool>(buffer_); }
   /// Mapped pointer; nullptr for gpu_only.
   void* mapped() const { return mapped_; }
+  /// The property flags of the memory type it lives in.
+  VkMemoryPropertyFlags memory_flags() const { return memory_flags_; }
   /// Copies bytes into a mapped buffer and flushes them if the memory is not
   /// coherent. Precondition: mapped(), offset + bytes <= size().
   void write(const void* data, std::size_t bytes, std::size_t offset = 0);
@@ -69,6 +71,7 @@ class Buffer {
   VkDeviceSize size_ = 0;
   void* mapped_ = nullptr;
   bool coherent_ = true;
+  VkMemoryPropertyFlags memory_flags_ = 0;
 };
 
 }  // namespace rtm::engine

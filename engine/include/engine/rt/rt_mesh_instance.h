@@ -29,9 +29,14 @@
 //            Device::is_complete(ticket) — the same fences that the per-frame
 //            deletion lists wait for.
 // Requests coalesce: post() overwrites a request no job has taken
-// yet (newest wins). Lavapipe memory is host memory, so the job writes the
-// mapped index buffer directly: no staging copy, no transfer queue; on
-// non-coherent memory it flushes before publishing.
+// yet (newest wins). Index upload: where the host-visible memory the slots
+// live in is also device-local (lavapipe, integrated GPUs, resizable BAR) the
+// job's writes are what the GPU reads (flushed on non-coherent memory).
+// Elsewhere (IndexUpload::staging, chosen from the memory properties) each
+// slot also has a device-local index buffer: the host-visible one is its
+// staging copy, and update() submits a transfer (copy + barrier to index
+// reads) when it swaps the slot in; the slot is free again once both that
+// transfer and the last frame that drew it have completed.
 //
 // Morph: positions are drawn at the morph t of the *shown* connectivity (each
 // slot carries the Selection it was built for), never at a newer t, so no
@@ -76,12 +81,20 @@ namespace rtm::engine {
 /// pipeline reads them. Any thread.
 std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive);
 
+/// How the index slots reach the GPU (see the header comment).
+enum class IndexUpload {
+  automatic,  ///< staging when host-visible memory is not device-local, else direct
+  direct,     ///< the GPU reads the host-visible slot (lavapipe)
+  staging,    ///< a device-local buffer per slot, filled by a transfer
+};
+
 struct RtMeshInstanceCreateInfo {
   /// Built and shown before create() returns.
   Selection initial{};
   /// Where rebuilds run; null: RebuildScheduler::shared(). Must outlive the
   /// instance.
   RebuildScheduler* scheduler = nullptr;
+  IndexUpload index_upload = IndexUpload::automatic;
 };
 
 /// The connectivity the render thread draws now.
@@ -90,8 +103,9 @@ struct ShownConnectivity {
   std::uint64_t request = 0;  ///< the post() id it answers
   std::uint32_t index_count = 0;
   VkBuffer indices = VK_NULL_HANDLE;
-  /// The index list as the rebuild job wrote it (the slot's host-visible memory
-  /// the GPU reads): for CPU-side use of the shown connectivity (picking,
+  /// The index list as the rebuild job wrote it (the slot's host-visible
+  /// memory: what the GPU reads, or its staging copy): for CPU-side use of
+  /// the shown connectivity (picking,
   /// collision, checks). Stable until the next update() of the render thread.
   std::span<const std::uint32_t> host_indices;
 };
@@ -154,10 +168,14 @@ class RtMeshInstance {
   glm::vec3 center() const { return center_; }
   float radius() const { return radius_; }
   VkBuffer vertex_buffer() const { return vertices_.vk(); }
+  /// Whether the slots are copied into device-local buffers (IndexUpload).
+  bool staged() const { return staged_; }
 
  private:
   struct Slot {
-    Buffer buffer;
+    Buffer buffer;  // host-visible: written by the job
+    Buffer gpu;     // staging mode: device-local, what frames read
+    FrameTicket copy = 0;  // staging mode: the transfer that filled `gpu`
     // Written by the rebuild job while it owns the slot; read by the render
     // thread after acquiring the publish.
     std::uint32_t count = 0;
@@ -182,12 +200,14 @@ class RtMeshInstance {
   float radius_ = 1.0f;
   Buffer vertices_;
   std::array<Slot, kSlots> slots_;
+  bool staged_ = false;
 
   // Render thread only.
   int front_ = -1;
   struct Retiring {
     int slot;
     FrameTicket last_frame;
+    FrameTicket copy;  // staging mode: the slot's transfer (0: none)
   };
   std::vector<Retiring> retiring_;
   ShownConnectivity shown_;
