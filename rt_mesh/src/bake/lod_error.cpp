@@ -261,10 +261,19 @@ bool Greedy::plan(std::uint32_t c, std::uint32_t l, Plan& out, std::vector<std::
   if (out.boundary) {
     if (ch.hull_prev[l] != a || ch.hull_next[l] != b) return false;
     // Every kept interior vertex stays strictly inside the new hull polygon.
+    // Only the link can fail it: a kept vertex on l's side of the chord a-b
+    // lies in the triangle (a, l, b); if every link vertex is strictly on the
+    // other side, that triangle is inside l's star, which holds no vertex but
+    // l. And a vertex inside it that is not in the link is shielded by a link
+    // vertex that is on l's side too. So the last offender is always a link
+    // vertex: blocking on the link's offenders re-prices l exactly when the
+    // last one goes, as blocking on all of them would.
     bool clear = true;
-    for (std::uint32_t u = 0; u < ch.kept.size(); ++u)
+    for (std::size_t i = 1; i + 1 < out.polygon.size(); ++i) {
+      const std::uint32_t u = out.polygon[i];
       if (ch.kept[u] && !ch.on_circle[u] && orient(ch.uv[a], ch.uv[b], ch.uv[u]) <= 0)
         blockers.push_back(ch.global[u]), clear = false;
+    }
     if (!clear) return false;
   }
   // No new diagonal between two boundary vertices that share another chart
