@@ -58,7 +58,7 @@ Prints a table; --json the figures. Compare ratios, not milliseconds: machines a
     if (p.morph) continue;  // morph assets: rtmesh morph / morph_bench
     std::size_t points = 0, triangles = 0;
     for (const auto& c : p.baked.charts) points += c.vertices.size();
-    const std::vector<rtm::Tri> welded = rtm::welded_mesh(p.source).triangles;
+    const std::vector<rtm::Tri> welded = rtm::chart_id_triangles(p);
     const rtm::LodKeys keys = rtm::primitive_keys(p);
     const std::vector<std::uint8_t> all(p.source.mesh.positions.size(), 1);
     // A fresh rebuilder per run (its first update builds every chart); only update() is timed.

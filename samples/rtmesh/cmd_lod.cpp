@@ -157,7 +157,7 @@ exceeds P pixels.)");
     const auto kept = view ? rtm::kept_for_view(b, b.lod_error, p.source.mesh.positions, view_sel)
                            : rtm::kept_vertices(b, keys, level);
     const auto tk = std::chrono::steady_clock::now();
-    const std::vector<rtm::Tri> welded = rtm::welded_mesh(p.source).triangles;
+    const std::vector<rtm::Tri> welded = rtm::chart_id_triangles(p);
     rtm::ChartRebuilder rebuilder(b, welded);
     const auto tr = std::chrono::steady_clock::now();
     const std::vector<rtm::Tri>& tris = rebuilder.rebuild(kept, &pool);

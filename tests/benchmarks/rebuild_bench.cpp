@@ -74,7 +74,7 @@ const Input& input() {
         break;
       }
     if (!p->primitive) throw std::runtime_error("no LOD primitive in the asset");
-    p->welded = rtm::welded_mesh(p->primitive->source).triangles;
+    p->welded = rtm::chart_id_triangles(*p->primitive);
     p->keys = rtm::primitive_keys(*p->primitive);
     for (const auto& c : p->primitive->baked.charts) p->points += c.vertices.size();
     return p;

@@ -93,6 +93,23 @@ const std::vector<Tri>& ChartRebuilder::rebuild(std::span<const std::uint8_t> ke
   return all_;
 }
 
+std::vector<Tri> chart_id_triangles(const AssetPrimitive& primitive) {
+  const SourcePrimitive& src = primitive.source;
+  const std::size_t n = src.mesh.positions.size();
+  std::vector<std::uint8_t> in_chart(n, 0);
+  for (const BakedChart& c : primitive.baked.charts)
+    for (std::uint32_t v : c.vertices)
+      if (v < n) in_chart[v] = 1;
+  auto id = [&](std::uint32_t v) {
+    if (v >= n || in_chart[v] || v >= src.weld.size()) return v;
+    return src.weld[v];
+  };
+  std::vector<Tri> out;
+  out.reserve(src.mesh.triangles.size());
+  for (const Tri& t : src.mesh.triangles) out.push_back({id(t[0]), id(t[1]), id(t[2])});
+  return out;
+}
+
 std::vector<std::uint8_t> kept_for_selection(const AssetPrimitive& primitive, std::span<const float> keys,
                                              const Selection& selection) {
   const BakedMesh& b = primitive.baked;
@@ -104,7 +121,7 @@ std::vector<std::uint8_t> kept_for_selection(const AssetPrimitive& primitive, st
 PrimitiveRebuilder::PrimitiveRebuilder(const AssetPrimitive& primitive, std::span<const float> keys)
     : primitive_(primitive), keys_(keys), vertex_chart_(vertex_charts(primitive)), capacity_(rtm::index_capacity(primitive)) {
   if (!primitive.morph) {
-    welded_triangles_ = welded_mesh(primitive.source).triangles;
+    welded_triangles_ = chart_id_triangles(primitive);
     lod_ = std::make_unique<ChartRebuilder>(primitive.baked, welded_triangles_);
   }
 }

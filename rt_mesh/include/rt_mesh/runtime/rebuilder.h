@@ -82,6 +82,13 @@ class ChartRebuilder {
   bool first_ = true;
 };
 
+/// The primitive's full-detail faces in the ids its charts use (the order of
+/// baked.face_chart): each attribute vertex as itself where a chart lists it,
+/// else its welded representative (glTF seam copies weld to the vertex the
+/// bake used; an OBJ split by --repair keeps its copies, which weld again by
+/// position on load). What ChartRebuilder's guard takes. O(V + F). Any thread.
+std::vector<Tri> chart_id_triangles(const AssetPrimitive& primitive);
+
 /// Kept flag per attribute vertex for a selection: kept_for_view() when the
 /// selection asks for a screen-space error and the asset stores lod_error,
 /// else kept_vertices() on the level (corners always kept). Any thread.
