@@ -84,7 +84,7 @@ Prints a table; --json the figures. Compare ratios, not milliseconds: machines a
     rtm::ChartRebuilder inc(p.baked, welded);
     inc.update(half, &pool);
     bool flip = false;
-    const double step_s = best_of(std::max(repeats, 5), [&] { inc.update((flip = !flip) ? step : half, &pool); });
+    const double step_s = best_of(std::max(4 * repeats, 20), [&] { inc.update((flip = !flip) ? step : half, &pool); });
     std::mt19937 rng(1);
     std::uniform_real_distribution<double> u(-1, 1), w(0, 1e-3);
     std::vector<rtm::Vec2> pts(points);

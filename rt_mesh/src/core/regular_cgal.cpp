@@ -114,7 +114,7 @@ struct DynamicRegular::Impl {
   std::vector<std::uint8_t> in;           // per point: asked for (inserted, maybe hidden)
   std::size_t count = 0;
   RT rt;
-  std::vector<std::uint32_t> batch;    // scratch
+  std::vector<std::uint32_t> batch, drops;  // scratch: points to insert, to remove
   std::vector<std::uint32_t> touched;  // see DynamicRegular::touched()
   bool incremental = false;            // the last assign() did not build afresh
 
@@ -171,27 +171,30 @@ DynamicRegular& DynamicRegular::operator=(DynamicRegular&&) noexcept = default;
 std::size_t DynamicRegular::assign(std::span<const std::uint8_t> keep) {
   Impl& d = *impl_;
   assert(keep.size() == d.points.size());
-  std::size_t changes = 0, target = 0;
-  for (std::size_t i = 0; i < keep.size(); ++i) changes += (keep[i] != 0) != (d.in[i] != 0), target += keep[i] != 0;
+  // One pass: what goes, what comes, how many stay.
+  d.drops.clear();
+  d.batch.clear();
+  std::size_t target = 0;
+  for (std::uint32_t i = 0; i < keep.size(); ++i) {
+    const bool k = keep[i] != 0, was = d.in[i] != 0;
+    target += k;
+    if (k != was) (k ? d.batch : d.drops).push_back(i);
+  }
+  const std::size_t changes = d.drops.size() + d.batch.size();
   d.touched.clear();
   d.incremental = true;
   if (changes == 0) return 0;
-  d.incremental = false;
   // Most of it changes: a fresh spatially sorted insertion is faster. Also
   // while points are hidden (their handles are not tracked; never the case
   // for a baked chart's subsets).
   if (4 * changes > std::max(target, d.count) || d.rt.dimension() < 2 || d.rt.number_of_hidden_vertices() > 0) {
+    d.incremental = false;
     d.build(keep);
     return changes;
   }
   // Removals first (the triangulation only shrinks), then insertions in
   // spatial order, each located from the previous one.
-  d.incremental = true;
-  for (std::uint32_t i = 0; i < keep.size(); ++i)
-    if (!keep[i] && d.in[i]) d.drop(i);
-  d.batch.clear();
-  for (std::uint32_t i = 0; i < keep.size(); ++i)
-    if (keep[i] && !d.in[i]) d.batch.push_back(i);
+  for (std::uint32_t i : d.drops) d.drop(i);
   if (!d.batch.empty()) {
     CGAL::spatial_sort(d.batch.begin(), d.batch.end(), IndexSortTraits{&d.points});
     RT::Face_handle hint;
