@@ -9,7 +9,8 @@
 // the host only renders, so it links the runtime, asset and engine parts of
 // rtmesh and none of the bake's dependencies (CLP, OpenSubdiv, Eigen).
 // Steps, one line each on stdout: host instance, host device, engine on the
-// host's handles, asset, RT mesh instance, a few frames per LOD level
+// host's handles, the host's job system as rtmesh's executor, asset, RT mesh
+// instance (its rebuilds run as jobs there), a few frames per LOD level
 // (offscreen), the PNG (one panel per level, side by side), teardown in order
 // (engine objects, then the host's device and instance). Any error: one line
 // on stderr, exit 1.
@@ -19,6 +20,11 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <thread>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -38,6 +44,7 @@
 #include "cli.h"
 #include "host_vulkan.h"
 #include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/runtime/scheduler.h"
 
 #ifndef EMBED_SHADER_DIR
 #define EMBED_SHADER_DIR ""
@@ -55,6 +62,53 @@ void step(const std::string& m) {
   std::fflush(stdout);
 }
 
+
+/// Stands in for the host engine's job system: a queue and its workers. All
+/// rtmesh needs from one is rtm::Executor's submit() and concurrency(); the
+/// RT mesh instances' rebuilds (and their chart-parallel loops) run here, and
+/// rtmesh starts no thread of its own.
+class HostJobSystem final : public rtm::Executor {
+ public:
+  explicit HostJobSystem(unsigned workers) {
+    for (unsigned i = 0; i < workers; ++i)
+      threads_.emplace_back([this] {
+        for (;;) {
+          std::function<void()> job;
+          {
+            std::unique_lock lock(mutex_);
+            cv_.wait(lock, [&] { return stop_ || !jobs_.empty(); });
+            if (jobs_.empty()) return;
+            job = std::move(jobs_.front());
+            jobs_.pop_front();
+          }
+          job();
+        }
+      });
+  }
+  ~HostJobSystem() override {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    for (auto& t : threads_) t.join();
+  }
+  void submit(std::function<void()> job) override {
+    {
+      std::lock_guard lock(mutex_);
+      jobs_.push_back(std::move(job));
+    }
+    cv_.notify_one();
+  }
+  std::size_t concurrency() const override { return threads_.size(); }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<std::function<void()>> jobs_;
+  bool stop_ = false;
+  std::vector<std::thread> threads_;
+};
 
 const char* device_type(VkPhysicalDeviceType t) {
   switch (t) {
@@ -147,6 +201,12 @@ rtmesh on them: a few offscreen frames per LOD level, one panel per level in OUT
 
     // ---- asset: baked offline (`rtmesh bake`); a renderer links no baker
     const auto t0 = std::chrono::steady_clock::now();
+    // ---- the host's job system runs rtmesh's rebuilds (declared before the
+    // instance: it must outlive it)
+    HostJobSystem jobs(2);
+    RebuildScheduler scheduler(jobs);
+    step("executor: the host's job system, " + std::to_string(jobs.concurrency()) + " workers");
+
     auto asset = load_asset(asset_path);
     if (!asset) fail(asset.error().message);
     if (asset->primitives.empty()) fail(asset_path + ": no primitives");
@@ -157,8 +217,11 @@ rtmesh on them: a few offscreen frames per LOD level, one panel per level in OUT
          std::to_string(prim.baked.charts.size()) + " charts, " + std::to_string(prim.source.mesh.positions.size()) +
          " vertices, " + std::to_string(prim.source.mesh.triangles.size()) + " triangles (" + fmt(asset_s) + " s)");
 
-    // ---- RT mesh instance: worker thread, double-buffered index buffers
-    auto inst = RtMeshInstance::create(**dev, std::move(prim), {Selection{levels.front(), 0.0f}});
+    // ---- RT mesh instance: rebuild jobs on the host's job system, double-buffered index buffers
+    RtMeshInstanceCreateInfo info;
+    info.initial = Selection{levels.front(), 0.0f};
+    info.scheduler = &scheduler;
+    auto inst = RtMeshInstance::create(**dev, std::move(prim), info);
     if (!inst) fail(inst.error().message);
     step("rt mesh instance: " + std::to_string((*inst)->vertex_count()) + " vertices on the GPU, index capacity " +
          std::to_string((*inst)->index_capacity()));

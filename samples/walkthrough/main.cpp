@@ -479,6 +479,9 @@ int run(int argc, char** argv) {
     auto dev_r = Device::create(context);
     if (!dev_r) fail(dev_r.error().message);
     Device& dev = **dev_r;
+    // The application's rebuild scheduler: one pool (hardware threads) for
+    // every object's rebuilds; declared before the objects, which it outlives.
+    RebuildScheduler scheduler;
     // Also on an error path: present()'s copies finish before the Device
     // destroys the retired target (its deletion lists do not cover them).
     struct IdleGuard {
@@ -517,7 +520,10 @@ int run(int argc, char** argv) {
         init.morph_t = s.t;
         obj.posted = init;
         for (std::size_t k = 0; k < a.primitives.size(); ++k) {
-          auto inst = RtMeshInstance::create(dev, placed(a.primitives[k], c, double(s.radius) / r, s), {init});
+          RtMeshInstanceCreateInfo info;
+          info.initial = init;
+          info.scheduler = &scheduler;  // one pool for every object
+          auto inst = RtMeshInstance::create(dev, placed(a.primitives[k], c, double(s.radius) / r, s), info);
           if (!inst)
             fail(s.asset.string() + ": primitive " + std::to_string(k) + ": " + one_line(inst.error().message));
           obj.prims.push_back(std::move(inst).value());
