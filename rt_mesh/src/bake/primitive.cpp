@@ -7,6 +7,7 @@
 #include "rt_mesh/bake/lod_keys.h"
 #include "rt_mesh/bake/subdiv.h"
 #include "rt_mesh/core/topology.h"
+#include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/keys.h"
 
 namespace rtm {
@@ -61,14 +62,15 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   }
   auto b = bake_mesh(mesh, options.bake, &rep.bake);
   if (!b) return b.error();
-  // LOD keys, made crack-free for this bake's charts.
+  // LOD keys, made crack-free for this bake's charts (charts in parallel).
+  ThreadPool pool;
   stage("lod keys");
   auto tk = Clock::now();
   auto protect = [&](LodKeys& keys) {
     rep.lod_keys_seconds += since(tk);
     stage("key protection");
     const auto tp = Clock::now();
-    protect_keys(*b, keys);
+    protect_keys(*b, keys, {}, mesh.triangles, &pool);
     rep.protect_seconds += since(tp);
     tk = Clock::now();
   };
