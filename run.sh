@@ -83,7 +83,7 @@ run_asan_tests() {
   # rebuild_test: 1000 of its 10k random steps per walk (the main build runs them all).
   RTMESH_REBUILD_STEPS=1000 ASAN_OPTIONS="detect_leaks=1 abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1" \
     ctest --test-dir "$dir" --output-on-failure -j "$JOBS" \
-      -E '^(Closed/CrackTest|SpotToBunny/MorphCrackTest|Context|External|Frames/GoldenTest|RenderTest|RtMeshInstanceTest|RtMeshStressTest|Window|Windowed)\.|^Topcom\.LargeRandom|^DiskMeshLpLarge\.|^walkthrough_headless$|^install_and_embed$'
+      -E '^(Closed/CrackTest|SpotToBunny/MorphCrackTest|Context|External|Frames/GoldenTest|RenderTest|RtFrameTest|RtMeshInstanceTest|RtMeshStressTest|Window|Windowed)\.|^Topcom\.LargeRandom|^DiskMeshLpLarge\.|^walkthrough_headless$|^install_and_embed$'
 }
 
 # libFuzzer smoke (issue 8): the asset loader and the regularize JSON reader,
