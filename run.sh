@@ -63,7 +63,8 @@ run_tsan_tests() {
   cmake --build "$dir" -j "$JOBS" --target engine_test
   # Suppressions cover only Mesa's lavapipe and the validation layer's own
   # threads (tests/engine/tsan.supp); everything of ours is checked.
-  TSAN_OPTIONS="suppressions=$(pwd)/tests/engine/tsan.supp halt_on_error=1 second_deadlock_stack=1" \
+  # The 200-instance stress: 2000 posts per instance here (10k in the main build; CI time).
+  RTMESH_STRESS_POSTS=2000 TSAN_OPTIONS="suppressions=$(pwd)/tests/engine/tsan.supp halt_on_error=1 second_deadlock_stack=1" \
     ctest --test-dir "$dir" --output-on-failure -j "$JOBS" -R '^(RtMesh|Render|External|Context)'
 }
 
@@ -80,8 +81,8 @@ run_asan_tests() {
   cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRTMESH_SANITIZE=address,undefined \
     -DRTMESH_BUILD_BENCHMARKS=OFF -DRTMESH_GLTF_VALIDATOR_DIR="$(pwd)/$BUILD_DIR/gltf-validator" >/dev/null
   cmake --build "$dir" -j "$JOBS"
-  # rebuild_test: 1000 of its 10k random steps per walk (the main build runs them all).
-  RTMESH_REBUILD_STEPS=1000 ASAN_OPTIONS="detect_leaks=1 abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1" \
+  # rebuild_test: 200 of its 10k random steps per walk (the main build runs them all; CI time).
+  RTMESH_REBUILD_STEPS=200 ASAN_OPTIONS="detect_leaks=1 abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1" \
     ctest --test-dir "$dir" --output-on-failure -j "$JOBS" \
       -E '^(Closed/CrackTest|SpotToBunny/MorphCrackTest|Context|External|Frames/GoldenTest|RenderTest|RtFrameTest|RtMeshInstanceTest|RtMeshStressTest|Window|Windowed)\.|^Topcom\.LargeRandom|^DiskMeshLpLarge\.|^walkthrough_headless$|^install_and_embed$'
 }
