@@ -21,7 +21,6 @@ DiagonalGuard::DiagonalGuard(const BakedMesh& baked, std::span<const Tri> mesh_t
   for (std::uint32_t c = 0; c < baked.charts.size(); ++c)
     for (auto i : baked.charts[c].boundary) charts_of[baked.charts[c].vertices[i]].push_back(c);
   const bool from_mesh = !mesh_triangles.empty() && mesh_triangles.size() == baked.face_chart.size();
-  std::vector<std::uint32_t> local;  // mesh vertex -> chart-local, per chart while it is built
   for (std::uint32_t c = 0; c < baked.charts.size(); ++c) {
     const BakedChart& bc = baked.charts[c];
     Chart& ch = charts_[c];
@@ -60,11 +59,8 @@ DiagonalGuard::DiagonalGuard(const BakedMesh& baked, std::span<const Tri> mesh_t
   } else {
     for (std::uint32_t c = 0; c < baked.charts.size(); ++c) {
       const BakedChart& bc = baked.charts[c];
-      local.clear();
-      std::vector<std::uint32_t> ids(bc.vertices.size());
-      for (std::uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
-      for (const Tri& t : regular_triangulation(std::span<const float>(bc.uv), std::span<const float>(bc.weights), ids)
-                              .triangles)
+      // Chart-local ids: the triangulation's own point indices.
+      for (const Tri& t : regular_triangulation(std::span<const float>(bc.uv), std::span<const float>(bc.weights)).triangles)
         for (int k = 0; k < 3; ++k) {
           const std::uint32_t a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
           if (charts_[c].on_boundary[a] && charts_[c].on_boundary[b]) charts_[c].full_edges.push_back(edge_key(a, b));

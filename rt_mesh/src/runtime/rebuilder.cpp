@@ -39,22 +39,15 @@ ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh
 ChartRebuilder::~ChartRebuilder() = default;
 
 void ChartRebuilder::update_chart(std::size_t c) {
-  const BakedChart& chart = baked_.charts[c];
   std::vector<std::uint8_t>& keep = next_[c];
-  std::size_t count = 0;
-  for (auto k : keep) count += k;
-  if (count < 3) {
-    std::vector<std::uint8_t> none(keep.size(), 0);
-    changes_[c] = rt_[c].assign(none);
-    per_chart_[c].clear();
-  } else {
-    // The kept set as asked, plus the interior vertices the guard adds so no
-    // diagonal between linked boundary vertices can double an edge.
-    std::vector<std::uint8_t> guarded = keep;
-    changes_[c] = rt_[c].assign(guarded);
-    changes_[c] += guard_->repair(static_cast<std::uint32_t>(c), rt_[c], guarded).size();
-    rt_[c].triangles(chart.vertices, per_chart_[c]);
-  }
+  // The kept set as asked, plus the interior vertices the guard adds so no
+  // diagonal between linked boundary vertices can double an edge (fewer than
+  // three points: no triangle, and the guard has nothing to do).
+  changes_[c] = rt_[c].assign(keep);
+  const std::vector<std::uint32_t> added = guard_->repair(static_cast<std::uint32_t>(c), rt_[c], keep);
+  for (std::uint32_t i : added) keep[i] = 0;  // target_ is the set as asked
+  changes_[c] += added.size();
+  rt_[c].triangles(baked_.charts[c].vertices, per_chart_[c]);
   target_[c].swap(keep);
 }
 
@@ -121,8 +114,8 @@ std::vector<std::uint8_t> kept_for_selection(const AssetPrimitive& primitive, st
 PrimitiveRebuilder::PrimitiveRebuilder(const AssetPrimitive& primitive, std::span<const float> keys)
     : primitive_(primitive), keys_(keys), vertex_chart_(vertex_charts(primitive)), capacity_(rtm::index_capacity(primitive)) {
   if (!primitive.morph) {
-    welded_triangles_ = chart_id_triangles(primitive);
-    lod_ = std::make_unique<ChartRebuilder>(primitive.baked, welded_triangles_);
+    mesh_triangles_ = chart_id_triangles(primitive);
+    lod_ = std::make_unique<ChartRebuilder>(primitive.baked, mesh_triangles_);
   }
 }
 

@@ -43,9 +43,10 @@ RegularTriangulation rebuild_chart(const BakedChart& chart, std::span<const std:
 /// not change.
 class ChartRebuilder {
  public:
-  /// `mesh_triangles`: the welded mesh's faces (the order of
-  /// baked.face_chart), from which the guard takes the charts' full edges in
-  /// O(F); empty: one full triangulation per chart at construction.
+  /// `mesh_triangles`: the mesh's faces in the charts' ids, in the order of
+  /// baked.face_chart (chart_id_triangles() for an asset primitive), from
+  /// which the guard takes the charts' full edges in O(F); empty: one full
+  /// triangulation per chart at construction.
   explicit ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh_triangles = {});
   ~ChartRebuilder();
   ChartRebuilder(const ChartRebuilder&) = delete;
@@ -130,7 +131,7 @@ class PrimitiveRebuilder {
   std::span<const float> keys_;
   std::vector<std::uint32_t> vertex_chart_;
   std::size_t capacity_ = 0;
-  std::vector<Tri> welded_triangles_;
+  std::vector<Tri> mesh_triangles_;  // chart_id_triangles(), for the guard
   std::unique_ptr<ChartRebuilder> lod_;
   std::vector<std::vector<Tri>> morph_tris_;
   const std::vector<std::vector<Tri>>* current_ = nullptr;
