@@ -70,7 +70,8 @@ class DynamicRegular {
   /// Points inserted but hidden (not vertices); 0 for a baked chart's subsets.
   std::size_t hidden() const;
   /// The finite triangles, counter-clockwise, each point mapped through `ids`
-  /// (ids[i] for point i). O(triangles).
+  /// (ids[i] for point i); none while fewer than three points span the plane.
+  /// O(triangles).
   void triangles(std::span<const std::uint32_t> ids, std::vector<Tri>& out) const;
   /// The points adjacent to point i (finite neighbours); empty if i is not a vertex.
   void neighbours(std::uint32_t point, std::vector<std::uint32_t>& out) const;
