@@ -48,6 +48,15 @@ if(TARGET rtmesh)
     set_tests_properties(bad_inputs PROPERTIES TIMEOUT 600)
   endif()
 endif()
+# Validation switched on the usual way (VK_INSTANCE_LAYERS): the loader's note
+# that it added the layer is not a failure, so the validated render exits 0.
+if(TARGET rtmesh)
+  set(_vkil ${CMAKE_CURRENT_BINARY_DIR}/vk_instance_layers)
+  add_test(NAME render_with_vk_instance_layers
+    COMMAND sh -c "mkdir -p '${_vkil}' && '$<TARGET_FILE:rtmesh>' bake '${PROJECT_SOURCE_DIR}/samples/data/blub_lowres.obj' -o '${_vkil}/blub.gltf' --force >/dev/null && '$<TARGET_FILE:rtmesh>' render '${_vkil}/blub.gltf' --validation --size 128x128 -o '${_vkil}/blub.png' --force")
+  set_tests_properties(render_with_vk_instance_layers PROPERTIES
+    ENVIRONMENT "VK_INSTANCE_LAYERS=VK_LAYER_KHRONOS_validation")
+endif()
 # rtmesh bake's progress (stage, charts done / total on a terminal; quiet with --json or a pipe)
 # and --json stage times that add up to the total (issue 14).
 if(TARGET rtmesh AND Python3_Interpreter_FOUND)

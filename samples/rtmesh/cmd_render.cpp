@@ -32,7 +32,7 @@ glTF node transforms are not applied (primitives are drawn in mesh space).)");
       .option("--view", "X,Y,Z", "direction from the center to the camera", "0.3,0.2,1")
       .flag("--wireframe", "dark edge overlay")
       .flag("--charts", "color by chart")
-      .flag("--validation", "enable VK_LAYER_KHRONOS_validation; fail on any message")
+      .flag("--validation", "enable VK_LAYER_KHRONOS_validation; fail on its warnings and errors (loader notes, e.g. about VK_INSTANCE_LAYERS, are not failures)")
       .flag("--force", "overwrite OUT if it exists")
       .flag("--json", "print one JSON object on stdout");
   if (!args.parse(argv)) return 0;

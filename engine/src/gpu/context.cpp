@@ -11,13 +11,33 @@ namespace rtm::engine {
 
 // ---------------------------------------------------------------- messages
 
+bool DebugMessages::is_failure(const Message& m) {
+  // The loader reports through the same messenger (type GENERAL, id "Loader
+  // Message"): e.g. that VK_INSTANCE_LAYERS added the validation layer. That
+  // is information about the setup, not about the application's use of the API.
+  if (m.id_name == "Loader Message") return false;
+  if (m.type & (VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT))
+    return true;
+  // Other GENERAL messages (layer start-up notices) count only as errors.
+  return (m.severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) != 0;
+}
+
 void DebugMessages::record(Message m) {
+  std::lock_guard lock(mutex_);
+  if (!is_failure(m)) {
+    notes_.push_back(std::move(m));
+    return;
+  }
   if (m.severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT)
     ++errors_;
   else
     ++warnings_;
-  std::lock_guard lock(mutex_);
   messages_.push_back(std::move(m));
+}
+
+std::vector<DebugMessages::Message> DebugMessages::notes() const {
+  std::lock_guard lock(mutex_);
+  return notes_;
 }
 
 std::vector<DebugMessages::Message> DebugMessages::snapshot() const {
@@ -38,6 +58,7 @@ std::string DebugMessages::to_string() const {
 void DebugMessages::clear() {
   std::lock_guard lock(mutex_);
   messages_.clear();
+  notes_.clear();
   warnings_ = 0;
   errors_ = 0;
 }

@@ -30,6 +30,44 @@ TEST(Context, HeadlessWithValidationPicksLavapipe) {
   EXPECT_EQ(c.debug_messages().count(), 0u) << c.debug_messages().to_string();
 }
 
+TEST(Context, LoaderInformationIsNotAFailure) {
+  DebugMessages m;
+  m.record({VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT, VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT,
+            "Loader Message", "env var 'VK_INSTANCE_LAYERS' defined and adding layers \"VK_LAYER_KHRONOS_validation\""});
+  m.record({VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT, VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT,
+            "Loader Message", "loader error about an unrelated layer manifest"});
+  m.record({VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT, VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT, "",
+            "a general notice"});
+  EXPECT_EQ(m.count(), 0u) << m.to_string();
+  EXPECT_EQ(m.notes().size(), 3u);
+  m.record({VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT, VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT,
+            "VUID-x", "a validation warning"});
+  m.record({VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT, VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT,
+            "BestPractices-y", "a performance warning"});
+  m.record({VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT, VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT, "",
+            "a general error of the layer"});
+  EXPECT_EQ(m.warning_count(), 2u);
+  EXPECT_EQ(m.error_count(), 1u);
+  EXPECT_EQ(m.to_string().find("VK_INSTANCE_LAYERS"), std::string::npos) << m.to_string();
+}
+
+TEST(Context, ValidationThroughVkInstanceLayersIsClean) {
+  // The usual way people switch validation on: the loader adds the layer and
+  // says so through the messenger. That must not count as a failure.
+  const char* old = std::getenv("VK_INSTANCE_LAYERS");
+  const std::string saved = old ? old : "";
+  ::setenv("VK_INSTANCE_LAYERS", "VK_LAYER_KHRONOS_validation", 1);
+  ContextOptions opt;
+  opt.validation = true;
+  auto ctx = Context::create(opt);
+  if (old)
+    ::setenv("VK_INSTANCE_LAYERS", saved.c_str(), 1);
+  else
+    ::unsetenv("VK_INSTANCE_LAYERS");
+  ASSERT_TRUE(ctx.ok()) << ctx.error().message;
+  EXPECT_EQ((*ctx)->debug_messages().count(), 0u) << (*ctx)->debug_messages().to_string();
+}
+
 TEST(Context, DebugMessagesAreThreadSafeAndCounted) {
   DebugMessages m;
   std::vector<std::thread> threads;

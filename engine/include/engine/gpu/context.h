@@ -25,7 +25,8 @@
 namespace rtm::engine {
 
 /// Messages the VK_EXT_debug_utils messenger received at WARNING or ERROR
-/// severity (validation, performance and general), in arrival order.
+/// severity, in arrival order: failures (the validation layer's warnings and
+/// errors) apart from notes (the loader's information), see is_failure().
 /// Thread-safe: the validation layer may call in from any thread.
 class DebugMessages {
  public:
@@ -36,13 +37,21 @@ class DebugMessages {
     std::string text;
   };
 
+  /// Whether `m` is a failure: a validation or performance message of the
+  /// validation layer (warning or error), or any other error. The loader's own
+  /// messages ("Loader Message", e.g. about VK_INSTANCE_LAYERS) are not.
+  static bool is_failure(const Message& m);
+  /// Keeps `m` as a failure (counted) or as a note (is_failure() false).
   void record(Message m);
+  /// Counts of failures only (notes are not counted).
   std::size_t warning_count() const { return warnings_.load(); }
   std::size_t error_count() const { return errors_.load(); }
   /// Warnings plus errors.
   std::size_t count() const { return warning_count() + error_count(); }
-  /// A copy of everything recorded so far.
+  /// A copy of the failures recorded so far.
   std::vector<Message> snapshot() const;
+  /// The messages that are not failures (loader information).
+  std::vector<Message> notes() const;
   /// All messages, one per line, "[error] VUID-...: text" — for test failures.
   std::string to_string() const;
   void clear();
@@ -50,6 +59,7 @@ class DebugMessages {
  private:
   mutable std::mutex mutex_;
   std::vector<Message> messages_;
+  std::vector<Message> notes_;
   std::atomic<std::size_t> warnings_{0};
   std::atomic<std::size_t> errors_{0};
 };
