@@ -138,7 +138,7 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
     if (!json) std::fprintf(stderr, "rtmesh bake: note: %s\n", note.c_str());
 
   std::vector<rtm::BakedMesh> baked;
-  std::size_t n_charts = 0, vertices = 0, triangles = 0, exact = 0, splits = 0, repaired = 0;
+  std::size_t n_charts = 0, vertices = 0, triangles = 0, exact = 0, splits = 0, repaired = 0, seam_edges = 0;
   rtm::BakeTimings timings;
   double lod_s = 0, repair_s = 0, weld_s = 0, subdiv_s = 0, protect_s = 0, greedy_s = 0;
   rtm::PrimitiveBakeOptions popt;
@@ -165,6 +165,7 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
     weld_s += report.weld_seconds, subdiv_s += report.subdiv_seconds, protect_s += report.protect_seconds;
     greedy_s += report.lod_greedy_seconds;
     repaired += report.repaired;
+    seam_edges += report.seam_sides / 2;
     n_charts += b->charts.size();
     exact += b->charts.size();  // bake_mesh returns only verified charts
     splits += report.bake.splits;
@@ -182,6 +183,7 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
   if (json) {
     cli::print_json({{"charts", n_charts}, {"vertices", vertices}, {"triangles", triangles}, {"exact_charts", exact},
                      {"primitives", baked.size()}, {"splits", splits}, {"repaired_primitives", repaired},
+                     {"seam_edges", seam_edges},
                      {"seconds", seconds},
                      // Stages in order; they add up to `seconds` ("other": the rest, loop and copies).
                      {"stages", {{"load", load_s}, {"weld", weld_s}, {"repair", repair_s}, {"subdivision", subdiv_s},

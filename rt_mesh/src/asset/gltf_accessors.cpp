@@ -174,6 +174,43 @@ Result<std::vector<float>> read_floats(const tinygltf::Model& m, long long index
   return out;
 }
 
+Result<std::vector<float>> read_attribute(const tinygltf::Model& m, long long index, const std::string& what,
+                                          std::size_t count, std::initializer_list<int> types,
+                                          std::size_t out_components, bool allow_normalized) {
+  auto view = accessor_view(m, index, what);
+  if (!view) return view.error();
+  const tinygltf::Accessor& a = m.accessors[std::size_t(index)];
+  const std::string where = what + " accessors[" + std::to_string(index) + "]: ";
+  if (std::find(types.begin(), types.end(), a.type) == types.end())
+    return make_error(where + "type " + type_name(a.type) + " is not allowed for this attribute");
+  const bool normalized_int = (a.componentType == kUByte || a.componentType == kUShort) && a.normalized;
+  if (a.componentType != kFloat && !(allow_normalized && normalized_int))
+    return make_error(where + "componentType " + std::to_string(a.componentType) + " (" +
+                      component_name(a.componentType) + ")" + (a.normalized ? "" : " not normalized") +
+                      ", expected FLOAT" + (allow_normalized ? " or normalized UNSIGNED_BYTE/UNSIGNED_SHORT" : ""));
+  const ElementView& e = view.value();
+  if (e.count != count)
+    return make_error(where + "count " + str(e.count) + ", expected " + str(count) + " (the POSITION count)");
+  std::vector<float> out(e.count * out_components, 1.0f);
+  const std::size_t n = std::min(e.components, out_components);
+  for (std::size_t i = 0; i < e.count; ++i) {
+    const unsigned char* p = e.base + i * e.stride;
+    for (std::size_t c = 0; c < n; ++c) {
+      float f;
+      if (a.componentType == kFloat)
+        f = load<float>(p + 4 * c);
+      else if (a.componentType == kUByte)
+        f = float(p[c]) / 255.0f;
+      else
+        f = float(load<std::uint16_t>(p + 2 * c)) / 65535.0f;
+      if (!std::isfinite(f))
+        return make_error(where + "element " + str(i) + " is not finite");
+      out[i * out_components + c] = f;
+    }
+  }
+  return out;
+}
+
 /// Reads an UNSIGNED_INT SCALAR accessor.
 Result<std::vector<std::uint32_t>> read_u32(const tinygltf::Model& m, long long index, const std::string& what) {
   auto view = accessor_view(m, index, what);

@@ -35,6 +35,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -130,6 +131,14 @@ T load(const unsigned char* p) {
 Result<std::vector<float>> read_floats(const tinygltf::Model& m, long long index, const std::string& what, int type);
 /// Reads an UNSIGNED_INT SCALAR accessor.
 Result<std::vector<std::uint32_t>> read_u32(const tinygltf::Model& m, long long index, const std::string& what);
+/// Reads a vertex attribute as floats, `out_components` per element (an
+/// element with fewer components is padded with 1, as COLOR_0 VEC3 -> alpha
+/// 1): FLOAT, or normalized UNSIGNED_BYTE / UNSIGNED_SHORT (the glTF rules
+/// for TEXCOORD_n and COLOR_n). `types` lists the accepted accessor types;
+/// the count must be `count`; every value finite.
+Result<std::vector<float>> read_attribute(const tinygltf::Model& m, long long index, const std::string& what,
+                                          std::size_t count, std::initializer_list<int> types,
+                                          std::size_t out_components, bool allow_normalized);
 /// Reads an index accessor (UNSIGNED_BYTE/SHORT/INT SCALAR).
 Result<std::vector<std::uint32_t>> read_indices(const tinygltf::Model& m, long long index, const std::string& what);
 

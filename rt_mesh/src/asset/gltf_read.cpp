@@ -84,6 +84,21 @@ Result<SourceScene> extract_primitives(const fs::path& path, Parsed& parsed) {
       sp.mesh.triangles.resize(indices.size() / 3);
       for (std::size_t t = 0; t < sp.mesh.triangles.size(); ++t)
         sp.mesh.triangles[t] = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
+      // The attributes the renderer draws and the bake keeps seams of.
+      auto attribute = [&](const char* name, std::vector<float>& out, std::initializer_list<int> types,
+                           std::size_t width, bool normalized) -> Status {
+        const auto it = prim.attributes.find(name);
+        if (it == prim.attributes.end()) return {};
+        auto r = read_attribute(m, it->second, where + ": " + name, nv, types, width, normalized);
+        if (!r) return r.error();
+        out = std::move(r.value());
+        return {};
+      };
+      if (auto s = attribute("TEXCOORD_0", sp.texcoords, {TINYGLTF_TYPE_VEC2}, 2, true); !s) return s.error();
+      if (auto s = attribute("NORMAL", sp.normals, {TINYGLTF_TYPE_VEC3}, 3, false); !s) return s.error();
+      if (auto s = attribute("COLOR_0", sp.colors, {TINYGLTF_TYPE_VEC3, TINYGLTF_TYPE_VEC4}, 4, true); !s)
+        return s.error();
+      sp.material = prim.material;
       sp.weld = compute_weld(sp.mesh.positions);
       scene.primitives.push_back(std::move(sp));
     }

@@ -3,6 +3,7 @@
 
 #include <cstring>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace rtm {
 
@@ -32,6 +33,57 @@ std::vector<std::uint32_t> compute_weld(std::span<const Vec3> positions) {
     weld[i] = first.try_emplace(Key{{bits(p.x), bits(p.y), bits(p.z)}}, std::uint32_t(i)).first->second;
   }
   return weld;
+}
+
+std::vector<std::uint32_t> attribute_weld(const SourcePrimitive& primitive) {
+  const std::size_t n = primitive.mesh.positions.size();
+  std::vector<std::uint32_t> weld =
+      primitive.weld.size() == n ? primitive.weld : compute_weld(primitive.mesh.positions);
+  const std::vector<float>* attrs[3] = {&primitive.texcoords, &primitive.normals, &primitive.colors};
+  const std::size_t width[3] = {2, 3, 4};
+  bool any = false;
+  for (int a = 0; a < 3; ++a) any = any || attrs[a]->size() == width[a] * n;
+  if (!any) return weld;
+  // Key: the position's representative and the attribute bits.
+  auto hash_of = [&](std::uint32_t v) {
+    std::uint64_t h = 1469598103934665603ull ^ weld[v];
+    for (int a = 0; a < 3; ++a) {
+      if (attrs[a]->size() != width[a] * n) continue;
+      for (std::size_t c = 0; c < width[a]; ++c) {
+        float f = (*attrs[a])[v * width[a] + c];
+        if (f == 0) f = 0;
+        std::uint32_t b;
+        std::memcpy(&b, &f, sizeof b);
+        h = (h ^ b) * 1099511628211ull;
+      }
+    }
+    return std::size_t(h);
+  };
+  auto same = [&](std::uint32_t u, std::uint32_t v) {
+    if (weld[u] != weld[v]) return false;
+    for (int a = 0; a < 3; ++a) {
+      if (attrs[a]->size() != width[a] * n) continue;
+      for (std::size_t c = 0; c < width[a]; ++c) {
+        float x = (*attrs[a])[u * width[a] + c], y = (*attrs[a])[v * width[a] + c];
+        if (x == 0) x = 0;
+        if (y == 0) y = 0;
+        if (std::memcmp(&x, &y, sizeof x) != 0) return false;
+      }
+    }
+    return true;
+  };
+  struct Hash {
+    const decltype(hash_of)* f;
+    std::size_t operator()(std::uint32_t v) const { return (*f)(v); }
+  };
+  struct Eq {
+    const decltype(same)* f;
+    bool operator()(std::uint32_t u, std::uint32_t v) const { return (*f)(u, v); }
+  };
+  std::unordered_set<std::uint32_t, Hash, Eq> first(n, Hash{&hash_of}, Eq{&same});
+  std::vector<std::uint32_t> out(n);
+  for (std::uint32_t v = 0; v < n; ++v) out[v] = *first.insert(v).first;
+  return out;
 }
 
 Mesh welded_mesh(const SourcePrimitive& primitive) {

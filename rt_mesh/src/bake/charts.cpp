@@ -26,11 +26,17 @@ std::vector<Vec3> centroids(const Mesh& mesh) {
   return c;
 }
 
-/// Faces adjacent across edges shared by exactly two faces.
-std::vector<std::array<std::uint32_t, 3>> face_adjacency(const Mesh& mesh) {
+/// Faces adjacent across edges shared by exactly two faces, less the sides
+/// in `cut` (3 per face, or empty).
+std::vector<std::array<std::uint32_t, 3>> face_adjacency(const Mesh& mesh, std::span<const std::uint8_t> cut = {}) {
   const EdgeTable edges(mesh.triangles);
   std::vector<std::array<std::uint32_t, 3>> adj(mesh.triangles.size());
-  for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f) adj[f] = edges.face_neighbours(f);
+  for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f) {
+    adj[f] = edges.face_neighbours(f);
+    if (cut.size() == 3 * mesh.triangles.size())
+      for (std::size_t k = 0; k < 3; ++k)
+        if (cut[3 * std::size_t(f) + k]) adj[f][k] = UINT32_MAX;
+  }
   return adj;
 }
 
@@ -105,16 +111,29 @@ namespace {
 struct Splitter {
   const Mesh& mesh;
   std::vector<std::array<std::uint32_t, 3>> adj;
+  std::vector<std::array<std::uint32_t, 3>> full_adj;  ///< without the cuts (only when there are cuts)
   std::vector<Vec3> cen;
   Charting& charting;
   std::vector<std::vector<std::uint32_t>> faces_of;
   std::vector<double> d;
   std::vector<std::uint32_t> label;
 
-  Splitter(const Mesh& m, Charting& c)
-      : mesh(m), adj(face_adjacency(m)), cen(centroids(m)), charting(c), faces_of(c.count),
+  Splitter(const Mesh& m, Charting& c, std::span<const std::uint8_t> cut = {})
+      : mesh(m), adj(face_adjacency(m, cut)), cen(centroids(m)), charting(c), faces_of(c.count),
         d(m.triangles.size(), std::numeric_limits<double>::infinity()), label(m.triangles.size(), UINT32_MAX) {
+    if (cut.size() == 3 * m.triangles.size()) full_adj = face_adjacency(m);
     for (std::uint32_t f = 0; f < m.triangles.size(); ++f) faces_of[c.face_chart[f]].push_back(f);
+  }
+
+  /// A cut side whose two faces are both in chart c (the chart touches
+  /// itself across a seam), as "faces[f]: ...", or empty.
+  std::string seam_inside(std::uint32_t c) const {
+    if (full_adj.empty()) return {};
+    for (std::uint32_t f : faces_of[c])
+      for (std::size_t k = 0; k < 3; ++k)
+        if (adj[f][k] == UINT32_MAX && full_adj[f][k] != UINT32_MAX && charting.face_chart[full_adj[f][k]] == c)
+          return "a seam edge of face " + std::to_string(f) + " lies inside the chart";
+    return {};
   }
 
   void split(std::uint32_t chart) {
@@ -155,7 +174,8 @@ struct Splitter {
       todo.pop_back();
       for (int guard = 0;; ++guard) {
         const ChartMesh cm = extract_faces(mesh, faces_of[c]);
-        const std::string why = force ? std::string("split requested") : chart_disk_problem(cm);
+        std::string why = force ? std::string("split requested") : chart_disk_problem(cm);
+        if (why.empty()) why = seam_inside(c);
         force = false;
         if (why.empty()) break;
         if (cm.faces.size() < 2 || guard == 64)
@@ -180,7 +200,10 @@ Result<std::vector<std::uint32_t>> split_chart(const Mesh& mesh, Charting& chart
 Result<Charting> grow_charts(const Mesh& mesh, const ChartOptions& options) {
   const std::size_t F = mesh.triangles.size();
   if (F == 0) return make_error("mesh: no faces");
-  const auto adj = face_adjacency(mesh);
+  if (!options.cut_sides.empty() && options.cut_sides.size() != 3 * F)
+    return make_error("mesh: " + std::to_string(options.cut_sides.size()) + " cut sides for " + std::to_string(F) +
+                      " faces (3 per face)");
+  const auto adj = face_adjacency(mesh, options.cut_sides);
   const auto cen = centroids(mesh);
   const double inf = std::numeric_limits<double>::infinity();
 
@@ -245,15 +268,16 @@ Result<Charting> grow_charts(const Mesh& mesh, const ChartOptions& options) {
   Charting charting;
   charting.face_chart = label;
   charting.count = std::uint32_t(seeds.size());
+  // Make every chart a disk: split the ones that are not, until they are.
+  Splitter splitter(mesh, charting, options.cut_sides);
   if (options.exact_seeds) {
     for (std::uint32_t c = 0; c < charting.count; ++c)
-      if (const std::string why = chart_disk_problem(extract_chart(mesh, charting, c)); !why.empty())
+      if (std::string why = chart_disk_problem(extract_chart(mesh, charting, c)); !why.empty() ||
+          !(why = splitter.seam_inside(c)).empty())
         return make_error("chart " + std::to_string(c) + " (grown from seed " + std::to_string(c) +
                           "): not a disk: " + why);
     return charting;
   }
-  // Make every chart a disk: split the ones that are not, until they are.
-  Splitter splitter(mesh, charting);
   const std::uint32_t grown = charting.count;
   for (std::uint32_t c = 0; c < grown; ++c) {
     auto fresh = splitter.make_disk(c, false);

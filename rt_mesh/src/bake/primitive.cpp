@@ -1,7 +1,9 @@
 // The whole bake of one primitive (bake/primitive.h).
 #include "rt_mesh/bake/primitive.h"
 
+#include <algorithm>
 #include <chrono>
+#include <span>
 
 #include "rt_mesh/bake/lod_error.h"
 #include "rt_mesh/bake/lod_keys.h"
@@ -15,6 +17,75 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// Per face side of `welded` (the primitive's triangles in welded ids): 1
+/// where the faces on the two sides of the edge use different attribute
+/// vertices (attribute_weld) at either end — a uv, normal or colour seam.
+std::vector<std::uint8_t> seam_sides(const SourcePrimitive& p, std::span<const std::uint32_t> aw, const Mesh& welded) {
+  const std::size_t F = welded.triangles.size();
+  std::vector<std::uint8_t> cut(3 * F, 0);
+  const EdgeTable edges(welded.triangles);
+  auto attr_at = [&](std::uint32_t f, std::uint32_t w) {
+    for (std::size_t k = 0; k < 3; ++k)
+      if (welded.triangles[f][k] == w) return aw[p.mesh.triangles[f][k]];
+    return UINT32_MAX;
+  };
+  for (std::uint32_t f = 0; f < F; ++f) {
+    const auto nb = edges.face_neighbours(f);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::uint32_t g = nb[k];
+      if (g == EdgeTable::npos) continue;
+      const std::uint32_t a = welded.triangles[f][k], b = welded.triangles[f][(k + 1) % 3];
+      cut[3 * f + k] = attr_at(f, a) != attr_at(g, a) || attr_at(f, b) != attr_at(g, b);
+    }
+  }
+  return cut;
+}
+
+/// Moves a bake of the welded mesh onto the primitive's attribute vertices:
+/// each chart vertex becomes the attribute vertex its chart's faces use (one
+/// per chart: no chart crosses a seam), corners list every attribute vertex
+/// of a welded corner, and keys and errors are copied from the welded vertex
+/// to each of its attribute vertices, so both sides of a seam keep and drop
+/// the same positions. O(F + V).
+Status split_seams(const SourcePrimitive& p, std::span<const std::uint32_t> aw, BakedMesh& b) {
+  const std::size_t n = p.mesh.positions.size();
+  const auto& weld = p.weld;
+  std::vector<std::vector<std::uint32_t>> faces(b.charts.size());
+  for (std::uint32_t f = 0; f < b.face_chart.size(); ++f) faces[b.face_chart[f]].push_back(f);
+  std::vector<std::uint32_t> attr_of(n, UINT32_MAX);  // welded id -> attribute id, per chart (reset after)
+  std::vector<std::vector<std::uint32_t>> copies(n);  // welded id -> its attribute ids in charts
+  for (std::size_t c = 0; c < b.charts.size(); ++c) {
+    for (std::uint32_t f : faces[c])
+      for (std::size_t k = 0; k < 3; ++k) {
+        const std::uint32_t raw = p.mesh.triangles[f][k], w = weld[raw], a = aw[raw];
+        if (attr_of[w] == UINT32_MAX)
+          attr_of[w] = a;
+        else if (attr_of[w] != a)
+          return make_error("chart " + std::to_string(c) + ": vertex " + std::to_string(w) +
+                            " has two attribute vertices in the chart (a seam inside it)");
+      }
+    for (std::uint32_t& v : b.charts[c].vertices) {
+      const std::uint32_t w = v;
+      if (attr_of[w] == UINT32_MAX) return make_error("chart " + std::to_string(c) + ": vertex " +
+                                                      std::to_string(w) + " is in none of its faces");
+      v = attr_of[w];
+      if (std::find(copies[w].begin(), copies[w].end(), v) == copies[w].end()) copies[w].push_back(v);
+    }
+    for (std::uint32_t f : faces[c])
+      for (std::size_t k = 0; k < 3; ++k) attr_of[weld[p.mesh.triangles[f][k]]] = UINT32_MAX;
+  }
+  std::vector<std::uint32_t> corners;
+  for (std::uint32_t w : b.corners)
+    for (std::uint32_t a : copies[w]) corners.push_back(a);
+  std::sort(corners.begin(), corners.end());
+  corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+  b.corners = std::move(corners);
+  for (LodKeys* k : {&b.lod_curvature, &b.lod_roi, &b.lod_subdiv, &b.lod_greedy, &b.lod_error})
+    if (k->size() == n)
+      for (std::size_t v = 0; v < n; ++v) (*k)[v] = (*k)[weld[v]];
+  return {};
+}
 
 }  // namespace
 
@@ -46,6 +117,12 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
     rep.split_vertices = r->split_vertices, rep.dropped_faces = r->dropped_faces, rep.flipped_faces = r->flipped_faces;
     rep.repair_seconds = since(t);
   }
+  // Seams: where the attribute vertices differ across an edge, charts are cut.
+  std::vector<std::uint32_t> aw;
+  if (!rep.repaired && primitive.weld.size() == primitive.mesh.positions.size()) {
+    aw = attribute_weld(primitive);
+    if (aw == primitive.weld) aw.clear();  // no seams: welded ids are the attribute ids
+  }
   LodKeys subdiv_keys;
   if (options.subdiv > 0) {
     if (primitive.gltf_mesh >= 0) return make_error("--subdiv is supported for .obj input only (it adds vertices)");
@@ -60,7 +137,12 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
     subdiv_keys = std::move(r->keys);
     rep.subdiv_seconds = since(t);
   }
-  auto b = bake_mesh(mesh, options.bake, &rep.bake);
+  BakeOptions bake_options = options.bake;
+  if (!aw.empty()) {
+    if (options.subdiv > 0) aw.clear();
+    else bake_options.charts.cut_sides = seam_sides(primitive, aw, mesh);
+  }
+  auto b = bake_mesh(mesh, bake_options, &rep.bake);
   if (!b) return b.error();
   // LOD keys, made crack-free for this bake's charts (charts in parallel).
   ThreadPool pool;
@@ -96,6 +178,10 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   b->lod_error = std::move(order->error);
   rep.greedy_removed = order->removed, rep.greedy_kept = order->kept;
   rep.lod_greedy_seconds = since(tg);
+  if (!aw.empty()) {
+    for (std::uint8_t c : bake_options.charts.cut_sides) rep.seam_sides += c;
+    if (Status s = split_seams(primitive, aw, *b); !s) return s.error();
+  }
   const std::vector<std::uint8_t> used = used_vertices(mesh);
   for (std::uint8_t u : used) rep.vertices += u;
   rep.triangles = mesh.triangles.size();

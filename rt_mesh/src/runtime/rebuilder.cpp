@@ -2,6 +2,7 @@
 #include "rt_mesh/runtime/rebuilder.h"
 
 #include <algorithm>
+#include <unordered_map>
 
 #include "diagonal_guard.h"
 #include "rt_mesh/runtime/executor.h"
@@ -88,18 +89,32 @@ const std::vector<Tri>& ChartRebuilder::rebuild(std::span<const std::uint8_t> ke
 
 std::vector<Tri> chart_id_triangles(const AssetPrimitive& primitive) {
   const SourcePrimitive& src = primitive.source;
+  const BakedMesh& b = primitive.baked;
   const std::size_t n = src.mesh.positions.size();
-  std::vector<std::uint8_t> in_chart(n, 0);
-  for (const BakedChart& c : primitive.baked.charts)
-    for (std::uint32_t v : c.vertices)
-      if (v < n) in_chart[v] = 1;
-  auto id = [&](std::uint32_t v) {
-    if (v >= n || in_chart[v] || v >= src.weld.size()) return v;
-    return src.weld[v];
+  const bool welds = src.weld.size() == n;
+  // Per chart: its vertices, and its vertex at each welded position (a chart
+  // holds one attribute vertex per position: charts never cross a seam).
+  std::unordered_map<std::uint64_t, std::uint32_t> at;  // (chart, vertex or weld) -> chart vertex
+  auto key = [](std::size_t c, std::uint32_t v, bool welded) {
+    return (std::uint64_t(c) << 33) | (std::uint64_t(welded) << 32) | v;
   };
+  for (std::size_t c = 0; c < b.charts.size(); ++c)
+    for (std::uint32_t v : b.charts[c].vertices) {
+      at.emplace(key(c, v, false), v);
+      if (welds && v < n) at.emplace(key(c, src.weld[v], true), v);
+    }
   std::vector<Tri> out;
   out.reserve(src.mesh.triangles.size());
-  for (const Tri& t : src.mesh.triangles) out.push_back({id(t[0]), id(t[1]), id(t[2])});
+  for (std::size_t f = 0; f < src.mesh.triangles.size(); ++f) {
+    const std::size_t c = f < b.face_chart.size() ? b.face_chart[f] : 0;
+    Tri t = src.mesh.triangles[f];
+    for (std::uint32_t& v : t) {
+      if (at.count(key(c, v, false))) continue;
+      if (welds && v < n)
+        if (auto it = at.find(key(c, src.weld[v], true)); it != at.end()) v = it->second;
+    }
+    out.push_back(t);
+  }
   return out;
 }
 

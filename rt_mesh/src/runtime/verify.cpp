@@ -69,15 +69,18 @@ std::optional<std::string> chart_faces_problem(const AssetPrimitive& p) {
     const std::string W = "chart " + str(c) + ": ";
     const std::size_t nv = ch.vertices.size();
     if (faces[c].empty() || nv < 3) return W + "no faces in face_chart or fewer than 3 vertices";
-    std::unordered_map<std::uint32_t, std::uint32_t> local;
+    std::unordered_map<std::uint32_t, std::uint32_t> local, local_welded;
     local.reserve(nv);
-    for (std::uint32_t k = 0; k < nv; ++k)
+    for (std::uint32_t k = 0; k < nv; ++k) {
       if (!local.emplace(ch.vertices[k], k).second)
         return W + "vertex " + str(ch.vertices[k]) + " listed twice in chart_vertices";
+      local_welded.emplace(weld(ch.vertices[k]), k);
+    }
     // The chart's faces in chart-local ids. Chart vertices are the bake's
-    // ids: the welded representative of a glTF vertex, or the vertex itself
-    // where the bake did not weld (an OBJ split by --repair, whose copies
-    // weld again by position on load).
+    // ids: the attribute vertex of the chart's side of a seam (a face may use
+    // an identical duplicate: it is found by position, one per chart), or the
+    // vertex itself where the bake did not weld (an OBJ split by --repair,
+    // whose copies weld again by position on load).
     std::vector<Tri> lt;
     std::vector<std::uint8_t> used(nv, 0);
     for (std::uint32_t f : faces[c]) {
@@ -85,10 +88,12 @@ std::optional<std::string> chart_faces_problem(const AssetPrimitive& p) {
       for (std::size_t e = 0; e < 3; ++e) {
         const std::uint32_t raw = tris[f][e];
         auto it = local.find(raw);
-        if (it == local.end()) it = local.find(weld(raw));
-        if (it == local.end())
-          return W + "face " + str(f) + " (face_chart) uses vertex " + str(weld(raw)) +
-                 ", which is not a vertex of the chart";
+        if (it == local.end()) {
+          it = local_welded.find(weld(raw));
+          if (it == local_welded.end())
+            return W + "face " + str(f) + " (face_chart) uses vertex " + str(weld(raw)) +
+                   ", which is not a vertex of the chart";
+        }
         l[e] = it->second;
         used[it->second] = 1;
       }

@@ -25,6 +25,10 @@ struct SourcePrimitive {
   /// attribute vertex id with exactly the same position (glTF splits
   /// vertices at uv seams; topology welds them).
   std::vector<std::uint32_t> weld;
+  /// Per attribute vertex, as stored (empty when the input has none):
+  /// TEXCOORD_0 (2 floats), NORMAL (3), COLOR_0 as RGBA (4; VEC3 gets alpha 1).
+  std::vector<float> texcoords, normals, colors;
+  int material = -1;                        ///< glTF material index, -1 = default
   int gltf_mesh = -1, gltf_primitive = -1;  ///< -1 for OBJ input
 };
 
@@ -52,6 +56,12 @@ struct Asset {
 /// Per position: the smallest index with bit-identical coordinates (+0 and
 /// -0 are the same). O(V) expected (hashing).
 std::vector<std::uint32_t> compute_weld(std::span<const Vec3> positions);
+
+/// Per attribute vertex: the smallest attribute vertex with the same
+/// position and the same texcoords, normal and colour (bit-identical). Two
+/// vertices with the same weld() but different attribute_weld() are the two
+/// sides of a seam. O(V) expected (hashing).
+std::vector<std::uint32_t> attribute_weld(const SourcePrimitive& primitive);
 
 /// The primitive's mesh with every triangle in welded ids: the input of the
 /// bake (topological vertices only; the others are left unreferenced). O(F).

@@ -29,6 +29,10 @@ struct ChartOptions {
   /// error names the seed when two seeds hit the same face, a connected
   /// component has no seed, or a chart is not a disk.
   bool exact_seeds = false;
+  /// Per face side (3f + k, the edge t[k] -> t[k+1]; empty = none): sides no
+  /// chart may cross — uv seams and other attribute discontinuities. A chart
+  /// never holds both faces of a cut edge; such edges are chart boundaries.
+  std::vector<std::uint8_t> cut_sides;
 };
 
 /// Result: one chart id per face, ids 0..count-1, each chart a topological disk.

@@ -31,6 +31,7 @@ struct PrimitiveBakeReport {
   BakeReport bake;
   bool repaired = false;  ///< repair_manifold() ran
   std::size_t split_vertices = 0, dropped_faces = 0, flipped_faces = 0;
+  std::size_t seam_sides = 0;  ///< face sides on a seam (charts cut there; 2 per seam edge)
   std::size_t vertices = 0;   ///< topological vertices the triangles use
   std::size_t triangles = 0;
   double weld_seconds = 0, repair_seconds = 0, subdiv_seconds = 0;
