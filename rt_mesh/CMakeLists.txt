@@ -50,6 +50,7 @@ rtmesh_part(rtmesh_asset asset
   src/asset/gltf_parse.cpp
   src/asset/gltf_accessors.cpp
   src/asset/gltf_read.cpp
+  src/asset/gltf_scene.cpp
   src/asset/gltf_morph.cpp
   src/asset/gltf_write.cpp)
 target_link_libraries(rtmesh_asset PUBLIC rtmesh_core PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)

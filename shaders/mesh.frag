@@ -1,12 +1,16 @@
 #version 450
 layout(location = 0) in vec3 v_normal;
 layout(location = 1) flat in uint v_chart;
+layout(location = 2) in vec2 v_uv;
+layout(location = 3) in vec4 v_color;
+layout(set = 0, binding = 0) uniform sampler2D base_color;
 layout(push_constant) uniform Push {
-  mat4 view_proj;
-  vec4 light_dir_t;
-  vec4 params;        // x: 1 = chart colors, y: 1 = wireframe overlay
-  vec4 back_color;    // a > 0.5: back faces in flat rgb — seen through a crack
-                      // in a closed, consistently oriented mesh (crack test)
+  mat4 mvp;
+  vec4 normal0;  // w: morph t
+  vec4 normal1;  // w: base-color factor (unorm4x8 bits)
+  vec4 normal2;  // w: back-face colour (unorm4x8 bits); a > 0.5: back faces flat —
+                 // seen through a crack in a closed, consistently oriented mesh
+  vec4 light;    // xyz: light direction (world), w: flags: 1 chart colours, 2 wireframe, 4 material
 } pc;
 layout(location = 0) out vec4 out_color;
 
@@ -16,18 +20,26 @@ vec3 chart_color(uint c) {
 }
 
 void main() {
-  // params.y: wireframe overlay pass (VK_POLYGON_MODE_LINE pipeline) draws dark lines.
-  if (pc.params.y > 0.5) {
+  uint flags = floatBitsToUint(pc.light.w);
+  // The wireframe overlay pass (VK_POLYGON_MODE_LINE pipeline) draws dark lines.
+  if ((flags & 2u) != 0u) {
     out_color = vec4(0.06, 0.06, 0.08, 1.0);
     return;
   }
-  if (!gl_FrontFacing && pc.back_color.a > 0.5) {
-    out_color = vec4(pc.back_color.rgb, 1.0);
+  vec4 back = unpackUnorm4x8(floatBitsToUint(pc.normal2.w));
+  if (!gl_FrontFacing && back.a > 0.5) {
+    out_color = vec4(back.rgb, 1.0);
     return;
   }
   vec3 n = normalize(v_normal);
   if (!gl_FrontFacing) n = -n;
-  float diffuse = max(dot(n, normalize(-pc.light_dir_t.xyz)), 0.0);
-  vec3 base = pc.params.x > 0.5 ? chart_color(v_chart) : vec3(0.75, 0.72, 0.68);
+  float diffuse = max(dot(n, normalize(-pc.light.xyz)), 0.0);
+  vec3 base;
+  if ((flags & 1u) != 0u)
+    base = chart_color(v_chart);
+  else if ((flags & 4u) != 0u)
+    base = (unpackUnorm4x8(floatBitsToUint(pc.normal1.w)) * texture(base_color, v_uv) * v_color).rgb;
+  else
+    base = vec3(0.75, 0.72, 0.68) * v_color.rgb;
   out_color = vec4(base * (0.25 + 0.75 * diffuse), 1.0);
 }

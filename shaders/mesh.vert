@@ -1,27 +1,36 @@
 #version 450
 // RT mesh vertex shader: positions morph between the source (t = 0) and the
 // glTF morph target (t = 1) on the GPU; connectivity comes from the index buffer
-// the rebuild thread published for the same t.
+// the rebuild thread published for the same t. The model matrix is folded into
+// mvp and the normal matrix (engine/render/pipeline.h MeshPushConstants).
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_target;
 layout(location = 2) in vec3 in_normal;
 layout(location = 3) in vec3 in_target_normal;
 layout(location = 4) in uint in_chart;
+layout(location = 5) in vec2 in_uv;
+layout(location = 6) in vec4 in_color;
 
 layout(push_constant) uniform Push {
-  mat4 view_proj;
-  vec4 light_dir_t;   // xyz light direction, w morph t
-  vec4 params;        // x: 1 = chart colors, y: 1 = wireframe overlay (mesh.frag)
-  vec4 back_color;    // a > 0.5: back faces in flat rgb (mesh.frag)
+  mat4 mvp;
+  vec4 normal0;  // w: morph t
+  vec4 normal1;  // w: base-color factor (unorm4x8 bits)
+  vec4 normal2;  // w: back-face colour (unorm4x8 bits)
+  vec4 light;    // xyz: light direction (world), w: flags (bits)
 } pc;
 
 layout(location = 0) out vec3 v_normal;
 layout(location = 1) flat out uint v_chart;
+layout(location = 2) out vec2 v_uv;
+layout(location = 3) out vec4 v_color;
 
 void main() {
-  float t = pc.light_dir_t.w;
+  float t = pc.normal0.w;
   vec3 p = mix(in_position, in_target, t);
-  v_normal = normalize(mix(in_normal, in_target_normal, t));
+  mat3 nm = mat3(pc.normal0.xyz, pc.normal1.xyz, pc.normal2.xyz);
+  v_normal = nm * normalize(mix(in_normal, in_target_normal, t));
   v_chart = in_chart;
-  gl_Position = pc.view_proj * vec4(p, 1.0);
+  v_uv = in_uv;
+  v_color = in_color;
+  gl_Position = pc.mvp * vec4(p, 1.0);
 }

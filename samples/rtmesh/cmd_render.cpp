@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <system_error>
 
@@ -18,12 +19,14 @@
 #include "engine/render/target.h"
 #include "rt_mesh/asset/gltf.h"
 
+#include <glm/gtc/type_ptr.hpp>
+
 
 int cmd_render(const std::vector<std::string>& argv) {
   cli::Args args("render", "rtmesh render ASSET -o OUT.png [--t T] [--level L] [--size WxH] [--wireframe] [--charts] [--json]",
                  R"(Renders a baked asset offscreen (Vulkan, lavapipe when headless) with its connectivity rebuilt
 for LOD level L (1 = full detail) and morph t, the camera fitting the bounding sphere.
-glTF node transforms are not applied (primitives are drawn in mesh space).)");
+Draws the default scene: node transforms, materials (base-color factor and PNG/JPEG texture, COLOR_0).)");
   args.positional("ASSET", "baked asset (.gltf/.glb from rtmesh bake)")
       .option("-o", "OUT.png", "output image")
       .option("--level", "L", "LOD level in [0, 1]", "1")
@@ -74,20 +77,81 @@ glTF node transforms are not applied (primitives are drawn in mesh space).)");
       auto ren = Renderer::create(**dev);
       if (!ren) throw cli::Failure{ren.error().message};
       const rtm::Selection sel{float(level), float(t)};
+      // Materials: base-color factor and texture; an image this renderer
+      // cannot decode (KTX2, ...) leaves the factor alone, with one warning.
+      const rtm::SceneGraph& graph = asset->graph;
+      std::vector<std::unique_ptr<Material>> materials;
+      std::vector<std::optional<CpuImage>> decoded(graph.images.size());
+      std::vector<std::uint8_t> tried(graph.images.size(), 0);
+      for (std::size_t m = 0; m < graph.materials.size(); ++m) {
+        const rtm::MaterialInfo& mi = graph.materials[m];
+        MaterialCreateInfo ci;
+        ci.base_color_factor = glm::make_vec4(mi.base_color_factor);
+        const int im = mi.base_color.image;
+        if (im >= 0 && std::size_t(im) < graph.images.size()) {
+          if (!tried[std::size_t(im)]) {
+            tried[std::size_t(im)] = 1;
+            const rtm::ImageInfo& info = graph.images[std::size_t(im)];
+            auto img = decode_image(info.bytes, in.string() + ": images[" + std::to_string(im) + "]" +
+                                                    (info.uri.empty() ? "" : " (" + info.uri + ")"));
+            if (img)
+              decoded[std::size_t(im)] = std::move(img).value();
+            else
+              std::fprintf(stderr, "rtmesh render: warning: %s; materials using it show their base-color factor\n",
+                           img.error().message.c_str());
+          }
+          if (decoded[std::size_t(im)]) {
+            ci.base_color = &*decoded[std::size_t(im)];
+            ci.sampling = gltf_sampling(mi.base_color.mag_filter, mi.base_color.min_filter, mi.base_color.wrap_s,
+                                        mi.base_color.wrap_t);
+          }
+        }
+        auto mat = (*ren)->create_material(ci);
+        if (!mat) throw cli::Failure{in.string() + ": materials[" + std::to_string(m) + "]: " + mat.error().message};
+        materials.push_back(std::move(mat).value());
+      }
       std::vector<std::unique_ptr<RtMeshInstance>> instances;
+      std::vector<int> prim_mesh, prim_material;
       for (std::size_t i = 0; i < asset->primitives.size(); ++i) {
+        prim_mesh.push_back(asset->primitives[i].source.gltf_mesh);
+        prim_material.push_back(asset->primitives[i].source.material);
         auto inst = RtMeshInstance::create(**dev, std::move(asset->primitives[i]), {sel});
         if (!inst) throw cli::Failure{in.string() + ": primitive " + std::to_string(i) + ": " + inst.error().message};
         instances.push_back(std::move(inst).value());
       }
-      // Camera: the union of the primitives' bounding spheres.
+      // What is drawn: every primitive of every mesh the default scene's nodes
+      // place, with the node's world matrix (a primitive no node places: once,
+      // untransformed).
+      struct Placed {
+        std::size_t primitive;
+        glm::mat4 world;
+      };
+      std::vector<Placed> placed;
+      std::vector<std::uint8_t> is_placed(instances.size(), 0);
+      for (const rtm::MeshInstance& node : graph.instances)
+        for (std::size_t i = 0; i < instances.size(); ++i)
+          if (prim_mesh[i] == node.mesh) placed.push_back({i, glm::make_mat4(node.world)}), is_placed[i] = 1;
+      for (std::size_t i = 0; i < instances.size(); ++i)
+        if (!is_placed[i]) placed.push_back({i, glm::mat4(1.0f)});
+      // Camera: the union of the placed primitives' bounding spheres.
+      auto sphere = [&](const Placed& p) {
+        const glm::mat4& w = p.world;
+        const float scale = std::max({glm::length(glm::vec3(w[0])), glm::length(glm::vec3(w[1])),
+                                      glm::length(glm::vec3(w[2]))});
+        return std::pair{glm::vec3(w * glm::vec4(instances[p.primitive]->center(), 1.0f)),
+                         instances[p.primitive]->radius() * scale};
+      };
       glm::vec3 lo(INFINITY), hi(-INFINITY);
-      for (const auto& inst : instances)
-        lo = glm::min(lo, inst->center() - inst->radius()), hi = glm::max(hi, inst->center() + inst->radius());
+      for (const Placed& p : placed) {
+        const auto [c, r] = sphere(p);
+        lo = glm::min(lo, c - r), hi = glm::max(hi, c + r);
+      }
       const glm::vec3 center = (lo + hi) * 0.5f;
       float radius = 0.0f;
-      for (const auto& inst : instances)
-        radius = std::max(radius, glm::length(inst->center() - center) + inst->radius());
+      for (const Placed& p : placed) {
+        const auto [c, r] = sphere(p);
+        radius = std::max(radius, glm::length(c - center) + r);
+      }
       const float aspect = float(width) / float(height), fovy = glm::radians(40.0f);
       float half = std::tan(fovy / 2);
       if (aspect < 1.0f) half *= aspect;
@@ -101,9 +165,17 @@ glTF node transforms are not applied (primitives are drawn in mesh space).)");
 
       auto target = (*ren)->create_target(width, height);
       if (!target) throw cli::Failure{target.error().message};
-      std::vector<RtMeshInstance*> raw;
-      for (auto& inst : instances) raw.push_back(inst.get());
-      auto drawn = draw_instances(**ren, *target, raw, p);
+      std::vector<MeshDraw> draws;
+      for (auto& inst : instances)
+        if (auto u = inst->update(); !u) throw cli::Failure{u.error().message};
+      for (const Placed& pl : placed) {
+        MeshDraw d = instances[pl.primitive]->draw_view();
+        d.model = pl.world;
+        const int m = prim_material[pl.primitive];
+        if (m >= 0 && std::size_t(m) < materials.size()) d.material = materials[std::size_t(m)].get();
+        draws.push_back(d);
+      }
+      auto drawn = (*ren)->draw(*target, draws, p);
       if (!drawn) throw cli::Failure{drawn.error().message};
       wire_skipped = drawn->wireframe_skipped;
       auto img = (*ren)->read_back(*target);

@@ -159,6 +159,9 @@ void Device::destroy_later(VkRenderPass h) { retire(&DeletionList::render_passes
 void Device::destroy_later(VkPipeline h) { retire(&DeletionList::pipelines, h); }
 void Device::destroy_later(VkPipelineLayout h) { retire(&DeletionList::pipeline_layouts, h); }
 void Device::destroy_later(VkShaderModule h) { retire(&DeletionList::shader_modules, h); }
+void Device::destroy_later(VkSampler h) { retire(&DeletionList::samplers, h); }
+void Device::destroy_later(VkDescriptorSetLayout h) { retire(&DeletionList::set_layouts, h); }
+void Device::destroy_later(VkDescriptorPool h) { retire(&DeletionList::descriptor_pools, h); }
 
 void Device::run_deletions(DeletionList& l) {
   // Views and framebuffers before the images they reference; memory last.
@@ -166,6 +169,9 @@ void Device::run_deletions(DeletionList& l) {
   for (auto h : l.pipelines) vkDestroyPipeline(device_, h, nullptr);
   for (auto h : l.pipeline_layouts) vkDestroyPipelineLayout(device_, h, nullptr);
   for (auto h : l.shader_modules) vkDestroyShaderModule(device_, h, nullptr);
+  for (auto h : l.descriptor_pools) vkDestroyDescriptorPool(device_, h, nullptr);  // frees its sets
+  for (auto h : l.set_layouts) vkDestroyDescriptorSetLayout(device_, h, nullptr);
+  for (auto h : l.samplers) vkDestroySampler(device_, h, nullptr);
   for (auto h : l.render_passes) vkDestroyRenderPass(device_, h, nullptr);
   for (auto h : l.image_views) vkDestroyImageView(device_, h, nullptr);
   for (auto h : l.images) vkDestroyImage(device_, h, nullptr);

@@ -1,4 +1,5 @@
 // Image: creation through the Device (2D, optimal tiling, one view), moves, retirement.
+#include <algorithm>
 #include "engine/gpu/device.h"
 
 #include <string>
@@ -19,7 +20,8 @@ Result<Image> Device::create_image(const ImageCreateInfo& info) {
   ici.imageType = VK_IMAGE_TYPE_2D;
   ici.format = info.format;
   ici.extent = {info.width, info.height, 1};
-  ici.mipLevels = 1;
+  ici.mipLevels = std::max(1u, info.mip_levels);
+  img.mip_levels_ = ici.mipLevels;
   ici.arrayLayers = 1;
   ici.samples = VK_SAMPLE_COUNT_1_BIT;
   ici.tiling = VK_IMAGE_TILING_OPTIMAL;
@@ -41,7 +43,7 @@ Result<Image> Device::create_image(const ImageCreateInfo& info) {
   vci.image = image;
   vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
   vci.format = info.format;
-  vci.subresourceRange = {info.aspect, 0, 1, 0, 1};
+  vci.subresourceRange = {info.aspect, 0, ici.mipLevels, 0, 1};
   VkImageView view = VK_NULL_HANDLE;
   if (VkResult r = vkCreateImageView(device_, &vci, nullptr, &view); r != VK_SUCCESS)
     return vk_error("vkCreateImageView", r);

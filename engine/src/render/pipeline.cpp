@@ -73,6 +73,9 @@ Result<Pipeline> create_mesh_pipeline(Device& device, const MeshPipelineCreateIn
   lci.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO;
   lci.pushConstantRangeCount = 1;
   lci.pPushConstantRanges = &push;
+  if (!info.material_layout) return make_error("create_mesh_pipeline: material_layout is null");
+  lci.setLayoutCount = 1;
+  lci.pSetLayouts = &info.material_layout;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   if (VkResult r = vkCreatePipelineLayout(device.vk(), &lci, nullptr, &layout); r != VK_SUCCESS)
     return vk_error("vkCreatePipelineLayout", r);
@@ -89,18 +92,20 @@ Result<Pipeline> create_mesh_pipeline(Device& device, const MeshPipelineCreateIn
   stages[1].pName = "main";
 
   VkVertexInputBindingDescription binding{0, sizeof(MeshVertex), VK_VERTEX_INPUT_RATE_VERTEX};
-  VkVertexInputAttributeDescription attrs[5] = {
+  VkVertexInputAttributeDescription attrs[7] = {
       {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(MeshVertex, position)},
       {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(MeshVertex, target)},
       {2, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(MeshVertex, normal)},
       {3, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(MeshVertex, target_normal)},
       {4, 0, VK_FORMAT_R32_UINT, offsetof(MeshVertex, chart)},
+      {5, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(MeshVertex, uv)},
+      {6, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(MeshVertex, color)},
   };
   VkPipelineVertexInputStateCreateInfo vi{};
   vi.sType = VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO;
   vi.vertexBindingDescriptionCount = 1;
   vi.pVertexBindingDescriptions = &binding;
-  vi.vertexAttributeDescriptionCount = 5;
+  vi.vertexAttributeDescriptionCount = 7;
   vi.pVertexAttributeDescriptions = attrs;
 
   VkPipelineInputAssemblyStateCreateInfo ia{};

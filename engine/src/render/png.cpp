@@ -1,6 +1,8 @@
-// PNG output and input through stb_image_write / stb_image; the one translation unit with their implementations.
+// PNG output, PNG and JPEG input (files and glTF images) through stb_image_write / stb_image; the one translation unit with their implementations.
 #include "engine/render/target.h"
 
+#include <cstdint>
+#include <span>
 #include <string>
 
 #include "rt_mesh/asset/file_io.h"
@@ -16,6 +18,7 @@
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb/stb_image_write.h>
 #define STBI_ONLY_PNG
+#define STBI_ONLY_JPEG
 #define STB_IMAGE_IMPLEMENTATION
 #include <stb/stb_image.h>
 #if defined(__GNUC__)
@@ -43,6 +46,27 @@ Result<CpuImage> read_png(const std::string& path) {
   int w = 0, h = 0, n = 0;
   stbi_uc* data = stbi_load(path.c_str(), &w, &h, &n, 4);
   if (!data) return make_error("read_png: " + path + ": " + (stbi_failure_reason() ? stbi_failure_reason() : "cannot read"));
+  CpuImage img;
+  img.width = static_cast<uint32_t>(w);
+  img.height = static_cast<uint32_t>(h);
+  img.rgba.assign(data, data + static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
+  stbi_image_free(data);
+  return img;
+}
+
+Result<CpuImage> decode_image(std::span<const uint8_t> bytes, const std::string& what) {
+  // stb_image takes an int length; a PNG or JPEG over 2 GiB is refused.
+  if (bytes.empty() || bytes.size() > std::size_t(INT32_MAX)) return make_error(what + ": empty or too large");
+  const bool png = bytes.size() >= 8 && bytes[0] == 0x89 && bytes[1] == 'P' && bytes[2] == 'N' && bytes[3] == 'G';
+  const bool jpeg = bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF;
+  if (!png && !jpeg) return make_error(what + ": not a PNG or JPEG image (this renderer decodes only those)");
+  int w = 0, h = 0, n = 0;
+  if (!stbi_info_from_memory(bytes.data(), int(bytes.size()), &w, &h, &n) || w <= 0 || h <= 0)
+    return make_error(what + ": " + (stbi_failure_reason() ? stbi_failure_reason() : "cannot decode"));
+  if (std::uint64_t(w) * std::uint64_t(h) > (std::uint64_t(1) << 26))  // 64 Mpixel
+    return make_error(what + ": " + std::to_string(w) + "x" + std::to_string(h) + " is too large");
+  stbi_uc* data = stbi_load_from_memory(bytes.data(), int(bytes.size()), &w, &h, &n, 4);
+  if (!data) return make_error(what + ": " + (stbi_failure_reason() ? stbi_failure_reason() : "cannot decode"));
   CpuImage img;
   img.width = static_cast<uint32_t>(w);
   img.height = static_cast<uint32_t>(h);

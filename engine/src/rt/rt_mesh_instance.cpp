@@ -30,6 +30,8 @@ std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive) {
     mv.normal = fv(d.normal[v]);
     mv.target_normal = fv(d.target_normal[v]);
     mv.chart = d.chart[v];
+    if (!d.texcoord.empty()) mv.uv = {d.texcoord[2 * v], d.texcoord[2 * v + 1]};
+    if (!d.color.empty()) mv.color = {d.color[4 * v], d.color[4 * v + 1], d.color[4 * v + 2], d.color[4 * v + 3]};
   }
   return out;
 }

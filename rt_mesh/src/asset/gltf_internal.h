@@ -92,6 +92,11 @@ std::string fs_expand(const std::string& p, void*);
 bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& p, void* user);
 bool fs_write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*);
 std::string sniff_mime(const unsigned char* b, std::size_t n);
+
+// ---- scene graph (gltf_scene.cpp)
+/// Materials, images (encoded bytes) and the default scene's mesh instances.
+/// Errors name the node or image. O(nodes + images + materials).
+Result<SceneGraph> read_scene_graph(const tinygltf::Model& m, const std::string& file);
 /// tinygltf's image loader: keeps the encoded bytes, decodes nothing.
 bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
                       const unsigned char* bytes, int size, void*);

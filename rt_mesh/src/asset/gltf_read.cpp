@@ -277,6 +277,9 @@ Result<Asset> load_asset(const std::filesystem::path& path, const LoadLimits& li
     }
     asset.primitives.push_back(AssetPrimitive{std::move(sp), std::move(baked.value()), std::move(morph)});
   }
+  auto graph = read_scene_graph(m, path.string());
+  if (!graph) return graph.error();
+  asset.graph = std::move(graph.value());
   return asset;
 }
 

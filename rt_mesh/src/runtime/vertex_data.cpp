@@ -1,6 +1,8 @@
 // Static per-vertex render data (runtime/vertex_data.h).
 #include "rt_mesh/runtime/vertex_data.h"
 
+#include <cmath>
+
 #include "rt_mesh/core/mesh.h"
 #include "rt_mesh/runtime/indices.h"
 
@@ -12,6 +14,8 @@ VertexData vertex_data(const AssetPrimitive& primitive) {
   VertexData d;
   d.position = src.mesh.positions;
   d.chart = vertex_charts(primitive);
+  if (src.texcoords.size() == 2 * n) d.texcoord = src.texcoords;
+  if (src.colors.size() == 4 * n) d.color = src.colors;
   if (primitive.morph && primitive.morph->position0.size() == n) {
     // Morph asset: the destination end is the glTF morph target (docs/DESIGN.md
     // "Morphing": positions are interpolated on the GPU).
@@ -31,7 +35,15 @@ VertexData vertex_data(const AssetPrimitive& primitive) {
   const std::vector<Vec3> normal = vertex_normals(welded.positions, tris);
   const auto& weld = src.weld;
   d.normal.resize(n);
-  for (std::size_t v = 0; v < n; ++v) d.normal[v] = normal[weld.size() == n && weld[v] < n ? weld[v] : v];
+  const bool own = src.normals.size() == 3 * n;
+  for (std::size_t v = 0; v < n; ++v) {
+    d.normal[v] = normal[weld.size() == n && weld[v] < n ? weld[v] : v];
+    if (own) {
+      const Vec3 a{src.normals[3 * v], src.normals[3 * v + 1], src.normals[3 * v + 2]};
+      const double len = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
+      if (len > 1e-12) d.normal[v] = {a.x / len, a.y / len, a.z / len};
+    }
+  }
   d.target = d.position;  // no morph target: t changes nothing
   d.target_normal = d.normal;
   return d;

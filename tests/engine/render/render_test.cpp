@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <vector>
+
+#include <glm/ext/matrix_transform.hpp>
 
 #include "engine/gpu/context.h"
 #include "engine/gpu/device.h"
@@ -158,6 +161,73 @@ TEST_F(RenderTest, BadInputIsAnError) {
   EXPECT_FALSE(renderer_->read_back(*fresh).ok());  // nothing rendered yet
   CpuImage empty;
   EXPECT_FALSE(write_png(empty, test::output_path("empty.png")).ok());
+}
+
+
+// A quad facing the camera, uv (0,0) lower left to (1,1) upper right, drawn
+// with a 2x2 texture (red, green / blue, white; NEAREST) and a factor; a
+// second draw of the same buffers moved by its model matrix.
+TEST_F(RenderTest, TexturedMaterialAndModelMatrix) {
+  std::vector<MeshVertex> v(4);
+  const glm::vec2 uv[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  const glm::vec3 pos[4] = {{-0.5f, -0.5f, 0}, {0.5f, -0.5f, 0}, {0.5f, 0.5f, 0}, {-0.5f, 0.5f, 0}};
+  for (int i = 0; i < 4; ++i) {
+    v[std::size_t(i)].position = v[std::size_t(i)].target = pos[i];
+    v[std::size_t(i)].uv = uv[i];
+  }
+  const std::vector<uint32_t> idx{0, 1, 2, 0, 2, 3};
+  auto mesh = upload_mesh(*device_, v, idx);
+  ASSERT_TRUE(mesh.ok()) << mesh.error().message;
+  CpuImage tex;
+  tex.width = tex.height = 2;
+  // Row 0 is v = 0 (glTF: the first row is the top of the image, uv (0,0)).
+  tex.rgba = {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 255};
+  MaterialCreateInfo mi;
+  mi.base_color = &tex;
+  mi.base_color_factor = {1.0f, 1.0f, 1.0f, 1.0f};
+  mi.sampling = gltf_sampling(9728, 9728, 33071, 33071);
+  auto material = renderer_->create_material(mi);
+  ASSERT_TRUE(material.ok()) << material.error().message;
+  MaterialCreateInfo half;
+  half.base_color_factor = {0.5f, 0.5f, 0.5f, 1.0f};  // no texture: the factor alone
+  auto plain = renderer_->create_material(half);
+  ASSERT_TRUE(plain.ok()) << plain.error().message;
+
+  DrawParams p;
+  p.view_proj = test::front_camera();
+  p.light_dir = {0.0f, 0.0f, -1.0f};  // head-on: full diffuse
+  MeshDraw draws[2];
+  draws[0] = {mesh->vertices.vk(), mesh->indices.vk(), 6, 0.0f, glm::translate(glm::mat4(1.0f), {-0.55f, 0, 0}),
+              material->get()};
+  draws[1] = {mesh->vertices.vk(), mesh->indices.vk(), 6, 0.0f, glm::translate(glm::mat4(1.0f), {0.55f, 0, 0}),
+              plain->get()};
+  auto target = renderer_->create_target(kSize, kSize);
+  ASSERT_TRUE(target.ok()) << target.error().message;
+  ASSERT_TRUE(renderer_->draw(*target, draws, p).ok());
+  auto img = renderer_->read_back(*target);
+  ASSERT_TRUE(img.ok()) << img.error().message;
+  ASSERT_TRUE(write_png(*img, test::output_path("textured_quads.png")).ok());
+  // Find the left quad's extent on the middle row, then sample its quadrants.
+  const uint32_t mid = kSize / 2;
+  const auto bg = test::to_rgba8(p.clear_color);
+  uint32_t x0 = 0, x1 = 0;
+  for (uint32_t x = 0; x < mid; ++x)
+    if (!near_color(img->pixel(x, mid), bg)) {
+      if (!x0) x0 = x;
+      x1 = x;
+    }
+  ASSERT_GT(x1, x0 + 8) << "left quad not found";
+  const uint32_t qx = (x1 - x0) / 4, lx = x0 + qx, rx = x1 - qx;
+  const uint32_t h = x1 - x0, ty = mid - h / 4, by = mid + h / 4;  // image rows: top is +y
+  // uv v = 0 at the bottom of the quad: texel row 0 (red, green) is drawn at the bottom.
+  EXPECT_TRUE(near_color(img->pixel(lx, by), {255, 0, 0, 255}, 3)) << "bottom left should be red";
+  EXPECT_TRUE(near_color(img->pixel(rx, by), {0, 255, 0, 255}, 3)) << "bottom right should be green";
+  EXPECT_TRUE(near_color(img->pixel(lx, ty), {0, 0, 255, 255}, 3)) << "top left should be blue";
+  EXPECT_TRUE(near_color(img->pixel(rx, ty), {255, 255, 255, 255}, 3)) << "top right should be white";
+  // The right quad: moved by its model matrix, shaded with the factor alone.
+  const auto right = img->pixel(kSize - 1 - lx, mid);
+  EXPECT_TRUE(near_color(right, {128, 128, 128, 255}, 3))
+      << int(right[0]) << "," << int(right[1]) << "," << int(right[2]);
 }
 
 }  // namespace

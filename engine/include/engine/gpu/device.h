@@ -87,6 +87,9 @@ class Device {
   void destroy_later(VkPipeline h);
   void destroy_later(VkPipelineLayout h);
   void destroy_later(VkShaderModule h);
+  void destroy_later(VkSampler h);
+  void destroy_later(VkDescriptorSetLayout h);
+  void destroy_later(VkDescriptorPool h);
   /// Objects created by this Device and not yet retired (0 at a clean shutdown).
   int64_t live_objects() const;
 
@@ -116,6 +119,9 @@ class Device {
     std::vector<VkPipeline> pipelines;
     std::vector<VkPipelineLayout> pipeline_layouts;
     std::vector<VkShaderModule> shader_modules;
+    std::vector<VkSampler> samplers;
+    std::vector<VkDescriptorSetLayout> set_layouts;
+    std::vector<VkDescriptorPool> descriptor_pools;
   };
   struct PerFrame {
     VkCommandPool pool = VK_NULL_HANDLE;

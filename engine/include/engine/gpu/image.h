@@ -21,6 +21,7 @@ struct ImageCreateInfo {
   VkImageUsageFlags usage = 0;
   /// Aspect of the view: COLOR, or DEPTH for depth formats.
   VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT;
+  uint32_t mip_levels = 1;  ///< the view covers them all
 };
 
 class Image {
@@ -36,6 +37,7 @@ class Image {
   VkImageView view() const { return view_.get(); }
   VkFormat format() const { return format_; }
   VkExtent2D extent() const { return extent_; }
+  uint32_t mip_levels() const { return mip_levels_; }
   explicit operator bool() const { return static_cast<bool>(image_); }
   void reset();
 
@@ -46,6 +48,7 @@ class Image {
   Unique<VkImageView> view_;
   VkFormat format_ = VK_FORMAT_UNDEFINED;
   VkExtent2D extent_{0, 0};
+  uint32_t mip_levels_ = 1;
 };
 
 }  // namespace rtm::engine

@@ -21,24 +21,33 @@
 
 namespace rtm::engine {
 
-/// One vertex as mesh.vert reads it (locations 0..4).
+/// One vertex as mesh.vert reads it (locations 0..6).
 struct MeshVertex {
   glm::vec3 position{0.0f};       // location 0: source position (t = 0)
   glm::vec3 target{0.0f};         // location 1: morph target position (t = 1)
   glm::vec3 normal{0.0f, 0.0f, 1.0f};         // location 2
   glm::vec3 target_normal{0.0f, 0.0f, 1.0f};  // location 3
   uint32_t chart = 0;             // location 4: chart id (uint)
+  glm::vec2 uv{0.0f};             // location 5: TEXCOORD_0
+  glm::vec4 color{1.0f};          // location 6: COLOR_0 (white when the asset has none)
 };
-static_assert(sizeof(MeshVertex) == 13 * 4, "MeshVertex must be tightly packed");
+static_assert(sizeof(MeshVertex) == 19 * 4, "MeshVertex must be tightly packed");
 
-/// mesh.vert / mesh.frag push constant block.
+/// Bits of MeshPushConstants::light's w (as uint bits).
+enum MeshFlags : uint32_t { kChartColors = 1, kWireframe = 2, kMaterial = 4 };
+
+/// mesh.vert / mesh.frag push constant block: 128 bytes, the guaranteed
+/// minimum of maxPushConstantsSize. Per draw: the model's matrix is folded in
+/// (mvp, and the normal matrix's columns); small values ride in the w's as
+/// bits (glm::uintBitsToFloat / packUnorm4x8).
 struct MeshPushConstants {
-  glm::mat4 view_proj{1.0f};
-  glm::vec4 light_dir_t{0.0f, 0.0f, -1.0f, 0.0f};  // xyz: direction the light travels, w: morph t
-  glm::vec4 params{0.0f};  // x: 1 = chart colors, y: 1 = wireframe overlay color
-  glm::vec4 back_color{0.0f};  // a > 0.5: back faces drawn in flat rgb (crack probe)
+  glm::mat4 mvp{1.0f};
+  glm::vec4 normal0{1, 0, 0, 0};  // normal matrix column 0; w: morph t
+  glm::vec4 normal1{0, 1, 0, 0};  // column 1; w: base-color factor (packUnorm4x8 bits)
+  glm::vec4 normal2{0, 0, 1, 0};  // column 2; w: back-face colour (packUnorm4x8 bits; a > 0.5: flat back faces)
+  glm::vec4 light{0.0f, 0.0f, -1.0f, 0.0f};  // xyz: direction the light travels (world); w: MeshFlags bits
 };
-static_assert(sizeof(MeshPushConstants) == 112, "push block is 112 bytes in GLSL std430");
+static_assert(sizeof(MeshPushConstants) == 128, "push block is 128 bytes in GLSL std430");
 
 struct MeshPipelineCreateInfo {
   /// Folder holding mesh.vert.spv and mesh.frag.spv; empty = the build's
@@ -48,6 +57,9 @@ struct MeshPipelineCreateInfo {
   /// VK_POLYGON_MODE_LINE with a small depth bias toward the viewer, for an
   /// overlay drawn over the filled mesh. Requires fillModeNonSolid.
   bool wireframe = false;
+  /// Set 0: binding 0, the material's combined image sampler (fragment);
+  /// Renderer::material_layout().
+  VkDescriptorSetLayout material_layout = VK_NULL_HANDLE;
 };
 
 class Pipeline {

@@ -16,6 +16,7 @@
 #include <glm/glm.hpp>
 
 #include "engine/gpu/device.h"
+#include "engine/render/material.h"
 #include "engine/render/mesh.h"
 #include "engine/render/pipeline.h"
 #include "engine/render/target.h"
@@ -48,6 +49,11 @@ struct MeshDraw {
   VkBuffer indices = VK_NULL_HANDLE;
   uint32_t index_count = 0;
   float morph_t = 0.0f;  // this draw's morph t (the t its connectivity was built for)
+  glm::mat4 model{1.0f};  // the node's world matrix (glTF node hierarchy)
+  /// Base colour: null = the engine's grey (times COLOR_0); else the
+  /// material's factor x texture x COLOR_0. Owned elsewhere, alive until the
+  /// frame completes.
+  const Material* material = nullptr;
 };
 
 struct DrawResult {
@@ -72,6 +78,11 @@ class Renderer {
   /// Each draw uses its own MeshDraw::morph_t; params.morph_t is ignored.
   Result<DrawResult> draw(OffscreenTarget& target, std::span<const MeshDraw> meshes, const DrawParams& params);
 
+  /// A material: uploads `info.base_color` (if any) with its mip chain in a
+  /// frame of its own. Precondition: no Device frame is open.
+  Result<std::unique_ptr<Material>> create_material(const MaterialCreateInfo& info);
+  VkDescriptorSetLayout material_layout() const { return material_layout_.get(); }
+
   /// Waits for the last frame drawn into `target` and returns its pixels.
   Result<CpuImage> read_back(OffscreenTarget& target);
 
@@ -82,6 +93,8 @@ class Renderer {
   explicit Renderer(Device& device) : device_(device) {}
   Device& device_;
   Unique<VkRenderPass> render_pass_;
+  Unique<VkDescriptorSetLayout> material_layout_;
+  std::unique_ptr<Material> default_material_;  // 1x1 white texture, for draws without a material
   Pipeline fill_;
   Pipeline wire_;
 };

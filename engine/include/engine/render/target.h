@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,10 @@ Status write_png(const CpuImage& image, const std::string& path);
 /// Reads a PNG as RGBA8 (any channel count is expanded). Fails with the path
 /// and stb_image's reason.
 Result<CpuImage> read_png(const std::string& path);
+/// Decodes an encoded PNG or JPEG (a glTF image's bytes) as RGBA8. Anything
+/// else (KTX2, WebP, ...) or a broken file fails with `what` and the reason;
+/// the caller falls back (a material's factor alone). At most 64 Mpixel.
+Result<CpuImage> decode_image(std::span<const uint8_t> bytes, const std::string& what);
 
 /// A render pass for (kColorFormat, kDepthFormat): clears both, stores color
 /// and leaves it in TRANSFER_SRC_OPTIMAL for the readback copy. Every

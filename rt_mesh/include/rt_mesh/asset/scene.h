@@ -48,9 +48,51 @@ struct AssetPrimitive {
   std::shared_ptr<const MorphMesh> morph;
 };
 
+/// A base-color texture reference of a material (glTF textureInfo and its
+/// sampler; filters and wraps are the glTF enums, -1 = not given).
+struct TextureInfo {
+  int image = -1;  ///< index into SceneGraph::images, -1 = none
+  int texcoord = 0;
+  int mag_filter = -1, min_filter = -1;
+  int wrap_s = 10497, wrap_t = 10497;  ///< REPEAT
+};
+
+struct MaterialInfo {
+  std::string name;
+  float base_color_factor[4] = {1, 1, 1, 1};
+  TextureInfo base_color;
+  bool double_sided = false;
+};
+
+/// An image as stored: its encoded bytes (PNG, JPEG, KTX2, ...) from a
+/// buffer view, a data URI or a file in the asset's folder; decoding is the
+/// renderer's.
+struct ImageInfo {
+  std::string name, uri, mime_type;
+  std::vector<std::uint8_t> bytes;
+};
+
+/// One mesh placed by a node of the scene: the node's world matrix (column
+/// major, the product of its ancestors' matrices or TRS).
+struct MeshInstance {
+  int node = -1;
+  int mesh = -1;  ///< glTF mesh index (SourcePrimitive::gltf_mesh)
+  std::string name;
+  float world[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+};
+
+/// What a viewer needs besides the primitives: materials, images, and the
+/// meshes as the default scene's node hierarchy places them.
+struct SceneGraph {
+  std::vector<MaterialInfo> materials;
+  std::vector<ImageInfo> images;
+  std::vector<MeshInstance> instances;
+};
+
 struct Asset {
   std::filesystem::path path;
   std::vector<AssetPrimitive> primitives;
+  SceneGraph graph;
 };
 
 /// Per position: the smallest index with bit-identical coordinates (+0 and

@@ -17,9 +17,14 @@ struct VertexData {
   std::vector<Vec3> normal;         ///< unit, area-weighted over the welded mesh (smooth across uv seams)
   std::vector<Vec3> target_normal;  ///< the normals at t = 1; = normal otherwise
   std::vector<std::uint32_t> chart; ///< vertex_charts()
+  /// TEXCOORD_0 (2 per vertex) and COLOR_0 (RGBA, 4 per vertex) as stored;
+  /// empty when the primitive has none.
+  std::vector<float> texcoord, color;
 };
 
-/// One entry per attribute vertex of the primitive. O(V + F).
+/// One entry per attribute vertex of the primitive. Normals are the asset's
+/// own (NORMAL) where it has them, else area-weighted over the welded mesh.
+/// O(V + F).
 VertexData vertex_data(const AssetPrimitive& primitive);
 
 }  // namespace rtm
