@@ -176,6 +176,8 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
     timings.weights += t.weights, timings.verification += t.verification;
     baked.push_back(std::move(b).value());
   }
+  // Material boundaries inside a mesh stay closed at every level.
+  const std::size_t shared_corners = rtm::keep_shared_positions(scene->primitives, baked);
   const auto tw = std::chrono::steady_clock::now();
   if (auto s = rtm::write_asset(*scene, baked, out); !s) throw cli::Failure{s.error().message};
   const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tw).count();
@@ -184,6 +186,7 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
     cli::print_json({{"charts", n_charts}, {"vertices", vertices}, {"triangles", triangles}, {"exact_charts", exact},
                      {"primitives", baked.size()}, {"splits", splits}, {"repaired_primitives", repaired},
                      {"seam_edges", seam_edges},
+                     {"material_boundary_corners", shared_corners},
                      {"seconds", seconds},
                      // Stages in order; they add up to `seconds` ("other": the rest, loop and copies).
                      {"stages", {{"load", load_s}, {"weld", weld_s}, {"repair", repair_s}, {"subdivision", subdiv_s},

@@ -2,7 +2,10 @@
 #include "rt_mesh/bake/primitive.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
+#include <cstring>
+#include <unordered_map>
 #include <span>
 
 #include "rt_mesh/bake/lod_error.h"
@@ -186,6 +189,56 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   for (std::uint8_t u : used) rep.vertices += u;
   rep.triangles = mesh.triangles.size();
   return b;
+}
+
+std::size_t keep_shared_positions(std::span<const SourcePrimitive> primitives, std::span<BakedMesh> baked) {
+  struct Key {
+    std::array<std::uint64_t, 3> bits;
+    bool operator==(const Key&) const = default;
+  };
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      std::uint64_t h = 1469598103934665603ull;
+      for (std::uint64_t b : k.bits) h = (h ^ b) * 1099511628211ull + (b >> 29);
+      return std::size_t(h);
+    }
+  };
+  auto key = [](const Vec3& p) {
+    Key k;
+    const double c[3] = {p.x == 0 ? 0.0 : p.x, p.y == 0 ? 0.0 : p.y, p.z == 0 ? 0.0 : p.z};
+    for (int i = 0; i < 3; ++i) std::memcpy(&k.bits[std::size_t(i)], &c[i], 8);
+    return k;
+  };
+  std::size_t added = 0;
+  const std::size_t P = std::min(primitives.size(), baked.size());
+  std::vector<std::uint8_t> done(P, 0);
+  for (std::size_t i = 0; i < P; ++i) {
+    if (done[i] || primitives[i].gltf_mesh < 0) continue;
+    std::vector<std::size_t> group;
+    for (std::size_t j = i; j < P; ++j)
+      if (primitives[j].gltf_mesh == primitives[i].gltf_mesh) group.push_back(j), done[j] = 1;
+    if (group.size() < 2) continue;
+    // Position -> the first primitive of the group holding it (or SIZE_MAX: several).
+    std::unordered_map<Key, std::size_t, Hash> owner;
+    for (std::size_t j : group)
+      for (const BakedChart& c : baked[j].charts)
+        for (std::uint32_t v : c.vertices) {
+          auto [it, fresh] = owner.try_emplace(key(primitives[j].mesh.positions[v]), j);
+          if (!fresh && it->second != j) it->second = SIZE_MAX;
+        }
+    for (std::size_t j : group) {
+      BakedMesh& b = baked[j];
+      std::vector<std::uint32_t> corners = b.corners;
+      for (const BakedChart& c : b.charts)
+        for (std::uint32_t v : c.vertices)
+          if (owner.at(key(primitives[j].mesh.positions[v])) == SIZE_MAX) corners.push_back(v);
+      std::sort(corners.begin(), corners.end());
+      corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+      added += corners.size() - b.corners.size();
+      b.corners = std::move(corners);
+    }
+  }
+  return added;
 }
 
 }  // namespace rtm

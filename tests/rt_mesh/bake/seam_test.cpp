@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -41,17 +42,31 @@ TEST_P(SeamTest, RebuiltTrianglesStayOnTheirSideAndSeamsStayClosed) {
   auto scene = rtm::load_source(fs::path(RTMESH_DATA_DIR) / GetParam().file);
   ASSERT_TRUE(scene.ok()) << scene.error().message;
   std::size_t seam_edges = 0, textured = 0, checked_triangles = 0;
+  std::vector<rtm::BakedMesh> all;
   for (rtm::SourcePrimitive& source : scene->primitives) {
+    rtm::PrimitiveBakeReport report;
+    auto b = rtm::bake_primitive(source, {}, &report);
+    ASSERT_TRUE(b.ok()) << source.name << ": " << b.error().message;
+    seam_edges += report.seam_sides / 2;
+    all.push_back(std::move(b).value());
+  }
+  // Material boundaries: positions two primitives of one mesh share.
+  rtm::keep_shared_positions(scene->primitives, all);
+  std::map<std::pair<int, std::array<double, 3>>, int> holders;  // (mesh, position) -> primitives holding it
+  for (const rtm::SourcePrimitive& source : scene->primitives) {
+    std::set<std::array<double, 3>> mine;
+    for (const rtm::Vec3& q : source.mesh.positions) mine.insert({q.x, q.y, q.z});
+    for (const auto& q : mine) ++holders[{source.gltf_mesh, q}];
+  }
+  std::size_t material_boundary = 0;
+  for (std::size_t pi = 0; pi < scene->primitives.size(); ++pi) {
+    const rtm::SourcePrimitive& source = scene->primitives[pi];
     SCOPED_TRACE(source.name);
     if (!source.texcoords.empty()) ++textured;
     const std::vector<std::uint32_t> aw = rtm::attribute_weld(source);
-    rtm::PrimitiveBakeReport report;
-    auto b = rtm::bake_primitive(source, {}, &report);
-    ASSERT_TRUE(b.ok()) << b.error().message;
-    seam_edges += report.seam_sides / 2;
     rtm::AssetPrimitive p;
     p.source = source;
-    p.baked = std::move(b).value();
+    p.baked = all[pi];
     const auto& weld = p.source.weld;
     const std::size_t n = p.source.mesh.positions.size();
     const std::size_t K = p.baked.charts.size();
@@ -113,6 +128,16 @@ TEST_P(SeamTest, RebuiltTrianglesStayOnTheirSideAndSeamsStayClosed) {
         disagree += u != 0 && u != vs.size();
       }
       EXPECT_EQ(disagree, 0u) << "positions kept on one side of a seam and dropped on the other";
+      // Material boundaries: a position another primitive of the mesh holds is kept here too.
+      std::size_t dropped_shared = 0;
+      for (const rtm::BakedChart& c : p.baked.charts)
+        for (std::uint32_t v : c.vertices) {
+          const rtm::Vec3& q = p.source.mesh.positions[v];
+          if (holders[{source.gltf_mesh, {q.x, q.y, q.z}}] < 2) continue;
+          ++material_boundary;
+          dropped_shared += !used[v];
+        }
+      EXPECT_EQ(dropped_shared, 0u) << "material-boundary positions dropped (the other primitive keeps them)";
       // No crack: every open edge of the welded rebuild is on the input's own boundary.
       std::size_t cracks = 0;
       for (std::uint32_t v : boundary_vertices(welded)) cracks += !open.count(v);
@@ -122,6 +147,8 @@ TEST_P(SeamTest, RebuiltTrianglesStayOnTheirSideAndSeamsStayClosed) {
   EXPECT_GT(textured, 0u) << "the asset has no TEXCOORD_0";
   EXPECT_GT(seam_edges, 0u) << "no seam found: the test would not test anything";
   EXPECT_GT(checked_triangles, 0u);
+  if (std::string(GetParam().file) == "CesiumMilkTruck.glb")
+    EXPECT_GT(material_boundary, 0u) << "the truck's windows meet its body: the check must see them";
 }
 
 INSTANTIATE_TEST_SUITE_P(Textured, SeamTest,

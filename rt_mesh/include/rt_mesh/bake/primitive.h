@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <span>
 #include <vector>
 
 #include "rt_mesh/asset/baked.h"
@@ -51,5 +52,13 @@ struct PrimitiveBakeReport {
 /// long as the bake itself).
 Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBakeOptions& options,
                                  PrimitiveBakeReport* report = nullptr);
+
+/// Material boundaries: the primitives of one glTF mesh (one per material)
+/// that meet along a curve share its positions but are baked apart, so each
+/// would simplify the curve its own way and open a crack. Every chart vertex
+/// whose position another primitive of the same mesh also holds becomes a
+/// corner (kept at every level and every view) in both. `baked[i]` belongs
+/// to `primitives[i]`. Returns the number of corners added. O(V) expected.
+std::size_t keep_shared_positions(std::span<const SourcePrimitive> primitives, std::span<BakedMesh> baked);
 
 }  // namespace rtm
