@@ -8,8 +8,9 @@ bin=$1 data=$2 out=$3 validator=$4 extra_dir=${5:-}
 mkdir -p "$out"
 fail=0
 for f in bunny.obj hand_lowres.obj blub_lowres.obj spot.obj skull_lowres.obj armadillo.obj mountain.obj \
-         plane_holes.obj hammer.obj torusknot.gltf Fox.glb MorphStressTest.gltf CesiumMilkTruck.glb dragon_res2.obj; do
-  name=${f%.*}
+         plane_holes.obj hammer.obj torusknot.gltf Fox.glb MorphStressTest.gltf CesiumMilkTruck.glb dragon_res2.obj \
+         AnisotropyBarnLamp/AnisotropyBarnLamp.gltf; do
+  name=$(basename "${f%.*}")
   ext=gltf; [ "${f##*.}" = glb ] && ext=glb
   extra=(); [ "$f" = dragon_res2.obj ] && extra=(--repair)
   if ! "$bin" bake "$data/$f" -o "$out/$name.$ext" --force --json "${extra[@]}" > "$out/$name.bake.json"; then
@@ -20,6 +21,15 @@ for f in bunny.obj hand_lowres.obj blub_lowres.obj spot.obj skull_lowres.obj arm
   fi
   echo "ok $f: $(cat "$out/$name.verify.json")"
 done
+# A glTF that needs --repair (degenerate and duplicate faces, a pinched vertex with
+# texcoords, colours, a skin and a morph target): it bakes with --repair and validates.
+bowtie="$(dirname "$0")/../data/repair/bowtie.gltf"
+if ! "$bin" bake "$bowtie" -o "$out/bowtie_repaired.gltf" --force --json --repair > "$out/bowtie.bake.json" ||
+   ! "$bin" verify "$out/bowtie_repaired.gltf" --json > "$out/bowtie.verify.json"; then
+  echo "FAIL bake --repair bowtie.gltf"; fail=1
+else
+  echo "ok bowtie.gltf --repair: $(cat "$out/bowtie.verify.json")"
+fi
 if [ -n "$extra_dir" ] && [ -d "$extra_dir" ]; then
   for path in "$extra_dir"/*.obj "$extra_dir"/*.gltf "$extra_dir"/*.glb; do
     [ -f "$path" ] || continue

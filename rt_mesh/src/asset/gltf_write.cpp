@@ -63,6 +63,66 @@ tinygltf::Model build_model(const SourceScene& scene) {
 }
 
 
+/// A primitive whose vertices --repair split (SourcePrimitive::source_vertex):
+/// every attribute and morph-target accessor gathered through the map (each
+/// new vertex a copy of its input vertex, whatever the attribute: texcoords,
+/// normals, colours, joints, weights, tangents), POSITION with min/max, and
+/// new UNSIGNED_INT indices.
+Status rewrite_vertices(tinygltf::Model& m, BulkWriter& w, tinygltf::Primitive& prim, const SourcePrimitive& sp,
+                        const std::string& file) {
+  const std::vector<std::uint32_t>& src = sp.source_vertex;
+  auto gather = [&](int accessor, const std::string& what, bool position) -> Result<int> {
+    auto view = accessor_view(m, accessor, file + ": " + sp.name + ": " + what);
+    if (!view) return view.error();
+    const ElementView e = view.value();
+    const std::size_t elem = component_size(e.component) * e.components;
+    const std::size_t stride = (elem + 3) / 4 * 4;  // vertex attributes are 4-byte aligned
+    std::vector<unsigned char> bytes(stride * src.size(), 0);
+    for (std::size_t v = 0; v < src.size(); ++v) {
+      if (src[v] >= e.count)
+        return make_error(file + ": " + sp.name + ": " + what + ": vertex " + str(src[v]) + " out of range");
+      std::memcpy(bytes.data() + v * stride, e.base + src[v] * e.stride, elem);
+    }
+    const tinygltf::Accessor old = m.accessors[std::size_t(accessor)];
+    const int a = w.add(bytes.data(), bytes.size(), src.size(), old.componentType, old.type, TINYGLTF_TARGET_ARRAY_BUFFER);
+    if (stride != elem) m.bufferViews.back().byteStride = stride;
+    tinygltf::Accessor& na = m.accessors[std::size_t(a)];
+    na.normalized = old.normalized;
+    na.name = old.name;
+    if (position || !old.minValues.empty()) {
+      // min/max of the gathered floats (POSITION requires them).
+      if (old.componentType == kFloat) {
+        na.minValues.assign(e.components, std::numeric_limits<double>::infinity());
+        na.maxValues.assign(e.components, -std::numeric_limits<double>::infinity());
+        for (std::size_t v = 0; v < src.size(); ++v)
+          for (std::size_t c = 0; c < e.components; ++c) {
+            const double x = load<float>(bytes.data() + v * stride + 4 * c);
+            na.minValues[c] = std::min(na.minValues[c], x), na.maxValues[c] = std::max(na.maxValues[c], x);
+          }
+      } else {
+        na.minValues = old.minValues, na.maxValues = old.maxValues;
+      }
+    }
+    return a;
+  };
+  for (auto& [name, accessor] : prim.attributes) {
+    auto a = gather(accessor, name, name == "POSITION");
+    if (!a) return a.error();
+    accessor = *a;
+  }
+  for (std::size_t t = 0; t < prim.targets.size(); ++t)
+    for (auto& [name, accessor] : prim.targets[t]) {
+      auto a = gather(accessor, "targets[" + str(t) + "]." + name, false);
+      if (!a) return a.error();
+      accessor = *a;
+    }
+  std::vector<std::uint32_t> idx;
+  idx.reserve(sp.mesh.triangles.size() * 3);
+  for (const Tri& t : sp.mesh.triangles) idx.insert(idx.end(), t.begin(), t.end());
+  prim.indices = w.u32(idx, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  return {};
+}
+
 tinygltf::Value rtmesh_extras(BulkWriter& w, const BakedMesh& b) {
   const auto& c = b.charts;
   const std::vector<std::uint32_t> verts = concat(c, &BakedChart::vertices), bnd = concat(c, &BakedChart::boundary);
@@ -140,8 +200,10 @@ Status write_asset_impl(const SourceScene& scene, std::span<const BakedMesh> bak
         return make_error(w + ": not in the source document");
       const tinygltf::Primitive& prim = m.meshes[std::size_t(sp.gltf_mesh)].primitives[std::size_t(sp.gltf_primitive)];
       const auto pos = prim.attributes.find("POSITION");
+      // A repaired primitive's vertices are rebuilt from the document through source_vertex.
+      const std::size_t expected = sp.source_vertex.empty() ? sp.mesh.positions.size() : 0;
       if (pos == prim.attributes.end() || pos->second < 0 || std::size_t(pos->second) >= m.accessors.size() ||
-          m.accessors[std::size_t(pos->second)].count != sp.mesh.positions.size())
+          (expected && m.accessors[std::size_t(pos->second)].count != expected))
         return make_error(w + ": does not match the source document's POSITION");
       if (prim.extras.Type() != tinygltf::NULL_TYPE && !prim.extras.IsObject())
         return make_error(w + ": extras is not an object");
@@ -196,6 +258,8 @@ Status write_asset_impl(const SourceScene& scene, std::span<const BakedMesh> bak
   BulkWriter w(m, target);
   for (std::size_t i = 0; i < scene.primitives.size(); ++i) {
     tinygltf::Primitive& prim = m.meshes[std::size_t(where[i].first)].primitives[std::size_t(where[i].second)];
+    if (!scene.primitives[i].source_vertex.empty() && scene.document)
+      if (Status s = rewrite_vertices(m, w, prim, scene.primitives[i], O); !s) return s;
     if (!prim.attributes.count("NORMAL") && !morph)  // a morph writes its own (both ends)
       prim.attributes["NORMAL"] =
           w.f32(flat3(vertex_normals(scene.primitives[i].mesh.positions, scene.primitives[i].mesh.triangles)), TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER);

@@ -90,6 +90,49 @@ Status split_seams(const SourcePrimitive& p, std::span<const std::uint32_t> aw, 
   return {};
 }
 
+/// A glTF primitive after repair_manifold() of its welded mesh: new attribute
+/// vertices, one per (repaired vertex, input attribute vertex) pair its faces
+/// use, copying that input vertex's attributes (source_vertex records it for
+/// the writer); triangles as repaired; weld = the repaired vertex.
+void repair_attributes(SourcePrimitive& p, const Repaired& r) {
+  const std::vector<std::uint32_t> old_weld = p.weld;
+  const Mesh old = p.mesh;
+  const std::vector<float> tex = p.texcoords, nor = p.normals, col = p.colors;
+  const std::vector<std::uint32_t> old_source = p.source_vertex;
+  std::unordered_map<std::uint64_t, std::uint32_t> id;  // (repaired vertex, input vertex) -> new
+  std::vector<std::uint32_t> first_of(r.mesh.positions.size(), UINT32_MAX);
+  p.mesh.positions.clear();
+  p.mesh.triangles.clear();
+  p.texcoords.clear(), p.normals.clear(), p.colors.clear();
+  p.source_vertex.clear();
+  p.weld.clear();
+  auto copy = [](const std::vector<float>& from, std::vector<float>& to, std::size_t w, std::size_t n, std::uint32_t a) {
+    if (from.size() == w * n) to.insert(to.end(), from.begin() + std::ptrdiff_t(w * a), from.begin() + std::ptrdiff_t(w * a + w));
+  };
+  const std::size_t n = old.positions.size();
+  for (std::size_t f2 = 0; f2 < r.mesh.triangles.size(); ++f2) {
+    const Tri& in = old.triangles[r.face_source[f2]];
+    Tri t{};
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::uint32_t o = r.mesh.triangles[f2][k], w = r.source[o];
+      std::uint32_t a = in[0];
+      for (std::uint32_t x : in)
+        if (old_weld[x] == w) a = x;
+      const std::uint64_t key = (std::uint64_t(o) << 32) | a;
+      auto [it, fresh] = id.try_emplace(key, std::uint32_t(p.mesh.positions.size()));
+      if (fresh) {
+        p.mesh.positions.push_back(old.positions[a]);
+        copy(tex, p.texcoords, 2, n, a), copy(nor, p.normals, 3, n, a), copy(col, p.colors, 4, n, a);
+        p.source_vertex.push_back(old_source.size() == n ? old_source[a] : a);
+        if (first_of[o] == UINT32_MAX) first_of[o] = it->second;
+        p.weld.push_back(first_of[o]);
+      }
+      t[k] = it->second;
+    }
+    p.mesh.triangles.push_back(t);
+  }
+}
+
 }  // namespace
 
 Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBakeOptions& options,
@@ -107,22 +150,29 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   rep.weld_seconds = since(t_weld);
   if (!manifold) {
     stage("repair");
-    if (primitive.gltf_mesh >= 0) return make_error("--repair is supported for .obj input only (it adds vertices)");
     const auto t = Clock::now();
     auto r = repair_manifold(mesh);
     if (!r) return r.error();
-    // Split copies become new attribute vertices of the primitive.
-    primitive.mesh.positions = r->mesh.positions;
-    primitive.mesh.triangles = r->mesh.triangles;
-    weld_identity(primitive);
-    mesh = std::move(r->mesh);
+    if (primitive.gltf_mesh >= 0) {
+      // glTF: every (topological vertex, input attribute vertex) pair the
+      // repaired faces use becomes an attribute vertex with all of the input
+      // vertex's attributes; the weld follows the repaired topology.
+      repair_attributes(primitive, *r);
+      mesh = welded_mesh(primitive);
+    } else {
+      // Split copies become new attribute vertices of the primitive.
+      primitive.mesh.positions = r->mesh.positions;
+      primitive.mesh.triangles = r->mesh.triangles;
+      weld_identity(primitive);
+      mesh = std::move(r->mesh);
+    }
     rep.repaired = true;
     rep.split_vertices = r->split_vertices, rep.dropped_faces = r->dropped_faces, rep.flipped_faces = r->flipped_faces;
     rep.repair_seconds = since(t);
   }
   // Seams: where the attribute vertices differ across an edge, charts are cut.
   std::vector<std::uint32_t> aw;
-  if (!rep.repaired && primitive.weld.size() == primitive.mesh.positions.size()) {
+  if (primitive.weld.size() == primitive.mesh.positions.size()) {
     aw = attribute_weld(primitive);
     if (aw == primitive.weld) aw.clear();  // no seams: welded ids are the attribute ids
   }

@@ -253,7 +253,7 @@ Result<Repaired> repair_manifold(const Mesh& input) {
     for (std::size_t i = 0; i < sorted.size(); ++i)
       if (i == 0 || sorted[i].first != sorted[i - 1].first) keep[sorted[i].second] = 1;
     for (std::uint32_t f = 0; f < input.triangles.size(); ++f) {
-      if (keep[f]) r.mesh.triangles.push_back(input.triangles[f]);
+      if (keep[f]) r.mesh.triangles.push_back(input.triangles[f]), r.face_source.push_back(f);
       else ++r.dropped_faces;
     }
   }

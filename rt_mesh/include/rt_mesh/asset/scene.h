@@ -29,6 +29,11 @@ struct SourcePrimitive {
   /// TEXCOORD_0 (2 floats), NORMAL (3), COLOR_0 as RGBA (4; VEC3 gets alpha 1).
   std::vector<float> texcoords, normals, colors;
   int material = -1;                        ///< glTF material index, -1 = default
+  /// Per attribute vertex: the input's vertex it copies (set by a glTF
+  /// --repair that split vertices; empty = the vertices are the input's). The
+  /// writer rebuilds every attribute and morph target of the primitive
+  /// through it, and writes new indices.
+  std::vector<std::uint32_t> source_vertex;
   int gltf_mesh = -1, gltf_primitive = -1;  ///< -1 for OBJ input
 };
 

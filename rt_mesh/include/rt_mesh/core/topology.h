@@ -97,6 +97,7 @@ Status check_manifold(const Mesh& mesh, bool allow_pinched_vertices = false);
 struct Repaired {
   Mesh mesh;
   std::vector<std::uint32_t> source;
+  std::vector<std::uint32_t> face_source;  ///< per output face: its input face
   std::size_t split_vertices = 0, dropped_faces = 0, flipped_faces = 0;
 };
 Result<Repaired> repair_manifold(const Mesh& mesh);
