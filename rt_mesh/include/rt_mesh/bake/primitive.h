@@ -19,7 +19,8 @@ struct PrimitiveBakeOptions {
   BakeOptions bake;
   /// Where check_manifold(mesh, true) fails: drop degenerate and duplicate
   /// faces, orient each component, split non-manifold fans into their own
-  /// vertices (repair_manifold). OBJ input only (it adds vertices).
+  /// vertices (repair_manifold). glTF input: each split copy is a new
+  /// attribute vertex with all of its source vertex's attributes (source_vertex).
   bool repair = false;
   /// Loop-subdivide the input this many times first (OpenSubdiv, limit
   /// surface) and store limit-curvature keys (lod_subdiv). OBJ input only.
