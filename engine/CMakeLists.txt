@@ -24,6 +24,7 @@ add_library(rtmesh_engine STATIC
   src/render/pipeline.cpp
   src/render/mesh.cpp
   src/render/renderer.cpp
+  src/render/materials.cpp
   src/rt/rt_mesh_instance.cpp
   src/present/window.cpp
 )

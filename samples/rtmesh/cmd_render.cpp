@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "engine/gpu/context.h"
 #include "engine/gpu/device.h"
+#include "engine/render/materials.h"
 #include "engine/render/renderer.h"
 #include "engine/rt/rt_mesh_instance.h"
 #include "engine/render/target.h"
@@ -80,36 +81,11 @@ Draws the default scene: node transforms, materials (base-color factor and PNG/J
       // Materials: base-color factor and texture; an image this renderer
       // cannot decode (KTX2, ...) leaves the factor alone, with one warning.
       const rtm::SceneGraph& graph = asset->graph;
-      std::vector<std::unique_ptr<Material>> materials;
-      std::vector<std::optional<CpuImage>> decoded(graph.images.size());
-      std::vector<std::uint8_t> tried(graph.images.size(), 0);
-      for (std::size_t m = 0; m < graph.materials.size(); ++m) {
-        const rtm::MaterialInfo& mi = graph.materials[m];
-        MaterialCreateInfo ci;
-        ci.base_color_factor = glm::make_vec4(mi.base_color_factor);
-        const int im = mi.base_color.image;
-        if (im >= 0 && std::size_t(im) < graph.images.size()) {
-          if (!tried[std::size_t(im)]) {
-            tried[std::size_t(im)] = 1;
-            const rtm::ImageInfo& info = graph.images[std::size_t(im)];
-            auto img = decode_image(info.bytes, in.string() + ": images[" + std::to_string(im) + "]" +
-                                                    (info.uri.empty() ? "" : " (" + info.uri + ")"));
-            if (img)
-              decoded[std::size_t(im)] = std::move(img).value();
-            else
-              std::fprintf(stderr, "rtmesh render: warning: %s; materials using it show their base-color factor\n",
-                           img.error().message.c_str());
-          }
-          if (decoded[std::size_t(im)]) {
-            ci.base_color = &*decoded[std::size_t(im)];
-            ci.sampling = gltf_sampling(mi.base_color.mag_filter, mi.base_color.min_filter, mi.base_color.wrap_s,
-                                        mi.base_color.wrap_t);
-          }
-        }
-        auto mat = (*ren)->create_material(ci);
-        if (!mat) throw cli::Failure{in.string() + ": materials[" + std::to_string(m) + "]: " + mat.error().message};
-        materials.push_back(std::move(mat).value());
-      }
+      auto mats = create_scene_materials(**ren, graph, in.string(), [](const std::string& w) {
+        std::fprintf(stderr, "rtmesh render: warning: %s\n", w.c_str());
+      });
+      if (!mats) throw cli::Failure{mats.error().message};
+      std::vector<std::unique_ptr<Material>> materials = std::move(mats).value();
       std::vector<std::unique_ptr<RtMeshInstance>> instances;
       std::vector<int> prim_mesh, prim_material;
       for (std::size_t i = 0; i < asset->primitives.size(); ++i) {

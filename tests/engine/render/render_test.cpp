@@ -2,7 +2,10 @@
 // checked and written as PNG; zero validation messages required.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <glm/ext/matrix_transform.hpp>
@@ -10,6 +13,7 @@
 #include "engine/gpu/context.h"
 #include "engine/gpu/device.h"
 #include "engine/render/mesh.h"
+#include "engine/render/materials.h"
 #include "engine/render/renderer.h"
 #include "engine/render/target.h"
 #include "rt_scene.h"
@@ -228,6 +232,43 @@ TEST_F(RenderTest, TexturedMaterialAndModelMatrix) {
   const auto right = img->pixel(kSize - 1 - lx, mid);
   EXPECT_TRUE(near_color(right, {128, 128, 128, 255}, 3))
       << int(right[0]) << "," << int(right[1]) << "," << int(right[2]);
+}
+
+
+// glTF materials: a KTX2 base-color image (not decodable here) gives one
+// warning and the factor alone; a PNG image is decoded and textures.
+TEST_F(RenderTest, SceneMaterialsFallBackToTheFactorForKtx2) {
+  CpuImage png;
+  png.width = png.height = 4;
+  png.rgba.assign(4 * 4 * 4, 200);
+  const std::string png_path = test::output_path("material_source.png");
+  ASSERT_TRUE(write_png(png, png_path).ok());
+  std::ifstream f(png_path, std::ios::binary);
+  const std::vector<uint8_t> png_bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  SceneGraph g;
+  ImageInfo ktx;
+  ktx.uri = "x.ktx2";
+  ktx.mime_type = "image/ktx2";
+  ktx.bytes = {0xAB, 'K', 'T', 'X', ' ', '2', '0', 0xBB, '\r', '\n', 0x1A, '\n', 0, 0, 0, 0};
+  ImageInfo good;
+  good.bytes = png_bytes;
+  g.images = {ktx, good};
+  MaterialInfo a, b, c;
+  a.base_color.image = 0;  // KTX2
+  a.base_color_factor[0] = 0.2f, a.base_color_factor[1] = 0.4f, a.base_color_factor[2] = 0.8f;
+  b.base_color.image = 0;  // the same image: no second warning
+  c.base_color.image = 1;  // PNG
+  g.materials = {a, b, c};
+  std::vector<std::string> warnings;
+  auto mats = create_scene_materials(*renderer_, g, "scene.gltf", [&](const std::string& w) { warnings.push_back(w); });
+  ASSERT_TRUE(mats.ok()) << mats.error().message;
+  ASSERT_EQ(mats->size(), 3u);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("scene.gltf: images[0] (x.ktx2)"), std::string::npos) << warnings[0];
+  EXPECT_FALSE((*mats)[0]->textured());
+  EXPECT_FLOAT_EQ((*mats)[0]->base_color_factor().b, 0.8f);
+  EXPECT_FALSE((*mats)[1]->textured());
+  EXPECT_TRUE((*mats)[2]->textured());
 }
 
 }  // namespace

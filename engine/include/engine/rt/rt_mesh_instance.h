@@ -149,8 +149,13 @@ class RtMeshInstance {
   /// Vertex and front index buffer for Renderer::draw. Render thread.
   /// morph_t is the shown selection's t. Render thread.
   MeshDraw draw_view() const {
-    return {vertices_.vk(), shown_.indices, shown_.index_count, shown_.selection.morph_t};
+    return {vertices_.vk(), shown_.indices, shown_.index_count, shown_.selection.morph_t, model_, material_};
   }
+  /// What draw_view() draws with: the node's world matrix and the material
+  /// (null: the engine's grey). Render thread; the material must outlive the
+  /// frames that draw it.
+  void set_model(const glm::mat4& model) { model_ = model; }
+  void set_material(const Material* material) { material_ = material; }
   /// Blocks until a buffer answering `request` or a newer one is shown,
   /// waiting for frames in flight where a slot is still retiring. Fails on
   /// the rebuild's error or after `timeout`. Render thread, outside a frame.
@@ -199,6 +204,8 @@ class RtMeshInstance {
   glm::vec3 center_{0.0f};
   float radius_ = 1.0f;
   Buffer vertices_;
+  glm::mat4 model_{1.0f};
+  const Material* material_ = nullptr;
   std::array<Slot, kSlots> slots_;
   bool staged_ = false;
 
