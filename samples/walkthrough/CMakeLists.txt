@@ -9,18 +9,26 @@ target_link_libraries(walkthrough PRIVATE rtmesh::engine rtmesh::rt_mesh nlohman
 set(WALKTHROUGH_MESHES "${PROJECT_SOURCE_DIR}/tests/data/meshes")
 set(WALKTHROUGH_ASSETS "${CMAKE_CURRENT_BINARY_DIR}/assets")
 if(TARGET rtmesh)
+  set(_wa ${WALKTHROUGH_ASSETS})
+  set(_wa_outputs ${_wa}/spot.gltf ${_wa}/bunny.gltf ${_wa}/spot_bunny.glb ${_wa}/mountain.gltf ${_wa}/fox.glb
+                  ${_wa}/truck.glb ${_wa}/lamp.gltf ${_wa}/torusknot.gltf)
   add_custom_command(
-    OUTPUT ${WALKTHROUGH_ASSETS}/spot.gltf ${WALKTHROUGH_ASSETS}/bunny.gltf ${WALKTHROUGH_ASSETS}/spot_bunny.glb
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${WALKTHROUGH_ASSETS}
-    COMMAND $<TARGET_FILE:rtmesh> bake ${PROJECT_SOURCE_DIR}/samples/data/spot.obj -o ${WALKTHROUGH_ASSETS}/spot.gltf --force
-    COMMAND $<TARGET_FILE:rtmesh> bake ${WALKTHROUGH_MESHES}/bunny.obj -o ${WALKTHROUGH_ASSETS}/bunny.gltf --force
+    OUTPUT ${_wa_outputs}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_wa}
+    COMMAND $<TARGET_FILE:rtmesh> bake ${PROJECT_SOURCE_DIR}/samples/data/spot.obj -o ${_wa}/spot.gltf --force
+    COMMAND $<TARGET_FILE:rtmesh> bake ${WALKTHROUGH_MESHES}/bunny.obj -o ${_wa}/bunny.gltf --force
     COMMAND $<TARGET_FILE:rtmesh> morph-bake ${WALKTHROUGH_MESHES}/spot.obj ${WALKTHROUGH_MESHES}/bunny.obj
-            --pairs ${PROJECT_SOURCE_DIR}/tests/data/morph/spot_bunny.pairs.json -o ${WALKTHROUGH_ASSETS}/spot_bunny.glb --force
+            --pairs ${PROJECT_SOURCE_DIR}/tests/data/morph/spot_bunny.pairs.json -o ${_wa}/spot_bunny.glb --force
+    COMMAND $<TARGET_FILE:rtmesh> bake ${WALKTHROUGH_MESHES}/mountain.obj -o ${_wa}/mountain.gltf --force
+    COMMAND $<TARGET_FILE:rtmesh> bake ${WALKTHROUGH_MESHES}/Fox.glb -o ${_wa}/fox.glb --force
+    COMMAND $<TARGET_FILE:rtmesh> bake ${WALKTHROUGH_MESHES}/CesiumMilkTruck.glb -o ${_wa}/truck.glb --force
+    COMMAND $<TARGET_FILE:rtmesh> bake ${WALKTHROUGH_MESHES}/AnisotropyBarnLamp/AnisotropyBarnLamp.gltf
+            -o ${_wa}/lamp.gltf --force
+    COMMAND $<TARGET_FILE:rtmesh> bake ${WALKTHROUGH_MESHES}/torusknot.gltf -o ${_wa}/torusknot.gltf --force
     DEPENDS rtmesh
-    COMMENT "walkthrough: baking spot, bunny and the spot -> bunny morph"
+    COMMENT "walkthrough: baking the scene's assets (mountain ground, Fox, truck, lamp, torus knot, spot, bunny, morph)"
     VERBATIM)
-  add_custom_target(walkthrough_assets DEPENDS
-    ${WALKTHROUGH_ASSETS}/spot.gltf ${WALKTHROUGH_ASSETS}/bunny.gltf ${WALKTHROUGH_ASSETS}/spot_bunny.glb)
+  add_custom_target(walkthrough_assets DEPENDS ${_wa_outputs})
 endif()
 
 # The headless smoke test (ctest walkthrough_headless, smoke.sh) is registered in

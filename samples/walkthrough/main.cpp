@@ -36,9 +36,11 @@
 // Morph assets ignore the level (Selection docs); their t follows a
 // ping-pong script (headless) or the keyboard.
 //
-// World placement is applied to the primitive's positions before the
-// instance is created (the renderer draws every mesh with one view-projection
-// and no model matrix); the charts' uv and weights are unaffected.
+// An asset is a whole baked glTF scene: every primitive its default scene's
+// nodes place, with its material (base-color factor, PNG/JPEG texture,
+// COLOR_0). The node matrices and the object's placement are applied to the
+// primitive's positions before the instance is created (the charts' uv and
+// weights are unaffected; removal errors scale with the placement).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -62,6 +64,7 @@
 
 #include "engine/gpu/context.h"
 #include "engine/gpu/device.h"
+#include "engine/render/materials.h"
 #include "engine/render/renderer.h"
 #include "engine/rt/rt_mesh_instance.h"
 #include "engine/render/target.h"
@@ -93,6 +96,7 @@ struct ObjectSpec {
   glm::vec3 position{0.0f};
   float radius = 1.0f;   // world radius of the asset's bounding sphere
   float yaw_degrees = 0.0f;
+  float squash_y = 1.0f;  // vertical scale after placement (a mountain flattened into a ground)
   std::string lod = "screen";    // screen | distance | fixed
   float level = 1.0f;            // for lod = fixed
   std::string morph = "pingpong";  // pingpong | fixed (morph assets only)
@@ -159,6 +163,8 @@ SceneSpec load_scene(const fs::path& path, const fs::path& asset_dir) {
     spec.radius = number_of(o, "radius", 1.0f, where);
     if (!(spec.radius > 0)) fail(where + ".radius: must be > 0");
     spec.yaw_degrees = number_of(o, "yaw_degrees", 0.0f, where);
+    spec.squash_y = number_of(o, "squash_y", 1.0f, where);
+    if (!(spec.squash_y > 0.0f && spec.squash_y <= 1.0f)) fail(where + ".squash_y: must be in (0, 1]");
     spec.lod = string_of(o, "lod", "screen", where);
     if (spec.lod != "screen" && spec.lod != "distance" && spec.lod != "fixed")
       fail(where + ".lod: must be \"screen\", \"distance\" or \"fixed\"");
@@ -228,38 +234,81 @@ struct Object {
 
 glm::dvec3 dv(Vec3 p) { return {p.x, p.y, p.z}; }
 
-// Bounding sphere (box center) of every position an asset can show.
-void asset_bounds(const Asset& a, glm::dvec3& center, double& radius) {
-  glm::dvec3 lo(INFINITY), hi(-INFINITY);
-  auto add = [&](Vec3 p) { lo = glm::min(lo, dv(p)), hi = glm::max(hi, dv(p)); };
-  for (const AssetPrimitive& p : a.primitives) {
-    for (Vec3 q : p.source.mesh.positions) add(q);
-    if (p.morph)
-      for (Vec3 q : p.morph->position1) add(q);
-  }
-  center = (lo + hi) * 0.5;
-  radius = 0;
-  for (const AssetPrimitive& p : a.primitives) {
-    for (Vec3 q : p.source.mesh.positions) radius = std::max(radius, glm::length(dv(q) - center));
-    if (p.morph)
-      for (Vec3 q : p.morph->position1) radius = std::max(radius, glm::length(dv(q) - center));
-  }
+// A primitive as the asset's default scene places it: its index and the
+// node's world matrix (a primitive no node places: once, untransformed).
+struct NodePlacement {
+  std::size_t primitive;
+  glm::dmat4 world;
+};
+
+std::vector<NodePlacement> node_placements(const Asset& a) {
+  std::vector<NodePlacement> out;
+  std::vector<std::uint8_t> seen(a.primitives.size(), 0);
+  for (const MeshInstance& node : a.graph.instances)
+    for (std::size_t i = 0; i < a.primitives.size(); ++i)
+      if (a.primitives[i].source.gltf_mesh == node.mesh) {
+        glm::dmat4 w;
+        for (int c = 0; c < 4; ++c)
+          for (int r = 0; r < 4; ++r) w[c][r] = double(node.world[c * 4 + r]);
+        out.push_back({i, w}), seen[i] = 1;
+      }
+  for (std::size_t i = 0; i < a.primitives.size(); ++i)
+    if (!seen[i]) out.push_back({i, glm::dmat4(1.0)});
+  return out;
 }
 
-// Places a primitive in the world: recentred, scaled to the object's radius,
-// turned about +y by yaw, moved to its position (positions and morph ends).
-AssetPrimitive placed(AssetPrimitive p, glm::dvec3 center, double scale, const ObjectSpec& s) {
+glm::dvec3 node_point(const glm::dmat4& w, Vec3 q) { return glm::dvec3(w * glm::dvec4(dv(q), 1.0)); }
+
+// Bounding sphere (box center) of every position an asset can show, as its nodes place them.
+void asset_bounds(const Asset& a, glm::dvec3& center, double& radius) {
+  glm::dvec3 lo(INFINITY), hi(-INFINITY);
+  const std::vector<NodePlacement> nodes = node_placements(a);
+  auto each = [&](auto&& f) {
+    for (const NodePlacement& n : nodes) {
+      const AssetPrimitive& p = a.primitives[n.primitive];
+      for (Vec3 q : p.source.mesh.positions) f(node_point(n.world, q));
+      if (p.morph)
+        for (Vec3 q : p.morph->position1) f(node_point(n.world, q));
+    }
+  };
+  each([&](glm::dvec3 q) { lo = glm::min(lo, q), hi = glm::max(hi, q); });
+  center = (lo + hi) * 0.5;
+  radius = 0;
+  each([&](glm::dvec3 q) { radius = std::max(radius, glm::length(q - center)); });
+}
+
+// Places a primitive in the world: through its node's matrix, recentred,
+// scaled to the object's radius, turned about +y by yaw, moved to its
+// position (positions and morph ends).
+AssetPrimitive placed(AssetPrimitive p, glm::dvec3 center, double scale, const ObjectSpec& s,
+                      const glm::dmat4& node = glm::dmat4(1.0)) {
   const double yaw = glm::radians(double(s.yaw_degrees)), c = std::cos(yaw), sn = std::sin(yaw);
+  // Lengths scale by the node's largest axis scale times the object's.
+  const double node_scale = std::max({glm::length(glm::dvec3(node[0])), glm::length(glm::dvec3(node[1])),
+                                      glm::length(glm::dvec3(node[2]))});
   auto xf = [&](Vec3& q) {
-    const glm::dvec3 v = (dv(q) - center) * scale;
+    glm::dvec3 v = (node_point(node, q) - center) * scale;
+    v.y *= double(s.squash_y);
     q.x = c * v.x + sn * v.z + s.position.x;
     q.y = v.y + s.position.y;
     q.z = -sn * v.x + c * v.z + s.position.z;
   };
   for (Vec3& q : p.source.mesh.positions) xf(q);
+  // The asset's own normals go through the inverse transpose of the linear part.
+  if (p.source.normals.size() == 3 * p.source.mesh.positions.size()) {
+    const glm::dmat3 yaw_m(c, 0, -sn, 0, 1, 0, sn, 0, c);  // columns
+    const glm::dmat3 squash(1, 0, 0, 0, double(s.squash_y), 0, 0, 0, 1);
+    const glm::dmat3 nm = glm::transpose(glm::inverse(yaw_m * squash * glm::dmat3(node)));
+    for (std::size_t v = 0; v < p.source.mesh.positions.size(); ++v) {
+      float* n = &p.source.normals[3 * v];
+      const glm::dvec3 t = nm * glm::dvec3(n[0], n[1], n[2]);
+      const double len = glm::length(t);
+      if (len > 1e-12) n[0] = float(t.x / len), n[1] = float(t.y / len), n[2] = float(t.z / len);
+    }
+  }
   // Removal errors are lengths: they scale with the object (the largest float stays "never removed").
   for (float& e : p.baked.lod_error)
-    if (e < std::numeric_limits<float>::max()) e = float(double(e) * scale);
+    if (e < std::numeric_limits<float>::max()) e = float(double(e) * scale * node_scale);
   if (p.morph) {
     auto m = std::make_shared<MorphMesh>(*p.morph);
     for (Vec3& q : m->position0) xf(q);
@@ -493,6 +542,7 @@ int run(int argc, char** argv) {
       if (!ren_r) fail(ren_r.error().message);
       Renderer& ren = **ren_r;
 
+      std::map<fs::path, std::vector<std::unique_ptr<Material>>> materials;  // outlives the objects' frames
       std::vector<Object> objects;
       for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const ObjectSpec& s = scene.objects[i];
@@ -519,13 +569,26 @@ int run(int argc, char** argv) {
         init.level = obj.morph || s.lod == "fixed" ? s.level : 1.0f;
         init.morph_t = s.t;
         obj.posted = init;
-        for (std::size_t k = 0; k < a.primitives.size(); ++k) {
+        // The asset's materials, made once per asset file.
+        if (!materials.count(s.asset)) {
+          auto mats = create_scene_materials(ren, a.graph, s.asset.string(), [](const std::string& w) {
+            std::fprintf(stderr, "walkthrough: warning: %s\n", one_line(w).c_str());
+          });
+          if (!mats) fail(one_line(mats.error().message));
+          materials[s.asset] = std::move(mats).value();
+        }
+        const auto& mats = materials[s.asset];
+        // Every primitive of the asset's scene graph, where its nodes place it.
+        for (const NodePlacement& n : node_placements(a)) {
+          const std::size_t k = n.primitive;
           RtMeshInstanceCreateInfo info;
           info.initial = init;
           info.scheduler = &scheduler;  // one pool for every object
-          auto inst = RtMeshInstance::create(dev, placed(a.primitives[k], c, double(s.radius) / r, s), info);
+          auto inst = RtMeshInstance::create(dev, placed(a.primitives[k], c, double(s.radius) / r, s, n.world), info);
           if (!inst)
             fail(s.asset.string() + ": primitive " + std::to_string(k) + ": " + one_line(inst.error().message));
+          const int m = a.primitives[k].source.material;
+          if (m >= 0 && std::size_t(m) < mats.size()) (*inst)->set_material(mats[std::size_t(m)].get());
           obj.prims.push_back(std::move(inst).value());
           ++instance_count;
         }

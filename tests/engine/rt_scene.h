@@ -35,9 +35,9 @@ namespace rtm::engine::test {
 /// Bakes tests/data/meshes/NAME as `rtmesh bake` does (bake_primitive,
 /// default options: charts, LOD keys, the greedy removal order), writes the
 /// asset into the test output folder and loads it back. Cached per process. Fails the test on error.
-inline Result<AssetPrimitive> baked_primitive(const std::string& name) {
+inline Result<Asset> baked_asset(const std::string& name) {
   static std::mutex mutex;
-  static std::map<std::string, AssetPrimitive> cache;
+  static std::map<std::string, Asset> cache;
   std::lock_guard lock(mutex);
   if (auto it = cache.find(name); it != cache.end()) return it->second;
   const std::filesystem::path in = std::filesystem::path(RTMESH_DATA_DIR) / name;
@@ -54,7 +54,14 @@ inline Result<AssetPrimitive> baked_primitive(const std::string& name) {
   auto asset = load_asset(out);
   if (!asset) return asset.error();
   if (asset->primitives.empty()) return make_error(name + ": no primitives");
-  return cache.emplace(name, asset->primitives.front()).first->second;
+  return cache.emplace(name, std::move(asset).value()).first->second;
+}
+
+/// The first primitive of baked_asset(name).
+inline Result<AssetPrimitive> baked_primitive(const std::string& name) {
+  auto a = baked_asset(name);
+  if (!a) return a.error();
+  return a->primitives.front();
 }
 
 /// A morph asset between two test meshes with committed pairs

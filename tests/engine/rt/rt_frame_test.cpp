@@ -11,6 +11,7 @@
 #include <string>
 
 #include "engine/rt/rt_mesh_instance.h"
+#include "engine/render/materials.h"
 #include "rt_scene.h"
 
 namespace rtm::engine {
@@ -74,6 +75,7 @@ struct GoldenCase {
   /// (what a discrete GPU gets); `golden` then names the direct case's image.
   IndexUpload upload = IndexUpload::automatic;
   const char* golden = nullptr;
+  bool textured = false;  ///< draw with the asset's material (base-color texture)
 };
 
 [[maybe_unused]] void PrintTo(const GoldenCase& c, std::ostream* os) { *os << c.name; }
@@ -96,6 +98,20 @@ TEST_P(GoldenTest, MatchesGolden) {
     ASSERT_TRUE(instance_->staged());
   } else {
     ASSERT_FALSE(instance_->staged()) << "lavapipe's host-visible memory is device-local: direct writes";
+  }
+  std::vector<std::unique_ptr<Material>> materials;
+  if (c.textured) {
+    auto asset = test::baked_asset(c.mesh);
+    ASSERT_TRUE(asset.ok()) << asset.error().message;
+    std::vector<std::string> warnings;
+    auto m = create_scene_materials(*renderer_, asset->graph, c.mesh, [&](const std::string& w) { warnings.push_back(w); });
+    ASSERT_TRUE(m.ok()) << m.error().message;
+    EXPECT_TRUE(warnings.empty()) << warnings.front();
+    materials = std::move(m).value();
+    const int mi = asset->primitives.front().source.material;
+    ASSERT_TRUE(mi >= 0 && std::size_t(mi) < materials.size());
+    ASSERT_TRUE(materials[std::size_t(mi)]->textured());
+    instance_->set_material(materials[std::size_t(mi)].get());
   }
   DrawParams p;
   p.view_proj = test::fit_camera(instance_->center(), instance_->radius(), c.from);
@@ -144,7 +160,11 @@ INSTANTIATE_TEST_SUITE_P(Frames, GoldenTest,
                                            GoldenCase{"spot_l030_charts_wire_staged", "spot.obj", 0.3f, true, true, {1.0f, 0.3f, 0.6f},
                                                       IndexUpload::staging, "spot_l030_charts_wire"},
                                            GoldenCase{"armadillo_l050_wire_staged", "armadillo.obj", 0.5f, false, true, {0.0f, 0.1f, 1.0f},
-                                                      IndexUpload::staging, "armadillo_l050_wire"}),
+                                                      IndexUpload::staging, "armadillo_l050_wire"},
+                                           GoldenCase{"fox_textured_full", "Fox.glb", 1.0f, false, false, {1.0f, 0.3f, 0.6f},
+                                                      IndexUpload::automatic, nullptr, true},
+                                           GoldenCase{"fox_textured_l030", "Fox.glb", 0.3f, false, false, {1.0f, 0.3f, 0.6f},
+                                                      IndexUpload::automatic, nullptr, true}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 // Staged index upload (device-local buffers filled by a transfer) over many
