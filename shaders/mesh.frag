@@ -3,6 +3,7 @@ layout(location = 0) in vec3 v_normal;
 layout(location = 1) flat in uint v_chart;
 layout(location = 2) in vec2 v_uv;
 layout(location = 3) in vec4 v_color;
+layout(location = 4) in vec3 v_model;
 layout(set = 0, binding = 0) uniform sampler2D base_color;
 layout(push_constant) uniform Push {
   mat4 mvp;
@@ -26,13 +27,26 @@ void main() {
     out_color = vec4(0.06, 0.06, 0.08, 1.0);
     return;
   }
+  // A mirroring model matrix (16) reverses the winding: front is then the other side.
+  bool front = gl_FrontFacing != ((flags & 16u) != 0u);
   vec4 back = unpackUnorm4x8(floatBitsToUint(pc.normal2.w));
-  if (!gl_FrontFacing && back.a > 0.5) {
+  if (!front && back.a > 0.5) {
     out_color = vec4(back.rgb, 1.0);
     return;
   }
-  vec3 n = normalize(v_normal);
-  if (!gl_FrontFacing) n = -n;
+  vec3 n;
+  if ((flags & 8u) != 0u) {
+    // Flat: the face normal from the derivatives of the model-space position,
+    // through the normal matrix. With the y-flipped viewport it points away from
+    // the viewer; negated, it faces the viewer on both sides (16: a mirroring
+    // model matrix turns it around once more).
+    mat3 nm = mat3(pc.normal0.xyz, pc.normal1.xyz, pc.normal2.xyz);
+    n = -normalize(nm * cross(dFdx(v_model), dFdy(v_model)));
+    if ((flags & 16u) != 0u) n = -n;
+  } else {
+    n = normalize(v_normal);
+    if (!front) n = -n;
+  }
   float diffuse = max(dot(n, normalize(-pc.light.xyz)), 0.0);
   vec3 base;
   if ((flags & 1u) != 0u)

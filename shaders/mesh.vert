@@ -23,6 +23,7 @@ layout(location = 0) out vec3 v_normal;
 layout(location = 1) flat out uint v_chart;
 layout(location = 2) out vec2 v_uv;
 layout(location = 3) out vec4 v_color;
+layout(location = 4) out vec3 v_model;  // model-space position (flat normals from its derivatives)
 
 void main() {
   float t = pc.normal0.w;
@@ -32,5 +33,6 @@ void main() {
   v_chart = in_chart;
   v_uv = in_uv;
   v_color = in_color;
+  v_model = p;
   gl_Position = pc.mvp * vec4(p, 1.0);
 }

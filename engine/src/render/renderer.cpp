@@ -96,7 +96,9 @@ Result<DrawResult> Renderer::draw(OffscreenTarget& target, std::span<const MeshD
     push.normal0 = glm::vec4(nm[0], mesh.morph_t);
     push.normal1 = glm::vec4(nm[1], glm::uintBitsToFloat(glm::packUnorm4x8(material.base_color_factor())));
     push.normal2 = glm::vec4(nm[2], glm::uintBitsToFloat(glm::packUnorm4x8(params.back_face_color)));
-    uint32_t flags = (params.chart_colors ? kChartColors : 0u) | (mesh.material ? kMaterial : 0u);
+    uint32_t flags = (params.chart_colors ? kChartColors : 0u) | (mesh.material ? kMaterial : 0u) |
+                     (mesh.flat_normals ? kFlatNormals : 0u) |
+                     (glm::determinant(glm::mat3(mesh.model)) < 0.0f ? kMirrored : 0u);
     push.light = glm::vec4(params.light_dir, glm::uintBitsToFloat(flags));
     VkDescriptorSet set = material.descriptor_set();
     VkBuffer vb = mesh.vertices;

@@ -62,6 +62,7 @@ Result<std::unique_ptr<RtMeshInstance>> RtMeshInstance::create(Device& device, A
   const AssetPrimitive& p = inst->primitive_;
   inst->vertex_count_ = static_cast<std::uint32_t>(n);
   const std::vector<MeshVertex> vertices = rt_mesh_vertices(p);
+  inst->flat_normals_ = draws_flat_normals(p);
 
   // Bounding sphere (box center; enough to fit a camera) of the chart vertices.
   glm::vec3 lo(INFINITY), hi(-INFINITY);

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -231,13 +232,43 @@ using namespace gltf_io;
 Result<SourceScene> load_source(const std::filesystem::path& path, const LoadLimits& limits) {
   const std::string ext = lower(path.extension().string());
   if (ext == ".obj") {
-    auto mesh = load_obj(path);
-    if (!mesh) return mesh.error();
+    auto file = read_obj(path);
+    if (!file) return file.error();
     SourceScene scene;
     scene.path = path;
     SourcePrimitive sp;
     sp.name = path.filename().string();
-    sp.mesh = std::move(mesh.value());
+    sp.mesh = std::move(file->mesh);
+    // Texture coordinates (every corner of every face has one): a vertex keeps
+    // its id with the first vt it is used with; each further (v, vt) pair is
+    // a new attribute vertex at the end. TEXCOORD_0 is v flipped (glTF's
+    // origin is the image's top left, OBJ's its bottom left).
+    bool uv = !file->texcoords.empty() && file->triangle_texcoords.size() == sp.mesh.triangles.size();
+    for (const auto& t : file->triangle_texcoords)
+      for (long vt : t) uv = uv && vt >= 0;
+    if (uv) {
+      const std::size_t n = sp.mesh.positions.size();
+      std::vector<long> first_vt(n, -1);
+      std::map<std::pair<std::uint32_t, long>, std::uint32_t> copy;
+      sp.texcoords.assign(2 * n, 0.0f);
+      for (std::size_t f = 0; f < sp.mesh.triangles.size(); ++f)
+        for (std::size_t k = 0; k < 3; ++k) {
+          std::uint32_t& v = sp.mesh.triangles[f][k];
+          const long vt = file->triangle_texcoords[f][k];
+          const float u = file->texcoords[2 * std::size_t(vt)], w = 1.0f - file->texcoords[2 * std::size_t(vt) + 1];
+          if (first_vt[v] < 0 || first_vt[v] == vt) {
+            first_vt[v] = vt;
+            sp.texcoords[2 * v] = u, sp.texcoords[2 * v + 1] = w;
+            continue;
+          }
+          auto [it, fresh] = copy.try_emplace({v, vt}, std::uint32_t(sp.mesh.positions.size()));
+          if (fresh) {
+            sp.mesh.positions.push_back(sp.mesh.positions[v]);
+            sp.texcoords.push_back(u), sp.texcoords.push_back(w);
+          }
+          v = it->second;
+        }
+    }
     sp.weld = compute_weld(sp.mesh.positions);
     scene.primitives.push_back(std::move(sp));
     return scene;

@@ -17,6 +17,16 @@
 
 namespace rtm::gltf_io {
 
+/// Vertex normals smooth across uv seams: area-weighted over the welded mesh,
+/// each attribute vertex taking its position's.
+std::vector<Vec3> welded_normals(const SourcePrimitive& sp) {
+  const Mesh welded = welded_mesh(sp);
+  const std::vector<Vec3> n = vertex_normals(welded.positions, welded.triangles);
+  std::vector<Vec3> out(n.size());
+  for (std::size_t v = 0; v < n.size(); ++v) out[v] = n[sp.weld.size() == n.size() ? sp.weld[v] : v];
+  return out;
+}
+
 /// A new document for scenes without one (OBJ input): one mesh with one
 /// triangle primitive per scene primitive, POSITION (with min/max), NORMAL,
 /// UNSIGNED_INT indices, one node per mesh, one scene.
@@ -43,7 +53,9 @@ tinygltf::Model build_model(const SourceScene& scene) {
     prim.attributes["POSITION"] = w.f32(pos, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER);
     m.accessors.back().minValues = lo;
     m.accessors.back().maxValues = hi;
-    prim.attributes["NORMAL"] = w.f32(flat3(vertex_normals(sp.mesh.positions, sp.mesh.triangles)), TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER);
+    prim.attributes["NORMAL"] = w.f32(flat3(welded_normals(sp)), TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER);
+    if (sp.texcoords.size() == 2 * sp.mesh.positions.size())  // an OBJ's vt
+      prim.attributes["TEXCOORD_0"] = w.f32(sp.texcoords, TINYGLTF_TYPE_VEC2, TINYGLTF_TARGET_ARRAY_BUFFER);
     std::vector<std::uint32_t> idx;
     idx.reserve(sp.mesh.triangles.size() * 3);
     for (const Tri& t : sp.mesh.triangles) idx.insert(idx.end(), t.begin(), t.end());
@@ -260,9 +272,8 @@ Status write_asset_impl(const SourceScene& scene, std::span<const BakedMesh> bak
     tinygltf::Primitive& prim = m.meshes[std::size_t(where[i].first)].primitives[std::size_t(where[i].second)];
     if (!scene.primitives[i].source_vertex.empty() && scene.document)
       if (Status s = rewrite_vertices(m, w, prim, scene.primitives[i], O); !s) return s;
-    if (!prim.attributes.count("NORMAL") && !morph)  // a morph writes its own (both ends)
-      prim.attributes["NORMAL"] =
-          w.f32(flat3(vertex_normals(scene.primitives[i].mesh.positions, scene.primitives[i].mesh.triangles)), TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER);
+    // A glTF primitive without NORMAL stays without: viewers draw it with flat
+    // normals (glTF 2.0, 3.7.2.1), and so does the rtmesh renderer.
     tinygltf::Value::Object extras;
     if (prim.extras.IsObject())
       for (const std::string& k : prim.extras.Keys()) extras[k] = prim.extras.Get(k);

@@ -8,6 +8,11 @@
 
 namespace rtm {
 
+bool draws_flat_normals(const AssetPrimitive& primitive) {
+  const SourcePrimitive& src = primitive.source;
+  return !primitive.morph && src.gltf_mesh >= 0 && src.normals.size() != 3 * src.mesh.positions.size();
+}
+
 VertexData vertex_data(const AssetPrimitive& primitive) {
   const SourcePrimitive& src = primitive.source;
   const std::size_t n = src.mesh.positions.size();
@@ -44,6 +49,7 @@ VertexData vertex_data(const AssetPrimitive& primitive) {
       if (len > 1e-12) d.normal[v] = {a.x / len, a.y / len, a.z / len};
     }
   }
+  d.flat_normals = draws_flat_normals(primitive);
   d.target = d.position;  // no morph target: t changes nothing
   d.target_normal = d.normal;
   return d;

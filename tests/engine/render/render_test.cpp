@@ -232,6 +232,25 @@ TEST_F(RenderTest, TexturedMaterialAndModelMatrix) {
   const auto right = img->pixel(kSize - 1 - lx, mid);
   EXPECT_TRUE(near_color(right, {128, 128, 128, 255}, 3))
       << int(right[0]) << "," << int(right[1]) << "," << int(right[2]);
+  // Flat normals (a glTF primitive without NORMAL) of this flat quad are its
+  // vertex normals: the same image, also through a mirroring model matrix.
+  draws[0].flat_normals = draws[1].flat_normals = true;
+  draws[1].model = glm::scale(draws[1].model, {-1.0f, 1.0f, 1.0f});
+  ASSERT_TRUE(renderer_->draw(*target, draws, p).ok());
+  auto flat = renderer_->read_back(*target);
+  ASSERT_TRUE(flat.ok()) << flat.error().message;
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < flat->rgba.size(); ++i) differ += std::abs(int(flat->rgba[i]) - int(img->rgba[i])) > 2;
+  EXPECT_EQ(differ, 0u) << "flat normals shade the quad differently";
+  // Vertex normals through the mirroring matrix: its front faces stay front faces.
+  draws[0].flat_normals = draws[1].flat_normals = false;
+  ASSERT_TRUE(renderer_->draw(*target, draws, p).ok());
+  auto mirrored = renderer_->read_back(*target);
+  ASSERT_TRUE(mirrored.ok()) << mirrored.error().message;
+  differ = 0;
+  for (std::size_t i = 0; i < mirrored->rgba.size(); ++i)
+    differ += std::abs(int(mirrored->rgba[i]) - int(img->rgba[i])) > 2;
+  EXPECT_EQ(differ, 0u) << "a mirroring model matrix turned the lit side away";
 }
 
 

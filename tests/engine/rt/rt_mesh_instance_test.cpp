@@ -26,6 +26,15 @@ namespace {
 using test::baked_primitive;
 using test::hash_indices;
 
+/// Indices with each vertex replaced by its position's representative (the
+/// two sides of a uv seam are different vertices at one position).
+std::vector<uint32_t> welded(std::span<const uint32_t> idx, const std::vector<uint32_t>& weld) {
+  std::vector<uint32_t> out(idx.begin(), idx.end());
+  for (uint32_t& v : out)
+    if (v < weld.size()) v = weld[v];
+  return out;
+}
+
 std::set<std::array<uint32_t, 3>> canonical(std::span<const uint32_t> idx, bool keep_orientation) {
   std::set<std::array<uint32_t, 3>> out;
   for (std::size_t i = 0; i + 2 < idx.size(); i += 3) {
@@ -63,11 +72,15 @@ TEST_F(RtMeshInstanceTest, FullDetailIsTheInputMeshWithItsOrientation) {
   EXPECT_TRUE(std::equal(ref.begin(), ref.end(), s.host_indices.begin()));
   // L = 1 rebuilds exactly the input triangles, each with the input's winding
   // (so front faces are front faces: the crack test relies on it).
-  const Mesh welded = welded_mesh(instance_->primitive().source);
+  // Compared by position: spot.obj's vt seams make two vertices of one position.
+  const auto& weld = instance_->primitive().source.weld;
   std::vector<uint32_t> input;
-  for (const Tri& t : welded.triangles) input.insert(input.end(), t.begin(), t.end());
-  EXPECT_EQ(canonical(s.host_indices, false), canonical(input, false));
-  EXPECT_EQ(canonical(s.host_indices, true), canonical(input, true)) << "rebuilt winding differs from the input's";
+  for (const Tri& t : instance_->primitive().source.mesh.triangles) input.insert(input.end(), t.begin(), t.end());
+  EXPECT_EQ(canonical(welded(s.host_indices, weld), false), canonical(welded(input, weld), false));
+  EXPECT_EQ(canonical(welded(s.host_indices, weld), true), canonical(welded(input, weld), true))
+      << "rebuilt winding differs from the input's";
+  // And by vertex: at full detail every triangle uses exactly the input's attribute vertices.
+  EXPECT_EQ(canonical(s.host_indices, true), canonical(input, true));
   EXPECT_LE(s.index_count, instance_->index_capacity());
 }
 
@@ -101,7 +114,8 @@ TEST_F(RtMeshInstanceTest, ShownConnectivityIsWatertightAtEveryLevel) {
     for (float level : {0.05f, 0.2f, 0.4f, 0.6f, 0.8f, 1.0f}) {
       const uint64_t id = instance_->post({level, 0.0f});
       ASSERT_TRUE(instance_->wait_shown(id).ok());
-      const auto idx = instance_->shown().host_indices;
+      // Welded by position: the sides of a uv seam are different vertices.
+      const auto idx = welded(instance_->shown().host_indices, instance_->primitive().source.weld);
       std::map<std::pair<uint32_t, uint32_t>, int> directed;
       for (std::size_t i = 0; i < idx.size(); i += 3)
         for (int k = 0; k < 3; ++k) ++directed[{idx[i + k], idx[i + (k + 1) % 3]}];
@@ -136,9 +150,10 @@ TEST_F(RtMeshInstanceTest, ScreenSpaceErrorFollowsTheEye) {
     EXPECT_EQ(instance_->shown().selection, sel);
     const auto& idx = instance_->shown().host_indices;
     EXPECT_EQ(hash_indices(reference_indices(instance_->primitive(), instance_->keys(), sel)), hash_indices(idx));
+    const auto widx = welded(idx, instance_->primitive().source.weld);
     std::map<std::pair<uint32_t, uint32_t>, int> directed;
-    for (std::size_t i = 0; i < idx.size(); i += 3)
-      for (int k = 0; k < 3; ++k) ++directed[{idx[i + k], idx[i + (k + 1) % 3]}];
+    for (std::size_t i = 0; i < widx.size(); i += 3)
+      for (int k = 0; k < 3; ++k) ++directed[{widx[i + k], widx[i + (k + 1) % 3]}];
     std::size_t open = 0;
     for (const auto& [e, n] : directed) open += n != 1 || !directed.count({e.second, e.first});
     EXPECT_EQ(open, 0u) << "eye at " << d << " radii: not watertight";

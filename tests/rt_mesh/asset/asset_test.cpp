@@ -424,7 +424,9 @@ TEST(AssetRoundTrip, KeepsDocumentContent) {
   EXPECT_EQ(out["buffers"].size(), in["buffers"].size() + 1);  // one new buffer
   const json& prim = out["meshes"][0]["primitives"][0];
   EXPECT_EQ(prim["attributes"]["TEXCOORD_0"], in["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"]);
-  EXPECT_TRUE(prim["attributes"].contains("NORMAL"));  // computed: Fox has none
+  // Fox has no NORMAL and keeps none: viewers (and the rtmesh renderer) draw it with flat normals.
+  EXPECT_EQ(prim["attributes"].contains("NORMAL"), in["meshes"][0]["primitives"][0]["attributes"].contains("NORMAL"));
+  EXPECT_EQ(prim["attributes"].size(), in["meshes"][0]["primitives"][0]["attributes"].size());
   for (const auto& b : out["buffers"]) EXPECT_EQ(b["uri"].get<std::string>().rfind("data:", 0), 0u);
 }
 

@@ -152,7 +152,7 @@ TEST_P(SeamTest, RebuiltTrianglesStayOnTheirSideAndSeamsStayClosed) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Textured, SeamTest,
-                         ::testing::Values(Case{"torusknot.gltf"}, Case{"Fox.glb"}, Case{"CesiumMilkTruck.glb"},
+                         ::testing::Values(Case{"torusknot.gltf"}, Case{"Fox.glb"}, Case{"CesiumMilkTruck.glb"}, Case{"spot.obj"},
                                            Case{"AnisotropyBarnLamp/AnisotropyBarnLamp.gltf"},
                                            Case{"MorphStressTest.gltf"}),
                          [](const auto& info) {

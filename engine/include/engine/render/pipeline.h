@@ -34,7 +34,7 @@ struct MeshVertex {
 static_assert(sizeof(MeshVertex) == 19 * 4, "MeshVertex must be tightly packed");
 
 /// Bits of MeshPushConstants::light's w (as uint bits).
-enum MeshFlags : uint32_t { kChartColors = 1, kWireframe = 2, kMaterial = 4 };
+enum MeshFlags : uint32_t { kChartColors = 1, kWireframe = 2, kMaterial = 4, kFlatNormals = 8, kMirrored = 16 };
 
 /// mesh.vert / mesh.frag push constant block: 128 bytes, the guaranteed
 /// minimum of maxPushConstantsSize. Per draw: the model's matrix is folded in

@@ -54,6 +54,9 @@ struct MeshDraw {
   /// material's factor x texture x COLOR_0. Owned elsewhere, alive until the
   /// frame completes.
   const Material* material = nullptr;
+  /// Face normals from the screen-space derivatives of the position (a glTF
+  /// primitive without NORMAL), instead of the vertex normals.
+  bool flat_normals = false;
 };
 
 struct DrawResult {

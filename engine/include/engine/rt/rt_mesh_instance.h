@@ -149,7 +149,8 @@ class RtMeshInstance {
   /// Vertex and front index buffer for Renderer::draw. Render thread.
   /// morph_t is the shown selection's t. Render thread.
   MeshDraw draw_view() const {
-    return {vertices_.vk(), shown_.indices, shown_.index_count, shown_.selection.morph_t, model_, material_};
+    return {vertices_.vk(), shown_.indices, shown_.index_count, shown_.selection.morph_t, model_, material_,
+            flat_normals_};
   }
   /// What draw_view() draws with: the node's world matrix and the material
   /// (null: the engine's grey). Render thread; the material must outlive the
@@ -206,6 +207,7 @@ class RtMeshInstance {
   Buffer vertices_;
   glm::mat4 model_{1.0f};
   const Material* material_ = nullptr;
+  bool flat_normals_ = false;  // a glTF primitive without NORMAL (VertexData::flat_normals)
   std::array<Slot, kSlots> slots_;
   bool staged_ = false;
 

@@ -20,7 +20,13 @@ struct VertexData {
   /// TEXCOORD_0 (2 per vertex) and COLOR_0 (RGBA, 4 per vertex) as stored;
   /// empty when the primitive has none.
   std::vector<float> texcoord, color;
+  /// A glTF primitive without NORMAL: drawn with flat normals (glTF 2.0
+  /// 3.7.2.1); `normal` is then the welded smooth normal, unused by the shader.
+  bool flat_normals = false;
 };
+
+/// VertexData::flat_normals of the primitive: glTF input, no NORMAL, no morph. O(1).
+bool draws_flat_normals(const AssetPrimitive& primitive);
 
 /// One entry per attribute vertex of the primitive. Normals are the asset's
 /// own (NORMAL) where it has them, else area-weighted over the welded mesh.
