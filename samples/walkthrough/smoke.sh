@@ -1,5 +1,5 @@
 #!/bin/sh
-# ctest walkthrough_headless: bake a static and a morph asset, run a few
+# ctest walkthrough_headless: bake a static, a textured glTF scene and a morph asset, run a few
 # headless frames with validation (any validation message fails the run),
 # and check that the PNGs and the JSON summary are there.
 #   smoke.sh RTMESH WALKTHROUGH SOURCE_DIR MESH_DIR WORK_DIR
@@ -7,9 +7,10 @@ set -eu
 rtmesh=$1 walk=$2 src=$3 meshes=$4 work=$5
 rm -rf "$work" && mkdir -p "$work"
 "$rtmesh" bake "$src/samples/data/spot.obj" -o "$work/spot.gltf" >/dev/null
+"$rtmesh" bake "$meshes/CesiumMilkTruck.glb" -o "$work/truck.glb" >/dev/null  # textured, a node hierarchy
 "$rtmesh" morph-bake "$meshes/spot.obj" "$meshes/bunny.obj" --pairs "$src/tests/data/morph/spot_bunny.pairs.json" \
   -o "$work/spot_bunny.glb" >/dev/null
-"$walk" "$work/spot.gltf" "$work/spot_bunny.glb" --headless --frames 8 --size 160x90 -o "$work/frames" \
+"$walk" "$work/spot.gltf" "$work/spot_bunny.glb" "$work/truck.glb" --headless --frames 8 --size 160x90 -o "$work/frames" \
   --validation --json > "$work/summary.json"
 test -f "$work/frames/frame_0000.png" && test -f "$work/frames/frame_0007.png"
 grep -q '"frames":8' "$work/summary.json"
