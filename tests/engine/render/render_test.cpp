@@ -251,6 +251,19 @@ TEST_F(RenderTest, TexturedMaterialAndModelMatrix) {
   for (std::size_t i = 0; i < mirrored->rgba.size(); ++i)
     differ += std::abs(int(mirrored->rgba[i]) - int(img->rgba[i])) > 2;
   EXPECT_EQ(differ, 0u) << "a mirroring model matrix turned the lit side away";
+  // COLOR_0 multiplies the base colour: a vertex colour of (1, 0.5, 0.25) on
+  // the factor-only quad.
+  std::vector<MeshVertex> tinted = v;
+  for (MeshVertex& mv : tinted) mv.color = {1.0f, 0.5f, 0.25f, 1.0f};
+  auto tinted_mesh = upload_mesh(*device_, tinted, idx);
+  ASSERT_TRUE(tinted_mesh.ok()) << tinted_mesh.error().message;
+  draws[1].vertices = tinted_mesh->vertices.vk();
+  draws[1].indices = tinted_mesh->indices.vk();
+  ASSERT_TRUE(renderer_->draw(*target, draws, p).ok());
+  auto colored = renderer_->read_back(*target);
+  ASSERT_TRUE(colored.ok()) << colored.error().message;
+  const auto c = colored->pixel(kSize - 1 - lx, mid);
+  EXPECT_TRUE(near_color(c, {128, 64, 32, 255}, 3)) << int(c[0]) << "," << int(c[1]) << "," << int(c[2]);
 }
 
 
