@@ -87,6 +87,9 @@ t = 1 the destination's. Without --pairs, spread pairs are tried (meshes in the 
 
   const auto t0 = std::chrono::steady_clock::now();
   const rtm::Mesh src = morph_input(args.get("SRC")), dst = morph_input(args.get("DST"));
+  // Unequal topology: one line, before any control pair is tried.
+  if (auto s = rtm::check_morph_pair(src, dst); !s)
+    throw cli::Failure{args.get("SRC") + " -> " + args.get("DST") + ": " + s.error().message};
   std::vector<rtm::MorphPair> pairs;
   rtm::Result<rtm::MorphMesh> morph = rtm::make_error("no pairs tried");
   rtm::MorphBakeReport report;

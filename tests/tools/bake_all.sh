@@ -52,6 +52,14 @@ elif [ -e "$out/dragon_norepair.gltf" ] || ! grep -q 'faces\[' "$out/dragon_nore
 else
   echo "ok dragon_res2 without --repair: $(cat "$out/dragon_norepair.err")"
 fi
+# A morph between meshes of unequal genus is refused in one line before any pair is tried (issue 16).
+if "$bin" morph-bake "$data/torusknot.gltf" "$data/bunny.obj" -o "$out/genus.glb" --force 2> "$out/genus.err"; then
+  echo "FAIL morph-bake torusknot -> bunny succeeded"; fail=1
+elif [ -e "$out/genus.glb" ] || ! grep -q 'genus 1.*genus 0' "$out/genus.err" || [ "$(wc -l < "$out/genus.err")" -ne 1 ]; then
+  echo "FAIL morph-bake unequal genus: $(cat "$out/genus.err")"; fail=1
+else
+  echo "ok morph-bake unequal genus: $(cat "$out/genus.err")"
+fi
 if [ -d "$validator/node_modules/gltf-validator" ]; then
   NODE_PATH="$validator/node_modules" node "$(dirname "$0")/validate_gltf.js" "$out"/*.gltf "$out"/*.glb || fail=1
 else

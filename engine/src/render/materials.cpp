@@ -39,6 +39,12 @@ Result<std::vector<std::unique_ptr<Material>>> create_scene_materials(
       }
     }
     auto mat = renderer.create_material(ci);
+    if (!mat && ci.base_color) {
+      // The texture itself was refused (larger than the device allows, ...): the factor alone.
+      if (warn) warn(file + ": materials[" + std::to_string(m) + "]: " + mat.error().message + "; the base-color factor alone");
+      ci.base_color = nullptr;
+      mat = renderer.create_material(ci);
+    }
     if (!mat) return make_error(file + ": materials[" + std::to_string(m) + "]: " + mat.error().message);
     out.push_back(std::move(mat).value());
   }

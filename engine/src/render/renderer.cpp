@@ -92,13 +92,17 @@ Result<DrawResult> Renderer::draw(OffscreenTarget& target, std::span<const MeshD
     MeshPushConstants push;
     push.mvp = params.view_proj * mesh.model;
     // Normals: the inverse transpose of the model's upper 3x3 (normalized in the shader).
-    const glm::mat3 nm = glm::transpose(glm::inverse(glm::mat3(mesh.model)));
+    // A singular model (a glTF node scaled to 0 to hide it) has no inverse: its
+    // draw is degenerate anyway, so any finite normal matrix will do.
+    const glm::mat3 m3(mesh.model);
+    const float det = glm::determinant(m3);
+    const glm::mat3 nm = std::isfinite(det) && std::abs(det) > 1e-30f ? glm::transpose(glm::inverse(m3)) : glm::mat3(1.0f);
     push.normal0 = glm::vec4(nm[0], mesh.morph_t);
     push.normal1 = glm::vec4(nm[1], glm::uintBitsToFloat(glm::packUnorm4x8(material.base_color_factor())));
     push.normal2 = glm::vec4(nm[2], glm::uintBitsToFloat(glm::packUnorm4x8(params.back_face_color)));
     uint32_t flags = (params.chart_colors ? kChartColors : 0u) | (mesh.material ? kMaterial : 0u) |
                      (mesh.flat_normals ? kFlatNormals : 0u) |
-                     (glm::determinant(glm::mat3(mesh.model)) < 0.0f ? kMirrored : 0u);
+                     (det < 0.0f ? kMirrored : 0u);
     push.light = glm::vec4(params.light_dir, glm::uintBitsToFloat(flags));
     VkDescriptorSet set = material.descriptor_set();
     VkBuffer vb = mesh.vertices;

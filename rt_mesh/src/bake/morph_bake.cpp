@@ -304,23 +304,48 @@ Status check_options(const MorphOptions& options) {
   return {};
 }
 
-Status check_meshes(const Mesh& src, const Mesh& dst) {
+}  // namespace
+
+Status check_morph_pair(const Mesh& src, const Mesh& dst) {
   for (const auto& [m, who] : {std::pair{&src, "source"}, std::pair{&dst, "destination"}})
     if (auto s = check_manifold(*m, false); !s) return make_error(std::string(who) + ": " + s.error().message);
-  auto euler = [](const Mesh& m) {
-    const EdgeTable edges(m.triangles);
-    long long b = 0;
-    for (std::uint32_t e = 0; e < edges.edge_count(); ++e) b += edges.face_count(e) == 1;
-    return std::pair{euler_characteristic(m.triangles, edges), b};
+  struct Topo {
+    long long euler = 0, loops = 0, components = 0;
   };
-  const auto [es, bs] = euler(src);
-  const auto [ed, bd] = euler(dst);
-  if (es != ed)
-    return make_error("source and destination differ in topology (Euler characteristic " + std::to_string(es) +
-                      " vs " + std::to_string(ed) + ")");
-  if ((bs == 0) != (bd == 0)) return make_error("one mesh is closed, the other has a boundary");
+  auto topo = [](const Mesh& m) {
+    const EdgeTable edges(m.triangles);
+    Topo t;
+    t.euler = euler_characteristic(m.triangles, edges);
+    t.loops = static_cast<long long>(boundary_loops(m.triangles, edges).size());
+    // Components over the faces' vertices.
+    std::vector<std::uint32_t> parent(m.positions.size());
+    for (std::uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
+    auto find = [&](std::uint32_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    std::vector<std::uint8_t> used(m.positions.size(), 0);
+    for (const Tri& tr : m.triangles) {
+      parent[find(tr[0])] = find(tr[1]), parent[find(tr[1])] = find(tr[2]);
+      used[tr[0]] = used[tr[1]] = used[tr[2]] = 1;
+    }
+    for (std::uint32_t v = 0; v < parent.size(); ++v) t.components += used[v] && find(v) == v;
+    return t;
+  };
+  const Topo a = topo(src), b = topo(dst);
+  // Per component: euler = 2 - 2 genus - loops; summed over the components.
+  auto genus = [](const Topo& t) { return (2 * t.components - t.loops - t.euler) / 2; };
+  auto desc = [&](const Topo& t) {
+    return "genus " + std::to_string(genus(t)) + ", " + std::to_string(t.components) + " component(s), " +
+           std::to_string(t.loops) + " boundary loop(s)";
+  };
+  if (a.euler != b.euler || a.loops != b.loops || a.components != b.components)
+    return make_error("source (" + desc(a) + ") and destination (" + desc(b) + ") differ in topology: a morph needs "
+                      "equal genus, components and boundary loops");
   return {};
 }
+
+namespace {
 
 }  // namespace
 
@@ -330,7 +355,7 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   MorphBakeReport local;
   MorphBakeReport& rep = report ? (*report = {}) : local;
   if (pairs_in.size() < 2) return make_error("morph: at least 2 control pairs are needed");
-  if (auto s = check_meshes(source, destination); !s) return s.error();
+  if (auto s = check_morph_pair(source, destination); !s) return s.error();
   const std::vector<MorphPair> pairs(pairs_in.begin(), pairs_in.end());
   Side S, D;
   if (auto s = build_side(source, pairs, true, S); !s) return s.error();

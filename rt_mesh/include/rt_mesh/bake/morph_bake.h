@@ -62,6 +62,12 @@ struct MorphBakeReport {
   double relaxation_residual = 0;    ///< RMS control-point distance after alignment
 };
 
+/// Whether two meshes can be morphed at all: both edge-manifold and
+/// consistently oriented, the same number of connected components, genus and
+/// boundary loops. The error is one line ("genus 1 (source) vs genus 0
+/// (destination): a morph needs equal topology"). O(F log F).
+Status check_morph_pair(const Mesh& source, const Mesh& destination);
+
 /// Bakes a morph between two edge-manifold, consistently oriented meshes of
 /// equal genus and boundary count. `pairs` seed the charts (chart i grows from
 /// pair i on both meshes). Errors say which chart or curve differs between
