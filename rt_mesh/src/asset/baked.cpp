@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
+#include <vector>
 #include <utility>
 
 namespace rtm {
@@ -37,6 +39,42 @@ Status check_baked(const BakedMesh& b, std::size_t vertex_count, std::size_t tri
   }
   for (std::uint32_t v : b.corners)
     if (v >= nv) return make_error(where + ": corner " + std::to_string(v) + " out of range (" + str(nv) + " vertices)");
+  // What the bake guarantees and a rebuild relies on, cheap to check (issue
+  // 17): distinct chart vertices; a boundary loop of at least three distinct
+  // chart vertices, counter-clockwise on the unit circle; every uv in the
+  // disk; every corner on some chart's boundary.
+  std::vector<std::uint32_t> seen(nv, UINT32_MAX);
+  std::vector<std::uint8_t> on_boundary(nv, 0);
+  for (std::size_t c = 0; c < b.charts.size(); ++c) {
+    const BakedChart& ch = b.charts[c];
+    const std::string w = where + ": chart " + str(c);
+    for (std::uint32_t v : ch.vertices) {
+      if (seen[v] == c) return make_error(w + ": vertex " + std::to_string(v) + " listed twice");
+      seen[v] = std::uint32_t(c);
+    }
+    const std::size_t n = ch.vertices.size();
+    if (ch.boundary.size() < 3) return make_error(w + ": boundary loop of " + str(ch.boundary.size()) + " vertices");
+    std::vector<std::uint8_t> in_loop(n, 0);
+    double area = 0;
+    for (std::size_t k = 0; k < ch.boundary.size(); ++k) {
+      const std::uint32_t i = ch.boundary[k], j = ch.boundary[(k + 1) % ch.boundary.size()];
+      if (in_loop[i]++) return make_error(w + ": boundary loop visits vertex " + std::to_string(ch.vertices[i]) + " twice");
+      const double x = ch.uv[2 * i], y = ch.uv[2 * i + 1];
+      if (std::abs(std::sqrt(x * x + y * y) - 1.0) > 1e-4)
+        return make_error(w + ": boundary vertex " + std::to_string(ch.vertices[i]) + " is not on the unit circle (uv " +
+                          std::to_string(x) + ", " + std::to_string(y) + ")");
+      area += x * ch.uv[2 * j + 1] - ch.uv[2 * j] * y;
+      on_boundary[ch.vertices[i]] = 1;
+    }
+    if (!(area > 0)) return make_error(w + ": boundary loop is not counter-clockwise");
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = ch.uv[2 * i], y = ch.uv[2 * i + 1];
+      if (x * x + y * y > 1.0 + 1e-4)
+        return make_error(w + ": vertex " + std::to_string(ch.vertices[i]) + " lies outside the unit disk");
+    }
+  }
+  for (std::uint32_t v : b.corners)
+    if (!on_boundary[v]) return make_error(where + ": corner " + std::to_string(v) + " is on no chart's boundary");
   for (const auto& [key, values] : {std::pair{"lod_curvature", &b.lod_curvature}, std::pair{"lod_roi", &b.lod_roi},
                                     std::pair{"lod_subdiv", &b.lod_subdiv},
                                     std::pair{"lod_greedy", &b.lod_greedy}}) {

@@ -220,6 +220,9 @@ Result<BakedMesh> read_rtmesh(const tinygltf::Model& m, const json& prim_json, c
         return make_error(X + ".lod_error: entry " + str(v) + " = " + std::to_string((*e)[v]) + " not finite and >= 0");
     b.lod_error = std::move(e.value());
   }
+  // The structure a rebuild relies on (boundary loops on the circle, corners on
+  // boundaries, distinct chart vertices): refused here, naming the chart.
+  if (Status st = check_baked(b, nv, sp.mesh.triangles.size(), X); !st) return st.error();
   return b;
 }
 

@@ -279,9 +279,12 @@ std::size_t keep_shared_positions(std::span<const SourcePrimitive> primitives, s
     for (std::size_t j : group) {
       BakedMesh& b = baked[j];
       std::vector<std::uint32_t> corners = b.corners;
+      // Only chart boundary vertices: a material boundary is a mesh boundary of both primitives.
       for (const BakedChart& c : b.charts)
-        for (std::uint32_t v : c.vertices)
+        for (std::uint32_t k : c.boundary) {
+          const std::uint32_t v = c.vertices[k];
           if (owner.at(key(primitives[j].mesh.positions[v])) == SIZE_MAX) corners.push_back(v);
+        }
       std::sort(corners.begin(), corners.end());
       corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
       added += corners.size() - b.corners.size();

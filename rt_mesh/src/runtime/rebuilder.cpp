@@ -32,9 +32,17 @@ ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh
       next_(baked.charts.size()),
       changed_(baked.charts.size(), 0),
       changes_(baked.charts.size(), 0),
-      per_chart_(baked.charts.size()) {
+      per_chart_(baked.charts.size()),
+      problem_(baked.charts.size()),
+      local_(baked.charts.size()) {
   rt_.reserve(baked.charts.size());
-  for (const BakedChart& c : baked.charts) rt_.emplace_back(c.uv, c.weights);
+  std::size_t largest = 0;
+  for (const BakedChart& c : baked.charts) {
+    rt_.emplace_back(c.uv, c.weights);
+    largest = std::max(largest, c.vertices.size());
+  }
+  identity_.resize(largest);
+  for (std::uint32_t i = 0; i < identity_.size(); ++i) identity_[i] = i;
 }
 
 ChartRebuilder::~ChartRebuilder() = default;
@@ -49,7 +57,72 @@ void ChartRebuilder::update_chart(std::size_t c) {
   for (std::uint32_t i : added) keep[i] = 0;  // target_ is the set as asked
   changes_[c] += added.size();
   rt_[c].triangles(baked_.charts[c].vertices, per_chart_[c]);
+  // Untrusted data: the triangulation must be a valid disk of the kept set.
+  rt_[c].triangles(std::span<const std::uint32_t>(identity_.data(), baked_.charts[c].vertices.size()), local_[c]);
+  problem_[c] = check_chart_triangles(baked_.charts[c], keep, local_[c]);
   target_[c].swap(keep);
+}
+
+std::string check_chart_triangles(const BakedChart& chart, std::span<const std::uint8_t> keep,
+                                  std::span<const Tri> tris) {
+  const std::size_t n = chart.vertices.size();
+  auto str = [](std::size_t v) { return std::to_string(v); };
+  std::vector<std::uint8_t> on_boundary(n, 0);
+  for (std::uint32_t b : chart.boundary)
+    if (b < n) on_boundary[b] = 1;
+  auto kept = [&](std::uint32_t v) { return v < keep.size() ? keep[v] != 0 : true; };
+  std::vector<std::uint64_t> directed;
+  directed.reserve(3 * tris.size());
+  std::vector<std::uint8_t> used(n, 0);
+  for (const Tri& t : tris) {
+    for (std::uint32_t v : t) {
+      if (v >= n) return "triangle vertex " + str(v) + " out of range";
+      if (on_boundary[v] && !kept(v)) return "boundary vertex " + str(chart.vertices[v]) + " is used but not kept";
+      used[v] = 1;
+    }
+    const double ax = chart.uv[2 * t[0]], ay = chart.uv[2 * t[0] + 1];
+    const double bx = chart.uv[2 * t[1]], by = chart.uv[2 * t[1] + 1];
+    const double cx = chart.uv[2 * t[2]], cy = chart.uv[2 * t[2] + 1];
+    const double area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
+    if (!(area > 0))
+      return "triangle (" + str(chart.vertices[t[0]]) + "," + str(chart.vertices[t[1]]) + "," +
+             str(chart.vertices[t[2]]) + ") is not counter-clockwise in the chart's uv";
+    for (int k = 0; k < 3; ++k)
+      directed.push_back((std::uint64_t(t[std::size_t(k)]) << 32) | t[std::size_t((k + 1) % 3)]);
+  }
+  std::sort(directed.begin(), directed.end());
+  for (std::size_t i = 1; i < directed.size(); ++i)
+    if (directed[i] == directed[i - 1])
+      return "edge (" + str(chart.vertices[directed[i] >> 32]) + "," + str(chart.vertices[directed[i] & 0xffffffffu]) +
+             ") is in two triangles with one orientation";
+  // The open edges: exactly the chords between consecutive kept boundary vertices.
+  std::vector<std::uint32_t> loop;
+  for (std::uint32_t b : chart.boundary)
+    if (b < n && kept(b)) loop.push_back(b);
+  std::vector<std::uint64_t> chords;
+  if (loop.size() >= 3)
+    for (std::size_t i = 0; i < loop.size(); ++i)
+      chords.push_back((std::uint64_t(loop[i]) << 32) | loop[(i + 1) % loop.size()]);
+  std::sort(chords.begin(), chords.end());
+  std::size_t open = 0, undirected = 0;
+  for (std::uint64_t e : directed) {
+    const std::uint64_t rev = (e << 32) | (e >> 32);
+    const bool twin = std::binary_search(directed.begin(), directed.end(), rev);
+    undirected += twin ? (e < rev ? 1 : 0) : 1;
+    if (twin) continue;
+    ++open;
+    if (!std::binary_search(chords.begin(), chords.end(), e))
+      return "open edge (" + str(chart.vertices[e >> 32]) + "," + str(chart.vertices[e & 0xffffffffu]) +
+             ") is not a chord of the kept boundary (a crack)";
+  }
+  if (open != chords.size())
+    return str(open) + " open edges for " + str(chords.size()) + " chords of the kept boundary";
+  std::size_t v_used = 0;
+  for (std::uint8_t u : used) v_used += u;
+  if (!tris.empty() && (long long)v_used - (long long)undirected + (long long)tris.size() != 1)
+    return "not a disk (Euler characteristic " +
+           std::to_string((long long)v_used - (long long)undirected + (long long)tris.size()) + ")";
+  return {};
 }
 
 void ChartRebuilder::update(std::span<const std::uint8_t> kept, Executor* executor) {
@@ -74,6 +147,9 @@ void ChartRebuilder::update(std::span<const std::uint8_t> kept, Executor* execut
     return baked_.charts[a].vertices.size() > baked_.charts[b].vertices.size();
   });
   parallel_for(executor, todo.size(), [&](std::size_t k) { update_chart(todo[k]); }, 1);
+  first_bad_ = SIZE_MAX;
+  for (std::size_t c : todo)
+    if (!problem_[c].empty()) first_bad_ = std::min(first_bad_, c);
   last_rebuilt_ = todo.size();
   last_changes_ = 0;
   for (std::size_t c : todo) last_changes_ += changes_[c];
@@ -127,7 +203,11 @@ std::vector<std::uint8_t> kept_for_selection(const AssetPrimitive& primitive, st
 }
 
 PrimitiveRebuilder::PrimitiveRebuilder(const AssetPrimitive& primitive, std::span<const float> keys)
-    : primitive_(primitive), keys_(keys), vertex_chart_(vertex_charts(primitive)), capacity_(rtm::index_capacity(primitive)) {
+    : primitive_(primitive),
+      keys_(keys),
+      vertex_chart_(vertex_charts(primitive)),
+      // Room for the stored triangles too (the fallback draws them).
+      capacity_(std::max(rtm::index_capacity(primitive), 3 * primitive.source.mesh.triangles.size())) {
   if (!primitive.morph) {
     mesh_triangles_ = chart_id_triangles(primitive);
     lod_ = std::make_unique<ChartRebuilder>(primitive.baked, mesh_triangles_);
@@ -137,18 +217,43 @@ PrimitiveRebuilder::PrimitiveRebuilder(const AssetPrimitive& primitive, std::spa
 PrimitiveRebuilder::~PrimitiveRebuilder() = default;
 
 const std::vector<std::vector<Tri>>& PrimitiveRebuilder::rebuild(const Selection& selection, Executor* executor) {
-  if (primitive_.morph) {
+  if (!fallback_.empty()) {
+    last_rebuilt_ = 0;  // the stored triangles do not change
+    current_ = &stored_;
+  } else if (primitive_.morph) {
     // Every chart moves with t.
     morph_tris_ = morph_chart_triangles(*primitive_.morph, std::clamp(double(selection.morph_t), 0.0, 1.0), nullptr,
                                         executor);
     last_rebuilt_ = morph_tris_.size();
     current_ = &morph_tris_;
-  } else {
+  } else if (fallback_.empty()) {
     lod_->update(kept_for_selection(primitive_, keys_, selection), executor);
     last_rebuilt_ = lod_->last_rebuilt_charts();
     current_ = &lod_->chart_triangles();
+    if (const std::size_t c = lod_->first_bad_chart(); c != SIZE_MAX)
+      force_fallback("chart " + std::to_string(c) + ": " + lod_->chart_problem(c));
   }
   return *current_;
+}
+
+void PrimitiveRebuilder::force_fallback(const std::string& why) {
+  if (!fallback_.empty()) return;
+  fallback_ = why.empty() ? std::string("fallback requested") : why;
+  use_stored_triangles();
+}
+
+void PrimitiveRebuilder::use_stored_triangles() {
+  // The asset's own indices (the full-detail faces as stored), grouped by the
+  // chart of each face so the index assembly is unchanged.
+  const BakedMesh& b = primitive_.baked;
+  const auto& tris = primitive_.source.mesh.triangles;
+  const std::size_t K = std::max<std::size_t>(1, primitive_.morph ? primitive_.morph->charts.size() : b.charts.size());
+  stored_.assign(K, {});
+  for (std::size_t f = 0; f < tris.size(); ++f) {
+    const std::size_t c = f < b.face_chart.size() && b.face_chart[f] < K ? b.face_chart[f] : 0;
+    stored_[c].push_back(tris[f]);
+  }
+  current_ = &stored_;
 }
 
 std::size_t PrimitiveRebuilder::index_count() const {

@@ -130,15 +130,24 @@ rtm::BakedMesh fake_bake(const rtm::Mesh& mesh, std::size_t n) {
   for (std::size_t c = 0; c < n; ++c) {
     rtm::BakedChart& ch = b.charts[c];
     ch.vertices.assign(verts[c].begin(), verts[c].end());
+    // The structure load_asset checks: the first (up to) 5 vertices a
+    // counter-clockwise boundary loop on the unit circle, the rest inside.
+    const std::size_t m = std::min<std::size_t>(ch.vertices.size(), 5);
     for (std::size_t k = 0; k < ch.vertices.size(); ++k) {
-      ch.uv.push_back(u(rng));
-      ch.uv.push_back(u(rng));
+      if (k < m) {
+        const double a = 2.0 * 3.14159265358979323846 * double(k) / double(m);
+        ch.uv.push_back(float(std::cos(a)));
+        ch.uv.push_back(float(std::sin(a)));
+      } else {
+        ch.uv.push_back(0.6f * u(rng));
+        ch.uv.push_back(0.6f * u(rng));
+      }
       ch.weights.push_back(u(rng));
     }
-    for (std::uint32_t k = 0; k < std::min<std::size_t>(ch.vertices.size(), 5); ++k) ch.boundary.push_back(k);
+    for (std::uint32_t k = 0; k < m; ++k) ch.boundary.push_back(k);
     ch.method = c % 2 ? "lp" : "lift";
   }
-  b.corners = {mesh.triangles[0][0], mesh.triangles[0][1]};
+  b.corners = {b.charts[0].vertices[0], b.charts[0].vertices[1]};
   return b;
 }
 

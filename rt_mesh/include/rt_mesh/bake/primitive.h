@@ -56,7 +56,7 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
 
 /// Material boundaries: the primitives of one glTF mesh (one per material)
 /// that meet along a curve share its positions but are baked apart, so each
-/// would simplify the curve its own way and open a crack. Every chart vertex
+/// would simplify the curve its own way and open a crack. Every chart boundary vertex
 /// whose position another primitive of the same mesh also holds becomes a
 /// corner (kept at every level and every view) in both. `baked[i]` belongs
 /// to `primitives[i]`. Returns the number of corners added. O(V) expected.

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "rt_mesh/asset/baked.h"
@@ -67,6 +68,12 @@ class ChartRebuilder {
   std::size_t last_changes() const { return last_changes_; }
   /// The triangles of every chart after the last update().
   const std::vector<std::vector<Tri>>& chart_triangles() const { return per_chart_; }
+  /// Why a chart's last triangulation is not a valid disk (empty: it is):
+  /// every chart rebuilt is checked (check_chart_triangles). A chart whose
+  /// stored values were altered after the bake shows here.
+  const std::string& chart_problem(std::size_t chart) const { return problem_[chart]; }
+  /// The first chart with a problem after the last update(), or SIZE_MAX.
+  std::size_t first_bad_chart() const { return first_bad_; }
 
  private:
   void update_chart(std::size_t c);
@@ -78,10 +85,24 @@ class ChartRebuilder {
   std::vector<std::uint8_t> changed_;
   std::vector<std::size_t> changes_;
   std::vector<std::vector<Tri>> per_chart_;
+  std::vector<std::string> problem_;                  // per chart: check_chart_triangles() of the last rebuild
+  std::vector<std::vector<Tri>> local_;               // per chart: scratch, the triangles in chart-local ids
+  std::vector<std::uint32_t> identity_;               // 0, 1, 2, ... (chart-local ids)
+  std::size_t first_bad_ = SIZE_MAX;
   std::vector<Tri> all_;
   std::size_t last_rebuilt_ = 0, last_changes_ = 0;
   bool first_ = true;
 };
+
+/// Whether `tris` (chart-local ids) is a valid rebuild of `chart` for the
+/// kept set `keep` (chart-local, the set as asked; interior vertices not in it
+/// may appear, the guard adds them): every triangle counter-clockwise with
+/// positive area in the stored uv, no directed edge twice, the open edges
+/// exactly the chords between consecutive kept boundary vertices, Euler
+/// characteristic 1. Empty when valid, else the first problem
+/// ("boundary edge (3,9) is not a chord of the kept boundary"). O(T log T).
+std::string check_chart_triangles(const BakedChart& chart, std::span<const std::uint8_t> keep,
+                                  std::span<const Tri> tris);
 
 /// The primitive's full-detail faces in the ids its charts use (the order of
 /// baked.face_chart): each attribute vertex as itself where a chart lists it,
@@ -125,6 +146,16 @@ class PrimitiveRebuilder {
   /// which holds at least index_count() entries; returns the count. Charts
   /// are written in parallel on `executor` (null: this thread).
   std::size_t write_indices(std::span<std::uint32_t> out, Executor* executor = nullptr) const;
+  /// Untrusted connectivity (issue 17): when a rebuilt chart fails
+  /// check_chart_triangles() — the asset's uv or weights were altered after
+  /// the bake — the primitive falls back for good to its stored full-detail
+  /// triangles (the glTF indices, grouped by face_chart), and this says why
+  /// ("chart 12: ..."); empty while it rebuilds normally. Morph charts are
+  /// not checked (force_fallback still applies).
+  const std::string& fallback() const { return fallback_; }
+  /// Falls back now (e.g. the caller verified the charts at load and found
+  /// them wrong).
+  void force_fallback(const std::string& why);
 
  private:
   const AssetPrimitive& primitive_;
@@ -136,6 +167,9 @@ class PrimitiveRebuilder {
   std::vector<std::vector<Tri>> morph_tris_;
   const std::vector<std::vector<Tri>>* current_ = nullptr;
   std::size_t last_rebuilt_ = 0;
+  void use_stored_triangles();
+  std::string fallback_;
+  std::vector<std::vector<Tri>> stored_;
 };
 
 /// The index list for a selection, rebuilt from scratch by a fresh
