@@ -36,6 +36,7 @@ Draws the default scene: node transforms, materials (base-color factor and PNG/J
       .option("--view", "X,Y,Z", "direction from the center to the camera", "0.3,0.2,1")
       .flag("--wireframe", "dark edge overlay")
       .flag("--charts", "color by chart")
+      .flag("--verify", "check every chart against the stored triangles first; a primitive that fails is drawn from its stored full-detail triangles (with a warning)")
       .flag("--validation", "enable VK_LAYER_KHRONOS_validation; fail on its warnings and errors (loader notes, e.g. about VK_INSTANCE_LAYERS, are not failures)")
       .flag("--force", "overwrite OUT if it exists")
       .flag("--json", "print one JSON object on stdout");
@@ -69,7 +70,7 @@ Draws the default scene: node transforms, materials (base-color factor and PNG/J
   std::string result_error;
   CpuImage image;
   rtm::engine::RebuildStats stats_sum;
-  std::size_t triangles = 0;
+  std::size_t triangles = 0, fallbacks = 0;
   bool wire_skipped = false;
   {
     auto dev = Device::create(**ctx);
@@ -91,7 +92,12 @@ Draws the default scene: node transforms, materials (base-color factor and PNG/J
       for (std::size_t i = 0; i < asset->primitives.size(); ++i) {
         prim_mesh.push_back(asset->primitives[i].source.gltf_mesh);
         prim_material.push_back(asset->primitives[i].source.material);
-        auto inst = RtMeshInstance::create(**dev, std::move(asset->primitives[i]), {sel});
+        RtMeshInstanceCreateInfo info;
+        info.initial = sel;
+        info.verify = args.flag_set("--verify");
+        // A primitive whose connectivity data fails a check draws its stored triangles; say so once.
+        info.log = [](const std::string& m) { std::fprintf(stderr, "rtmesh render: warning: %s\n", m.c_str()); };
+        auto inst = RtMeshInstance::create(**dev, std::move(asset->primitives[i]), info);
         if (!inst) throw cli::Failure{in.string() + ": primitive " + std::to_string(i) + ": " + inst.error().message};
         instances.push_back(std::move(inst).value());
       }
@@ -162,6 +168,7 @@ Draws the default scene: node transforms, materials (base-color factor and PNG/J
         const auto s = inst->stats();
         stats_sum.rebuilds += s.rebuilds;
         stats_sum.total_seconds += s.total_seconds;
+        fallbacks += s.fallback;
       }
     }
     if (rtm::Status s = (*dev)->wait_idle(); !s) throw cli::Failure{s.error().message};
@@ -181,6 +188,7 @@ Draws the default scene: node transforms, materials (base-color factor and PNG/J
                      {"triangles", triangles},
                      {"device", (*ctx)->properties().deviceName},
                      {"rebuild_seconds", stats_sum.total_seconds},
+                     {"fallback_primitives", fallbacks},
                      {"seconds", seconds}});
   } else {
     std::printf("%s: %ux%u, level %.3g, t %.3g, %zu triangles (%s)\n", out.string().c_str(), width, height, level, t,

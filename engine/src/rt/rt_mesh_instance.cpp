@@ -2,6 +2,10 @@
 // newest Selection, two index slots swapped at frame boundaries.
 #include "engine/rt/rt_mesh_instance.h"
 
+#include <cstdio>
+
+#include "rt_mesh/runtime/verify.h"
+
 #include "rt_mesh/runtime/indices.h"
 #include "rt_mesh/runtime/keys.h"
 #include "rt_mesh/runtime/vertex_data.h"
@@ -99,6 +103,15 @@ Result<std::unique_ptr<RtMeshInstance>> RtMeshInstance::create(Device& device, A
     inst->free_.push_back(kSlots - 1 - s);  // slot 0 is taken first
   }
   inst->rebuilder_ = std::make_unique<PrimitiveRebuilder>(inst->primitive_, inst->keys_);
+  inst->log_ = info.log;
+  if (info.verify && !p.morph) {
+    const VerifyReport r = verify_charts(p.baked.charts, p.source.mesh.triangles, p.source.weld);
+    if (!r.exact())
+      inst->rebuilder_->force_fallback("verify: " + std::to_string(r.mismatched_triangles) +
+                                       " full-detail triangles do not rebuild from the stored charts" +
+                                       (r.bad_charts.empty() ? std::string()
+                                                             : " (first: chart " + std::to_string(r.bad_charts[0]) + ")"));
+  }
   const std::uint64_t first = inst->post(info.initial);
   if (Status s = inst->wait_shown(first); !s) return s.error();  // the destructor cancels the task
   return inst;
@@ -172,6 +185,7 @@ void RtMeshInstance::step() {
     s.request = built_->request.id;
     const double seconds =
         built_->seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    bool report = false;
     {
       std::lock_guard lock(mutex_);
       stats_.rebuilds++;
@@ -179,12 +193,25 @@ void RtMeshInstance::step() {
       stats_.charts_rebuilt += built_->charts_rebuilt;
       stats_.last_seconds = seconds;
       stats_.total_seconds += seconds;
+      if (!stats_.fallback && !rebuilder_->fallback().empty()) {
+        stats_.fallback = true;
+        stats_.fallback_reason = rebuilder_->fallback();
+        report = true;
+      }
       // The release half publishes the slot's contents to update()'s acquire.
       const int prev = published_.exchange(slot, std::memory_order_acq_rel);
       if (prev >= 0) free_.push_back(prev);  // published but never taken: never drawn
     }
     built_.reset();
     cv_.notify_all();
+    if (report) {
+      const std::string msg = "rt mesh: " + primitive_.source.name + ": its connectivity data failed a check (" +
+                              rebuilder_->fallback() + "): drawing its stored full-detail triangles";
+      if (log_)
+        log_(msg);
+      else
+        std::fprintf(stderr, "%s\n", msg.c_str());
+    }
     // A post() while this job ran kicked the task: it runs again, after the
     // jobs queued before it (other instances get their turn).
   } catch (const std::exception& e) {

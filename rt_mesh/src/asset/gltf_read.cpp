@@ -300,6 +300,7 @@ Result<Asset> load_asset(const std::filesystem::path& path, const LoadLimits& li
     const json& prim_json = meshes.at(std::size_t(sp.gltf_mesh)).at("primitives").at(std::size_t(sp.gltf_primitive));
     auto baked = read_rtmesh(m, prim_json, sp, where);
     if (!baked) return baked.error();
+
     std::shared_ptr<const MorphMesh> morph;
     const json& rj = prim_json.at("extras").at("rtmesh");  // present (read_rtmesh checked)
     if (rj.contains("morph")) {

@@ -211,6 +211,12 @@ PrimitiveRebuilder::PrimitiveRebuilder(const AssetPrimitive& primitive, std::spa
   if (!primitive.morph) {
     mesh_triangles_ = chart_id_triangles(primitive);
     lod_ = std::make_unique<ChartRebuilder>(primitive.baked, mesh_triangles_);
+    // Charts that disagree with the stored faces (vertices shuffled, offsets
+    // shifted after the bake) cannot rebuild this surface: the stored one is drawn.
+    if (Status s = check_chart_faces(primitive.baked, primitive.source.mesh.triangles, primitive.source.weld,
+                                     primitive.source.name);
+        !s)
+      force_fallback(s.error().message);
   }
 }
 

@@ -57,7 +57,9 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <string>
 #include <mutex>
 #include <optional>
 #include <span>
@@ -95,6 +97,14 @@ struct RtMeshInstanceCreateInfo {
   /// instance.
   RebuildScheduler* scheduler = nullptr;
   IndexUpload index_upload = IndexUpload::automatic;
+  /// Untrusted assets: verify every chart's full-detail rebuild against the
+  /// stored triangles at creation (verify_charts, O(charts' size)); on a
+  /// mismatch the instance draws its stored triangles (fallback) from the start.
+  bool verify = false;
+  /// Told once, from the rebuild job's thread, when the instance falls back to
+  /// its stored full-detail triangles (PrimitiveRebuilder::fallback): the
+  /// reason. Null: one line on stderr. Must be thread-safe.
+  std::function<void(const std::string&)> log;
 };
 
 /// The connectivity the render thread draws now.
@@ -117,6 +127,10 @@ struct RebuildStats {
   double last_seconds = 0;           ///< kept set + rebuild + write, last request (not the wait for a slot)
   double total_seconds = 0;
   std::uint64_t swaps = 0;           ///< publishes the render thread swapped in
+  /// The asset's connectivity data failed a check (at creation with verify, or
+  /// in a rebuild): the instance draws its stored full-detail triangles.
+  bool fallback = false;
+  std::string fallback_reason;
 };
 
 class RtMeshInstance {
@@ -243,6 +257,7 @@ class RtMeshInstance {
   bool stop_ = false;
   std::optional<Error> error_;
   RebuildStats stats_;
+  std::function<void(const std::string&)> log_;  // RtMeshInstanceCreateInfo::log
 
   SerialTask task_;  // last: cancelled first, before anything above goes
 };

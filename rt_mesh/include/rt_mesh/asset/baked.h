@@ -5,9 +5,11 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "rt_mesh/core/math.h"
 #include "rt_mesh/core/result.h"
 
 namespace rtm {
@@ -54,8 +56,21 @@ struct BakedMesh {
 
 /// Checks that `baked` fits a primitive of `vertex_count` vertices and
 /// `triangle_count` triangles: sizes, id ranges, finite uv and weights, keys
-/// in [0, 1], errors finite and >= 0. `where` starts every error. O(size).
+/// in [0, 1], errors finite and >= 0; distinct chart vertices, boundary loops
+/// of at least three distinct vertices counter-clockwise on the unit circle,
+/// uv inside the disk, corners on a boundary. `where` starts every error.
+/// O(size).
 Status check_baked(const BakedMesh& baked, std::size_t vertex_count, std::size_t triangle_count,
                    const std::string& where);
+
+/// Checks that the charts agree with the primitive's faces: each chart's
+/// faces (face_chart) use exactly its vertices — a face's vertex by id, or by
+/// `weld` (position) within the chart — and the open edges of those faces,
+/// in their winding, are exactly the chart's boundary loop. Catches chart
+/// vertices shuffled or offsets shifted after the bake. `where` starts every
+/// error ("...: chart 3: boundary edge (7,9) is not an open edge of its
+/// faces"). O(V + F) expected.
+Status check_chart_faces(const BakedMesh& baked, std::span<const Tri> triangles, std::span<const std::uint32_t> weld,
+                         const std::string& where);
 
 }  // namespace rtm

@@ -146,7 +146,8 @@ class PrimitiveRebuilder {
   /// which holds at least index_count() entries; returns the count. Charts
   /// are written in parallel on `executor` (null: this thread).
   std::size_t write_indices(std::span<std::uint32_t> out, Executor* executor = nullptr) const;
-  /// Untrusted connectivity (issue 17): when a rebuilt chart fails
+  /// Untrusted connectivity (issue 17): when the charts disagree with the
+  /// stored faces at construction (check_chart_faces), or a rebuilt chart fails
   /// check_chart_triangles() — the asset's uv or weights were altered after
   /// the bake — the primitive falls back for good to its stored full-detail
   /// triangles (the glTF indices, grouped by face_chart), and this says why
