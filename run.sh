@@ -73,7 +73,7 @@ run_tsan_tests() {
 # Left out for time: the two long numeric tests (TOPCOM at 120-150 points,
 # the 25.6k-vertex mountain LP), which run in the main build. Left out like
 # the engine tests: programs that load lavapipe and the validation layer
-# (walkthrough_headless, install_and_embed), whose own allocations LSan
+# (walkthrough_headless, install_and_embed, render_with_vk_instance_layers), whose own allocations LSan
 # reports as leaks from unsymbolized modules.
 run_asan_tests() {
   local dir="${RTMESH_ASAN_BUILD_DIR:-build-asan}"
@@ -82,9 +82,11 @@ run_asan_tests() {
     -DRTMESH_BUILD_BENCHMARKS=OFF -DRTMESH_GLTF_VALIDATOR_DIR="$(pwd)/$BUILD_DIR/gltf-validator" >/dev/null
   cmake --build "$dir" -j "$JOBS"
   # rebuild_test: 200 of its 10k random steps per walk (the main build runs them all; CI time).
+  # tamper_test: three assets of the fourteen (the main build runs them all; CI time).
+  RTMESH_TAMPER_ASSETS=bunny.obj,Fox.glb,CesiumMilkTruck.glb \
   RTMESH_REBUILD_STEPS=200 ASAN_OPTIONS="detect_leaks=1 abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1" \
     ctest --test-dir "$dir" --output-on-failure -j "$JOBS" \
-      -E '^(Closed/CrackTest|SpotToBunny/MorphCrackTest|Context|External|Frames/GoldenTest|RenderTest|RtFrameTest|RtMeshInstanceTest|RtMeshStressTest|Window|Windowed)\.|^Topcom\.LargeRandom|^DiskMeshLpLarge\.|^walkthrough_headless$|^install_and_embed$'
+      -E '^(Closed/CrackTest|SpotToBunny/MorphCrackTest|Context|External|Frames/GoldenTest|RenderTest|RtFrameTest|RtMeshInstanceTest|RtMeshStressTest|Window|Windowed)\.|^Topcom\.LargeRandom|^DiskMeshLpLarge\.|^walkthrough_headless$|^install_and_embed$|^render_with_vk_instance_layers$'
 }
 
 # libFuzzer smoke (issue 8): the asset loader and the regularize JSON reader,

@@ -8,6 +8,8 @@
 #include "rt_mesh/runtime/verify.h"
 
 #include <algorithm>
+#include <set>
+#include <map>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -85,6 +87,50 @@ std::vector<std::uint32_t> find_corners(const Mesh& mesh, const std::vector<std:
     std::size_t have = 0;
     for (std::uint32_t v : loop) have += corner[v];
     if (have < 3 && loop.size() >= 3) fix_three(loop);
+  }
+  // The chart graph (corners, curves between them) must have no two curves
+  // between the same two corners and no curve from a corner back to itself:
+  // at coarse levels every curve becomes the chord between its end corners,
+  // and two such chords coincide (an edge in four faces; the charts between
+  // them collapse). Uv seams make such pairs common. Each curve of such a
+  // pair gets a corner at its middle (a loop: two, at its thirds); repeated
+  // until none is left.
+  for (int round = 0; round < 8; ++round) {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::vector<std::uint32_t>>> curves;
+    std::set<EdgeKey> walked;
+    for (std::uint32_t v = 0; v < n; ++v) {
+      if (!corner[v]) continue;
+      for (const auto& [x0, label] : vertex_edges[v]) {
+        if (walked.count(edge_key(v, x0))) continue;
+        std::vector<std::uint32_t> chain{v};
+        std::uint32_t prev = v, x = x0;
+        walked.insert(edge_key(v, x));
+        while (!corner[x] && chain.size() <= n) {
+          chain.push_back(x);
+          const auto& es = vertex_edges[x];
+          const std::uint32_t nxt = es[0].first != prev ? es[0].first : es[1].first;
+          prev = x, x = nxt;
+          walked.insert(edge_key(prev, x));
+        }
+        chain.push_back(x);
+        curves[{std::min(v, x), std::max(v, x)}].push_back(std::move(chain));
+      }
+    }
+    bool added = false;
+    for (const auto& [ends, list] : curves) {
+      if (ends.first != ends.second && list.size() < 2) continue;
+      for (const auto& chain : list) {
+        const std::size_t inner = chain.size() - 2;  // vertices between the end corners
+        if (inner == 0) continue;
+        if (ends.first == ends.second) {
+          for (std::size_t k : {1 + inner / 3, 1 + (2 * inner) / 3})
+            if (!corner[chain[k]]) corner[chain[k]] = 1, added = true;
+        } else if (!corner[chain[1 + inner / 2]]) {
+          corner[chain[1 + inner / 2]] = 1, added = true;
+        }
+      }
+    }
+    if (!added) break;
   }
   // Every chart keeps at least three boundary vertices: split its longest
   // run between corners until it has three. A curve is shared by both of its

@@ -14,12 +14,14 @@ namespace {
 constexpr std::uint32_t kNone = UINT32_MAX;
 }  // namespace
 
-DiagonalGuard::DiagonalGuard(const BakedMesh& baked, std::span<const Tri> mesh_triangles)
+DiagonalGuard::DiagonalGuard(const BakedMesh& baked, std::span<const Tri> mesh_triangles,
+                             std::span<const std::uint32_t> weld)
     : baked_(baked), charts_(baked.charts.size()) {
-  // Which charts hold each boundary vertex (once, for the whole mesh).
+  auto W = [&](std::uint32_t v) { return v < weld.size() ? weld[v] : v; };
+  // Which charts hold each boundary position (once, for the whole mesh).
   std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> charts_of;
   for (std::uint32_t c = 0; c < baked.charts.size(); ++c)
-    for (auto i : baked.charts[c].boundary) charts_of[baked.charts[c].vertices[i]].push_back(c);
+    for (auto i : baked.charts[c].boundary) charts_of[W(baked.charts[c].vertices[i])].push_back(c);
   const bool from_mesh = !mesh_triangles.empty() && mesh_triangles.size() == baked.face_chart.size();
   for (std::uint32_t c = 0; c < baked.charts.size(); ++c) {
     const BakedChart& bc = baked.charts[c];
@@ -33,7 +35,7 @@ DiagonalGuard::DiagonalGuard(const BakedMesh& baked, std::span<const Tri> mesh_t
       ch.on_boundary[i] = 1;
       ch.position[i] = k;
       std::vector<std::uint32_t> others;
-      for (std::uint32_t d : charts_of[bc.vertices[i]])
+      for (std::uint32_t d : charts_of[W(bc.vertices[i])])
         if (d != c) others.push_back(d);
       std::sort(others.begin(), others.end());
       ch.other_charts.push_back(std::move(others));

@@ -29,7 +29,11 @@ class DiagonalGuard {
   /// of baked.face_chart (what bake_mesh() was given); the charts' full edges
   /// come from them in O(F). Empty: from each chart's full regular
   /// triangulation (one full rebuild at construction).
-  explicit DiagonalGuard(const BakedMesh& baked, std::span<const Tri> mesh_triangles = {});
+  /// `weld` (per vertex id, empty = identity): charts share a boundary vertex
+  /// when they hold the same position — the two sides of a uv seam hold
+  /// different attribute vertices there.
+  explicit DiagonalGuard(const BakedMesh& baked, std::span<const Tri> mesh_triangles = {},
+                         std::span<const std::uint32_t> weld = {});
 
   /// Chart c's triangulation `rt` holds the kept set `keep` (chart-local
   /// flags); inserts guard vertices into both until no bad diagonal is left

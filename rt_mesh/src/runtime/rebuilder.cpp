@@ -25,9 +25,10 @@ RegularTriangulation rebuild_chart(const BakedChart& chart, std::span<const std:
   return regular_triangulation(uv, w, ids);
 }
 
-ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh_triangles)
+ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh_triangles,
+                               std::span<const std::uint32_t> weld)
     : baked_(baked),
-      guard_(std::make_unique<DiagonalGuard>(baked, mesh_triangles)),
+      guard_(std::make_unique<DiagonalGuard>(baked, mesh_triangles, weld)),
       target_(baked.charts.size()),
       next_(baked.charts.size()),
       changed_(baked.charts.size(), 0),
@@ -147,6 +148,7 @@ void ChartRebuilder::update(std::span<const std::uint8_t> kept, Executor* execut
     return baked_.charts[a].vertices.size() > baked_.charts[b].vertices.size();
   });
   parallel_for(executor, todo.size(), [&](std::size_t k) { update_chart(todo[k]); }, 1);
+  todo_ = todo;
   first_bad_ = SIZE_MAX;
   for (std::size_t c : todo)
     if (!problem_[c].empty()) first_bad_ = std::min(first_bad_, c);
@@ -210,7 +212,11 @@ PrimitiveRebuilder::PrimitiveRebuilder(const AssetPrimitive& primitive, std::spa
       capacity_(std::max(rtm::index_capacity(primitive), 3 * primitive.source.mesh.triangles.size())) {
   if (!primitive.morph) {
     mesh_triangles_ = chart_id_triangles(primitive);
-    lod_ = std::make_unique<ChartRebuilder>(primitive.baked, mesh_triangles_);
+    const auto& weld = primitive.source.weld;
+    lod_ = std::make_unique<ChartRebuilder>(
+        primitive.baked, mesh_triangles_,
+        weld.size() == primitive.source.mesh.positions.size() ? std::span<const std::uint32_t>(weld)
+                                                               : std::span<const std::uint32_t>());
     // Charts that disagree with the stored faces (vertices shuffled, offsets
     // shifted after the bake) cannot rebuild this surface: the stored one is drawn.
     if (Status s = check_chart_faces(primitive.baked, primitive.source.mesh.triangles, primitive.source.weld,
@@ -238,8 +244,52 @@ const std::vector<std::vector<Tri>>& PrimitiveRebuilder::rebuild(const Selection
     current_ = &lod_->chart_triangles();
     if (const std::size_t c = lod_->first_bad_chart(); c != SIZE_MAX)
       force_fallback("chart " + std::to_string(c) + ": " + lod_->chart_problem(c));
+    else if (std::string why = check_across_charts(); !why.empty())
+      force_fallback(why);
   }
   return *current_;
+}
+
+std::string PrimitiveRebuilder::check_across_charts() {
+  // Two charts building one directed edge between shared boundary vertices
+  // overlap (an edge in four faces): only such edges can meet across charts.
+  const BakedMesh& b = primitive_.baked;
+  const auto& weld = primitive_.source.weld;
+  const std::size_t n = primitive_.source.mesh.positions.size();
+  if (on_boundary_.empty()) {
+    on_boundary_.assign(n, 0);
+    for (const BakedChart& c : b.charts)
+      for (std::uint32_t k : c.boundary)
+        if (c.vertices[k] < n) on_boundary_[c.vertices[k]] = 1;
+    chords_.assign(b.charts.size(), {});
+  }
+  auto W = [&](std::uint32_t v) { return v < weld.size() ? weld[v] : v; };
+  const auto& per_chart = lod_->chart_triangles();
+  std::string problem;
+  // Every rebuilt chart's old edges out first, then the new ones in: a chart
+  // still counted with its old edges would meet another's new ones.
+  for (std::size_t c : lod_->last_rebuilt_list())
+    for (std::uint64_t e : chords_[c])
+      if (auto it = chord_count_.find(e); it != chord_count_.end() && --it->second == 0) chord_count_.erase(it);
+  for (std::size_t c : lod_->last_rebuilt_list()) {
+    chords_[c].clear();
+    for (const Tri& t : per_chart[c])
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = t[std::size_t(k)], bb = t[std::size_t((k + 1) % 3)];
+        if (a < n && bb < n && on_boundary_[a] && on_boundary_[bb])
+          chords_[c].push_back((std::uint64_t(W(a)) << 32) | W(bb));
+      }
+    for (std::uint64_t e : chords_[c])
+      if (++chord_count_[e] > 1 && problem.empty()) {
+        std::size_t other = SIZE_MAX;
+        for (std::size_t d = 0; d < chords_.size() && other == SIZE_MAX; ++d)
+          if (d != c && std::find(chords_[d].begin(), chords_[d].end(), e) != chords_[d].end()) other = d;
+        problem = "charts " + std::to_string(c) + " and " +
+                  (other == SIZE_MAX ? std::string("itself") : std::to_string(other)) + " both build edge (" +
+                  std::to_string(e >> 32) + "," + std::to_string(e & 0xffffffffu) + ") (charts overlap)";
+      }
+  }
+  return problem;
 }
 
 void PrimitiveRebuilder::force_fallback(const std::string& why) {

@@ -9,6 +9,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "rt_mesh/asset/baked.h"
@@ -48,7 +49,10 @@ class ChartRebuilder {
   /// baked.face_chart (chart_id_triangles() for an asset primitive), from
   /// which the guard takes the charts' full edges in O(F); empty: one full
   /// triangulation per chart at construction.
-  explicit ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh_triangles = {});
+  /// `weld` (per vertex, empty = identity): which vertex ids are one position
+  /// (the sides of a uv seam), for the guard's links between charts.
+  explicit ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh_triangles = {},
+                          std::span<const std::uint32_t> weld = {});
   ~ChartRebuilder();
   ChartRebuilder(const ChartRebuilder&) = delete;
   ChartRebuilder& operator=(const ChartRebuilder&) = delete;
@@ -74,6 +78,8 @@ class ChartRebuilder {
   const std::string& chart_problem(std::size_t chart) const { return problem_[chart]; }
   /// The first chart with a problem after the last update(), or SIZE_MAX.
   std::size_t first_bad_chart() const { return first_bad_; }
+  /// The charts the last update() rebuilt.
+  const std::vector<std::size_t>& last_rebuilt_list() const { return todo_; }
 
  private:
   void update_chart(std::size_t c);
@@ -89,6 +95,7 @@ class ChartRebuilder {
   std::vector<std::vector<Tri>> local_;               // per chart: scratch, the triangles in chart-local ids
   std::vector<std::uint32_t> identity_;               // 0, 1, 2, ... (chart-local ids)
   std::size_t first_bad_ = SIZE_MAX;
+  std::vector<std::size_t> todo_;
   std::vector<Tri> all_;
   std::size_t last_rebuilt_ = 0, last_changes_ = 0;
   bool first_ = true;
@@ -169,7 +176,13 @@ class PrimitiveRebuilder {
   const std::vector<std::vector<Tri>>* current_ = nullptr;
   std::size_t last_rebuilt_ = 0;
   void use_stored_triangles();
+  std::string check_across_charts();
   std::string fallback_;
+  // Across charts: each chart's directed edges between two chart-boundary
+  // vertices (in position ids), and how many charts build each.
+  std::vector<std::uint8_t> on_boundary_;
+  std::vector<std::vector<std::uint64_t>> chords_;
+  std::unordered_map<std::uint64_t, std::uint32_t> chord_count_;
   std::vector<std::vector<Tri>> stored_;
 };
 
