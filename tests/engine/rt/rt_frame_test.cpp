@@ -8,7 +8,10 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <algorithm>
+#include <mutex>
 #include <string>
+#include <vector>
 
 #include "engine/rt/rt_mesh_instance.h"
 #include "engine/render/materials.h"
@@ -166,6 +169,46 @@ INSTANTIATE_TEST_SUITE_P(Frames, GoldenTest,
                                            GoldenCase{"fox_textured_l030", "Fox.glb", 0.3f, false, false, {1.0f, 0.3f, 0.6f},
                                                       IndexUpload::automatic, nullptr, true}),
                          [](const auto& info) { return std::string(info.param.name); });
+
+// Untrusted connectivity (issue 17): chart 0's vertices shuffled after the
+// bake. The instance draws the stored full-detail triangles at every level,
+// says so once, and the frame is the full-detail one (no hole, no spike).
+TEST_F(RtFrameTest, TamperedChartsDrawTheStoredTriangles) {
+  auto prim = baked_primitive("spot.obj");
+  ASSERT_TRUE(prim.ok()) << prim.error().message;
+  AssetPrimitive tampered = *prim;
+  std::reverse(tampered.baked.charts[0].vertices.begin(), tampered.baked.charts[0].vertices.end());
+  std::vector<std::string> logged;
+  std::mutex log_mutex;
+  RtMeshInstanceCreateInfo info;
+  info.initial = {0.3f, 0.0f};
+  info.log = [&](const std::string& m) {
+    std::lock_guard lock(log_mutex);
+    logged.push_back(m);
+  };
+  auto inst = RtMeshInstance::create(*device_, std::move(tampered), info);
+  ASSERT_TRUE(inst.ok()) << inst.error().message;
+  instance_ = std::move(inst).value();
+  auto t = renderer_->create_target(256, 256);
+  ASSERT_TRUE(t.ok());
+  target_ = std::make_unique<OffscreenTarget>(std::move(t).value());
+  const DrawParams p = magenta_view({1.0f, 0.3f, 0.6f});
+  const CpuImage img = render({0.3f, 0.0f}, p);
+  ASSERT_TRUE(write_png(img, test::output_path("tamper_fallback.png")).ok());
+  EXPECT_TRUE(instance_->stats().fallback);
+  EXPECT_NE(instance_->stats().fallback_reason.find("chart 0"), std::string::npos) << instance_->stats().fallback_reason;
+  EXPECT_EQ(instance_->shown().index_count, 3 * instance_->primitive().source.mesh.triangles.size());
+  render({0.1f, 0.0f}, p);  // another level: still the stored triangles, no second report
+  EXPECT_EQ(instance_->shown().index_count, 3 * instance_->primitive().source.mesh.triangles.size());
+  std::lock_guard lock(log_mutex);
+  EXPECT_EQ(logged.size(), 1u);
+  // The same view of the untampered asset at full detail: the same picture.
+  make("spot.obj", 256);
+  const CpuImage full = render({1.0f, 0.0f}, p);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < img.rgba.size(); ++i) differ += std::abs(int(img.rgba[i]) - int(full.rgba[i])) > 2;
+  EXPECT_EQ(differ, 0u) << "the fallback frame is not the full-detail frame";
+}
 
 // Staged index upload (device-local buffers filled by a transfer) over many
 // swaps: every frame is the image the direct path draws, validation clean.

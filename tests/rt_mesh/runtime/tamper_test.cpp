@@ -26,6 +26,7 @@
 #include "rt_mesh/core/topology.h"
 #include "rt_mesh/runtime/keys.h"
 #include "rt_mesh/runtime/rebuilder.h"
+#include "rt_mesh/runtime/verify.h"
 
 namespace fs = std::filesystem;
 
@@ -229,6 +230,9 @@ TEST_P(TamperTest, RefusedValidOrFallbackNeverBroken) {
           if (interior.size() < 2) continue;
           std::shuffle(interior.begin(), interior.end(), rng);
           std::swap(ch.vertices[interior[0]], ch.vertices[interior[1]]);
+          // Only the full check sees it (RtMeshInstanceCreateInfo::verify, rtmesh render --verify).
+          EXPECT_FALSE(rtm::verify_charts(p.baked.charts, p.source.mesh.triangles, p.source.weld).exact())
+              << where << ": swapped interior vertices of chart " << c << " pass verify_charts";
         }
         const Outcome o = exercise(p, where);
         ++table[kind][name_of(o)];
