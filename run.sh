@@ -86,16 +86,16 @@ run_asan_tests() {
   RTMESH_TAMPER_ASSETS=bunny.obj,Fox.glb,CesiumMilkTruck.glb \
   RTMESH_REBUILD_STEPS=200 ASAN_OPTIONS="detect_leaks=1 abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1" \
     ctest --test-dir "$dir" --output-on-failure -j "$JOBS" \
-      -E '^(Closed/CrackTest|SpotToBunny/MorphCrackTest|Context|External|Frames/GoldenTest|RenderTest|RtFrameTest|RtMeshInstanceTest|RtMeshStressTest|Window|Windowed)\.|^Topcom\.LargeRandom|^DiskMeshLpLarge\.|^walkthrough_headless$|^install_and_embed$|^render_with_vk_instance_layers$'
+      -E '^(Closed/CrackTest|SpotToBunny/MorphCrackTest|Context|External|Frames/GoldenTest|RenderTest|RtFrameTest|RtMeshInstanceTest|RtMeshStressTest|Window|Windowed)\.|^Topcom\.LargeRandom|^DiskMeshLpLarge\.|^walkthrough_headless$|^walkthrough_soak$|^install_and_embed$|^render_with_vk_instance_layers$'
 }
 
-# libFuzzer smoke (issue 8): the asset loader and the regularize JSON reader,
-# built with clang-14 + ASan/UBSan, 25 s each over the committed corpora. On
+# libFuzzer smoke (issues 8, 17): the asset loader, the regularize JSON reader, the OBJ reader, the
+# pairs JSON, morph assets and the rebuild of altered charts, built with clang-14 + ASan/UBSan, 15 s each over the committed corpora. On
 # by default in CI, or with RTMESH_FUZZ=1.
 run_fuzz_smoke() {
   install_missing clang-14 libclang-rt-14-dev
   echo "run.sh: fuzz smoke in ${RTMESH_FUZZ_BUILD_DIR:-build-fuzz}" >&2
-  JOBS="$JOBS" tests/fuzz/smoke.sh "$(pwd)/${RTMESH_FUZZ_BUILD_DIR:-build-fuzz}" 25
+  JOBS="$JOBS" tests/fuzz/smoke.sh "$(pwd)/${RTMESH_FUZZ_BUILD_DIR:-build-fuzz}" 15
 }
 
 run_tests() {

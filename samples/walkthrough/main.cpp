@@ -58,6 +58,8 @@
 #include <thread>
 #include <vector>
 
+#include <unistd.h>
+
 #include <glm/glm.hpp>
 #include <glm/gtc/constants.hpp>
 #include <nlohmann/json.hpp>
@@ -346,7 +348,19 @@ struct PendingChange {
   std::chrono::steady_clock::time_point when;
 };
 
+// Resident memory of this process (/proc/self/statm), MiB; 0 where unknown.
+double resident_mb() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0.0;
+  unsigned long long size = 0, resident = 0;
+  const int n = std::fscanf(f, "%llu %llu", &size, &resident);
+  std::fclose(f);
+  if (n != 2) return 0.0;
+  return double(resident) * double(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
 struct Summary {
+  std::vector<std::pair<int, double>> rss;  // (frame, MiB) every --rss-every frames
   std::vector<double> frame_ms;
   std::vector<double> latency_frames, latency_ms;
   std::uint64_t changes = 0, pending_at_end = 0;
@@ -394,6 +408,9 @@ const char* kUsage =
     "  --pixel-error P  screen-space tolerance in pixels (default 1, or the scene's camera.pixel_error)\n"
     "  --lod-bias B     log2 bias on every distance level (lod \"distance\" objects; +1 = twice the vertices)\n"
     "  --validation     VK_LAYER_KHRONOS_validation; any message fails the run\n"
+    "  --soak           a new selection for every object every frame (LOD level, morph t); resident memory\n"
+    "                   sampled every --rss-every N frames (default 1000), its growth after the first\n"
+    "                   10 % of the frames reported; --max-rss-growth P fails the run above P percent\n"
     "  --json           print the summary as one JSON object\n";
 
 }  // namespace
@@ -407,6 +424,9 @@ int run(int argc, char** argv) {
   uint32_t width = 640, height = 360;
   float lod_bias = 0.0f;
   std::optional<float> pixel_error;
+  bool soak = false;
+  int rss_every = 1000;
+  std::optional<double> max_rss_growth;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -440,6 +460,14 @@ int run(int argc, char** argv) {
     } else if (a == "--pixel-error") {
       pixel_error = float(number(next()));
       if (!(*pixel_error > 0 && *pixel_error <= 1000)) fail("--pixel-error must be in (0, 1000]");
+    } else if (a == "--soak") soak = true;
+    else if (a == "--rss-every") {
+      const double v = number(next());
+      if (v < 1 || v > 100000 || v != std::floor(v)) fail("--rss-every must be an integer in [1, 100000]");
+      rss_every = int(v);
+    } else if (a == "--max-rss-growth") {
+      max_rss_growth = number(next());
+      if (!(*max_rss_growth >= 0)) fail("--max-rss-growth must be >= 0 (percent)");
     } else if (a == "--wireframe") wireframe = true;
     else if (a == "--validation") validation = true;
     else if (a == "--json") json = true;
@@ -632,7 +660,14 @@ int run(int argc, char** argv) {
         for (std::size_t i = 0; i < objects.size(); ++i) {
           Object& o = objects[i];
           Selection s = o.posted;
-          if (o.morph) {
+          if (soak) {
+            // A different selection every frame: LOD level or morph t.
+            const long long f = static_cast<long long>(script_f);
+            if (o.morph)
+              s.morph_t = float((f * 37 + static_cast<long long>(i) * 101) % 1001) / 1000.0f;
+            else
+              s.pixel_error = 0.0f, s.level = 0.05f + 0.95f * float((f * 53 + static_cast<long long>(i) * 17) % 997) / 996.0f;
+          } else if (o.morph) {
             s.morph_t = user_t ? *user_t : scripted_t(o, script_f);
           } else if (o.screen) {
             // A new eye only when it moved by more than 2 % of its distance to the object.
@@ -698,6 +733,7 @@ int run(int argc, char** argv) {
           note_shown();
           sum.frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
           check_messages("while rendering");
+          if ((f + 1) % rss_every == 0) sum.rss.push_back({f + 1, resident_mb()});
           if (!no_png) {
             const auto p0 = std::chrono::steady_clock::now();
             char name[32];
@@ -823,8 +859,23 @@ int run(int argc, char** argv) {
   const std::uint64_t rebuilds = rs_total.rebuilds > instance_count ? rs_total.rebuilds - instance_count : 0;
   const std::uint64_t swaps = rs_total.swaps > instance_count ? rs_total.swaps - instance_count : 0;
   const double rebuild_ms_mean = rs_total.rebuilds ? rs_total.total_seconds * 1000.0 / double(rs_total.rebuilds) : 0.0;
+  // Resident memory after warm-up (the first 10 % of the frames): the largest
+  // sample after it over the first sample at or past it.
+  double rss_warm = 0, rss_peak = 0, rss_growth = 0;
+  for (const auto& [f, mb] : sum.rss) {
+    if (rss_warm == 0 && f >= std::max(1, frames / 10)) rss_warm = mb;
+    if (rss_warm > 0) rss_peak = std::max(rss_peak, mb);
+  }
+  if (rss_warm > 0) rss_growth = 100.0 * (rss_peak - rss_warm) / rss_warm;
+  nlohmann::json rss_samples = nlohmann::json::array();
+  for (const auto& [f, mb] : sum.rss) rss_samples.push_back({f, mb});
   if (json) {
     nlohmann::json j = {{"mode", windowed ? "window" : "headless"},
+                        {"soak", soak},
+                        {"rss_mb_samples", rss_samples},
+                        {"rss_mb_after_warmup", rss_warm},
+                        {"rss_mb_peak_after_warmup", rss_peak},
+                        {"rss_growth_percent", rss_growth},
                         {"device", device_name},
                         {"width", width},
                         {"height", height},
@@ -865,9 +916,18 @@ int run(int argc, char** argv) {
                 mean(sum.latency_frames), mean(sum.latency_ms), percentile(sum.latency_frames, 0.95),
                 percentile(sum.latency_ms, 0.95), max_of(sum.latency_frames),
                 static_cast<unsigned long long>(sum.pending_at_end));
+    if (!sum.rss.empty())
+      std::printf("  resident memory:   %.1f MiB after warm-up (frame %d), peak %.1f MiB after it: %+.2f %% "
+                  "(%zu samples, every %d frames)\n",
+                  rss_warm, std::max(1, frames / 10), rss_peak, rss_growth, sum.rss.size(), rss_every);
     if (!windowed && !no_png)
       std::printf("  wrote %s/frame_0000.png .. frame_%04d.png (PNG encoding %.2f s, not in the frame time)\n",
                   out_dir.string().c_str(), frames - 1, sum.png_seconds);
+  }
+  if (max_rss_growth && rss_growth > *max_rss_growth) {
+    std::fprintf(stderr, "walkthrough: resident memory grew %.2f %% after warm-up (limit %.2f %%)\n", rss_growth,
+                 *max_rss_growth);
+    return 1;
   }
   return 0;
 }

@@ -21,4 +21,9 @@ if(TARGET walkthrough AND TARGET rtmesh)
     COMMAND ${PROJECT_SOURCE_DIR}/samples/walkthrough/smoke.sh $<TARGET_FILE:rtmesh> $<TARGET_FILE:walkthrough>
             ${PROJECT_SOURCE_DIR} ${RTMESH_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/walkthrough_smoke)
   set_tests_properties(walkthrough_headless PROPERTIES TIMEOUT 300)
+  # The soak's CI version: 2k frames, a selection change every frame, memory growth <= 5 %.
+  add_test(NAME walkthrough_soak
+    COMMAND ${PROJECT_SOURCE_DIR}/samples/walkthrough/soak.sh $<TARGET_FILE:rtmesh> $<TARGET_FILE:walkthrough>
+            ${PROJECT_SOURCE_DIR} ${RTMESH_DATA_DIR} ${CMAKE_CURRENT_BINARY_DIR}/walkthrough_soak)
+  set_tests_properties(walkthrough_soak PROPERTIES TIMEOUT 600)
 endif()

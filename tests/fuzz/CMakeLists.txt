@@ -30,3 +30,12 @@ endfunction()
 rtmesh_fuzzer(fuzz_asset fuzz_asset.cpp tinygltf_impl.cpp)
 target_link_libraries(fuzz_asset PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 rtmesh_fuzzer(fuzz_regularize_json fuzz_regularize_json.cpp)
+
+# Issue 17: the OBJ reader, the pairs JSON, morph assets with mutated
+# accessors, and the rebuild of a baked asset with altered charts.
+rtmesh_fuzzer(fuzz_obj fuzz_obj.cpp)
+rtmesh_fuzzer(fuzz_pairs_json fuzz_pairs_json.cpp)
+rtmesh_fuzzer(fuzz_morph_asset fuzz_morph_asset.cpp tinygltf_impl.cpp)
+target_link_libraries(fuzz_morph_asset PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+rtmesh_fuzzer(fuzz_rebuild fuzz_rebuild.cpp)
+target_compile_definitions(fuzz_rebuild PRIVATE RTMESH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/meshes")

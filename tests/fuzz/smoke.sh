@@ -10,7 +10,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:-$root/build-fuzz}
 secs=${2:-25}
-targets=(fuzz_asset fuzz_regularize_json)
+targets=(fuzz_asset fuzz_regularize_json fuzz_obj fuzz_pairs_json fuzz_morph_asset fuzz_rebuild)
 
 export CC=${CC:-clang-14} CXX=${CXX:-clang++-14}
 if [ ! -f "$build/build.ninja" ]; then
