@@ -655,6 +655,17 @@ int run(int argc, char** argv) {
       };
 
       std::vector<PendingChange> pending;
+      if (soak) {
+        // The run's own statistics are stored per frame and per change: their
+        // memory is taken (and touched) now, so that the resident memory the
+        // soak samples is the engine's, not these vectors growing.
+        const std::size_t changes = std::size_t(frames) * objects.size() + 16;
+        sum.frame_ms.assign(std::size_t(frames), 0.0), sum.frame_ms.clear();
+        sum.latency_frames.assign(changes, 0.0), sum.latency_frames.clear();
+        sum.latency_ms.assign(changes, 0.0), sum.latency_ms.clear();
+        sum.rss.assign(std::size_t(frames / rss_every + 1), {}), sum.rss.clear();
+        pending.assign(changes, {}), pending.clear();
+      }
       // Posts the selection of every object for this camera; records changes.
       auto post_all = [&](glm::vec3 eye, uint32_t image_h, float bias, std::optional<float> user_t, double script_f) {
         for (std::size_t i = 0; i < objects.size(); ++i) {
