@@ -147,8 +147,9 @@ TEST_P(SeamTest, RebuiltTrianglesStayOnTheirSideAndSeamsStayClosed) {
   EXPECT_GT(textured, 0u) << "the asset has no TEXCOORD_0";
   EXPECT_GT(seam_edges, 0u) << "no seam found: the test would not test anything";
   EXPECT_GT(checked_triangles, 0u);
-  if (std::string(GetParam().file) == "CesiumMilkTruck.glb")
+  if (std::string(GetParam().file) == "CesiumMilkTruck.glb") {
     EXPECT_GT(material_boundary, 0u) << "the truck's windows meet its body: the check must see them";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Textured, SeamTest,

@@ -104,7 +104,7 @@ struct RtMeshInstanceCreateInfo {
   /// Told once, from the rebuild job's thread, when the instance falls back to
   /// its stored full-detail triangles (PrimitiveRebuilder::fallback): the
   /// reason. Null: one line on stderr. Must be thread-safe.
-  std::function<void(const std::string&)> log;
+  std::function<void(const std::string&)> log = {};
 };
 
 /// The connectivity the render thread draws now.
