@@ -14,27 +14,13 @@
 #include <filesystem>
 #include <string>
 
+#include "fuzz_input_file.h"
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/bake/bake.h"
 #include "rt_mesh/runtime/verify.h"
 
-namespace {
-
-std::filesystem::path g_dir;
-
-}  // namespace
-
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  std::string tmpl = (std::filesystem::temp_directory_path() / "rtmesh_fuzz_asset.XXXXXX").string();
-  if (!mkdtemp(tmpl.data())) {
-    std::perror("mkdtemp");
-    std::abort();
-  }
-  g_dir = tmpl;
-  std::atexit([] {
-    std::error_code ec;
-    std::filesystem::remove_all(g_dir, ec);
-  });
+  fuzz::make_input_dir("fuzz_asset");
   return 0;
 }
 
@@ -42,13 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const char* ext = ".obj";
   if (size >= 4 && data[0] == 'g' && data[1] == 'l' && data[2] == 'T' && data[3] == 'F') ext = ".glb";
   else if (size >= 1 && data[0] == '{') ext = ".gltf";
-  const std::filesystem::path path = g_dir / (std::string("input") + ext);
-  {
-    std::FILE* f = std::fopen(path.c_str(), "wb");
-    if (!f) std::abort();
-    if (size && std::fwrite(data, 1, size, f) != size) std::abort();
-    std::fclose(f);
-  }
+  const std::filesystem::path path = fuzz::write_input(data, size, std::string("input") + ext);
   rtm::LoadLimits limits;
   limits.max_buffer_bytes = 1u << 20;  // keep the fuzzer's memory small
   if (std::string(ext) == ".obj") {

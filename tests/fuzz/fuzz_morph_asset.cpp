@@ -11,37 +11,19 @@
 #include <string>
 #include <vector>
 
+#include "fuzz_input_file.h"
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/runtime/keys.h"
 #include "rt_mesh/runtime/rebuilder.h"
 
-namespace {
-std::filesystem::path g_dir;
-}  // namespace
-
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  std::string tmpl = (std::filesystem::temp_directory_path() / "rtmesh_fuzz_morph.XXXXXX").string();
-  if (!mkdtemp(tmpl.data())) {
-    std::perror("mkdtemp");
-    std::abort();
-  }
-  g_dir = tmpl;
-  std::atexit([] {
-    std::error_code ec;
-    std::filesystem::remove_all(g_dir, ec);
-  });
+  fuzz::make_input_dir("fuzz_morph");
   return 0;
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const bool glb = size >= 4 && data[0] == 'g' && data[1] == 'l' && data[2] == 'T' && data[3] == 'F';
-  const std::filesystem::path path = g_dir / (glb ? "input.glb" : "input.gltf");
-  {
-    std::FILE* f = std::fopen(path.c_str(), "wb");
-    if (!f) std::abort();
-    if (size && std::fwrite(data, 1, size, f) != size) std::abort();
-    std::fclose(f);
-  }
+  const std::filesystem::path path = fuzz::write_input(data, size, (glb ? "input.glb" : "input.gltf"));
   rtm::LoadLimits limits;
   limits.max_buffer_bytes = 1u << 20;
   auto asset = rtm::load_asset(path, limits);

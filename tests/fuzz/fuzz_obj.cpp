@@ -10,35 +10,17 @@
 #include <filesystem>
 #include <string>
 
+#include "fuzz_input_file.h"
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/core/topology.h"
 
-namespace {
-std::filesystem::path g_dir;
-}  // namespace
-
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  std::string tmpl = (std::filesystem::temp_directory_path() / "rtmesh_fuzz_obj.XXXXXX").string();
-  if (!mkdtemp(tmpl.data())) {
-    std::perror("mkdtemp");
-    std::abort();
-  }
-  g_dir = tmpl;
-  std::atexit([] {
-    std::error_code ec;
-    std::filesystem::remove_all(g_dir, ec);
-  });
+  fuzz::make_input_dir("fuzz_obj");
   return 0;
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::filesystem::path path = g_dir / "input.obj";
-  {
-    std::FILE* f = std::fopen(path.c_str(), "wb");
-    if (!f) std::abort();
-    if (size && std::fwrite(data, 1, size, f) != size) std::abort();
-    std::fclose(f);
-  }
+  const std::filesystem::path path = fuzz::write_input(data, size, "input.obj");
   auto scene = rtm::load_source(path);
   if (scene) {
     for (const auto& p : scene->primitives) {

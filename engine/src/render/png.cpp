@@ -42,16 +42,23 @@ Status write_png(const CpuImage& image, const std::string& path) {
   return write_file_atomically(path, bytes);  // never a half-written PNG
 }
 
-Result<CpuImage> read_png(const std::string& path) {
-  int w = 0, h = 0, n = 0;
-  stbi_uc* data = stbi_load(path.c_str(), &w, &h, &n, 4);
-  if (!data) return make_error("read_png: " + path + ": " + (stbi_failure_reason() ? stbi_failure_reason() : "cannot read"));
+namespace {
+/// Takes stb_image's RGBA8 pixels (and frees them).
+CpuImage take_pixels(stbi_uc* data, int w, int h) {
   CpuImage img;
   img.width = static_cast<uint32_t>(w);
   img.height = static_cast<uint32_t>(h);
   img.rgba.assign(data, data + static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
   stbi_image_free(data);
   return img;
+}
+}  // namespace
+
+Result<CpuImage> read_png(const std::string& path) {
+  int w = 0, h = 0, n = 0;
+  stbi_uc* data = stbi_load(path.c_str(), &w, &h, &n, 4);
+  if (!data) return make_error("read_png: " + path + ": " + (stbi_failure_reason() ? stbi_failure_reason() : "cannot read"));
+  return take_pixels(data, w, h);
 }
 
 Result<CpuImage> decode_image(std::span<const uint8_t> bytes, const std::string& what) {
@@ -67,12 +74,7 @@ Result<CpuImage> decode_image(std::span<const uint8_t> bytes, const std::string&
     return make_error(what + ": " + std::to_string(w) + "x" + std::to_string(h) + " is too large");
   stbi_uc* data = stbi_load_from_memory(bytes.data(), int(bytes.size()), &w, &h, &n, 4);
   if (!data) return make_error(what + ": " + (stbi_failure_reason() ? stbi_failure_reason() : "cannot decode"));
-  CpuImage img;
-  img.width = static_cast<uint32_t>(w);
-  img.height = static_cast<uint32_t>(h);
-  img.rgba.assign(data, data + static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
-  stbi_image_free(data);
-  return img;
+  return take_pixels(data, w, h);
 }
 
 }  // namespace rtm::engine

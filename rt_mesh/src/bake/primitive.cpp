@@ -2,9 +2,7 @@
 #include "rt_mesh/bake/primitive.h"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
-#include <cstring>
 #include <unordered_map>
 #include <span>
 
@@ -242,23 +240,6 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
 }
 
 std::size_t keep_shared_positions(std::span<const SourcePrimitive> primitives, std::span<BakedMesh> baked) {
-  struct Key {
-    std::array<std::uint64_t, 3> bits;
-    bool operator==(const Key&) const = default;
-  };
-  struct Hash {
-    std::size_t operator()(const Key& k) const {
-      std::uint64_t h = 1469598103934665603ull;
-      for (std::uint64_t b : k.bits) h = (h ^ b) * 1099511628211ull + (b >> 29);
-      return std::size_t(h);
-    }
-  };
-  auto key = [](const Vec3& p) {
-    Key k;
-    const double c[3] = {p.x == 0 ? 0.0 : p.x, p.y == 0 ? 0.0 : p.y, p.z == 0 ? 0.0 : p.z};
-    for (int i = 0; i < 3; ++i) std::memcpy(&k.bits[std::size_t(i)], &c[i], 8);
-    return k;
-  };
   std::size_t added = 0;
   const std::size_t P = std::min(primitives.size(), baked.size());
   std::vector<std::uint8_t> done(P, 0);
@@ -268,27 +249,35 @@ std::size_t keep_shared_positions(std::span<const SourcePrimitive> primitives, s
     for (std::size_t j = i; j < P; ++j)
       if (primitives[j].gltf_mesh == primitives[i].gltf_mesh) group.push_back(j), done[j] = 1;
     if (group.size() < 2) continue;
-    // Position -> the first primitive of the group holding it (or SIZE_MAX: several).
-    std::unordered_map<Key, std::size_t, Hash> owner;
+    // Only chart boundary vertices: a material boundary is a mesh boundary of
+    // both primitives. Equal positions across the group by compute_weld().
+    struct Entry {
+      std::size_t primitive;
+      std::uint32_t vertex;
+    };
+    std::vector<Entry> entries;
+    std::vector<Vec3> positions;
     for (std::size_t j : group)
       for (const BakedChart& c : baked[j].charts)
-        for (std::uint32_t v : c.vertices) {
-          auto [it, fresh] = owner.try_emplace(key(primitives[j].mesh.positions[v]), j);
-          if (!fresh && it->second != j) it->second = SIZE_MAX;
-        }
-    for (std::size_t j : group) {
-      BakedMesh& b = baked[j];
-      std::vector<std::uint32_t> corners = b.corners;
-      // Only chart boundary vertices: a material boundary is a mesh boundary of both primitives.
-      for (const BakedChart& c : b.charts)
         for (std::uint32_t k : c.boundary) {
-          const std::uint32_t v = c.vertices[k];
-          if (owner.at(key(primitives[j].mesh.positions[v])) == SIZE_MAX) corners.push_back(v);
+          entries.push_back({j, c.vertices[k]});
+          positions.push_back(primitives[j].mesh.positions[c.vertices[k]]);
         }
-      std::sort(corners.begin(), corners.end());
-      corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
-      added += corners.size() - b.corners.size();
-      b.corners = std::move(corners);
+    const std::vector<std::uint32_t> rep = compute_weld(positions);
+    std::vector<std::size_t> owner(positions.size(), SIZE_MAX - 1);  // per representative: its primitive, or SIZE_MAX
+    for (std::size_t e = 0; e < entries.size(); ++e) {
+      std::size_t& o = owner[rep[e]];
+      o = o == SIZE_MAX - 1 || o == entries[e].primitive ? entries[e].primitive : SIZE_MAX;
+    }
+    std::vector<std::vector<std::uint32_t>> corners(P);
+    for (std::size_t j : group) corners[j] = baked[j].corners;
+    for (std::size_t e = 0; e < entries.size(); ++e)
+      if (owner[rep[e]] == SIZE_MAX) corners[entries[e].primitive].push_back(entries[e].vertex);
+    for (std::size_t j : group) {
+      std::sort(corners[j].begin(), corners[j].end());
+      corners[j].erase(std::unique(corners[j].begin(), corners[j].end()), corners[j].end());
+      added += corners[j].size() - baked[j].corners.size();
+      baked[j].corners = std::move(corners[j]);
     }
   }
   return added;

@@ -57,10 +57,14 @@ void ChartRebuilder::update_chart(std::size_t c) {
   const std::vector<std::uint32_t> added = guard_->repair(static_cast<std::uint32_t>(c), rt_[c], keep);
   for (std::uint32_t i : added) keep[i] = 0;  // target_ is the set as asked
   changes_[c] += added.size();
-  rt_[c].triangles(baked_.charts[c].vertices, per_chart_[c]);
-  // Untrusted data: the triangulation must be a valid disk of the kept set.
-  rt_[c].triangles(std::span<const std::uint32_t>(identity_.data(), baked_.charts[c].vertices.size()), local_[c]);
+  // Chart-local triangles once: checked (untrusted data: a valid disk of the
+  // kept set), then mapped to mesh ids.
+  const std::vector<std::uint32_t>& ids = baked_.charts[c].vertices;
+  rt_[c].triangles(std::span<const std::uint32_t>(identity_.data(), ids.size()), local_[c]);
   problem_[c] = check_chart_triangles(baked_.charts[c], keep, local_[c]);
+  per_chart_[c].resize(local_[c].size());
+  for (std::size_t k = 0; k < local_[c].size(); ++k)
+    for (std::size_t e = 0; e < 3; ++e) per_chart_[c][k][e] = ids[local_[c][k][e]];
   target_[c].swap(keep);
 }
 
