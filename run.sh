@@ -55,10 +55,16 @@ build() {
 # The threading code (the engine's rebuild worker, its index slots, the
 # device's deletion lists) under ThreadSanitizer: a second build of the engine
 # tests only. On by default in CI (CI=true), or with RTMESH_TSAN=1.
+# Sanitizer builds compile at -O1 with line tables only (-g1): the sanitizers'
+# recommended level, file:line in every report, and about 40 % less compile
+# time than -O2 -g for the CGAL units (CI time).
+SAN_FLAGS=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
+  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG")
+
 run_tsan_tests() {
   local dir="${RTMESH_TSAN_BUILD_DIR:-build-tsan}"
   echo "run.sh: ThreadSanitizer build of the engine tests in $dir" >&2
-  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRTMESH_SANITIZE=thread \
+  cmake -S . -B "$dir" -G Ninja "${SAN_FLAGS[@]}" -DRTMESH_SANITIZE=thread \
     -DRTMESH_BUILD_BENCHMARKS=OFF -DRTMESH_BUILD_SAMPLES=OFF >/dev/null
   cmake --build "$dir" -j "$JOBS" --target engine_test
   # Suppressions cover only Mesa's lavapipe and the validation layer's own
@@ -68,25 +74,45 @@ run_tsan_tests() {
     ctest --test-dir "$dir" --output-on-failure -j "$JOBS" -R '^(RtMesh|Render|External|Context)'
 }
 
-# The geometry tests (everything but the Vulkan engine's) under AddressSanitizer
-# and UndefinedBehaviorSanitizer. On by default in CI, or with RTMESH_ASAN=1.
-# Left out for time: the two long numeric tests (TOPCOM at 120-150 points,
-# the 25.6k-vertex mountain LP), which run in the main build. Left out like
-# the engine tests: programs that load lavapipe and the validation layer
-# (walkthrough_headless, install_and_embed, render_with_vk_instance_layers), whose own allocations LSan
-# reports as leaks from unsymbolized modules.
+# The test suite under AddressSanitizer, UndefinedBehaviorSanitizer and
+# LeakSanitizer, the engine's tests included (issue 17). On by default in CI,
+# or with RTMESH_ASAN=1. The Vulkan loader unloads the driver and the
+# validation layer before LSan's check at exit, which would leave what they
+# keep unnamed ("<unknown module>"); the preloaded
+# tests/engine/lsan_keep_vk_modules.c keeps those two mapped, so
+# tests/engine/lsan.supp suppresses by module name and nothing of ours.
+# Left out for time: the two long numeric tests (TOPCOM at 120-150 points, the
+# 25.6k-vertex mountain LP) and the walkthrough soak, which run in the main
+# build; and install_and_embed, which builds a separate project against the
+# installed (here: instrumented) libraries.
 run_asan_tests() {
   local dir="${RTMESH_ASAN_BUILD_DIR:-build-asan}"
-  echo "run.sh: ASan+UBSan build of the geometry tests in $dir" >&2
-  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRTMESH_SANITIZE=address,undefined \
+  echo "run.sh: ASan+UBSan+LSan build of the test suite in $dir" >&2
+  cmake -S . -B "$dir" -G Ninja "${SAN_FLAGS[@]}" -DRTMESH_SANITIZE=address,undefined \
     -DRTMESH_BUILD_BENCHMARKS=OFF -DRTMESH_GLTF_VALIDATOR_DIR="$(pwd)/$BUILD_DIR/gltf-validator" >/dev/null
   cmake --build "$dir" -j "$JOBS"
+  local keep supp
+  keep="$(pwd)/$dir/lib/lsan_keep_vk_modules.so" supp="$(pwd)/tests/engine/lsan.supp"
+  # The preloaded helper comes before the ASan runtime in the library list
+  # (verify_asan_link_order=0); it intercepts dlclose only.
+  local asan="detect_leaks=1 abort_on_error=1 verify_asan_link_order=0"
+  # The setup's self-test: a leak of ours, made while the driver and the layer
+  # are loaded, is reported in spite of the suppressions.
+  if RTMESH_LSAN_SELF_TEST=1 LD_PRELOAD="$keep" ASAN_OPTIONS="detect_leaks=1 verify_asan_link_order=0" LSAN_OPTIONS="suppressions=$supp" \
+      "$dir/bin/engine_test" --gtest_filter=LeakCheck.PlantedLeakIsReported >"$dir/lsan_self_test.log" 2>&1 ||
+      ! grep -q 'rtmesh_planted_leak' "$dir/lsan_self_test.log"; then
+    echo "run.sh: LSan self-test: the planted leak was not reported (see $dir/lsan_self_test.log)" >&2
+    return 1
+  fi
+  echo "run.sh: LSan self-test: the planted leak is reported" >&2
   # rebuild_test: 200 of its 10k random steps per walk (the main build runs them all; CI time).
   # tamper_test: three assets of the fourteen (the main build runs them all; CI time).
-  RTMESH_TAMPER_ASSETS=bunny.obj,Fox.glb,CesiumMilkTruck.glb \
-  RTMESH_REBUILD_STEPS=200 ASAN_OPTIONS="detect_leaks=1 abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1" \
+  # The 200-instance stress: 2000 posts per instance (10k in the main build).
+  RTMESH_TAMPER_ASSETS=bunny.obj,Fox.glb,CesiumMilkTruck.glb RTMESH_REBUILD_STEPS=200 RTMESH_STRESS_POSTS=2000 \
+  LD_PRELOAD="$keep" ASAN_OPTIONS="$asan" LSAN_OPTIONS="suppressions=$supp" \
+  UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1" \
     ctest --test-dir "$dir" --output-on-failure -j "$JOBS" \
-      -E '^(Closed/CrackTest|SpotToBunny/MorphCrackTest|Context|External|Frames/GoldenTest|RenderTest|RtFrameTest|RtMeshInstanceTest|RtMeshStressTest|Window|Windowed)\.|^Topcom\.LargeRandom|^DiskMeshLpLarge\.|^walkthrough_headless$|^walkthrough_soak$|^install_and_embed$|^render_with_vk_instance_layers$'
+      -E '^Topcom\.LargeRandom|^DiskMeshLpLarge\.|^walkthrough_soak$|^install_and_embed$'
 }
 
 # libFuzzer smoke (issues 8, 17): the asset loader, the regularize JSON reader, the OBJ reader, the

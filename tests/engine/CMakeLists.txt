@@ -3,6 +3,7 @@
 rtmesh_test(engine_test
   gpu/context_test.cpp
   gpu/external_test.cpp
+  gpu/leak_check_test.cpp
   render/render_test.cpp
   present/window_test.cpp
   rt/rt_mesh_instance_test.cpp
@@ -15,6 +16,15 @@ target_include_directories(engine_test PRIVATE ${PROJECT_SOURCE_DIR}/samples/emb
 target_compile_definitions(engine_test PRIVATE RTMESH_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output"
   RTMESH_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden")
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/output)
+# LD_PRELOAD helper for the LeakSanitizer run of these tests (run.sh, ASan
+# stage): keeps the Vulkan driver and layer mapped until exit, so LSan can
+# name them (tests/engine/lsan.supp).
+add_library(rtmesh_lsan_keep_vk_modules MODULE lsan_keep_vk_modules.c)
+target_link_libraries(rtmesh_lsan_keep_vk_modules PRIVATE ${CMAKE_DL_LIBS})
+# A preloaded helper must not itself pull in the sanitizer runtimes.
+set_target_properties(rtmesh_lsan_keep_vk_modules PROPERTIES PREFIX "" OUTPUT_NAME lsan_keep_vk_modules)
+target_compile_options(rtmesh_lsan_keep_vk_modules PRIVATE -fno-sanitize=all)
+target_link_options(rtmesh_lsan_keep_vk_modules PRIVATE -fno-sanitize=all)
 # samples/walkthrough headless smoke run (bake, frames with validation, one-line errors).
 if(TARGET walkthrough AND TARGET rtmesh)
   add_test(NAME walkthrough_headless

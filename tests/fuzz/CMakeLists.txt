@@ -25,9 +25,12 @@ function(rtmesh_fuzzer name)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endfunction()
 
-# tinygltf compiled here, instrumented (the Debian shared library is not): its
-# definitions take precedence over libtinygltf.so's in the fuzz executables.
-rtmesh_fuzzer(fuzz_asset fuzz_asset.cpp tinygltf_impl.cpp)
+# tinygltf compiled here once, instrumented (the Debian shared library is not):
+# its definitions take precedence over libtinygltf.so's in the fuzz executables.
+add_library(rtmesh_fuzz_tinygltf OBJECT tinygltf_impl.cpp)
+target_link_libraries(rtmesh_fuzz_tinygltf PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+target_compile_options(rtmesh_fuzz_tinygltf PRIVATE -fsanitize=fuzzer-no-link)
+rtmesh_fuzzer(fuzz_asset fuzz_asset.cpp $<TARGET_OBJECTS:rtmesh_fuzz_tinygltf>)
 target_link_libraries(fuzz_asset PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 rtmesh_fuzzer(fuzz_regularize_json fuzz_regularize_json.cpp)
 
@@ -35,7 +38,7 @@ rtmesh_fuzzer(fuzz_regularize_json fuzz_regularize_json.cpp)
 # accessors, and the rebuild of a baked asset with altered charts.
 rtmesh_fuzzer(fuzz_obj fuzz_obj.cpp)
 rtmesh_fuzzer(fuzz_pairs_json fuzz_pairs_json.cpp)
-rtmesh_fuzzer(fuzz_morph_asset fuzz_morph_asset.cpp tinygltf_impl.cpp)
+rtmesh_fuzzer(fuzz_morph_asset fuzz_morph_asset.cpp $<TARGET_OBJECTS:rtmesh_fuzz_tinygltf>)
 target_link_libraries(fuzz_morph_asset PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 rtmesh_fuzzer(fuzz_rebuild fuzz_rebuild.cpp)
 target_compile_definitions(fuzz_rebuild PRIVATE RTMESH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/meshes")

@@ -15,6 +15,8 @@ targets=(fuzz_asset fuzz_regularize_json fuzz_obj fuzz_pairs_json fuzz_morph_ass
 export CC=${CC:-clang-14} CXX=${CXX:-clang++-14}
 if [ ! -f "$build/build.ninja" ]; then
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG" \
+    "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG" \
     -DRTMESH_FUZZ=ON -DRTMESH_SANITIZE=address,undefined -DRTMESH_BUILD_BENCHMARKS=OFF >/dev/null
 fi
 ninja -C "$build" -j "${JOBS:-$(nproc)}" "${targets[@]}"
