@@ -46,20 +46,24 @@ void write_pairs(const std::filesystem::path& path, const std::vector<rtm::Morph
 }  // namespace
 
 int cmd_morph_bake(const std::vector<std::string>& argv) {
-  cli::Args args("morph-bake", "rtmesh morph-bake SRC DST -o OUT.gltf [--pairs PAIRS.json | --auto-pairs N] [--write-pairs P.json] "
+  cli::Args args("morph-bake", "rtmesh morph-bake SRC DST -o OUT.gltf [--pairs PAIRS.json | --auto-pairs N] [--layout L] [--write-pairs P.json] "
                  "[--negative-weight W] [--threshold T] [--no-align] [--force] [--json]",
                  R"(Bakes a morph between two meshes of equal genus with different vertex counts and connectivity
-(paper §V.A): charts grown from control-point pairs on both meshes (the same chart graph on both
-sides), corners matched, boundaries mapped by arc length, interior vertices by nearest uv, invalid
-mappings and fade-ins decided by threshold insertion on w_min. The asset holds the source positions
-with the destination as glTF morph target 0; t = 0 rebuilds the source's triangles exactly and
-t = 1 the destination's. Without --pairs, spread pairs are tried (meshes in the same pose).)");
+(paper §V.A): the same chart graph on both meshes, grown from control-point pairs where that
+gives matching graphs, else cut along curves traced between the control points in the same order
+on both meshes (Praun et al. 2001; genus 0; edges around control points may be split, which adds
+vertices to that end), corners matched, boundaries mapped by arc length, interior vertices by
+nearest uv, invalid mappings and fade-ins decided by threshold insertion on w_min. The asset holds
+the source positions with the destination as glTF morph target 0; t = 0 rebuilds the source's
+triangles exactly and t = 1 the destination's (refined where edges were split). Without --pairs, spread pairs are tried (meshes in the same pose).)");
   args.positional("SRC", "source mesh (.obj/.gltf/.glb, one triangle primitive)")
       .positional("DST", "destination mesh")
       .option("-o", "OUT", "output asset (.gltf or .glb)")
       .option("--pairs", "PAIRS.json", "control-point pairs {\"pairs\": [{\"source\": [x,y,z], \"destination\": [x,y,z]}]}")
       .option("--auto-pairs", "N", "without --pairs: N spread pairs (4..12), rotations tried until the graphs match",
               "6")
+      .option("--layout", "L", "auto (grown charts where both graphs match, else traced curves), grown or traced",
+              "auto")
       .option("--write-pairs", "P.json", "save the pairs that were used")
       .option("--negative-weight", "W", "w_min an invalid mapping goes to (chart weight-rank units)", "-1")
       .option("--threshold", "T", "insert a vertex while its interpolated w_min >= T (in (W, 0])", "0")
@@ -77,6 +81,10 @@ t = 1 the destination's. Without --pairs, spread pairs are tried (meshes in the 
   if (!(options.negative_weight < options.threshold) || !(options.threshold <= 0))
     throw cli::UsageError{"morph-bake: need --negative-weight < --threshold <= 0"};
   options.align = !args.flag_set("--no-align");
+  if (const std::string l = args.get("--layout"); l == "auto") options.layout = rtm::MorphLayout::automatic;
+  else if (l == "grown") options.layout = rtm::MorphLayout::grown;
+  else if (l == "traced") options.layout = rtm::MorphLayout::traced;
+  else throw cli::UsageError{"morph-bake: --layout must be auto, grown or traced"};
   const double auto_n = args.number("--auto-pairs");
   if (!(auto_n >= 4 && auto_n <= 12) || auto_n != std::floor(auto_n))
     throw cli::UsageError{"morph-bake: --auto-pairs must be an integer in [4, 12]"};
@@ -122,6 +130,8 @@ t = 1 the destination's. Without --pairs, spread pairs are tried (meshes in the 
     cli::print_json({{"output", out.string()}, {"source_vertices", src.positions.size()},
                      {"destination_vertices", dst.positions.size()}, {"union_vertices", morph->position0.size()},
                      {"charts", morph->charts.size()}, {"pairs", pairs.size()}, {"attempts", attempts},
+                     {"layout", report.layout == rtm::MorphLayout::traced ? "traced" : "grown"},
+                     {"refined_vertices", report.refined_vertices},
                      {"corners", morph->corners.size()}, {"invalid_mappings", report.invalid_mappings},
                      {"fade_ins", report.fade_ins}, {"relaxation_residual", report.relaxation_residual},
                      {"alignment_scale", morph->alignment.scale}, {"bake_seconds", bake_s}, {"seconds", seconds}});

@@ -1,6 +1,7 @@
 // The morph bake (paper §V.A; bake/morph_bake.h).
 //
-// Bake: corresponding charts (region growing from control pairs), corners
+// Bake: corresponding charts (region growing from control pairs, or curves
+// traced between them in the same order on both meshes: morph_layout.cpp), corners
 // matched chart by chart, each chart pair laid onto the unit disk with corners
 // at common angles, weights per side (morph_sides.cpp), a mass-spring
 // relaxation of the control points (a similarity applied to the destination,
@@ -347,6 +348,16 @@ Status check_morph_pair(const Mesh& src, const Mesh& dst) {
 
 namespace {
 
+/// The vertex of a face nearest to p (ties: the smaller id).
+std::uint32_t nearest_vertex(const Mesh& mesh, Vec3 p) {
+  std::uint32_t best = 0;
+  double bd = std::numeric_limits<double>::infinity();
+  for (const Tri& t : mesh.triangles)
+    for (std::uint32_t v : t)
+      if (const double d = distance(mesh.positions[v], p); d < bd || (d == bd && v < best)) bd = d, best = v;
+  return best;
+}
+
 }  // namespace
 
 Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::span<const MorphPair> pairs_in,
@@ -358,29 +369,66 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   if (auto s = check_morph_pair(source, destination); !s) return s.error();
   const std::vector<MorphPair> pairs(pairs_in.begin(), pairs_in.end());
   Side S, D;
-  if (auto s = build_side(source, pairs, true, S); !s) return s.error();
-  if (auto s = build_side(destination, pairs, false, D); !s) return s.error();
-  if (auto s = match_corners(S, D); !s) return s.error();
-  for (std::uint32_t c = 0; c < S.charts.size(); ++c)
-    if (auto s = parameterize_pair(S.charts[c], D.charts[c], c, options.parameterization); !s) return s.error();
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> springs;  // control-point pairs the relaxation joins
+  // The traced layout may split edges around the control points (room for
+  // the curves that meet there): the morph is then between these refined
+  // copies, the same surfaces with more vertices.
+  Mesh src_refined, dst_refined;
+  const Mesh* src_used = &source;
+  const Mesh* dst_used = &destination;
+  auto build = [&](MorphLayout layout) -> Status {
+    S = {}, D = {}, springs.clear();
+    src_used = &source, dst_used = &destination;
+    rep.refined_vertices = 0;
+    if (layout == MorphLayout::grown) {
+      if (auto s = build_side(source, pairs, true, S); !s) return s.error();
+      if (auto s = build_side(destination, pairs, false, D); !s) return s.error();
+    } else {
+      std::vector<std::uint32_t> cs, cd;
+      for (const MorphPair& p : pairs)
+        cs.push_back(nearest_vertex(source, p.source)), cd.push_back(nearest_vertex(destination, p.destination));
+      src_refined = source, dst_refined = destination;
+      const std::size_t valence = 2 * pairs.size();
+      rep.refined_vertices = refine_control_rings(src_refined, cs, valence) + refine_control_rings(dst_refined, cd, valence);
+      src_used = &src_refined, dst_used = &dst_refined;
+      auto layout_or = trace_layout(src_refined, dst_refined, cs, cd);
+      if (!layout_or) return layout_or.error();
+      if (auto s = build_side_from(src_refined, layout_or->source, true, S); !s) return s.error();
+      if (auto s = build_side_from(dst_refined, layout_or->destination, false, D); !s) return s.error();
+      for (const auto& c : layout_or->curves) springs.push_back({c[0], c[1]});
+    }
+    if (auto s = match_corners(S, D); !s) return s.error();
+    for (std::uint32_t c = 0; c < S.charts.size(); ++c)
+      if (auto s = parameterize_pair(S.charts[c], D.charts[c], c, options.parameterization); !s) return s.error();
+    if (layout == MorphLayout::grown)  // chart c grew from pair c: pairs of adjacent charts
+      for (std::uint32_t c = 0; c < S.charts.size(); ++c)
+        for (std::uint32_t l : S.charts[c].label)
+          if (l < S.charts.size() && l > c &&
+              std::find(springs.begin(), springs.end(), std::pair{c, l}) == springs.end())
+            springs.push_back({c, l});
+    rep.layout = layout;
+    return {};
+  };
+  if (options.layout == MorphLayout::automatic) {
+    if (Status grown = build(MorphLayout::grown); !grown) {
+      if (Status traced = build(MorphLayout::traced); !traced)
+        return make_error("grown charts: " + grown.error().message + "; traced curves: " + traced.error().message);
+    }
+  } else if (Status st = build(options.layout); !st) {
+    return st.error();
+  }
 
-  // Relaxation springs: control points of adjacent charts.
+  // Relaxation springs between control points.
   Similarity align;
   double residual = 0;
   if (options.align) {
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> springs;
-    for (std::uint32_t c = 0; c < S.charts.size(); ++c)
-      for (std::uint32_t l : S.charts[c].label)
-        if (l < S.charts.size() && l > c &&
-            std::find(springs.begin(), springs.end(), std::pair{c, l}) == springs.end())
-          springs.push_back({c, l});
     std::vector<Vec3> ps, pd;
     for (const MorphPair& p : pairs) ps.push_back(p.source), pd.push_back(p.destination);
     const Relaxed r = relax(ps, pd, springs);
     align = r.transform;
     residual = r.residual;
   }
-  auto m = assemble(S, D, source, destination, align, options, rep);
+  auto m = assemble(S, D, *src_used, *dst_used, align, options, rep);
   if (!m) return m.error();
   rep.relaxation_residual = residual;
   return m;

@@ -5,6 +5,7 @@
 // mass-spring relaxation).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -12,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "rt_mesh/bake/charts.h"
 #include "rt_mesh/bake/morph_bake.h"
 
 namespace rtm::morph_detail {
@@ -47,6 +49,25 @@ inline Vec2 uv_of(const SideChart& sc, std::uint32_t local) { return {sc.uv[2 * 
 /// Region growing from the pairs (chart i from pair i), boundary loops and
 /// their labels, corners where the label changes.
 Status build_side(const Mesh& mesh, const std::vector<MorphPair>& pairs, bool source, Side& side);
+/// The same from a given charting (every chart a disk).
+Status build_side_from(const Mesh& mesh, const Charting& charting, bool source, Side& side);
+
+/// A consistent patch layout (morph_layout.cpp): the same triangulation of
+/// the K control points embedded in both meshes as vertex-disjoint edge
+/// paths; its 2K - 4 faces are the charts, with the same ids on both sides.
+struct TracedLayout {
+  Charting source, destination;
+  std::vector<std::array<std::uint32_t, 2>> curves;  // control-point indices
+};
+/// Splits the ring edges of each control vertex (and the faces across them)
+/// at their midpoints until its valence is at least `min_valence` (at most 4
+/// passes), so that many curves can leave it with room between them. Returns
+/// the vertices added; the surface is unchanged.
+std::size_t refine_control_rings(Mesh& mesh, const std::vector<std::uint32_t>& control, std::size_t min_valence);
+/// `cs`, `cd`: the control points' vertices on each mesh (closed, genus 0,
+/// consistently oriented). Fails with the reason when a curve finds no room.
+Result<TracedLayout> trace_layout(const Mesh& source, const Mesh& destination, const std::vector<std::uint32_t>& cs,
+                                  const std::vector<std::uint32_t>& cd);
 /// Loop positions of the corners of a chart (label changes or marked corners).
 std::vector<std::size_t> corners_of(const SideChart& sc, const Side& side);
 double loop_edge_length(const SideChart& sc, std::size_t i);

@@ -25,6 +25,12 @@ Status build_side(const Mesh& mesh, const std::vector<MorphPair>& pairs, bool so
   for (const MorphPair& p : pairs) co.seeds.push_back(source ? p.source : p.destination);
   auto charting = grow_charts(mesh, co);
   if (!charting) return make_error(std::string(who) + ": " + charting.error().message);
+  return build_side_from(mesh, *charting, source, side);
+}
+
+Status build_side_from(const Mesh& mesh, const Charting& charting_in, bool source, Side& side) {
+  const char* who = source ? "source" : "destination";
+  const Charting* charting = &charting_in;
   const std::uint32_t K = charting->count;
   side.mesh = &mesh;
   side.charts.resize(K);

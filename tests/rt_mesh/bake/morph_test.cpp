@@ -169,6 +169,78 @@ TEST(Morph, GraphMismatchIsAnErrorNamingTheChart) {
   }
 }
 
+// Issue 16: curves traced between the control points in the same order on
+// both meshes give the same chart graph by construction (no hand-made pairs).
+TEST(MorphTraced, SpreadPairsGiveOneGraphAndExactEnds) {
+  auto a = rtm::load_obj(kData / "bunny.obj");
+  auto b = rtm::load_obj(kData / "spot.obj");
+  ASSERT_TRUE(a && b);
+  const rtm::Mesh src = compact(*a), dst = compact(*b);
+  rtm::MorphOptions options;
+  options.layout = rtm::MorphLayout::traced;
+  rtm::MorphBakeReport report;
+  rtm::Result<rtm::MorphMesh> morph = rtm::make_error("not tried");
+  std::vector<rtm::MorphPair> pairs;
+  std::uint32_t attempt = 0;
+  for (; attempt < 8 && !morph; ++attempt) {
+    pairs = rtm::spread_pairs(src, dst, 6, attempt);
+    morph = rtm::morph_bake(src, dst, pairs, options, &report);
+  }
+  ASSERT_TRUE(morph) << morph.error().message;
+  RecordProperty("attempts", int(attempt));
+  RecordProperty("refined_vertices", int(report.refined_vertices));
+  const rtm::MorphMesh& m = *morph;
+  EXPECT_EQ(report.layout, rtm::MorphLayout::traced);
+  EXPECT_EQ(m.charts.size(), 2 * pairs.size() - 4) << "the faces of a triangulation of the control points";
+  // The source's vertices keep their ids and positions; refinement only appends.
+  ASSERT_GE(m.source_vertices, src.positions.size());
+  for (std::size_t v = 0; v < src.positions.size(); ++v) {
+    EXPECT_EQ(m.position0[v].x, src.positions[v].x);
+    EXPECT_EQ(m.position0[v].z, src.positions[v].z);
+  }
+  for (int k = 0; k <= 20; ++k) {
+    const double t = k / 20.0;
+    const std::vector<rtm::Tri> tris = rtm::morph_triangles(m, t);
+    EXPECT_TRUE(closed_manifold(tris)) << "t = " << t;
+    std::set<std::uint32_t> used;
+    for (const auto& f : tris) used.insert(f.begin(), f.end());
+    EXPECT_EQ(long(used.size()) - long(tris.size()) / 2, 2) << "t = " << t;
+  }
+  // The ends: the (refined) source at t = 0, the (refined) destination at t = 1.
+  EXPECT_EQ(rtm::morph_triangles(m, 0.0).size(), 2 * m.source_vertices - 4);
+  EXPECT_EQ(rtm::morph_triangles(m, 1.0).size(), 2 * m.destination_vertex.size() - 4)
+      << "t = 1 uses the (refined) destination's vertices only";
+}
+
+TEST(MorphTraced, GenusAboveZeroIsNotTracedYet) {
+  auto a = rtm::load_obj(kData / "spot.obj");
+  ASSERT_TRUE(a);
+  const rtm::Mesh src = compact(*a);
+  // A genus-1 mesh: a torus of 24 x 12 quads.
+  rtm::Mesh torus;
+  const int nu = 24, nv = 12;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * M_PI * i / nu, v = 2 * M_PI * j / nv;
+      torus.positions.push_back({(1 + 0.35 * std::cos(v)) * std::cos(u), 0.35 * std::sin(v), (1 + 0.35 * std::cos(v)) * std::sin(u)});
+    }
+  auto id = [&](int i, int j) { return std::uint32_t(((i + nu) % nu) * nv + (j + nv) % nv); };
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      torus.triangles.push_back({id(i, j), id(i, j + 1), id(i + 1, j + 1)});
+      torus.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i + 1, j)});
+    }
+  rtm::MorphOptions options;
+  options.layout = rtm::MorphLayout::traced;
+  auto m = rtm::morph_bake(torus, torus, rtm::spread_pairs(torus, torus, 6), options);
+  ASSERT_FALSE(m);
+  EXPECT_NE(m.error().message.find("genus-0"), std::string::npos) << m.error().message;
+  // Unequal genus is refused before any layout is tried.
+  auto u = rtm::morph_bake(src, torus, rtm::spread_pairs(src, torus, 6), options);
+  ASSERT_FALSE(u);
+  EXPECT_NE(u.error().message.find("genus 0"), std::string::npos) << u.error().message;
+}
+
 TEST(Morph, DifferentGenusIsRefused) {
   auto a = rtm::load_obj(kData / "spot.obj");
   auto b = rtm::load_obj(kData / "hand_lowres.obj");  // open: one boundary loop

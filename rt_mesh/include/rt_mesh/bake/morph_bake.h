@@ -41,6 +41,20 @@ namespace rtm {
 std::vector<MorphPair> spread_pairs(const Mesh& source, const Mesh& destination, std::size_t count,
                                     std::uint32_t attempt = 0);
 
+/// How the two meshes are cut into the same chart graph.
+enum class MorphLayout {
+  /// Region growing from the pairs (chart i from pair i) when both graphs
+  /// come out the same, else traced.
+  automatic,
+  /// Region growing only: chart i grows from pair i on both meshes; fails
+  /// when the two chart graphs differ.
+  grown,
+  /// Curves between the control points traced in the same order on both
+  /// meshes (Praun et al. 2001): the same graph by construction; closed
+  /// genus-0 meshes, at least 4 pairs.
+  traced,
+};
+
 struct MorphOptions {
   /// Weight an invalid mapping (and a fading-in vertex at the other end)
   /// goes to, in units of its chart's weight range below the chart's
@@ -53,6 +67,7 @@ struct MorphOptions {
   /// plus uniform scale that is applied to the destination's positions.
   bool align = true;
   EdgeWeighting parameterization = EdgeWeighting::uniform;
+  MorphLayout layout = MorphLayout::automatic;
 };
 
 /// What the morph bake measured (not part of the asset).
@@ -60,6 +75,10 @@ struct MorphBakeReport {
   std::size_t invalid_mappings = 0;  ///< source vertices that leave (paper §V.A.3)
   std::size_t fade_ins = 0;          ///< destination vertices nobody maps to
   double relaxation_residual = 0;    ///< RMS control-point distance after alignment
+  MorphLayout layout = MorphLayout::grown;  ///< the layout that was used (grown or traced)
+  /// Vertices the traced layout added on both meshes together (edge
+  /// midpoints around control points, where the curves needed room).
+  std::size_t refined_vertices = 0;
 };
 
 /// Whether two meshes can be morphed at all: both edge-manifold and

@@ -1,0 +1,403 @@
+// Consistent patch layouts for the morph bake (issue 16): Praun, Sweldens and
+// Schröder, "Consistent Mesh Parameterizations" (SIGGRAPH 2001), §3. The
+// curves between matched control points are traced in the same order on both
+// meshes, each a shortest edge path that touches no curve traced before it
+// (vertex-disjoint, so it crosses none) and leaves and enters its control
+// points between the same two curves on both meshes. First a spanning tree
+// (shortest first, Kruskal), then the remaining pairs, shortest first, until
+// the layout is a triangulation (3K - 6 curves on a closed genus-0 mesh).
+// Both meshes then hold the same embedded graph, and the faces it cuts them
+// into are disk charts with the same ids and neighbours by construction.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <queue>
+#include <unordered_map>
+
+#include "morph_internal.h"
+#include "rt_mesh/core/topology.h"
+
+namespace rtm::morph_detail {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNearCost = 8.0;
+
+/// One mesh and the curves traced on it so far.
+class Tracer {
+ public:
+  Tracer(const Mesh& mesh, std::vector<std::uint32_t> control) : mesh_(mesh), control_(std::move(control)) {
+    const std::size_t n = mesh.positions.size();
+    neighbours_.resize(n);
+    for (const Tri& t : mesh.triangles)
+      for (int k = 0; k < 3; ++k) {
+        neighbours_[t[k]].push_back(t[(k + 1) % 3]);
+        next_[{t[k], t[(k + 1) % 3]}] = t[(k + 2) % 3];  // around t[k]: after t[k+1] comes t[k+2] (CCW)
+      }
+    for (auto& nb : neighbours_) {
+      std::sort(nb.begin(), nb.end());
+      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+    }
+    blocked_.assign(n, 0);
+    near_.assign(n, 0);
+    for (std::uint32_t c : control_) blocked_[c] = 1;
+    order_.resize(control_.size());
+    ring_.resize(control_.size());
+    in_ring_.assign(n, 0);
+    for (std::size_t i = 0; i < control_.size(); ++i) {
+      ring_[i] = ring(control_[i]);
+      for (std::uint32_t v : ring_[i]) in_ring_[v] = 1;
+    }
+  }
+
+  /// The neighbours of v in counter-clockwise order (a closed manifold).
+  std::vector<std::uint32_t> ring(std::uint32_t v) const {
+    std::vector<std::uint32_t> r;
+    if (neighbours_[v].empty()) return r;
+    const std::uint32_t first = neighbours_[v][0];
+    std::uint32_t cur = first;
+    do {
+      r.push_back(cur);
+      auto it = next_.find({v, cur});
+      if (it == next_.end()) return {};
+      cur = it->second;
+    } while (cur != first && r.size() <= neighbours_[v].size());
+    return r;
+  }
+
+  /// Ring positions (of control point i's ring) a new curve may leave
+  /// through, given that it goes into the cyclic order at i right after curve
+  /// `after` (npos: anywhere).
+  std::vector<std::uint8_t> allowed(std::size_t i, std::uint32_t after) const {
+    const auto& r = ring_[i];
+    std::vector<std::uint8_t> ok(r.size(), 1);
+    const auto& ord = order_[i];
+    if (ord.empty() || after == kNone) return ok;
+    // Positions of the curves at i in the ring.
+    auto pos_of = [&](std::uint32_t curve) { return departure_pos_.at({std::uint32_t(i), curve}); };
+    if (ord.size() == 1) {
+      ok[pos_of(ord[0])] = 0;
+      return ok;
+    }
+    const auto at = std::find(ord.begin(), ord.end(), after);
+    const std::size_t a = pos_of(*at), b = pos_of(ord[(std::size_t(at - ord.begin()) + 1) % ord.size()]);
+    std::fill(ok.begin(), ok.end(), 0);
+    for (std::size_t p = (a + 1) % r.size(); p != b; p = (p + 1) % r.size()) ok[p] = 1;
+    return ok;
+  }
+
+  /// The curve in control point i's cyclic order after which a curve leaving
+  /// through ring position p goes (kNone while i has no curve).
+  std::uint32_t sector_of(std::size_t i, std::size_t p) const {
+    const auto& ord = order_[i];
+    if (ord.empty()) return kNone;
+    const std::size_t n = ring_[i].size();
+    std::uint32_t best = kNone;
+    std::size_t best_gap = SIZE_MAX;
+    for (std::uint32_t c : ord) {
+      const std::size_t q = departure_pos_.at({std::uint32_t(i), c});
+      const std::size_t gap = (p + n - q) % n;  // how far CCW p lies after the curve
+      if (gap != 0 && gap < best_gap) best_gap = gap, best = c;
+    }
+    return best;
+  }
+
+  /// Shortest edge path from control point i to j over free vertices,
+  /// leaving i and entering j only through the allowed ring positions.
+  std::vector<std::uint32_t> shortest(std::size_t i, std::size_t j, const std::vector<std::uint8_t>& start_ok,
+                                      const std::vector<std::uint8_t>& end_ok) const {
+    const std::uint32_t vi = control_[i], vj = control_[j];
+    const auto& ri = ring_[i];
+    const auto& rj = ring_[j];
+    std::unordered_map<std::uint32_t, std::size_t> end_pos;
+    for (std::size_t p = 0; p < rj.size(); ++p)
+      if (end_ok[p]) end_pos[rj[p]] = p;
+    std::vector<double> dist(mesh_.positions.size(), kInf);
+    std::vector<std::uint32_t> prev(mesh_.positions.size(), kNone);
+    using Item = std::pair<double, std::uint32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+    double best = kInf;
+    std::uint32_t best_last = kNone;  // the vertex before vj (vi for a direct edge)
+    for (std::size_t p = 0; p < ri.size(); ++p) {
+      if (!start_ok[p]) continue;
+      const std::uint32_t x = ri[p];
+      const double d = distance(mesh_.positions[vi], mesh_.positions[x]) * (near_[x] ? kNearCost : 1.0);
+      if (x == vj) {
+        if (end_pos.count(vi) && d < best) best = d, best_last = vi;
+        continue;
+      }
+      if (blocked_[x] || !(d < dist[x])) continue;
+      dist[x] = d, prev[x] = vi;
+      heap.push({d, x});
+    }
+    while (!heap.empty()) {
+      const auto [d, v] = heap.top();
+      heap.pop();
+      if (d > dist[v] || d >= best) continue;
+      if (end_pos.count(v)) {  // next to j: the path ends here, it does not walk along j's ring
+        const double total = d + distance(mesh_.positions[v], mesh_.positions[vj]);
+        if (total < best) best = total, best_last = v;
+        continue;
+      }
+      for (std::uint32_t w : neighbours_[v]) {
+        // No curve vertex, and no ring vertex of a control point but the
+        // allowed ones around j: a curve along a control point's ring would
+        // close the sectors there to the curves that come later.
+        if (blocked_[w] || (in_ring_[w] && !end_pos.count(w))) continue;
+        const double nd = d + distance(mesh_.positions[v], mesh_.positions[w]) * (near_[w] ? kNearCost : 1.0);
+        if (nd < dist[w]) dist[w] = nd, prev[w] = v, heap.push({nd, w});
+      }
+    }
+    if (best_last == kNone) return {};
+    std::vector<std::uint32_t> path{vj};
+    for (std::uint32_t v = best_last; v != vi; v = prev[v]) path.push_back(v);
+    path.push_back(vi);
+    std::reverse(path.begin(), path.end());
+    return path;
+  }
+
+  /// Adds the path as curve `id` between control points i and j, inserted
+  /// after curve ai at i and after aj at j (kNone: first curve there).
+  void add(std::uint32_t id, std::size_t i, std::size_t j, const std::vector<std::uint32_t>& path, std::uint32_t ai,
+           std::uint32_t aj) {
+    for (std::size_t k = 1; k + 1 < path.size(); ++k) {
+      blocked_[path[k]] = 1;
+      for (std::uint32_t w : neighbours_[path[k]]) near_[w] = 1;
+    }
+    for (std::size_t k = 0; k + 1 < path.size(); ++k) curve_edges_[edge_key(path[k], path[k + 1])] = id;
+    auto insert = [&](std::size_t c, std::uint32_t after, std::uint32_t toward) {
+      const auto& r = ring_[c];
+      departure_pos_[{std::uint32_t(c), id}] = std::size_t(std::find(r.begin(), r.end(), toward) - r.begin());
+      auto& ord = order_[c];
+      if (after == kNone) ord.push_back(id);
+      else ord.insert(std::find(ord.begin(), ord.end(), after) + 1, id);
+    };
+    insert(i, ai, path[1]);
+    insert(j, aj, path[path.size() - 2]);
+  }
+
+  std::size_t ring_pos(std::size_t i, std::uint32_t v) const {
+    const auto& r = ring_[i];
+    return std::size_t(std::find(r.begin(), r.end(), v) - r.begin());
+  }
+
+  bool has_ring(std::size_t i) const { return !ring_[i].empty(); }
+
+  /// Faces flooded across the edges that are not on a curve; per region the
+  /// sorted ids of the curves on its boundary.
+  void regions(std::vector<std::uint32_t>& face_region, std::vector<std::vector<std::uint32_t>>& region_curves) const {
+    const EdgeTable edges(mesh_.triangles);
+    const std::size_t nf = mesh_.triangles.size();
+    face_region.assign(nf, kNone);
+    region_curves.clear();
+    for (std::uint32_t seed = 0; seed < nf; ++seed) {
+      if (face_region[seed] != kNone) continue;
+      const std::uint32_t r = std::uint32_t(region_curves.size());
+      std::vector<std::uint32_t> stack{seed}, curves;
+      face_region[seed] = r;
+      while (!stack.empty()) {
+        const std::uint32_t f = stack.back();
+        stack.pop_back();
+        const Tri& t = mesh_.triangles[f];
+        for (int k = 0; k < 3; ++k) {
+          if (auto it = curve_edges_.find(edge_key(t[k], t[(k + 1) % 3])); it != curve_edges_.end()) {
+            curves.push_back(it->second);
+            continue;
+          }
+          for (std::uint32_t side : edges.sides(edges.side_edge(f, k))) {
+            const std::uint32_t g = side / 3;
+            if (face_region[g] == kNone) face_region[g] = r, stack.push_back(g);
+          }
+        }
+      }
+      std::sort(curves.begin(), curves.end());
+      curves.erase(std::unique(curves.begin(), curves.end()), curves.end());
+      region_curves.push_back(std::move(curves));
+    }
+  }
+
+  /// The bounding-box diagonal.
+  double size() const {
+    Vec3 lo = mesh_.positions[0], hi = lo;
+    for (const Vec3& p : mesh_.positions)
+      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)},
+      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+    return std::max(distance(lo, hi), 1e-300);
+  }
+
+  double length(const std::vector<std::uint32_t>& path) const {
+    double l = 0;
+    for (std::size_t k = 0; k + 1 < path.size(); ++k) l += distance(mesh_.positions[path[k]], mesh_.positions[path[k + 1]]);
+    return l;
+  }
+
+ private:
+  struct PairHash {
+    std::size_t operator()(const std::pair<std::uint32_t, std::uint32_t>& p) const {
+      return std::hash<std::uint64_t>()((std::uint64_t(p.first) << 32) | p.second);
+    }
+  };
+  const Mesh& mesh_;
+  std::vector<std::uint32_t> control_;
+  std::vector<std::vector<std::uint32_t>> neighbours_;
+  std::unordered_map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t, PairHash> next_;
+  std::vector<std::uint8_t> blocked_;
+  // Next to a curve: a path there costs kNearCost times its length, so curves
+  // keep a vertex between them where they can, leaving room for later ones.
+  std::vector<std::uint8_t> near_;
+  std::vector<std::uint8_t> in_ring_;  // in the one-ring of a control point
+  std::vector<std::vector<std::uint32_t>> ring_;   // per control point
+  std::vector<std::vector<std::uint32_t>> order_;  // per control point: curve ids, CCW
+  std::unordered_map<std::pair<std::uint32_t, std::uint32_t>, std::size_t, PairHash> departure_pos_;  // (point, curve)
+  std::unordered_map<EdgeKey, std::uint32_t> curve_edges_;
+};
+
+}  // namespace
+
+std::size_t refine_control_rings(Mesh& mesh, const std::vector<std::uint32_t>& control, std::size_t min_valence) {
+  std::size_t added = 0;
+  for (std::uint32_t c : control) {
+    for (int pass = 0; pass < 4; ++pass) {
+      // The faces around c and its ring, CCW: face (c, r_k, r_k+1).
+      std::vector<std::uint32_t> around;
+      for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f)
+        if (std::find(mesh.triangles[f].begin(), mesh.triangles[f].end(), c) != mesh.triangles[f].end())
+          around.push_back(f);
+      if (around.size() >= min_valence || around.empty()) break;
+      // Split every ring edge (a, b) of c at its midpoint: (c, a, b) and the
+      // face across, (b, a, x), become two faces each.
+      std::vector<EdgeKey> ring_edges;
+      for (std::uint32_t f : around) {
+        const Tri& t = mesh.triangles[f];
+        const int k = int(std::find(t.begin(), t.end(), c) - t.begin());
+        ring_edges.push_back(edge_key(t[(k + 1) % 3], t[(k + 2) % 3]));
+      }
+      for (const EdgeKey key : ring_edges) {
+        const std::uint32_t a = std::uint32_t(key >> 32), b = std::uint32_t(key & 0xffffffffu);
+        const std::uint32_t m = std::uint32_t(mesh.positions.size());
+        const Vec3 pa = mesh.positions[a], pb = mesh.positions[b];
+        mesh.positions.push_back({(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2});
+        ++added;
+        const std::size_t nf = mesh.triangles.size();
+        for (std::size_t f = 0; f < nf; ++f) {
+          Tri& t = mesh.triangles[f];
+          for (int k = 0; k < 3; ++k) {
+            const std::uint32_t u = t[k], v = t[(k + 1) % 3], w = t[(k + 2) % 3];
+            if (edge_key(u, v) != key) continue;
+            t = {u, m, w};
+            mesh.triangles.push_back({m, v, w});
+            break;
+          }
+        }
+      }
+    }
+  }
+  return added;
+}
+
+Result<TracedLayout> trace_layout(const Mesh& source, const Mesh& destination, const std::vector<std::uint32_t>& cs,
+                                  const std::vector<std::uint32_t>& cd) {
+  const std::size_t K = cs.size();
+  if (K < 4 || cd.size() != K) return make_error("traced layout: needs at least 4 control pairs");
+  for (const auto& [c, who] : {std::pair{&cs, "source"}, std::pair{&cd, "destination"}}) {
+    std::vector<std::uint32_t> s = *c;
+    std::sort(s.begin(), s.end());
+    if (std::adjacent_find(s.begin(), s.end()) != s.end())
+      return make_error(std::string("traced layout: two control pairs meet at one ") + who + " vertex");
+  }
+  for (const auto& [m, who] : {std::pair{&source, "source"}, std::pair{&destination, "destination"}}) {
+    const EdgeTable edges(m->triangles);
+    if (euler_characteristic(m->triangles, edges) != 2 || !boundary_loops(m->triangles, edges).empty())
+      return make_error(std::string("traced layout: the ") + who +
+                        " is not a closed genus-0 surface (curves for handles are not traced yet)");
+  }
+  Tracer ts(source, cs), td(destination, cd);
+  for (std::size_t i = 0; i < K; ++i)
+    if (!ts.has_ring(i) || !td.has_ring(i))
+      return make_error("traced layout: control pair " + str(i) + " is not on a closed manifold vertex");
+  // Candidates, shortest first: unconstrained path lengths on both meshes.
+  struct Candidate {
+    double length;
+    std::uint32_t i, j;
+  };
+  std::vector<Candidate> cand;
+  {
+    for (std::uint32_t i = 0; i < K; ++i)
+      for (std::uint32_t j = i + 1; j < K; ++j) {
+        const auto ps = ts.shortest(i, j, ts.allowed(i, kNone), ts.allowed(j, kNone));
+        const auto pd = td.shortest(i, j, td.allowed(i, kNone), td.allowed(j, kNone));
+        if (ps.empty() || pd.empty()) continue;
+        cand.push_back({ts.length(ps) / ts.size() + td.length(pd) / td.size(), i, j});
+      }
+  }
+  // Ordered by the sum of both lengths, each relative to its mesh's size
+  // (bounding-box diagonal): the meshes are not aligned yet.
+  std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) {
+    return a.length < b.length || (a.length == b.length && std::pair{a.i, a.j} < std::pair{b.i, b.j});
+  });
+  TracedLayout out;
+  std::vector<std::uint32_t> parent(K);
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::vector<std::uint8_t> used(cand.size(), 0);
+  auto try_add = [&](std::size_t ci) {
+    const Candidate& c = cand[ci];
+    // On the source: the shortest path through any sector.
+    const auto ps = ts.shortest(c.i, c.j, ts.allowed(c.i, kNone), ts.allowed(c.j, kNone));
+    if (ps.empty()) return false;
+    const std::uint32_t ai = ts.sector_of(c.i, ts.ring_pos(c.i, ps[1]));
+    const std::uint32_t aj = ts.sector_of(c.j, ts.ring_pos(c.j, ps[ps.size() - 2]));
+    // On the destination: the same sectors at both ends.
+    const auto pd = td.shortest(c.i, c.j, td.allowed(c.i, ai), td.allowed(c.j, aj));
+    if (pd.empty()) return false;
+    const std::uint32_t id = std::uint32_t(out.curves.size());
+    ts.add(id, c.i, c.j, ps, ai, aj);
+    td.add(id, c.i, c.j, pd, ai, aj);
+    out.curves.push_back({c.i, c.j});
+    used[ci] = 1;
+    return true;
+  };
+  // 1. A spanning tree.
+  for (std::size_t ci = 0; ci < cand.size(); ++ci) {
+    if (find(cand[ci].i) == find(cand[ci].j)) continue;
+    if (try_add(ci)) parent[find(cand[ci].i)] = find(cand[ci].j);
+  }
+  if (out.curves.size() != K - 1)
+    return make_error("traced layout: the control points could not be joined into a tree on both meshes");
+  // 2. The remaining curves until every face is a triangle.
+  const std::size_t target = 3 * K - 6;
+  for (std::size_t ci = 0; ci < cand.size() && out.curves.size() < target; ++ci)
+    if (!used[ci]) try_add(ci);
+  if (out.curves.size() != target)
+    return make_error("traced layout: " + str(out.curves.size()) + " of " + str(target) +
+                      " curves traced on both meshes (a patch has no room for its diagonal)");
+  // 3. The charts: faces between the curves, matched by their curves.
+  std::vector<std::vector<std::uint32_t>> rs, rd;
+  ts.regions(out.source.face_chart, rs);
+  td.regions(out.destination.face_chart, rd);
+  const std::size_t patches = 2 * K - 4;
+  if (rs.size() != patches || rd.size() != patches)
+    return make_error("traced layout: the curves cut the meshes into " + str(rs.size()) + " and " + str(rd.size()) +
+                      " regions, not " + str(patches));
+  std::map<std::vector<std::uint32_t>, std::uint32_t> by_curves;
+  for (std::uint32_t r = 0; r < rs.size(); ++r) {
+    if (rs[r].size() != 3) return make_error("traced layout: source patch " + str(r) + " is bounded by " + str(rs[r].size()) + " curves");
+    by_curves[rs[r]] = r;
+  }
+  std::vector<std::uint32_t> d2s(rd.size(), kNone);
+  for (std::uint32_t r = 0; r < rd.size(); ++r) {
+    auto it = by_curves.find(rd[r]);
+    if (it == by_curves.end()) return make_error("traced layout: destination patch " + str(r) + " has no source partner");
+    d2s[r] = it->second;
+  }
+  for (std::uint32_t& f : out.destination.face_chart) f = d2s[f];
+  out.source.count = out.destination.count = std::uint32_t(patches);
+  return out;
+}
+
+}  // namespace rtm::morph_detail
