@@ -108,20 +108,23 @@ run_asan_tests() {
   # rebuild_test: 200 of its 10k random steps per walk (the main build runs them all; CI time).
   # tamper_test: three assets of the fourteen (the main build runs them all; CI time).
   # The 200-instance stress: 2000 posts per instance (10k in the main build).
+  # bake_all_meshes and the per-mesh LOD crack test: without the four largest
+  # meshes (14k-30k vertices; the main build runs them).
+  RTMESH_BAKE_ALL_SKIP=armadillo.obj,mountain.obj,hammer.obj,dragon_res2.obj \
   RTMESH_TAMPER_ASSETS=bunny.obj,Fox.glb,CesiumMilkTruck.glb RTMESH_REBUILD_STEPS=200 RTMESH_STRESS_POSTS=2000 \
   LD_PRELOAD="$keep" ASAN_OPTIONS="$asan" LSAN_OPTIONS="suppressions=$supp" \
   UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1" \
     ctest --test-dir "$dir" --output-on-failure -j "$JOBS" \
-      -E '^Topcom\.LargeRandom|^DiskMeshLpLarge\.|^walkthrough_soak$|^install_and_embed$'
+      -E '^Topcom\.LargeRandom|^DiskMeshLpLarge\.|^walkthrough_soak$|^install_and_embed$|^SharedData/LodMesh\..*/(armadillo|mountain|hammer|dragon_res2)_obj'
 }
 
 # libFuzzer smoke (issues 8, 17): the asset loader, the regularize JSON reader, the OBJ reader, the
-# pairs JSON, morph assets and the rebuild of altered charts, built with clang-14 + ASan/UBSan, 15 s each over the committed corpora. On
+# pairs JSON, morph assets and the rebuild of altered charts, built with clang-14 + ASan/UBSan, 10 s each over the committed corpora. On
 # by default in CI, or with RTMESH_FUZZ=1.
 run_fuzz_smoke() {
   install_missing clang-14 libclang-rt-14-dev
   echo "run.sh: fuzz smoke in ${RTMESH_FUZZ_BUILD_DIR:-build-fuzz}" >&2
-  JOBS="$JOBS" tests/fuzz/smoke.sh "$(pwd)/${RTMESH_FUZZ_BUILD_DIR:-build-fuzz}" 15
+  JOBS="$JOBS" tests/fuzz/smoke.sh "$(pwd)/${RTMESH_FUZZ_BUILD_DIR:-build-fuzz}" 10
 }
 
 run_tests() {

@@ -3,6 +3,8 @@
 # CLI, verifies each asset from the file alone, and runs the Khronos
 # glTF-Validator on it. EXTRA_DIR (optional) adds every .obj/.gltf/.glb in it.
 # usage: bake_all.sh RTMESH_BIN DATA_DIR OUT_DIR VALIDATOR_DIR [EXTRA_DIR]
+# env:   RTMESH_BAKE_ALL_SKIP: comma-separated test meshes to leave out (run.sh's
+#        ASan stage leaves out the largest; the main build bakes them all)
 set -euo pipefail
 bin=$1 data=$2 out=$3 validator=$4 extra_dir=${5:-}
 mkdir -p "$out"
@@ -10,6 +12,7 @@ fail=0
 for f in bunny.obj hand_lowres.obj blub_lowres.obj spot.obj skull_lowres.obj armadillo.obj mountain.obj \
          plane_holes.obj hammer.obj torusknot.gltf Fox.glb MorphStressTest.gltf CesiumMilkTruck.glb dragon_res2.obj \
          AnisotropyBarnLamp/AnisotropyBarnLamp.gltf; do
+  case ",${RTMESH_BAKE_ALL_SKIP:-}," in *",$f,"*) echo "skip $f (RTMESH_BAKE_ALL_SKIP)"; continue ;; esac
   name=$(basename "${f%.*}")
   ext=gltf; [ "${f##*.}" = glb ] && ext=glb
   extra=(); [ "$f" = dragon_res2.obj ] && extra=(--repair)

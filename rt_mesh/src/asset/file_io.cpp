@@ -1,6 +1,9 @@
 // Whole-file reads and atomic writes (asset/file_io.h).
 #include "rt_mesh/asset/file_io.h"
 
+#include <unistd.h>
+
+#include <atomic>
 #include <cerrno>
 #include <fstream>
 #include <string>
@@ -11,7 +14,11 @@ namespace rtm {
 namespace fs = std::filesystem;
 
 Status write_file_atomically(const fs::path& path, std::string_view bytes) {
-  const fs::path tmp = path.string() + ".tmp";
+  // A temporary name of this process and call: two writers of one path (two
+  // processes, or two threads) each rename a whole file into place, the last
+  // one wins, and neither loses its temporary to the other.
+  static std::atomic<unsigned> serial{0};
+  const fs::path tmp = path.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(serial++);
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     if (!f) return make_error(path.string() + ": cannot write (" + std::generic_category().message(errno) + ")");

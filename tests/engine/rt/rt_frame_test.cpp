@@ -96,7 +96,7 @@ class GoldenTest : public RtFrameTest, public ::testing::WithParamInterface<Gold
 
 TEST_P(GoldenTest, MatchesGolden) {
   const GoldenCase& c = GetParam();
-  make(c.mesh, 256, c.upload);
+  ASSERT_NO_FATAL_FAILURE(make(c.mesh, 256, c.upload));
   if (c.upload == IndexUpload::staging) {
     ASSERT_TRUE(instance_->staged());
   } else {
@@ -203,7 +203,7 @@ TEST_F(RtFrameTest, TamperedChartsDrawTheStoredTriangles) {
   std::lock_guard lock(log_mutex);
   EXPECT_EQ(logged.size(), 1u);
   // The same view of the untampered asset at full detail: the same picture.
-  make("spot.obj", 256);
+  ASSERT_NO_FATAL_FAILURE(make("spot.obj", 256));
   const CpuImage full = render({1.0f, 0.0f}, p);
   std::size_t differ = 0;
   for (std::size_t i = 0; i < img.rgba.size(); ++i) differ += std::abs(int(img.rgba[i]) - int(full.rgba[i])) > 2;
@@ -213,10 +213,10 @@ TEST_F(RtFrameTest, TamperedChartsDrawTheStoredTriangles) {
 // Staged index upload (device-local buffers filled by a transfer) over many
 // swaps: every frame is the image the direct path draws, validation clean.
 TEST_F(RtFrameTest, StagedUploadDrawsWhatDirectWritesDraw) {
-  make("spot.obj", 128, IndexUpload::staging);
+  ASSERT_NO_FATAL_FAILURE(make("spot.obj", 128, IndexUpload::staging));
   ASSERT_TRUE(instance_->staged());
   std::unique_ptr<RtMeshInstance> staged = std::move(instance_);
-  make("spot.obj", 128, IndexUpload::direct);
+  ASSERT_NO_FATAL_FAILURE(make("spot.obj", 128, IndexUpload::direct));
   ASSERT_FALSE(instance_->staged());
   std::unique_ptr<RtMeshInstance> direct = std::move(instance_);
   const DrawParams p = [&] {
@@ -257,6 +257,7 @@ class CrackTest : public RtFrameTest, public ::testing::WithParamInterface<Crack
   /// The instance of the case's mesh, and a camera on it over magenta.
   DrawParams setup(const CrackCase& c) {
     make(c.mesh, 256);
+    if (HasFatalFailure()) return {};  // no instance; the caller checks too
     return magenta_view(c.from);
   }
 };
@@ -274,6 +275,7 @@ class CrackTest : public RtFrameTest, public ::testing::WithParamInterface<Crack
 TEST_P(CrackTest, NoBackgroundInsideTheSilhouette) {
   const CrackCase& c = GetParam();
   DrawParams p = setup(c);
+  if (HasFatalFailure()) return;
   const auto bg = test::to_rgba8(kMagenta);
   const CpuImage full = render({1.0f, 0.0f}, p);
   const test::Mask full_inside = test::erode(test::not_color(full, bg), 2);
@@ -318,6 +320,7 @@ TEST_P(CrackTest, NoBackgroundInsideTheSilhouette) {
 TEST_P(CrackTest, BackFacingFoldsPerLevel) {
   const CrackCase& c = GetParam();
   DrawParams p = setup(c);
+  if (HasFatalFailure()) return;
   const auto bg = test::to_rgba8(kMagenta);
   p.back_face_color = kMagenta;
   std::string report;
@@ -364,7 +367,7 @@ TEST_P(MorphCrackTest, NoCracksAtFiveT) {
   const CrackCase& c = GetParam();
   auto prim = test::morph_primitive("spot.obj", "bunny.obj", "spot_bunny.pairs.json");
   ASSERT_TRUE(prim.ok()) << prim.error().message;
-  make(std::move(prim).value(), 256);
+  ASSERT_NO_FATAL_FAILURE(make(std::move(prim).value(), 256));
   const DrawParams p = magenta_view(c.from);
   const auto bg = test::to_rgba8(kMagenta);
   for (float t : {0.0f, 0.25f, 0.5f, 0.75f, 1.0f}) {

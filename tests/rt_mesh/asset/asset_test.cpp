@@ -185,10 +185,18 @@ void expect_same_geometry(const rtm::Mesh& src, const rtm::Mesh& got) {
   EXPECT_EQ(src.triangles, got.triangles);
 }
 
+/// No temporary ("<name>.tmp.<pid>.<n>") of an atomic write is left in `dir`.
+::testing::AssertionResult no_temporaries(const fs::path& dir) {
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp") != std::string::npos)
+      return ::testing::AssertionFailure() << e.path() << " left behind";
+  return ::testing::AssertionSuccess();
+}
+
 void round_trip(const rtm::SourceScene& scene, const std::vector<rtm::BakedMesh>& baked, const fs::path& out) {
   const rtm::Status written = rtm::write_asset(scene, baked, out);
   ASSERT_TRUE(written.ok()) << err(written);
-  EXPECT_FALSE(fs::exists(out.string() + ".tmp"));
+  EXPECT_TRUE(no_temporaries(out.parent_path()));
   auto asset = rtm::load_asset(out);
   ASSERT_TRUE(asset.ok()) << err(asset);
   ASSERT_EQ(asset->primitives.size(), scene.primitives.size());
@@ -727,7 +735,7 @@ TEST(AssetErrors, WriteRefusesBadInput) {
   expect_error(rtm::write_asset(s, good, dir / "b.obj"), "b.obj", ".gltf or .glb");
   expect_error(rtm::write_asset(s, good, dir / "no" / "such" / "dir" / "b.gltf"), "b.gltf");
   EXPECT_FALSE(fs::exists(dir / "b.gltf"));
-  EXPECT_FALSE(fs::exists(dir / "b.gltf.tmp"));
+  EXPECT_TRUE(no_temporaries(dir.path()));
   EXPECT_FALSE(fs::exists(dir / "b.obj"));
 }
 

@@ -12,9 +12,10 @@
 
 namespace rtm {
 
-/// Writes `bytes` to a temporary file next to `path` ("<path>.tmp"), then
-/// renames it over `path`; on any failure the temporary is removed and `path`
-/// is untouched. Errors name `path`. O(size).
+/// Writes `bytes` to a temporary file next to `path` ("<path>.tmp.<pid>.<n>",
+/// unique to the process and call, so concurrent writers of one path never
+/// take each other's temporary), then renames it over `path`; on any failure
+/// the temporary is removed and `path` is untouched. Errors name `path`. O(size).
 Status write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
 
 /// Reads a regular file of at most `max_bytes`. Errors name the file: missing,
