@@ -55,7 +55,8 @@ on both meshes (Praun et al. 2001; genus 0; edges around control points may be s
 vertices to that end), corners matched, boundaries mapped by arc length, interior vertices by
 nearest uv, invalid mappings and fade-ins decided by threshold insertion on w_min. The asset holds
 the source positions with the destination as glTF morph target 0; t = 0 rebuilds the source's
-triangles exactly and t = 1 the destination's (refined where edges were split). Without --pairs, spread pairs are tried (meshes in the same pose).)");
+triangles exactly and t = 1 the destination's (refined where edges were split). Without --pairs, spread pairs are tried
+after aligning the destination's pose and size with the source's (principal axes).)");
   args.positional("SRC", "source mesh (.obj/.gltf/.glb, one triangle primitive)")
       .positional("DST", "destination mesh")
       .option("-o", "OUT", "output asset (.gltf or .glb)")
@@ -110,17 +111,11 @@ triangles exactly and t = 1 the destination's (refined where edges were split). 
     attempts = 1;
     if (!morph) throw cli::Failure{args.get("--pairs") + ": " + morph.error().message};
   } else {
-    std::string first_error;
-    for (std::uint32_t a = 0; a < 256; ++a) {
-      pairs = rtm::spread_pairs(src, dst, std::size_t(auto_n), a);
-      morph = rtm::morph_bake(src, dst, pairs, options, &report);
-      ++attempts;
-      if (morph) break;
-      if (first_error.empty()) first_error = morph.error().message;
-    }
-    if (!morph)
-      throw cli::Failure{"no spread of " + std::to_string(int(auto_n)) + " pairs in 256 rotations gives matching " +
-                         "chart graphs (first: " + first_error + "); give --pairs"};
+    rtm::AutoPairsReport used;
+    morph = rtm::morph_bake_auto(src, dst, std::size_t(auto_n), options, &report, &used);
+    if (!morph) throw cli::Failure{morph.error().message + "; give --pairs"};
+    pairs = used.pairs;
+    attempts = used.attempts;
   }
   const double bake_s = seconds_since(t0);
   if (auto s = rtm::write_morph_asset(*morph, out); !s) throw cli::Failure{s.error().message};

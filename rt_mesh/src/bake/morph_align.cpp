@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "morph_internal.h"
 
@@ -121,8 +122,94 @@ Relaxed relax(const std::vector<Vec3>& src, const std::vector<Vec3>& dst,
 
 }  // namespace morph_detail
 
+namespace {
+
+struct Moments {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  // columns: principal axes, largest variance first
+  double size = 1;                                     // RMS distance from the centre
+};
+
+/// Area-weighted centre and covariance of the surface (triangle centroids).
+Moments moments(const Mesh& m) {
+  Moments out;
+  double area = 0;
+  auto p = [&](std::uint32_t v) { return Eigen::Vector3d(m.positions[v].x, m.positions[v].y, m.positions[v].z); };
+  for (const Tri& t : m.triangles) {
+    const double a = 0.5 * (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0])).norm();
+    out.centre += a * (p(t[0]) + p(t[1]) + p(t[2])) / 3.0;
+    area += a;
+  }
+  if (!(area > 0)) return out;
+  out.centre /= area;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Tri& t : m.triangles) {
+    const double a = 0.5 * (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0])).norm();
+    const Eigen::Vector3d c = (p(t[0]) + p(t[1]) + p(t[2])) / 3.0 - out.centre;
+    cov += a * c * c.transpose();
+  }
+  cov /= area;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  for (int k = 0; k < 3; ++k) out.axes.col(k) = eig.eigenvectors().col(2 - k);
+  out.size = std::sqrt(std::max(cov.trace(), 1e-300));
+  return out;
+}
+
+}  // namespace
+
+Similarity align_pose(const Mesh& source, const Mesh& destination) {
+  const Moments ms = moments(source), md = moments(destination);
+  const double scale = ms.size / md.size;
+  // Up to 400 vertices of each mesh for the fit measure.
+  auto sample = [](const Mesh& m) {
+    std::vector<Eigen::Vector3d> out;
+    const std::size_t step = std::max<std::size_t>(1, m.positions.size() / 400);
+    for (std::size_t v = 0; v < m.positions.size(); v += step)
+      out.emplace_back(m.positions[v].x, m.positions[v].y, m.positions[v].z);
+    return out;
+  };
+  const auto ps = sample(source), pd = sample(destination);
+  auto chamfer = [&](const Eigen::Matrix3d& R) {
+    std::vector<Eigen::Vector3d> q;
+    for (const auto& d : pd) q.push_back(ms.centre + scale * R * (d - md.centre));
+    auto one_way = [](const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+      double sum = 0;
+      for (const auto& x : a) {
+        double best = std::numeric_limits<double>::infinity();
+        for (const auto& y : b) best = std::min(best, (x - y).squaredNorm());
+        sum += std::sqrt(best);
+      }
+      return sum / double(std::max<std::size_t>(a.size(), 1));
+    };
+    return one_way(ps, q) + one_way(q, ps);
+  };
+  // Candidates: the destination as it stands (same pose), and every proper
+  // rotation taking its principal axes onto the source's (signs and order:
+  // the sign of an eigenvector is arbitrary, and near-equal variances swap).
+  // A principal-axes candidate must fit clearly better than the pose as it
+  // stands (by 15 %): meshes given in one pose keep it.
+  Eigen::Matrix3d best_R = Eigen::Matrix3d::Identity();
+  double best = 0.85 * chamfer(best_R);
+  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (const auto& perm : perms)
+    for (int signs = 0; signs < 8; ++signs) {
+      Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+      for (int k = 0; k < 3; ++k) P(k, perm[k]) = (signs >> k & 1) ? -1.0 : 1.0;
+      const Eigen::Matrix3d R = ms.axes * P * md.axes.transpose();
+      if (R.determinant() < 0) continue;
+      if (const double c = chamfer(R); c < best) best = c, best_R = R;
+    }
+  Similarity out;
+  out.scale = scale;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out.rotation[std::size_t(3 * r + c)] = best_R(r, c);
+  const Eigen::Vector3d T = ms.centre - scale * best_R * md.centre;
+  out.translation = {T.x(), T.y(), T.z()};
+  return out;
+}
+
 std::vector<MorphPair> spread_pairs(const Mesh& source, const Mesh& destination, std::size_t count,
-                                    std::uint32_t attempt) {
+                                    std::uint32_t attempt, const Similarity& destination_pose) {
   // Directions: octahedron (<= 6), cube corners (7..8) or icosahedron (more);
   // attempt > 0 turns them by a pseudo-random rotation (same for both meshes).
   std::vector<Eigen::Vector3d> dirs;
@@ -152,11 +239,17 @@ std::vector<MorphPair> spread_pairs(const Mesh& source, const Mesh& destination,
     const Eigen::Quaterniond q = Eigen::Quaterniond(next() - 0.5, next() - 0.5, next() - 0.5, next() - 0.5).normalized();
     for (auto& d : dirs) d = q * d;
   }
-  auto extremes = [&](const Mesh& m) {
+  // The destination is searched in `destination_pose` (the source's frame),
+  // its pairs keep its own coordinates.
+  auto extremes = [&](const Mesh& m, const Similarity& pose) {
+    auto at = [&](std::uint32_t v) {
+      const Vec3 q = pose.apply(m.positions[v]);
+      return Eigen::Vector3d(q.x, q.y, q.z);
+    };
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
     for (const Tri& t : m.triangles)
       for (std::uint32_t v : t) {
-        const Eigen::Vector3d p(m.positions[v].x, m.positions[v].y, m.positions[v].z);
+        const Eigen::Vector3d p = at(v);
         lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
       }
     const Eigen::Vector3d c = (lo + hi) / 2, h = ((hi - lo) / 2).cwiseMax(Eigen::Vector3d::Constant(1e-300));
@@ -166,7 +259,7 @@ std::vector<MorphPair> spread_pairs(const Mesh& source, const Mesh& destination,
       Vec3 bp{};
       for (const Tri& t : m.triangles)
         for (std::uint32_t v : t) {
-          const Eigen::Vector3d p(m.positions[v].x, m.positions[v].y, m.positions[v].z);
+          const Eigen::Vector3d p = at(v);
           const double s = ((p - c).cwiseQuotient(h)).dot(d);
           if (s > best) best = s, bp = m.positions[v];
         }
@@ -174,7 +267,7 @@ std::vector<MorphPair> spread_pairs(const Mesh& source, const Mesh& destination,
     }
     return out;
   };
-  const auto a = extremes(source), b = extremes(destination);
+  const auto a = extremes(source, Similarity{}), b = extremes(destination, destination_pose);
   std::vector<MorphPair> out;
   for (std::size_t i = 0; i < a.size(); ++i) out.push_back({a[i], b[i]});
   return out;

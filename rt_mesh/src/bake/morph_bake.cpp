@@ -393,6 +393,7 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
       src_used = &src_refined, dst_used = &dst_refined;
       auto layout_or = trace_layout(src_refined, dst_refined, cs, cd);
       if (!layout_or) return layout_or.error();
+      rep.refined_vertices += layout_or->refined_source + layout_or->refined_destination;
       if (auto s = build_side_from(src_refined, layout_or->source, true, S); !s) return s.error();
       if (auto s = build_side_from(dst_refined, layout_or->destination, false, D); !s) return s.error();
       for (const auto& c : layout_or->curves) springs.push_back({c[0], c[1]});
@@ -432,6 +433,26 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   if (!m) return m.error();
   rep.relaxation_residual = residual;
   return m;
+}
+
+Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, std::size_t count,
+                                  const MorphOptions& options, MorphBakeReport* report, AutoPairsReport* used,
+                                  std::uint32_t max_attempts) {
+  if (count < 4 || count > 12) return make_error("morph: 4 to 12 automatic pairs");
+  if (auto s = check_morph_pair(source, destination); !s) return s.error();
+  AutoPairsReport local;
+  AutoPairsReport& out = used ? (*used = {}) : local;
+  out.pose = align_pose(source, destination);
+  std::string first_error = "no attempt";
+  for (std::uint32_t a = 0; a < max_attempts; ++a) {
+    out.pairs = spread_pairs(source, destination, count, a, out.pose);
+    ++out.attempts;
+    auto m = morph_bake(source, destination, out.pairs, options, report);
+    if (m) return m;
+    if (a == 0) first_error = m.error().message;
+  }
+  return make_error("no spread of " + str(count) + " pairs in " + str(max_attempts) +
+                    " rotations bakes (first: " + first_error + ")");
 }
 
 Result<MorphMesh> morph_bake_2d(const Triangulation2& source, const Triangulation2& destination,

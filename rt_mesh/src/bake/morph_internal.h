@@ -58,6 +58,7 @@ Status build_side_from(const Mesh& mesh, const Charting& charting, bool source, 
 struct TracedLayout {
   Charting source, destination;
   std::vector<std::array<std::uint32_t, 2>> curves;  // control-point indices
+  std::size_t refined_source = 0, refined_destination = 0;  // vertices added where curves had no room
 };
 /// Splits the ring edges of each control vertex (and the faces across them)
 /// at their midpoints until its valence is at least `min_valence` (at most 4
@@ -65,8 +66,10 @@ struct TracedLayout {
 /// the vertices added; the surface is unchanged.
 std::size_t refine_control_rings(Mesh& mesh, const std::vector<std::uint32_t>& control, std::size_t min_valence);
 /// `cs`, `cd`: the control points' vertices on each mesh (closed, genus 0,
-/// consistently oriented). Fails with the reason when a curve finds no room.
-Result<TracedLayout> trace_layout(const Mesh& source, const Mesh& destination, const std::vector<std::uint32_t>& cs,
+/// consistently oriented). Where a curve finds no room, edges between curves
+/// are split (vertices appended to the mesh; the surface is unchanged) and it
+/// is traced again. Fails with the reason when a curve still finds none.
+Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
                                   const std::vector<std::uint32_t>& cd);
 /// Loop positions of the corners of a chart (label changes or marked corners).
 std::vector<std::size_t> corners_of(const SideChart& sc, const Side& side);

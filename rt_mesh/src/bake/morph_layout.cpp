@@ -25,13 +25,41 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNearCost = 8.0;
 
+/// Splits edge `key` at its midpoint: each face (u, v, w) on it becomes
+/// (u, m, w) and (m, v, w). O(F).
+void split_edge(Mesh& mesh, EdgeKey key) {
+  const std::uint32_t m = std::uint32_t(mesh.positions.size());
+  const std::uint32_t a = std::uint32_t(key >> 32), b = std::uint32_t(key & 0xffffffffu);
+  const Vec3 pa = mesh.positions[a], pb = mesh.positions[b];
+  mesh.positions.push_back({(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2});
+  const std::size_t nf = mesh.triangles.size();
+  for (std::size_t f = 0; f < nf; ++f) {
+    Tri& t = mesh.triangles[f];
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t u = t[k], v = t[(k + 1) % 3], w = t[(k + 2) % 3];
+      if (edge_key(u, v) != key) continue;
+      t = {u, m, w};
+      mesh.triangles.push_back({m, v, w});
+      break;
+    }
+  }
+}
+
 /// One mesh and the curves traced on it so far.
 class Tracer {
  public:
-  Tracer(const Mesh& mesh, std::vector<std::uint32_t> control) : mesh_(mesh), control_(std::move(control)) {
-    const std::size_t n = mesh.positions.size();
-    neighbours_.resize(n);
-    for (const Tri& t : mesh.triangles)
+  Tracer(Mesh& mesh, std::vector<std::uint32_t> control) : mesh_(mesh), control_(std::move(control)) {
+    order_.resize(control_.size());
+    rebuild();
+  }
+
+  /// Adjacency, rings and the per-vertex flags from the mesh and the curves
+  /// (after the mesh changed).
+  void rebuild() {
+    const std::size_t n = mesh_.positions.size();
+    neighbours_.assign(n, {});
+    next_.clear();
+    for (const Tri& t : mesh_.triangles)
       for (int k = 0; k < 3; ++k) {
         neighbours_[t[k]].push_back(t[(k + 1) % 3]);
         next_[{t[k], t[(k + 1) % 3]}] = t[(k + 2) % 3];  // around t[k]: after t[k+1] comes t[k+2] (CCW)
@@ -43,13 +71,38 @@ class Tracer {
     blocked_.assign(n, 0);
     near_.assign(n, 0);
     for (std::uint32_t c : control_) blocked_[c] = 1;
-    order_.resize(control_.size());
+    for (const auto& path : paths_)
+      for (std::size_t k = 1; k + 1 < path.size(); ++k) {
+        blocked_[path[k]] = 1;
+        for (std::uint32_t w : neighbours_[path[k]]) near_[w] = 1;
+      }
     ring_.resize(control_.size());
     in_ring_.assign(n, 0);
     for (std::size_t i = 0; i < control_.size(); ++i) {
       ring_[i] = ring(control_[i]);
       for (std::uint32_t v : ring_[i]) in_ring_[v] = 1;
     }
+    departure_pos_.clear();
+    for (const auto& [key, v] : departure_vertex_) departure_pos_[key] = ring_pos(key.first, v);
+  }
+
+  /// Splits every edge that is on no curve but joins two blocked vertices
+  /// (curve vertices or control points): where two curves run side by side,
+  /// or leave a control point through neighbouring ring vertices, a free
+  /// vertex appears between them. The embedded graph is unchanged. Returns
+  /// the vertices added.
+  std::size_t unpinch() {
+    std::vector<EdgeKey> pinched;
+    for (const Tri& t : mesh_.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = t[k], b = t[(k + 1) % 3];
+        if (a < b && blocked_[a] && blocked_[b] && !curve_edges_.count(edge_key(a, b))) pinched.push_back(edge_key(a, b));
+      }
+    std::sort(pinched.begin(), pinched.end());
+    pinched.erase(std::unique(pinched.begin(), pinched.end()), pinched.end());
+    for (const EdgeKey key : pinched) split_edge(mesh_, key);
+    if (!pinched.empty()) rebuild();
+    return pinched.size();
   }
 
   /// The neighbours of v in counter-clockwise order (a closed manifold).
@@ -167,9 +220,11 @@ class Tracer {
       for (std::uint32_t w : neighbours_[path[k]]) near_[w] = 1;
     }
     for (std::size_t k = 0; k + 1 < path.size(); ++k) curve_edges_[edge_key(path[k], path[k + 1])] = id;
+    if (paths_.size() <= id) paths_.resize(id + 1);
+    paths_[id] = path;
     auto insert = [&](std::size_t c, std::uint32_t after, std::uint32_t toward) {
-      const auto& r = ring_[c];
-      departure_pos_[{std::uint32_t(c), id}] = std::size_t(std::find(r.begin(), r.end(), toward) - r.begin());
+      departure_vertex_[{std::uint32_t(c), id}] = toward;
+      departure_pos_[{std::uint32_t(c), id}] = ring_pos(c, toward);
       auto& ord = order_[c];
       if (after == kNone) ord.push_back(id);
       else ord.insert(std::find(ord.begin(), ord.end(), after) + 1, id);
@@ -239,8 +294,9 @@ class Tracer {
       return std::hash<std::uint64_t>()((std::uint64_t(p.first) << 32) | p.second);
     }
   };
-  const Mesh& mesh_;
+  Mesh& mesh_;
   std::vector<std::uint32_t> control_;
+  std::vector<std::vector<std::uint32_t>> paths_;  // per curve: its vertices, i to j
   std::vector<std::vector<std::uint32_t>> neighbours_;
   std::unordered_map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t, PairHash> next_;
   std::vector<std::uint8_t> blocked_;
@@ -251,6 +307,7 @@ class Tracer {
   std::vector<std::vector<std::uint32_t>> ring_;   // per control point
   std::vector<std::vector<std::uint32_t>> order_;  // per control point: curve ids, CCW
   std::unordered_map<std::pair<std::uint32_t, std::uint32_t>, std::size_t, PairHash> departure_pos_;  // (point, curve)
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> departure_vertex_;             // (point, curve)
   std::unordered_map<EdgeKey, std::uint32_t> curve_edges_;
 };
 
@@ -274,30 +331,13 @@ std::size_t refine_control_rings(Mesh& mesh, const std::vector<std::uint32_t>& c
         const int k = int(std::find(t.begin(), t.end(), c) - t.begin());
         ring_edges.push_back(edge_key(t[(k + 1) % 3], t[(k + 2) % 3]));
       }
-      for (const EdgeKey key : ring_edges) {
-        const std::uint32_t a = std::uint32_t(key >> 32), b = std::uint32_t(key & 0xffffffffu);
-        const std::uint32_t m = std::uint32_t(mesh.positions.size());
-        const Vec3 pa = mesh.positions[a], pb = mesh.positions[b];
-        mesh.positions.push_back({(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2});
-        ++added;
-        const std::size_t nf = mesh.triangles.size();
-        for (std::size_t f = 0; f < nf; ++f) {
-          Tri& t = mesh.triangles[f];
-          for (int k = 0; k < 3; ++k) {
-            const std::uint32_t u = t[k], v = t[(k + 1) % 3], w = t[(k + 2) % 3];
-            if (edge_key(u, v) != key) continue;
-            t = {u, m, w};
-            mesh.triangles.push_back({m, v, w});
-            break;
-          }
-        }
-      }
+      for (const EdgeKey key : ring_edges) split_edge(mesh, key), ++added;
     }
   }
   return added;
 }
 
-Result<TracedLayout> trace_layout(const Mesh& source, const Mesh& destination, const std::vector<std::uint32_t>& cs,
+Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
                                   const std::vector<std::uint32_t>& cd) {
   const std::size_t K = cs.size();
   if (K < 4 || cd.size() != K) return make_error("traced layout: needs at least 4 control pairs");
@@ -347,20 +387,37 @@ Result<TracedLayout> trace_layout(const Mesh& source, const Mesh& destination, c
   std::vector<std::uint8_t> used(cand.size(), 0);
   auto try_add = [&](std::size_t ci) {
     const Candidate& c = cand[ci];
-    // On the source: the shortest path through any sector.
-    const auto ps = ts.shortest(c.i, c.j, ts.allowed(c.i, kNone), ts.allowed(c.j, kNone));
-    if (ps.empty()) return false;
-    const std::uint32_t ai = ts.sector_of(c.i, ts.ring_pos(c.i, ps[1]));
-    const std::uint32_t aj = ts.sector_of(c.j, ts.ring_pos(c.j, ps[ps.size() - 2]));
-    // On the destination: the same sectors at both ends.
-    const auto pd = td.shortest(c.i, c.j, td.allowed(c.i, ai), td.allowed(c.j, aj));
-    if (pd.empty()) return false;
-    const std::uint32_t id = std::uint32_t(out.curves.size());
-    ts.add(id, c.i, c.j, ps, ai, aj);
-    td.add(id, c.i, c.j, pd, ai, aj);
-    out.curves.push_back({c.i, c.j});
-    used[ci] = 1;
-    return true;
+    // Where a curve finds no room, the edges between curves are split and it
+    // is traced again (Kraevoy and Sheffer's Steiner vertices, in the spirit).
+    for (int round = 0; round < 3; ++round) {
+      // On the source: the shortest path through any sector.
+      const auto ps = ts.shortest(c.i, c.j, ts.allowed(c.i, kNone), ts.allowed(c.j, kNone));
+      if (ps.empty()) {
+        if (const std::size_t n = ts.unpinch(); n > 0) {
+          out.refined_source += n;
+          continue;
+        }
+        return false;
+      }
+      const std::uint32_t ai = ts.sector_of(c.i, ts.ring_pos(c.i, ps[1]));
+      const std::uint32_t aj = ts.sector_of(c.j, ts.ring_pos(c.j, ps[ps.size() - 2]));
+      // On the destination: the same sectors at both ends.
+      const auto pd = td.shortest(c.i, c.j, td.allowed(c.i, ai), td.allowed(c.j, aj));
+      if (pd.empty()) {
+        if (const std::size_t n = td.unpinch(); n > 0) {
+          out.refined_destination += n;
+          continue;
+        }
+        return false;
+      }
+      const std::uint32_t id = std::uint32_t(out.curves.size());
+      ts.add(id, c.i, c.j, ps, ai, aj);
+      td.add(id, c.i, c.j, pd, ai, aj);
+      out.curves.push_back({c.i, c.j});
+      used[ci] = 1;
+      return true;
+    }
+    return false;
   };
   // 1. A spanning tree.
   for (std::size_t ci = 0; ci < cand.size(); ++ci) {

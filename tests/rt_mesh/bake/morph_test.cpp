@@ -10,12 +10,16 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <random>
 #include <set>
 
+#include "rt_mesh/asset/file_io.h"
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/asset/obj.h"
 #include "rt_mesh/bake/morph_bake.h"
@@ -160,7 +164,11 @@ TEST(Morph, GraphMismatchIsAnErrorNamingTheChart) {
   std::vector<rtm::MorphPair> pairs = rtm::spread_pairs(compact(*a), compact(*b), 6, 0);
   std::swap(pairs[0].destination, pairs[3].destination);
   std::swap(pairs[1].destination, pairs[4].destination);
-  auto m = rtm::morph_bake(compact(*a), compact(*b), pairs);
+  // Grown charts only: the traced layout (the automatic fallback) makes one
+  // graph for any pairs (MorphTraced below).
+  rtm::MorphOptions grown;
+  grown.layout = rtm::MorphLayout::grown;
+  auto m = rtm::morph_bake(compact(*a), compact(*b), pairs, grown);
   if (!m) {
     EXPECT_NE(m.error().message.find("chart"), std::string::npos) << m.error().message;
   } else {
@@ -210,6 +218,110 @@ TEST(MorphTraced, SpreadPairsGiveOneGraphAndExactEnds) {
   EXPECT_EQ(rtm::morph_triangles(m, 0.0).size(), 2 * m.source_vertices - 4);
   EXPECT_EQ(rtm::morph_triangles(m, 1.0).size(), 2 * m.destination_vertex.size() - 4)
       << "t = 1 uses the (refined) destination's vertices only";
+}
+
+/// `m` turned by a random rotation and scaled by a random factor in [0.5, 2].
+rtm::Mesh rotated_scaled(const rtm::Mesh& m, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0, 1);
+  std::uniform_real_distribution<double> u(std::log(0.5), std::log(2.0));
+  double q[4] = {n(rng), n(rng), n(rng), n(rng)};
+  const double len = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  for (double& c : q) c /= len;
+  const double w = q[0], x = q[1], y = q[2], z = q[3], s = std::exp(u(rng));
+  const double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z),     2 * (x * z + w * y),
+                       2 * (x * y + w * z),     1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                       2 * (x * z - w * y),     2 * (y * z + w * x),     1 - 2 * (x * x + y * y)};
+  rtm::Mesh out = m;
+  for (rtm::Vec3& p : out.positions) {
+    const rtm::Vec3 a = p;
+    p = {s * (R[0] * a.x + R[1] * a.y + R[2] * a.z), s * (R[3] * a.x + R[4] * a.y + R[5] * a.z),
+         s * (R[6] * a.x + R[7] * a.y + R[8] * a.z)};
+  }
+  return out;
+}
+
+/// Bakes without hand-made pairs and checks every t: closed manifold with the
+/// Euler characteristic of a sphere, exact ends (morph_bake verifies them).
+::testing::AssertionResult auto_morph_holds(const rtm::Mesh& src, const rtm::Mesh& dst, std::uint32_t max_attempts,
+                                             std::string* summary) {
+  const auto t0 = std::chrono::steady_clock::now();
+  rtm::MorphBakeReport report;
+  rtm::AutoPairsReport used;
+  auto morph = rtm::morph_bake_auto(src, dst, 6, {}, &report, &used, max_attempts);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  char line[200];
+  std::snprintf(line, sizeof line, "%s layout, %u attempt(s), %zu vertices added, %.1f s",
+                morph ? (report.layout == rtm::MorphLayout::traced ? "traced" : "grown") : "no", used.attempts,
+                report.refined_vertices, seconds);
+  *summary = line;
+  if (!morph) return ::testing::AssertionFailure() << morph.error().message;
+  for (int k = 0; k <= 20; ++k) {
+    const std::vector<rtm::Tri> tris = rtm::morph_triangles(*morph, k / 20.0);
+    if (auto r = closed_manifold(tris); !r) return r << " at t = " << k / 20.0;
+    std::set<std::uint32_t> verts;
+    for (const auto& f : tris) verts.insert(f.begin(), f.end());
+    if (long(verts.size()) - long(tris.size()) / 2 != 2)
+      return ::testing::AssertionFailure() << "Euler characteristic at t = " << k / 20.0;
+  }
+  if (report.refined_vertices == 0 &&
+      !rtm::compare_triangles(src.triangles, rtm::morph_triangles(*morph, 0.0)).exact())
+    return ::testing::AssertionFailure() << "t = 0 is not the source";
+  return ::testing::AssertionSuccess();
+}
+
+rtm::Mesh closed_input(const std::string& name) {
+  auto scene = rtm::load_source(kData / name);
+  EXPECT_TRUE(scene) << (scene ? "" : scene.error().message);
+  if (!scene || scene->primitives.empty()) return {};
+  return rtm::drop_unused_vertices(rtm::welded_mesh(scene->primitives[0]));
+}
+
+// The CI-sized version of the campaign below: one pair, the destination
+// turned and scaled.
+TEST(MorphAuto, RotatedScaledDestinationBakesWithoutPairs) {
+  const rtm::Mesh src = closed_input("blub_lowres.obj"), dst = rotated_scaled(closed_input("spot.obj"), 7);
+  std::string summary;
+  EXPECT_TRUE(auto_morph_holds(src, dst, 32, &summary)) << summary;
+  RecordProperty("summary", summary);
+}
+
+// Issue 16's campaign (outside CI: RTMESH_MORPH_CAMPAIGN=1): every ordered
+// pair of the closed genus-0 shared meshes, each as given and with the
+// destination under 3 random rotations and scales in [0.5, 2]. Prints one
+// line per case; RTMESH_MORPH_CAMPAIGN_ATTEMPTS (default 64) bounds the tries.
+TEST(MorphAuto, CampaignOverTheClosedSharedMeshes) {
+  if (!std::getenv("RTMESH_MORPH_CAMPAIGN")) GTEST_SKIP() << "set RTMESH_MORPH_CAMPAIGN=1 (long)";
+  const char* env = std::getenv("RTMESH_MORPH_CAMPAIGN_ATTEMPTS");
+  const std::uint32_t attempts = env ? std::uint32_t(std::atoi(env)) : 64;
+  std::vector<std::string> names = {"bunny.obj", "blub_lowres.obj", "spot.obj", "armadillo.obj", "hammer.obj", "Fox.glb"};
+  if (const char* only = std::getenv("RTMESH_MORPH_CAMPAIGN_MESHES")) {
+    names.clear();
+    for (std::string s = only; !s.empty();) {
+      const auto c = s.find(',');
+      names.push_back(s.substr(0, c));
+      s = c == std::string::npos ? "" : s.substr(c + 1);
+    }
+  }
+  std::map<std::string, rtm::Mesh> meshes;
+  for (const auto& n : names) meshes[n] = closed_input(n);
+  int ok = 0, total = 0;
+  for (const auto& a : names)
+    for (const auto& b : names) {
+      if (a == b) continue;
+      for (unsigned k = 0; k < 4; ++k) {
+        const rtm::Mesh dst = k == 0 ? meshes[b] : rotated_scaled(meshes[b], 1000 * k + unsigned(total));
+        std::string summary;
+        const auto r = auto_morph_holds(meshes[a], dst, attempts, &summary);
+        ++total, ok += bool(r);
+        std::printf("%s -> %s %s: %s: %s\n", a.c_str(), b.c_str(), k == 0 ? "as given" : ("turned #" + std::to_string(k)).c_str(),
+                    r ? "ok" : "FAIL", summary.c_str());
+        if (!r) std::printf("    %s\n", r.message());
+        std::fflush(stdout);
+        EXPECT_TRUE(r) << a << " -> " << b << " case " << k << ": " << summary;
+      }
+    }
+  std::printf("%d of %d cases bake without pairs and hold at every t\n", ok, total);
 }
 
 TEST(MorphTraced, GenusAboveZeroIsNotTracedYet) {

@@ -38,8 +38,20 @@ namespace rtm {
 /// turns the directions by a pseudo-random rotation, the same for both meshes:
 /// `morph-bake --auto-pairs` tries attempts until the chart graphs match.
 /// O(V * count).
+/// `destination_pose` (e.g. align_pose()) puts the destination into the
+/// source's frame for the search; the pairs keep each mesh's own coordinates.
 std::vector<MorphPair> spread_pairs(const Mesh& source, const Mesh& destination, std::size_t count,
-                                    std::uint32_t attempt = 0);
+                                    std::uint32_t attempt = 0, const Similarity& destination_pose = {});
+
+/// A similarity that puts the destination into the source's pose and size,
+/// independent of how either is placed: area-weighted centres, RMS sizes and
+/// principal axes, with every proper axis assignment (signs, order) tried
+/// against leaving the destination as it stands; the one with the smallest
+/// symmetric mean closest-vertex distance (400 vertices a side) wins, the
+/// pose as it stands unless another is 15 % closer. The
+/// morph's mass-spring relaxation refines the pose from the pairs afterwards.
+/// O(F + 49 * 400^2).
+Similarity align_pose(const Mesh& source, const Mesh& destination);
 
 /// How the two meshes are cut into the same chart graph.
 enum class MorphLayout {
@@ -95,6 +107,21 @@ Status check_morph_pair(const Mesh& source, const Mesh& destination);
 /// two full morph evaluations (t = 0 and 1) for the verification.
 Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::span<const MorphPair> pairs,
                              const MorphOptions& options = {}, MorphBakeReport* report = nullptr);
+
+/// What morph_bake_auto() used.
+struct AutoPairsReport {
+  std::vector<MorphPair> pairs;  ///< the pairs of the attempt that baked
+  std::uint32_t attempts = 0;    ///< bakes tried
+  Similarity pose;               ///< align_pose(source, destination)
+};
+
+/// A morph without hand-made pairs: the destination's pose and size are
+/// matched to the source's (align_pose), then `count` spread pairs (4..12)
+/// are tried under up to `max_attempts` rotations of the spread directions
+/// until one bakes. The error names the first attempt's failure.
+Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, std::size_t count,
+                                  const MorphOptions& options = {}, MorphBakeReport* report = nullptr,
+                                  AutoPairsReport* pairs = nullptr, std::uint32_t max_attempts = 256);
 
 /// 2D morph (paper Figure 1): two triangulations of the unit disk (every
 /// boundary point on the unit circle) morphed as one chart. The boundary
