@@ -56,7 +56,9 @@ vertices to that end), corners matched, boundaries mapped by arc length, interio
 nearest uv, invalid mappings and fade-ins decided by threshold insertion on w_min. The asset holds
 the source positions with the destination as glTF morph target 0; t = 0 rebuilds the source's
 triangles exactly and t = 1 the destination's (refined where edges were split). Without --pairs, spread pairs are tried
-after aligning the destination's pose and size with the source's (principal axes).)");
+after aligning the destination's pose and size with the source's (principal axes). Genus 1: both
+meshes are cut open along a meridian and a longitude and the control points are a 3 x 4 grid in
+those coordinates (no --pairs); genus 2 and above are refused.)");
   args.positional("SRC", "source mesh (.obj/.gltf/.glb, one triangle primitive)")
       .positional("DST", "destination mesh")
       .option("-o", "OUT", "output asset (.gltf or .glb)")
@@ -131,9 +133,10 @@ after aligning the destination's pose and size with the source's (principal axes
                      {"fade_ins", report.fade_ins}, {"relaxation_residual", report.relaxation_residual},
                      {"alignment_scale", morph->alignment.scale}, {"bake_seconds", bake_s}, {"seconds", seconds}});
   } else {
-    std::printf("%s: %zu charts from %zu pairs, %zu + %zu vertices -> %zu (%zu invalid mappings, %zu fade-ins), "
+    const std::string from = pairs.empty() ? "the handle loops" : std::to_string(pairs.size()) + " pairs";
+    std::printf("%s: %zu charts from %s, %zu + %zu vertices -> %zu (%zu invalid mappings, %zu fade-ins), "
                 "t=0 and t=1 verified (%.2f s)\n",
-                out.string().c_str(), morph->charts.size(), pairs.size(), src.positions.size(), dst.positions.size(),
+                out.string().c_str(), morph->charts.size(), from.c_str(), src.positions.size(), dst.positions.size(),
                 morph->position0.size(), report.invalid_mappings, report.fade_ins, seconds);
   }
   return 0;

@@ -365,9 +365,20 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   if (Status st = check_options(options); !st) return st.error();
   MorphBakeReport local;
   MorphBakeReport& rep = report ? (*report = {}) : local;
-  if (pairs_in.size() < 2) return make_error("morph: at least 2 control pairs are needed");
   if (auto s = check_morph_pair(source, destination); !s) return s.error();
-  const std::vector<MorphPair> pairs(pairs_in.begin(), pairs_in.end());
+  // Closed meshes with a handle: the control points and their layout come
+  // from cutting both open along a meridian and a longitude
+  // (morph_handles.cpp), not from pairs.
+  const long long genus = (2 - euler_characteristic(source.triangles, EdgeTable(source.triangles))) / 2;
+  const bool handles = genus > 0 && boundary_loops(source.triangles, EdgeTable(source.triangles)).empty();
+  if (handles && genus > 1)
+    return make_error("morph: genus " + std::to_string(genus) + " (2 and above): handle cuts are traced for genus 1 only");
+  if (handles && !pairs_in.empty())
+    return make_error("morph: genus 1: the control points come from the handle loops; give no pairs");
+  if (handles && options.layout == MorphLayout::grown)
+    return make_error("morph: genus 1 needs the traced layout (region-grown charts do not cut a handle)");
+  if (!handles && pairs_in.size() < 2) return make_error("morph: at least 2 control pairs are needed");
+  std::vector<MorphPair> pairs(pairs_in.begin(), pairs_in.end());
   Side S, D;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> springs;  // control-point pairs the relaxation joins
   // The traced layout may split edges around the control points (room for
@@ -383,6 +394,24 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
     if (layout == MorphLayout::grown) {
       if (auto s = build_side(source, pairs, true, S); !s) return s.error();
       if (auto s = build_side(destination, pairs, false, D); !s) return s.error();
+    } else if (handles) {
+      constexpr std::uint32_t nu = 3, nv = 4;  // around the meridian, along the longitude
+      auto cs = torus_grid_points(source, nu, nv);
+      if (!cs) return make_error("source: " + cs.error().message);
+      auto cd = torus_grid_points(destination, nu, nv);
+      if (!cd) return make_error("destination: " + cd.error().message);
+      pairs.clear();
+      for (std::size_t k = 0; k < cs->size(); ++k)
+        pairs.push_back({source.positions[(*cs)[k]], destination.positions[(*cd)[k]]});
+      src_refined = source, dst_refined = destination;
+      rep.refined_vertices = refine_control_rings(src_refined, *cs, 12) + refine_control_rings(dst_refined, *cd, 12);
+      src_used = &src_refined, dst_used = &dst_refined;
+      auto layout_or = trace_graph(src_refined, dst_refined, *cs, *cd, torus_grid_graph(nu, nv));
+      if (!layout_or) return layout_or.error();
+      rep.refined_vertices += layout_or->refined_source + layout_or->refined_destination;
+      if (auto s = build_side_from(src_refined, layout_or->source, true, S); !s) return s.error();
+      if (auto s = build_side_from(dst_refined, layout_or->destination, false, D); !s) return s.error();
+      for (const auto& c : layout_or->curves) springs.push_back({c[0], c[1]});
     } else {
       std::vector<std::uint32_t> cs, cd;
       for (const MorphPair& p : pairs)
@@ -410,12 +439,12 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
     rep.layout = layout;
     return {};
   };
-  if (options.layout == MorphLayout::automatic) {
+  if (options.layout == MorphLayout::automatic && !handles) {
     if (Status grown = build(MorphLayout::grown); !grown) {
       if (Status traced = build(MorphLayout::traced); !traced)
         return make_error("grown charts: " + grown.error().message + "; traced curves: " + traced.error().message);
     }
-  } else if (Status st = build(options.layout); !st) {
+  } else if (Status st = build(handles ? MorphLayout::traced : options.layout); !st) {
     return st.error();
   }
 
@@ -443,6 +472,12 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
   AutoPairsReport local;
   AutoPairsReport& out = used ? (*used = {}) : local;
   out.pose = align_pose(source, destination);
+  const EdgeTable edges(source.triangles);
+  if (euler_characteristic(source.triangles, edges) < 2 && boundary_loops(source.triangles, edges).empty()) {
+    // A handle: the layout comes from the handle loops, one try.
+    out.attempts = 1;
+    return morph_bake(source, destination, {}, options, report);
+  }
   std::string first_error = "no attempt";
   for (std::uint32_t a = 0; a < max_attempts; ++a) {
     out.pairs = spread_pairs(source, destination, count, a, out.pose);

@@ -71,6 +71,22 @@ std::size_t refine_control_rings(Mesh& mesh, const std::vector<std::uint32_t>& c
 /// is traced again. Fails with the reason when a curve still finds none.
 Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
                                   const std::vector<std::uint32_t>& cd);
+/// A layout given as a graph (genus above 0): curves between control points
+/// in tracing order, and per control point its curves in counter-clockwise
+/// order. trace_graph traces it on both meshes in that order; its `faces`
+/// faces are the charts.
+struct LayoutGraph {
+  std::vector<std::array<std::uint32_t, 2>> curves;
+  std::vector<std::vector<std::uint32_t>> order;
+  std::size_t faces = 0;
+};
+Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
+                                 const std::vector<std::uint32_t>& cd, const LayoutGraph& graph);
+/// Genus 1 (morph_handles.cpp): the nu x nv torus grid with a diagonal per
+/// cell (nu, nv >= 3), and on a mesh the vertices of that grid in periodic
+/// coordinates from cutting it open along a meridian and a longitude.
+LayoutGraph torus_grid_graph(std::uint32_t nu, std::uint32_t nv);
+Result<std::vector<std::uint32_t>> torus_grid_points(const Mesh& mesh, std::uint32_t nu, std::uint32_t nv);
 /// Loop positions of the corners of a chart (label changes or marked corners).
 std::vector<std::size_t> corners_of(const SideChart& sc, const Side& side);
 double loop_edge_length(const SideChart& sc, std::size_t i);

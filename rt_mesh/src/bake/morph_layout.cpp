@@ -159,8 +159,9 @@ class Tracer {
 
   /// Shortest edge path from control point i to j over free vertices,
   /// leaving i and entering j only through the allowed ring positions.
+  /// `avoid_rings`: nor through the ring of any other control point.
   std::vector<std::uint32_t> shortest(std::size_t i, std::size_t j, const std::vector<std::uint8_t>& start_ok,
-                                      const std::vector<std::uint8_t>& end_ok) const {
+                                      const std::vector<std::uint8_t>& end_ok, bool avoid_rings = true) const {
     const std::uint32_t vi = control_[i], vj = control_[j];
     const auto& ri = ring_[i];
     const auto& rj = ring_[j];
@@ -198,7 +199,7 @@ class Tracer {
         // No curve vertex, and no ring vertex of a control point but the
         // allowed ones around j: a curve along a control point's ring would
         // close the sectors there to the curves that come later.
-        if (blocked_[w] || (in_ring_[w] && !end_pos.count(w))) continue;
+        if (blocked_[w] || (avoid_rings && in_ring_[w] && !end_pos.count(w))) continue;
         const double nd = d + distance(mesh_.positions[v], mesh_.positions[w]) * (near_[w] ? kNearCost : 1.0);
         if (nd < dist[w]) dist[w] = nd, prev[w] = v, heap.push({nd, w});
       }
@@ -310,6 +311,31 @@ class Tracer {
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> departure_vertex_;             // (point, curve)
   std::unordered_map<EdgeKey, std::uint32_t> curve_edges_;
 };
+
+/// The faces between the curves on both meshes, matched by the curves around
+/// them: `patches` triangles (three curves each) with the same ids.
+Status cut_into_patches(const Tracer& ts, const Tracer& td, std::size_t patches, TracedLayout& out) {
+  std::vector<std::vector<std::uint32_t>> rs, rd;
+  ts.regions(out.source.face_chart, rs);
+  td.regions(out.destination.face_chart, rd);
+  if (rs.size() != patches || rd.size() != patches)
+    return make_error("traced layout: the curves cut the meshes into " + str(rs.size()) + " and " + str(rd.size()) +
+                      " regions, not " + str(patches));
+  std::map<std::vector<std::uint32_t>, std::uint32_t> by_curves;
+  for (std::uint32_t r = 0; r < rs.size(); ++r) {
+    if (rs[r].size() != 3) return make_error("traced layout: source patch " + str(r) + " is bounded by " + str(rs[r].size()) + " curves");
+    if (!by_curves.emplace(rs[r], r).second) return make_error("traced layout: two source patches have the same curves");
+  }
+  std::vector<std::uint32_t> d2s(rd.size(), kNone);
+  for (std::uint32_t r = 0; r < rd.size(); ++r) {
+    auto it = by_curves.find(rd[r]);
+    if (it == by_curves.end()) return make_error("traced layout: destination patch " + str(r) + " has no source partner");
+    d2s[r] = it->second;
+  }
+  for (std::uint32_t& f : out.destination.face_chart) f = d2s[f];
+  out.source.count = out.destination.count = std::uint32_t(patches);
+  return {};
+}
 
 }  // namespace
 
@@ -434,26 +460,64 @@ Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::ve
     return make_error("traced layout: " + str(out.curves.size()) + " of " + str(target) +
                       " curves traced on both meshes (a patch has no room for its diagonal)");
   // 3. The charts: faces between the curves, matched by their curves.
-  std::vector<std::vector<std::uint32_t>> rs, rd;
-  ts.regions(out.source.face_chart, rs);
-  td.regions(out.destination.face_chart, rd);
-  const std::size_t patches = 2 * K - 4;
-  if (rs.size() != patches || rd.size() != patches)
-    return make_error("traced layout: the curves cut the meshes into " + str(rs.size()) + " and " + str(rd.size()) +
-                      " regions, not " + str(patches));
-  std::map<std::vector<std::uint32_t>, std::uint32_t> by_curves;
-  for (std::uint32_t r = 0; r < rs.size(); ++r) {
-    if (rs[r].size() != 3) return make_error("traced layout: source patch " + str(r) + " is bounded by " + str(rs[r].size()) + " curves");
-    by_curves[rs[r]] = r;
+  if (Status st = cut_into_patches(ts, td, 2 * K - 4, out); !st) return st.error();
+  return out;
+}
+
+Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
+                                 const std::vector<std::uint32_t>& cd, const LayoutGraph& graph) {
+  const std::size_t K = cs.size();
+  if (cd.size() != K || graph.order.size() != K) return make_error("traced layout: control points and graph differ");
+  Tracer ts(source, cs), td(destination, cd);
+  for (std::size_t i = 0; i < K; ++i)
+    if (!ts.has_ring(i) || !td.has_ring(i))
+      return make_error("traced layout: control point " + str(i) + " is not on a closed manifold vertex");
+  TracedLayout out;
+  std::vector<std::uint8_t> traced(graph.curves.size(), 0);
+  // The traced curve at point i that comes before `curve` in its prescribed
+  // cyclic order (kNone while none is traced there).
+  auto before = [&](std::uint32_t i, std::uint32_t curve) {
+    const auto& ord = graph.order[i];
+    const std::size_t n = ord.size(), at = std::size_t(std::find(ord.begin(), ord.end(), curve) - ord.begin());
+    for (std::size_t k = 1; k < n; ++k)
+      if (const std::uint32_t c = ord[(at + n - k) % n]; traced[c]) return c;
+    return kNone;
+  };
+  for (std::uint32_t id = 0; id < graph.curves.size(); ++id) {
+    const auto [i, j] = graph.curves[id];
+    const std::uint32_t ai = before(i, id), aj = before(j, id);
+    std::vector<std::uint32_t> ps, pd;
+    // The order is prescribed, so a curve that finds no room away from the
+    // other control points' rings may pass through them (the sectors it
+    // closes there are checked when their curves come).
+    auto trace = [&](const Tracer& t) {
+      auto p = t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj));
+      return p.empty() ? t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj), false) : p;
+    };
+    for (int round = 0; round < 4; ++round) {
+      ps = trace(ts);
+      pd = trace(td);
+      if (!ps.empty() && !pd.empty()) break;
+      std::size_t added = 0;
+      if (ps.empty()) {
+        const std::size_t n = ts.unpinch();
+        out.refined_source += n, added += n;
+      }
+      if (pd.empty()) {
+        const std::size_t n = td.unpinch();
+        out.refined_destination += n, added += n;
+      }
+      if (added == 0) break;
+    }
+    if (ps.empty() || pd.empty())
+      return make_error("traced layout: curve " + str(id) + " (control points " + str(i) + " - " + str(j) +
+                        ") finds no room on the " + (ps.empty() ? "source" : "destination"));
+    ts.add(id, i, j, ps, ai, aj);
+    td.add(id, i, j, pd, ai, aj);
+    out.curves.push_back({i, j});
+    traced[id] = 1;
   }
-  std::vector<std::uint32_t> d2s(rd.size(), kNone);
-  for (std::uint32_t r = 0; r < rd.size(); ++r) {
-    auto it = by_curves.find(rd[r]);
-    if (it == by_curves.end()) return make_error("traced layout: destination patch " + str(r) + " has no source partner");
-    d2s[r] = it->second;
-  }
-  for (std::uint32_t& f : out.destination.face_chart) f = d2s[f];
-  out.source.count = out.destination.count = std::uint32_t(patches);
+  if (Status st = cut_into_patches(ts, td, graph.faces, out); !st) return st.error();
   return out;
 }
 

@@ -324,17 +324,14 @@ TEST(MorphAuto, CampaignOverTheClosedSharedMeshes) {
   std::printf("%d of %d cases bake without pairs and hold at every t\n", ok, total);
 }
 
-TEST(MorphTraced, GenusAboveZeroIsNotTracedYet) {
-  auto a = rtm::load_obj(kData / "spot.obj");
-  ASSERT_TRUE(a);
-  const rtm::Mesh src = compact(*a);
-  // A genus-1 mesh: a torus of 24 x 12 quads.
+/// A torus of nu x nv quads (ring radius R, tube radius r), outward faces.
+rtm::Mesh torus_mesh(double R, double r, int nu, int nv, rtm::Vec3 offset = {}) {
   rtm::Mesh torus;
-  const int nu = 24, nv = 12;
   for (int i = 0; i < nu; ++i)
     for (int j = 0; j < nv; ++j) {
       const double u = 2 * M_PI * i / nu, v = 2 * M_PI * j / nv;
-      torus.positions.push_back({(1 + 0.35 * std::cos(v)) * std::cos(u), 0.35 * std::sin(v), (1 + 0.35 * std::cos(v)) * std::sin(u)});
+      torus.positions.push_back({offset.x + (R + r * std::cos(v)) * std::cos(u), offset.y + r * std::sin(v),
+                                 offset.z + (R + r * std::cos(v)) * std::sin(u)});
     }
   auto id = [&](int i, int j) { return std::uint32_t(((i + nu) % nu) * nv + (j + nv) % nv); };
   for (int i = 0; i < nu; ++i)
@@ -342,13 +339,77 @@ TEST(MorphTraced, GenusAboveZeroIsNotTracedYet) {
       torus.triangles.push_back({id(i, j), id(i, j + 1), id(i + 1, j + 1)});
       torus.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i + 1, j)});
     }
-  rtm::MorphOptions options;
-  options.layout = rtm::MorphLayout::traced;
-  auto m = rtm::morph_bake(torus, torus, rtm::spread_pairs(torus, torus, 6), options);
+  return torus;
+}
+
+// Genus 1 (issue 16.3): the torus knot onto a torus of the same tube radius
+// (the knot's 12-vertex rings span 12 units: radius 6). Both are cut open
+// along a meridian and a longitude; the layout is the 3 x 4 torus grid with
+// its diagonals, 24 charts; every t is a closed manifold of genus 1.
+TEST(MorphHandles, TorusKnotToTorus) {
+  const rtm::Mesh knot = closed_input("torusknot.gltf"), torus = torus_mesh(20, 6, 48, 12);
+  ASSERT_FALSE(knot.positions.empty());
+  // Both ways, the torus turned and scaled (no pose enters the layout), and
+  // a coarser torus of other proportions.
+  const std::vector<std::pair<rtm::Mesh, rtm::Mesh>> cases = {
+      {knot, torus}, {torus, knot}, {knot, rotated_scaled(torus, 3)}, {torus_mesh(1, 0.5, 30, 10), knot}};
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    SCOPED_TRACE("case " + std::to_string(c));
+    const auto& [src, dst] = cases[c];
+    rtm::MorphBakeReport report;
+    rtm::AutoPairsReport used;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto morph = rtm::morph_bake_auto(src, dst, 6, {}, &report, &used);
+    ASSERT_TRUE(morph) << morph.error().message;
+    RecordProperty("seconds_" + std::to_string(c),
+                   std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
+    const rtm::MorphMesh& m = *morph;
+    EXPECT_EQ(report.layout, rtm::MorphLayout::traced);
+    EXPECT_EQ(m.charts.size(), 24u) << "the faces of the 3 x 4 torus grid with diagonals";
+    for (std::size_t v = 0; v < src.positions.size(); ++v) {
+      ASSERT_EQ(m.position0[v].x, src.positions[v].x) << v;
+      ASSERT_EQ(m.position0[v].y, src.positions[v].y) << v;
+    }
+    for (int k = 0; k <= 20; ++k) {
+      const double t = k / 20.0;
+      const std::vector<rtm::Tri> tris = rtm::morph_triangles(m, t);
+      EXPECT_TRUE(closed_manifold(tris)) << "t = " << t;
+      std::set<std::uint32_t> verts;
+      for (const auto& f : tris) verts.insert(f.begin(), f.end());
+      EXPECT_EQ(long(verts.size()) - long(tris.size()) / 2, 0) << "Euler characteristic of a torus at t = " << t;
+    }
+    // The ends: the (refined) source at t = 0, the (refined) destination at t = 1.
+    EXPECT_EQ(rtm::morph_triangles(m, 0.0).size(), 2 * m.source_vertices);
+    EXPECT_EQ(rtm::morph_triangles(m, 1.0).size(), 2 * m.destination_vertex.size());
+  }
+  // Pairs are not taken for genus 1 (the handle loops place the points).
+  auto p = rtm::morph_bake(knot, torus, rtm::spread_pairs(knot, torus, 6));
+  ASSERT_FALSE(p);
+  EXPECT_NE(p.error().message.find("give no pairs"), std::string::npos) << p.error().message;
+}
+
+TEST(MorphHandles, GenusTwoIsRefusedInOneLine) {
+  // Two tori joined by a tube between two triangular holes: genus 2.
+  rtm::Mesh a = torus_mesh(1, 0.35, 24, 12), b = torus_mesh(1, 0.35, 24, 12, {3, 0, 0});
+  const rtm::Tri ha = a.triangles.back(), hb = b.triangles.front();
+  a.triangles.pop_back();
+  const auto off = std::uint32_t(a.positions.size());
+  a.positions.insert(a.positions.end(), b.positions.begin(), b.positions.end());
+  for (std::size_t f = 1; f < b.triangles.size(); ++f)
+    a.triangles.push_back({b.triangles[f][0] + off, b.triangles[f][1] + off, b.triangles[f][2] + off});
+  for (int i = 0; i < 3; ++i) {  // quad a_i a_i+1 b_-i b_-i+1, oriented against both holes
+    const std::uint32_t a0 = ha[i], a1 = ha[(i + 1) % 3], bk = hb[(3 - i) % 3] + off, bj = hb[(4 - i) % 3] + off;
+    a.triangles.push_back({a0, a1, bk});
+    a.triangles.push_back({a0, bk, bj});
+  }
+  ASSERT_TRUE(rtm::check_morph_pair(a, a)) << "a closed, oriented genus-2 manifold";
+  auto m = rtm::morph_bake_auto(a, a, 6);
   ASSERT_FALSE(m);
-  EXPECT_NE(m.error().message.find("genus-0"), std::string::npos) << m.error().message;
+  EXPECT_NE(m.error().message.find("genus 2"), std::string::npos) << m.error().message;
+  EXPECT_EQ(m.error().message.find('\n'), std::string::npos);
   // Unequal genus is refused before any layout is tried.
-  auto u = rtm::morph_bake(src, torus, rtm::spread_pairs(src, torus, 6), options);
+  const rtm::Mesh sphere = closed_input("spot.obj"), torus = torus_mesh(1, 0.35, 24, 12);
+  auto u = rtm::morph_bake_auto(sphere, torus, 6);
   ASSERT_FALSE(u);
   EXPECT_NE(u.error().message.find("genus 0"), std::string::npos) << u.error().message;
 }

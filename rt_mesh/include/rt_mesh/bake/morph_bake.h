@@ -63,7 +63,8 @@ enum class MorphLayout {
   grown,
   /// Curves between the control points traced in the same order on both
   /// meshes (Praun et al. 2001): the same graph by construction; closed
-  /// genus-0 meshes, at least 4 pairs.
+  /// genus-0 meshes, at least 4 pairs. Closed genus-1 meshes are always
+  /// traced, along a grid from their handle loops (no pairs).
   traced,
 };
 
@@ -101,7 +102,9 @@ Status check_morph_pair(const Mesh& source, const Mesh& destination);
 
 /// Bakes a morph between two edge-manifold, consistently oriented meshes of
 /// equal genus and boundary count. `pairs` seed the charts (chart i grows from
-/// pair i on both meshes). Errors say which chart or curve differs between
+/// pair i on both meshes). Closed genus 1: `pairs` must be empty; both meshes
+/// are cut open along a meridian and a longitude and the layout is a 3 x 4
+/// grid in those coordinates (24 charts). Genus 2 and above: an error. Errors say which chart or curve differs between
 /// the two chart graphs, or which chart does not verify. Cost: the charting
 /// of both meshes, one Tutte solve and one paper LP per chart and side, and
 /// two full morph evaluations (t = 0 and 1) for the verification.
