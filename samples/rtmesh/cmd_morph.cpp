@@ -114,7 +114,11 @@ those coordinates (no --pairs); genus 2 and above are refused.)");
     if (!morph) throw cli::Failure{args.get("--pairs") + ": " + morph.error().message};
   } else {
     rtm::AutoPairsReport used;
-    morph = rtm::morph_bake_auto(src, dst, std::size_t(auto_n), options, &report, &used);
+    // Progress on stderr: each attempt that did not bake, and why.
+    auto progress = [&](std::uint32_t attempt, const std::string& why) {
+      std::fprintf(stderr, "morph-bake: attempt %u (%.1f s): %s\n", attempt + 1, seconds_since(t0), why.c_str());
+    };
+    morph = rtm::morph_bake_auto(src, dst, std::size_t(auto_n), options, &report, &used, 256, progress);
     if (!morph) throw cli::Failure{morph.error().message + "; give --pairs"};
     pairs = used.pairs;
     attempts = used.attempts;
@@ -128,7 +132,7 @@ those coordinates (no --pairs); genus 2 and above are refused.)");
                      {"destination_vertices", dst.positions.size()}, {"union_vertices", morph->position0.size()},
                      {"charts", morph->charts.size()}, {"pairs", pairs.size()}, {"attempts", attempts},
                      {"layout", report.layout == rtm::MorphLayout::traced ? "traced" : "grown"},
-                     {"refined_vertices", report.refined_vertices},
+                     {"refined_vertices", report.refined_vertices}, {"steiner_points", report.steiner_points},
                      {"corners", morph->corners.size()}, {"invalid_mappings", report.invalid_mappings},
                      {"fade_ins", report.fade_ins}, {"relaxation_residual", report.relaxation_residual},
                      {"alignment_scale", morph->alignment.scale}, {"bake_seconds", bake_s}, {"seconds", seconds}});

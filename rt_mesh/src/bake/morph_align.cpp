@@ -254,16 +254,21 @@ std::vector<MorphPair> spread_pairs(const Mesh& source, const Mesh& destination,
       }
     const Eigen::Vector3d c = (lo + hi) / 2, h = ((hi - lo) / 2).cwiseMax(Eigen::Vector3d::Constant(1e-300));
     std::vector<Vec3> out;
+    // Each direction takes its most extreme vertex not taken yet (a coarse
+    // mesh would otherwise give two pairs one vertex).
+    std::vector<std::uint8_t> taken(m.positions.size(), 0);
     for (const auto& d : dirs) {
       double best = -1e300;
-      Vec3 bp{};
+      std::uint32_t bv = 0;
       for (const Tri& t : m.triangles)
         for (std::uint32_t v : t) {
+          if (taken[v]) continue;
           const Eigen::Vector3d p = at(v);
           const double s = ((p - c).cwiseQuotient(h)).dot(d);
-          if (s > best) best = s, bp = m.positions[v];
+          if (s > best) best = s, bv = v;
         }
-      out.push_back(bp);
+      taken[bv] = 1;
+      out.push_back(m.positions[bv]);
     }
     return out;
   };

@@ -423,6 +423,10 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
       auto layout_or = trace_layout(src_refined, dst_refined, cs, cd);
       if (!layout_or) return layout_or.error();
       rep.refined_vertices += layout_or->refined_source + layout_or->refined_destination;
+      rep.steiner_points = layout_or->steiner_source.size();
+      for (std::size_t k = 0; k < layout_or->steiner_source.size(); ++k)
+        pairs.push_back({src_refined.positions[layout_or->steiner_source[k]],
+                         dst_refined.positions[layout_or->steiner_destination[k]]});
       if (auto s = build_side_from(src_refined, layout_or->source, true, S); !s) return s.error();
       if (auto s = build_side_from(dst_refined, layout_or->destination, false, D); !s) return s.error();
       for (const auto& c : layout_or->curves) springs.push_back({c[0], c[1]});
@@ -466,7 +470,8 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
 
 Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, std::size_t count,
                                   const MorphOptions& options, MorphBakeReport* report, AutoPairsReport* used,
-                                  std::uint32_t max_attempts) {
+                                  std::uint32_t max_attempts,
+                                  const std::function<void(std::uint32_t, const std::string&)>& on_failed_attempt) {
   if (count < 4 || count > 12) return make_error("morph: 4 to 12 automatic pairs");
   if (auto s = check_morph_pair(source, destination); !s) return s.error();
   AutoPairsReport local;
@@ -480,11 +485,15 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
   }
   std::string first_error = "no attempt";
   for (std::uint32_t a = 0; a < max_attempts; ++a) {
-    out.pairs = spread_pairs(source, destination, count, a, out.pose);
+    // Every four failed attempts two more pairs (up to 12): smaller charts,
+    // shorter curves.
+    const std::size_t k = std::min<std::size_t>(12, count + 2 * (a / 4));
+    out.pairs = spread_pairs(source, destination, k, a, out.pose);
     ++out.attempts;
     auto m = morph_bake(source, destination, out.pairs, options, report);
     if (m) return m;
     if (a == 0) first_error = m.error().message;
+    if (on_failed_attempt) on_failed_attempt(a, m.error().message);
   }
   return make_error("no spread of " + str(count) + " pairs in " + str(max_attempts) +
                     " rotations bakes (first: " + first_error + ")");

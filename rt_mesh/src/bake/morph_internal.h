@@ -59,6 +59,8 @@ struct TracedLayout {
   Charting source, destination;
   std::vector<std::array<std::uint32_t, 2>> curves;  // control-point indices
   std::size_t refined_source = 0, refined_destination = 0;  // vertices added where curves had no room
+  // Control points the layout added (control indices K, K + 1, ...): a vertex on each mesh.
+  std::vector<std::uint32_t> steiner_source, steiner_destination;
 };
 /// Splits the ring edges of each control vertex (and the faces across them)
 /// at their midpoints until its valence is at least `min_valence` (at most 4

@@ -24,6 +24,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNearCost = 8.0;
+constexpr std::size_t kSplitFaces = 3000;  // ~1500 vertices: the LP's limit in parameterize_pair
+constexpr int kMaxSteiner = 16;
 
 /// Splits edge `key` at its midpoint: each face (u, v, w) on it becomes
 /// (u, m, w) and (m, v, w). O(F).
@@ -64,6 +66,9 @@ class Tracer {
         neighbours_[t[k]].push_back(t[(k + 1) % 3]);
         next_[{t[k], t[(k + 1) % 3]}] = t[(k + 2) % 3];  // around t[k]: after t[k+1] comes t[k+2] (CCW)
       }
+    face_of_.clear();
+    for (std::uint32_t f = 0; f < mesh_.triangles.size(); ++f)
+      for (int k = 0; k < 3; ++k) face_of_[{mesh_.triangles[f][k], mesh_.triangles[f][(k + 1) % 3]}] = f;
     for (auto& nb : neighbours_) {
       std::sort(nb.begin(), nb.end());
       nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
@@ -241,6 +246,95 @@ class Tracer {
 
   bool has_ring(std::size_t i) const { return !ring_[i].empty(); }
 
+  /// A new control point at free vertex v (a Steiner point of the layout),
+  /// its ring refined to at least `valence` first. Returns its index.
+  std::uint32_t add_control(std::uint32_t v, std::size_t valence) {
+    // As refine_control_rings, but never through a curve's edge.
+    for (int pass = 0; pass < 4; ++pass) {
+      const auto r = ring(v);
+      if (r.size() >= valence || r.empty()) break;
+      std::vector<EdgeKey> split;
+      for (std::size_t k = 0; k < r.size(); ++k)
+        if (const EdgeKey e = edge_key(r[k], r[(k + 1) % r.size()]); !curve_edges_.count(e)) split.push_back(e);
+      if (split.empty()) break;
+      for (const EdgeKey e : split) split_edge(mesh_, e);
+      rebuild();
+    }
+    control_.push_back(v);
+    order_.emplace_back();
+    rebuild();
+    return std::uint32_t(control_.size() - 1);
+  }
+
+  /// The sectors of the control points that open into region r (of
+  /// `face_region`): per sector the control point and the curve it follows
+  /// in the cyclic order there (kNone: a point with no curve yet).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> sectors_into(const std::vector<std::uint32_t>& face_region,
+                                                                   std::uint32_t r) const {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
+    for (std::uint32_t i = 0; i < control_.size(); ++i) {
+      const auto& ring = ring_[i];
+      if (ring.empty()) continue;
+      for (std::uint32_t c : order_[i]) {
+        // The face right after the curve's departure (CCW) is in its sector.
+        const auto it = face_of_.find({control_[i], ring[departure_pos_.at({i, c})]});
+        if (it != face_of_.end() && face_region[it->second] == r) out.push_back({i, c});
+      }
+    }
+    return out;
+  }
+
+  /// The vertex of region r farthest (along edges) from the region's
+  /// boundary, or kNone when every vertex of r is on a curve or a ring.
+  std::uint32_t center_of(const std::vector<std::uint32_t>& face_region, std::uint32_t r) const {
+    const std::size_t n = mesh_.positions.size();
+    std::vector<std::uint8_t> inside(n, 0), on_edge(n, 0);
+    for (std::uint32_t f = 0; f < mesh_.triangles.size(); ++f)
+      for (std::uint32_t v : mesh_.triangles[f]) (face_region[f] == r ? inside : on_edge)[v] = 1;
+    std::vector<double> dist(n, kInf);
+    using Item = std::pair<double, std::uint32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+    for (std::uint32_t v = 0; v < n; ++v)
+      if (inside[v] && (on_edge[v] || blocked_[v] || in_ring_[v] || near_[v])) dist[v] = 0, heap.push({0, v});
+    while (!heap.empty()) {
+      const auto [d, v] = heap.top();
+      heap.pop();
+      if (d > dist[v]) continue;
+      for (std::uint32_t w : neighbours_[v]) {
+        if (!inside[w]) continue;
+        const double nd = d + distance(mesh_.positions[v], mesh_.positions[w]);
+        if (nd < dist[w]) dist[w] = nd, heap.push({nd, w});
+      }
+    }
+    std::uint32_t best = kNone;
+    double bd = 0;
+    for (std::uint32_t v = 0; v < n; ++v)
+      if (inside[v] && dist[v] > bd && dist[v] < kInf) bd = dist[v], best = v;
+    return best;
+  }
+
+  /// Splits every edge inside region r (on no curve, between two faces of
+  /// r). Returns the vertices added.
+  std::size_t split_inside(const std::vector<std::uint32_t>& face_region, std::uint32_t r) {
+    std::vector<EdgeKey> inner;
+    std::unordered_map<EdgeKey, int> seen;
+    for (std::uint32_t f = 0; f < face_region.size(); ++f)
+      if (face_region[f] == r)
+        for (int k = 0; k < 3; ++k) {
+          const EdgeKey e = edge_key(mesh_.triangles[f][k], mesh_.triangles[f][(k + 1) % 3]);
+          if (!curve_edges_.count(e) && ++seen[e] == 2) inner.push_back(e);
+        }
+    std::sort(inner.begin(), inner.end());
+    for (const EdgeKey e : inner) split_edge(mesh_, e);
+    if (!inner.empty()) rebuild();
+    return inner.size();
+  }
+
+  std::size_t faces_in(const std::vector<std::uint32_t>& face_region, std::uint32_t r) const {
+    return std::size_t(std::count(face_region.begin(), face_region.end(), r));
+  }
+  std::uint32_t control(std::size_t i) const { return control_[i]; }
+
   /// Faces flooded across the edges that are not on a curve; per region the
   /// sorted ids of the curves on its boundary.
   void regions(std::vector<std::uint32_t>& face_region, std::vector<std::vector<std::uint32_t>>& region_curves) const {
@@ -300,6 +394,7 @@ class Tracer {
   std::vector<std::vector<std::uint32_t>> paths_;  // per curve: its vertices, i to j
   std::vector<std::vector<std::uint32_t>> neighbours_;
   std::unordered_map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t, PairHash> next_;
+  std::unordered_map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t, PairHash> face_of_;  // directed edge -> face
   std::vector<std::uint8_t> blocked_;
   // Next to a curve: a path there costs kNearCost times its length, so curves
   // keep a vertex between them where they can, leaving room for later ones.
@@ -456,11 +551,89 @@ Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::ve
   const std::size_t target = 3 * K - 6;
   for (std::size_t ci = 0; ci < cand.size() && out.curves.size() < target; ++ci)
     if (!used[ci]) try_add(ci);
-  if (out.curves.size() != target)
-    return make_error("traced layout: " + str(out.curves.size()) + " of " + str(target) +
+  // 3. Steiner points (Kraevoy and Sheffer 2004): a face of the layout that
+  // is not a triangle (a diagonal found no room), or that holds more than
+  // kSplitFaces faces on either mesh, gets a new control point at its centre
+  // on both meshes, joined to every corner of the face. The face is a disk
+  // with the same corners on both meshes, so the new curves keep the layouts
+  // equal.
+  std::size_t k_total = K;
+  // A curve from control point i (any sector) to j, entering j after curve aj.
+  auto trace_to = [&](std::uint32_t i, std::uint32_t j, std::uint32_t aj) {
+    auto path = [&](const Tracer& t, std::uint32_t ai) {
+      auto p = t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj));
+      return p.empty() ? t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj), false) : p;
+    };
+    for (int round = 0; round < 3; ++round) {
+      const auto ps = path(ts, kNone);
+      if (ps.empty()) {
+        if (const std::size_t n = ts.unpinch(); n > 0) { out.refined_source += n; continue; }
+        return false;
+      }
+      const std::uint32_t ai = ts.sector_of(i, ts.ring_pos(i, ps[1]));
+      const auto pd = path(td, ai);
+      if (pd.empty()) {
+        if (const std::size_t n = td.unpinch(); n > 0) { out.refined_destination += n; continue; }
+        return false;
+      }
+      const std::uint32_t id = std::uint32_t(out.curves.size());
+      ts.add(id, i, j, ps, ai, aj);
+      td.add(id, i, j, pd, ai, aj);
+      out.curves.push_back({i, j});
+      return true;
+    }
+    return false;
+  };
+  int splits = 0;
+  for (int round = 0; round < kMaxSteiner; ++round) {
+    std::vector<std::uint32_t> fs, fd;
+    std::vector<std::vector<std::uint32_t>> rs, rd;
+    ts.regions(fs, rs);
+    td.regions(fd, rd);
+    std::map<std::vector<std::uint32_t>, std::uint32_t> dest_by;
+    for (std::uint32_t r = 0; r < rd.size(); ++r) dest_by.emplace(rd[r], r);
+    std::uint32_t pick = kNone, pick_d = kNone;
+    for (std::uint32_t r = 0; r < rs.size() && pick == kNone; ++r) {
+      const auto it = dest_by.find(rs[r]);
+      if (it == dest_by.end() || rs.size() != rd.size()) {
+        return make_error("traced layout: the curves cut the meshes differently (source face " + str(r) + ")");
+      }
+      if (rs[r].size() != 3 || ts.faces_in(fs, r) > kSplitFaces || td.faces_in(fd, it->second) > kSplitFaces)
+        pick = r, pick_d = it->second;
+    }
+    if (pick == kNone) break;
+    auto sectors = ts.sectors_into(fs, pick);
+    auto sectors_d = td.sectors_into(fd, pick_d);
+    std::sort(sectors.begin(), sectors.end());
+    std::sort(sectors_d.begin(), sectors_d.end());
+    if (sectors != sectors_d || sectors.size() < 3)
+      return make_error("traced layout: face " + str(pick) + " has different corners on the two meshes");
+    const std::uint32_t vs = ts.center_of(fs, pick), vd = td.center_of(fd, pick_d);
+    if (vs == kNone || vd == kNone) {
+      // Every vertex of the face is on or next to its boundary: split the
+      // face's inner edges (on the mesh that lacks room) and look again.
+      const std::size_t n = vs == kNone ? ts.split_inside(fs, pick) : td.split_inside(fd, pick_d);
+      (vs == kNone ? out.refined_source : out.refined_destination) += n;
+      if (n == 0 || ++splits > kMaxSteiner)
+        return make_error("traced layout: no room for a Steiner point in face " + str(pick));
+      --round;
+      continue;
+    }
+    const std::size_t valence = 2 * sectors.size() + 2;
+    const std::uint32_t s_idx = ts.add_control(vs, valence);
+    td.add_control(vd, valence);
+    out.steiner_source.push_back(vs), out.steiner_destination.push_back(vd);
+    ++k_total;
+    for (const auto& [c, after] : sectors)
+      if (!trace_to(s_idx, c, after))
+        return make_error("traced layout: Steiner point " + str(s_idx) + " could not be joined to control point " + str(c));
+  }
+  const std::size_t target_total = 3 * k_total - 6;
+  if (out.curves.size() != target_total)
+    return make_error("traced layout: " + str(out.curves.size()) + " of " + str(target_total) +
                       " curves traced on both meshes (a patch has no room for its diagonal)");
-  // 3. The charts: faces between the curves, matched by their curves.
-  if (Status st = cut_into_patches(ts, td, 2 * K - 4, out); !st) return st.error();
+  // 4. The charts: faces between the curves, matched by their curves.
+  if (Status st = cut_into_patches(ts, td, 2 * k_total - 4, out); !st) return st.error();
   return out;
 }
 

@@ -247,6 +247,8 @@ void normalize_heights(SideChart& sc) {
   if (rt.hidden == 0 && compare_triangles(sc.mesh.triangles, rt.triangles).exact()) sc.w = std::move(w);
 }
 
+constexpr std::size_t kLpFirstVertices = 1000, kLpMaxVertices = 1500;
+
 Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeighting weighting) {
   const std::size_t k = a.corner_at.size();
   std::vector<double> theta(k + 1);
@@ -274,18 +276,26 @@ Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeight
     // Delaunay's, so interpolating them between two different meshes hides
     // few vertices; the lift is the fallback.
     WeightOptions wo;
-    wo.method = WeightMethod::lp;
+    // Past a thousand vertices the LP takes seconds (2.6-6.5 s on the
+    // armadillo's 2-7k-vertex charts) and its float32 rounding rarely
+    // reproduces the chart there: the lift comes first, the LP after it, and
+    // past kLpMaxVertices not at all (minutes; the caller gets an error and
+    // can try smaller charts).
+    const std::size_t nv = sc->mesh.positions.size();
+    wo.method = nv <= kLpFirstVertices ? WeightMethod::lp : nv <= kLpMaxVertices ? WeightMethod::automatic : WeightMethod::lift;
     wo.objective = LpObjective::paper;
     wo.edge_stress = edge_stress(*map, *info);
     auto f32 = float32_weights(t, wo);
-    if (!f32 || !f32->exact) {
+    if ((!f32 || !f32->exact) && wo.method == WeightMethod::lp) {
       wo.method = WeightMethod::automatic;
       f32 = float32_weights(t, wo);
     }
     if (!f32) return make_error(std::string(who) + " chart " + str(c) + ": " + f32.error().message);
     if (!f32->exact)
-      return make_error(std::string(who) + " chart " + str(c) + ": float32 weights do not reproduce the chart (" +
-                        str(f32->mismatched_triangles) + " triangles differ); add control pairs to make charts smaller");
+      return make_error(std::string(who) + " chart " + str(c) + " (" + str(nv) + " vertices): float32 weights do not reproduce the chart (" +
+                        str(f32->mismatched_triangles) + " triangles differ" +
+                        (wo.method == WeightMethod::lift ? ", lift only past " + str(kLpMaxVertices) + " vertices" : std::string()) +
+                        "); add control pairs to make charts smaller");
     sc->uv = std::move(f32->uv);
     sc->w = std::move(f32->weights);
     normalize_heights(*sc);

@@ -20,7 +20,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "rt_mesh/asset/json.h"
@@ -92,6 +94,9 @@ struct MorphBakeReport {
   /// Vertices the traced layout added on both meshes together (edge
   /// midpoints around control points, where the curves needed room).
   std::size_t refined_vertices = 0;
+  /// Control points the traced layout added inside faces of the layout that
+  /// had no room for a diagonal or were too large (Steiner points).
+  std::size_t steiner_points = 0;
 };
 
 /// Whether two meshes can be morphed at all: both edge-manifold and
@@ -121,10 +126,14 @@ struct AutoPairsReport {
 /// A morph without hand-made pairs: the destination's pose and size are
 /// matched to the source's (align_pose), then `count` spread pairs (4..12)
 /// are tried under up to `max_attempts` rotations of the spread directions
-/// until one bakes. The error names the first attempt's failure.
+/// until one bakes, two more pairs every four failed attempts (up to 12:
+/// smaller charts). The error names the first attempt's failure.
+/// `on_failed_attempt` (optional) hears of each attempt that did not bake:
+/// its number (from 0) and why, as it happens (a terminal's progress).
 Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, std::size_t count,
                                   const MorphOptions& options = {}, MorphBakeReport* report = nullptr,
-                                  AutoPairsReport* pairs = nullptr, std::uint32_t max_attempts = 256);
+                                  AutoPairsReport* pairs = nullptr, std::uint32_t max_attempts = 256,
+                                  const std::function<void(std::uint32_t, const std::string&)>& on_failed_attempt = {});
 
 /// 2D morph (paper Figure 1): two triangulations of the unit disk (every
 /// boundary point on the unit circle) morphed as one chart. The boundary
