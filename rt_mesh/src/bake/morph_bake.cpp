@@ -360,6 +360,8 @@ std::uint32_t nearest_vertex(const Mesh& mesh, Vec3 p) {
 
 }  // namespace
 
+constexpr int kChartSplits = 5;
+
 Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::span<const MorphPair> pairs_in,
                              const MorphOptions& options, MorphBakeReport* report) {
   if (Status st = check_options(options); !st) return st.error();
@@ -416,20 +418,44 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
       std::vector<std::uint32_t> cs, cd;
       for (const MorphPair& p : pairs)
         cs.push_back(nearest_vertex(source, p.source)), cd.push_back(nearest_vertex(destination, p.destination));
-      src_refined = source, dst_refined = destination;
-      const std::size_t valence = 2 * pairs.size();
-      rep.refined_vertices = refine_control_rings(src_refined, cs, valence) + refine_control_rings(dst_refined, cd, valence);
-      src_used = &src_refined, dst_used = &dst_refined;
-      auto layout_or = trace_layout(src_refined, dst_refined, cs, cd);
-      if (!layout_or) return layout_or.error();
-      rep.refined_vertices += layout_or->refined_source + layout_or->refined_destination;
-      rep.steiner_points = layout_or->steiner_source.size();
-      for (std::size_t k = 0; k < layout_or->steiner_source.size(); ++k)
-        pairs.push_back({src_refined.positions[layout_or->steiner_source[k]],
-                         dst_refined.positions[layout_or->steiner_destination[k]]});
-      if (auto s = build_side_from(src_refined, layout_or->source, true, S); !s) return s.error();
-      if (auto s = build_side_from(dst_refined, layout_or->destination, false, D); !s) return s.error();
-      for (const auto& c : layout_or->curves) springs.push_back({c[0], c[1]});
+      const std::vector<MorphPair> given = pairs;
+      // A chart whose float32 weights do not reproduce it (crowded: a limb
+      // inside one chart) is split by one more Steiner point and the layout
+      // traced again, up to kChartSplits times.
+      std::vector<std::vector<std::uint32_t>> split;
+      for (int pass = 0;; ++pass) {
+        S = {}, D = {}, springs.clear();
+        pairs = given;
+        src_refined = source, dst_refined = destination;
+        const std::size_t valence = 2 * pairs.size();
+        rep.refined_vertices = refine_control_rings(src_refined, cs, valence) + refine_control_rings(dst_refined, cd, valence);
+        src_used = &src_refined, dst_used = &dst_refined;
+        auto layout_or = trace_layout(src_refined, dst_refined, cs, cd, split);
+        if (!layout_or) return layout_or.error();
+        rep.refined_vertices += layout_or->refined_source + layout_or->refined_destination;
+        rep.steiner_points = layout_or->steiner_source.size();
+        for (std::size_t k = 0; k < layout_or->steiner_source.size(); ++k)
+          pairs.push_back({src_refined.positions[layout_or->steiner_source[k]],
+                           dst_refined.positions[layout_or->steiner_destination[k]]});
+        if (auto s = build_side_from(src_refined, layout_or->source, true, S); !s) return s.error();
+        if (auto s = build_side_from(dst_refined, layout_or->destination, false, D); !s) return s.error();
+        for (const auto& c : layout_or->curves) springs.push_back({c[0], c[1]});
+        if (auto s = match_corners(S, D); !s) return s.error();
+        // Every chart is tried, so one more trace splits all that failed.
+        std::vector<std::uint32_t> bad;
+        std::string why;
+        for (std::uint32_t c = 0; c < S.charts.size(); ++c)
+          if (auto s = parameterize_pair(S.charts[c], D.charts[c], c, options.parameterization); !s) {
+            if (bad.empty()) why = s.error().message;
+            bad.push_back(c);
+            if (pass >= kChartSplits) break;
+          }
+        if (bad.empty()) break;
+        if (pass >= kChartSplits) return make_error(why);
+        for (std::uint32_t c : bad) split.push_back(layout_or->chart_curves[c]);
+      }
+      rep.layout = layout;
+      return {};
     }
     if (auto s = match_corners(S, D); !s) return s.error();
     for (std::uint32_t c = 0; c < S.charts.size(); ++c)

@@ -61,6 +61,7 @@ struct TracedLayout {
   std::size_t refined_source = 0, refined_destination = 0;  // vertices added where curves had no room
   // Control points the layout added (control indices K, K + 1, ...): a vertex on each mesh.
   std::vector<std::uint32_t> steiner_source, steiner_destination;
+  std::vector<std::vector<std::uint32_t>> chart_curves;  // per chart: its three curve ids, sorted
 };
 /// Splits the ring edges of each control vertex (and the faces across them)
 /// at their midpoints until its valence is at least `min_valence` (at most 4
@@ -71,8 +72,11 @@ std::size_t refine_control_rings(Mesh& mesh, const std::vector<std::uint32_t>& c
 /// consistently oriented). Where a curve finds no room, edges between curves
 /// are split (vertices appended to the mesh; the surface is unchanged) and it
 /// is traced again. Fails with the reason when a curve still finds none.
+/// `split_faces`: layout faces (by their curves, as in chart_curves of an
+/// earlier trace with the same input) that get a Steiner point as well.
 Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
-                                  const std::vector<std::uint32_t>& cd);
+                                  const std::vector<std::uint32_t>& cd,
+                                  const std::vector<std::vector<std::uint32_t>>& split_faces = {});
 /// A layout given as a graph (genus above 0): curves between control points
 /// in tracing order, and per control point its curves in counter-clockwise
 /// order. trace_graph traces it on both meshes in that order; its `faces`

@@ -14,6 +14,7 @@
 #include <map>
 #include <numeric>
 #include <queue>
+#include <span>
 #include <unordered_map>
 
 #include "morph_internal.h"
@@ -24,27 +25,41 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNearCost = 8.0;
-constexpr std::size_t kSplitFaces = 3000;  // ~1500 vertices: the LP's limit in parameterize_pair
-constexpr int kMaxSteiner = 16;
+constexpr std::size_t kSplitFaces = 50000;  // a cap; charts whose weights fail are split on demand
+constexpr int kMaxSteiner = 48;
 
-/// Splits edge `key` at its midpoint: each face (u, v, w) on it becomes
-/// (u, m, w) and (m, v, w). O(F).
-void split_edge(Mesh& mesh, EdgeKey key) {
-  const std::uint32_t m = std::uint32_t(mesh.positions.size());
-  const std::uint32_t a = std::uint32_t(key >> 32), b = std::uint32_t(key & 0xffffffffu);
-  const Vec3 pa = mesh.positions[a], pb = mesh.positions[b];
-  mesh.positions.push_back({(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2});
-  const std::size_t nf = mesh.triangles.size();
-  for (std::size_t f = 0; f < nf; ++f) {
-    Tri& t = mesh.triangles[f];
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t u = t[k], v = t[(k + 1) % 3], w = t[(k + 2) % 3];
-      if (edge_key(u, v) != key) continue;
-      t = {u, m, w};
-      mesh.triangles.push_back({m, v, w});
-      break;
+/// Splits every edge of `keys` at its midpoint: each face (u, v, w) on it
+/// becomes (u, m, w) and (m, v, w). Returns the vertices added. O(F + keys).
+std::size_t split_edges(Mesh& mesh, std::vector<EdgeKey> keys) {
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  if (keys.empty()) return 0;
+  std::unordered_map<EdgeKey, std::vector<std::uint32_t>> on;  // key -> the faces holding it
+  for (const EdgeKey k : keys) on[k];
+  for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (auto it = on.find(edge_key(mesh.triangles[f][k], mesh.triangles[f][(k + 1) % 3])); it != on.end())
+        it->second.push_back(f);
+  for (const EdgeKey key : keys) {
+    const std::uint32_t m = std::uint32_t(mesh.positions.size());
+    const Vec3 pa = mesh.positions[key_first(key)], pb = mesh.positions[key_second(key)];
+    mesh.positions.push_back({(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2});
+    for (const std::uint32_t f : std::vector<std::uint32_t>(on[key])) {
+      const Tri t = mesh.triangles[f];
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t u = t[k], v = t[(k + 1) % 3], w = t[(k + 2) % 3];
+        if (edge_key(u, v) != key) continue;
+        const auto g = std::uint32_t(mesh.triangles.size());
+        mesh.triangles[f] = {u, m, w};
+        mesh.triangles.push_back({m, v, w});
+        // Edge (v, w) moved from f to g.
+        if (auto it = on.find(edge_key(v, w)); it != on.end())
+          std::replace(it->second.begin(), it->second.end(), f, g);
+        break;
+      }
     }
   }
+  return keys.size();
 }
 
 /// One mesh and the curves traced on it so far.
@@ -59,27 +74,30 @@ class Tracer {
   /// (after the mesh changed).
   void rebuild() {
     const std::size_t n = mesh_.positions.size();
-    neighbours_.assign(n, {});
-    next_.clear();
+    // Per vertex its wedges (a, b, f): face f is (v, a, b), so around v the
+    // neighbour after a is b (counter-clockwise); sorted by a.
+    wedge_at_.assign(n + 1, 0);
     for (const Tri& t : mesh_.triangles)
-      for (int k = 0; k < 3; ++k) {
-        neighbours_[t[k]].push_back(t[(k + 1) % 3]);
-        next_[{t[k], t[(k + 1) % 3]}] = t[(k + 2) % 3];  // around t[k]: after t[k+1] comes t[k+2] (CCW)
+      for (std::uint32_t v : t) ++wedge_at_[v + 1];
+    for (std::size_t v = 0; v < n; ++v) wedge_at_[v + 1] += wedge_at_[v];
+    wedges_.resize(3 * mesh_.triangles.size());
+    {
+      std::vector<std::uint32_t> cursor(wedge_at_.begin(), wedge_at_.end() - 1);
+      for (std::uint32_t f = 0; f < mesh_.triangles.size(); ++f) {
+        const Tri& t = mesh_.triangles[f];
+        for (int k = 0; k < 3; ++k) wedges_[cursor[t[k]]++] = {t[(k + 1) % 3], t[(k + 2) % 3], f};
       }
-    face_of_.clear();
-    for (std::uint32_t f = 0; f < mesh_.triangles.size(); ++f)
-      for (int k = 0; k < 3; ++k) face_of_[{mesh_.triangles[f][k], mesh_.triangles[f][(k + 1) % 3]}] = f;
-    for (auto& nb : neighbours_) {
-      std::sort(nb.begin(), nb.end());
-      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
     }
+    for (std::size_t v = 0; v < n; ++v)
+      std::sort(wedges_.begin() + wedge_at_[v], wedges_.begin() + wedge_at_[v + 1],
+                [](const Wedge& x, const Wedge& y) { return x.a < y.a; });
     blocked_.assign(n, 0);
     near_.assign(n, 0);
     for (std::uint32_t c : control_) blocked_[c] = 1;
     for (const auto& path : paths_)
       for (std::size_t k = 1; k + 1 < path.size(); ++k) {
         blocked_[path[k]] = 1;
-        for (std::uint32_t w : neighbours_[path[k]]) near_[w] = 1;
+        for (const Wedge& x : wedges(path[k])) near_[x.a] = 1;
       }
     ring_.resize(control_.size());
     in_ring_.assign(n, 0);
@@ -103,26 +121,38 @@ class Tracer {
         const std::uint32_t a = t[k], b = t[(k + 1) % 3];
         if (a < b && blocked_[a] && blocked_[b] && !curve_edges_.count(edge_key(a, b))) pinched.push_back(edge_key(a, b));
       }
-    std::sort(pinched.begin(), pinched.end());
-    pinched.erase(std::unique(pinched.begin(), pinched.end()), pinched.end());
-    for (const EdgeKey key : pinched) split_edge(mesh_, key);
-    if (!pinched.empty()) rebuild();
-    return pinched.size();
+    const std::size_t added = split_edges(mesh_, std::move(pinched));
+    if (added) rebuild();
+    return added;
   }
 
   /// The neighbours of v in counter-clockwise order (a closed manifold).
   std::vector<std::uint32_t> ring(std::uint32_t v) const {
     std::vector<std::uint32_t> r;
-    if (neighbours_[v].empty()) return r;
-    const std::uint32_t first = neighbours_[v][0];
+    const auto ws = wedges(v);
+    if (ws.empty()) return r;
+    const std::uint32_t first = ws[0].a;
     std::uint32_t cur = first;
     do {
       r.push_back(cur);
-      auto it = next_.find({v, cur});
-      if (it == next_.end()) return {};
-      cur = it->second;
-    } while (cur != first && r.size() <= neighbours_[v].size());
+      const Wedge* x = wedge_from(v, cur);
+      if (!x) return {};
+      cur = x->b;
+    } while (cur != first && r.size() <= ws.size());
     return r;
+  }
+
+  struct Wedge {
+    std::uint32_t a, b, f;
+  };
+  std::span<const Wedge> wedges(std::uint32_t v) const {
+    return {wedges_.data() + wedge_at_[v], wedge_at_[v + 1] - wedge_at_[v]};
+  }
+  /// The wedge of v whose first neighbour is a (nullptr if none).
+  const Wedge* wedge_from(std::uint32_t v, std::uint32_t a) const {
+    const auto ws = wedges(v);
+    const auto it = std::lower_bound(ws.begin(), ws.end(), a, [](const Wedge& x, std::uint32_t k) { return x.a < k; });
+    return it != ws.end() && it->a == a ? &*it : nullptr;
   }
 
   /// Ring positions (of control point i's ring) a new curve may leave
@@ -200,7 +230,8 @@ class Tracer {
         if (total < best) best = total, best_last = v;
         continue;
       }
-      for (std::uint32_t w : neighbours_[v]) {
+      for (const Wedge& x : wedges(v)) {
+        const std::uint32_t w = x.a;
         // No curve vertex, and no ring vertex of a control point but the
         // allowed ones around j: a curve along a control point's ring would
         // close the sectors there to the curves that come later.
@@ -223,7 +254,7 @@ class Tracer {
            std::uint32_t aj) {
     for (std::size_t k = 1; k + 1 < path.size(); ++k) {
       blocked_[path[k]] = 1;
-      for (std::uint32_t w : neighbours_[path[k]]) near_[w] = 1;
+      for (const Wedge& x : wedges(path[k])) near_[x.a] = 1;
     }
     for (std::size_t k = 0; k + 1 < path.size(); ++k) curve_edges_[edge_key(path[k], path[k + 1])] = id;
     if (paths_.size() <= id) paths_.resize(id + 1);
@@ -257,7 +288,7 @@ class Tracer {
       for (std::size_t k = 0; k < r.size(); ++k)
         if (const EdgeKey e = edge_key(r[k], r[(k + 1) % r.size()]); !curve_edges_.count(e)) split.push_back(e);
       if (split.empty()) break;
-      for (const EdgeKey e : split) split_edge(mesh_, e);
+      split_edges(mesh_, std::move(split));
       rebuild();
     }
     control_.push_back(v);
@@ -277,8 +308,8 @@ class Tracer {
       if (ring.empty()) continue;
       for (std::uint32_t c : order_[i]) {
         // The face right after the curve's departure (CCW) is in its sector.
-        const auto it = face_of_.find({control_[i], ring[departure_pos_.at({i, c})]});
-        if (it != face_of_.end() && face_region[it->second] == r) out.push_back({i, c});
+        const Wedge* x = wedge_from(control_[i], ring[departure_pos_.at({i, c})]);
+        if (x && face_region[x->f] == r) out.push_back({i, c});
       }
     }
     return out;
@@ -300,7 +331,8 @@ class Tracer {
       const auto [d, v] = heap.top();
       heap.pop();
       if (d > dist[v]) continue;
-      for (std::uint32_t w : neighbours_[v]) {
+      for (const Wedge& x : wedges(v)) {
+        const std::uint32_t w = x.a;
         if (!inside[w]) continue;
         const double nd = d + distance(mesh_.positions[v], mesh_.positions[w]);
         if (nd < dist[w]) dist[w] = nd, heap.push({nd, w});
@@ -324,10 +356,9 @@ class Tracer {
           const EdgeKey e = edge_key(mesh_.triangles[f][k], mesh_.triangles[f][(k + 1) % 3]);
           if (!curve_edges_.count(e) && ++seen[e] == 2) inner.push_back(e);
         }
-    std::sort(inner.begin(), inner.end());
-    for (const EdgeKey e : inner) split_edge(mesh_, e);
-    if (!inner.empty()) rebuild();
-    return inner.size();
+    const std::size_t added = split_edges(mesh_, std::move(inner));
+    if (added) rebuild();
+    return added;
   }
 
   std::size_t faces_in(const std::vector<std::uint32_t>& face_region, std::uint32_t r) const {
@@ -392,9 +423,8 @@ class Tracer {
   Mesh& mesh_;
   std::vector<std::uint32_t> control_;
   std::vector<std::vector<std::uint32_t>> paths_;  // per curve: its vertices, i to j
-  std::vector<std::vector<std::uint32_t>> neighbours_;
-  std::unordered_map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t, PairHash> next_;
-  std::unordered_map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t, PairHash> face_of_;  // directed edge -> face
+  std::vector<std::uint32_t> wedge_at_;  // per vertex: its range in wedges_ (CSR)
+  std::vector<Wedge> wedges_;
   std::vector<std::uint8_t> blocked_;
   // Next to a curve: a path there costs kNearCost times its length, so curves
   // keep a vertex between them where they can, leaving room for later ones.
@@ -429,6 +459,7 @@ Status cut_into_patches(const Tracer& ts, const Tracer& td, std::size_t patches,
   }
   for (std::uint32_t& f : out.destination.face_chart) f = d2s[f];
   out.source.count = out.destination.count = std::uint32_t(patches);
+  out.chart_curves = rs;
   return {};
 }
 
@@ -452,14 +483,15 @@ std::size_t refine_control_rings(Mesh& mesh, const std::vector<std::uint32_t>& c
         const int k = int(std::find(t.begin(), t.end(), c) - t.begin());
         ring_edges.push_back(edge_key(t[(k + 1) % 3], t[(k + 2) % 3]));
       }
-      for (const EdgeKey key : ring_edges) split_edge(mesh, key), ++added;
+      added += split_edges(mesh, std::move(ring_edges));
     }
   }
   return added;
 }
 
 Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
-                                  const std::vector<std::uint32_t>& cd) {
+                                  const std::vector<std::uint32_t>& cd,
+                                  const std::vector<std::vector<std::uint32_t>>& split_faces) {
   const std::size_t K = cs.size();
   if (K < 4 || cd.size() != K) return make_error("traced layout: needs at least 4 control pairs");
   for (const auto& [c, who] : {std::pair{&cs, "source"}, std::pair{&cd, "destination"}}) {
@@ -600,6 +632,16 @@ Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::ve
       }
       if (rs[r].size() != 3 || ts.faces_in(fs, r) > kSplitFaces || td.faces_in(fd, it->second) > kSplitFaces)
         pick = r, pick_d = it->second;
+    }
+    // Then the faces asked for, in the order asked (so the rounds before
+    // them, and the curve ids they name, are those of the earlier trace).
+    for (const auto& want : split_faces) {
+      if (pick != kNone) break;
+      for (std::uint32_t r = 0; r < rs.size(); ++r)
+        if (rs[r] == want) {
+          pick = r, pick_d = dest_by.at(rs[r]);
+          break;
+        }
     }
     if (pick == kNone) break;
     auto sectors = ts.sectors_into(fs, pick);
