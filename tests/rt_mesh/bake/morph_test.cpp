@@ -251,9 +251,9 @@ rtm::Mesh rotated_scaled(const rtm::Mesh& m, unsigned seed) {
   auto morph = rtm::morph_bake_auto(src, dst, 6, {}, &report, &used, max_attempts);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   char line[200];
-  std::snprintf(line, sizeof line, "%s layout, %u attempt(s), %zu vertices added, %.1f s",
+  std::snprintf(line, sizeof line, "%s layout, %u attempt(s), %zu pairs, %zu Steiner points, %zu vertices added, %.1f s",
                 morph ? (report.layout == rtm::MorphLayout::traced ? "traced" : "grown") : "no", used.attempts,
-                report.refined_vertices, seconds);
+                used.pairs.size(), report.steiner_points, report.refined_vertices, seconds);
   *summary = line;
   if (!morph) return ::testing::AssertionFailure() << morph.error().message;
   for (int k = 0; k <= 20; ++k) {
@@ -284,6 +284,17 @@ TEST(MorphAuto, RotatedScaledDestinationBakesWithoutPairs) {
   std::string summary;
   EXPECT_TRUE(auto_morph_holds(src, dst, 32, &summary)) << summary;
   RecordProperty("summary", summary);
+}
+
+// A destination eight times larger (the armadillo: its limbs crowd a chart
+// until Steiner points split it) and one seven times coarser (the Fox, 290
+// vertices: faces of the layout without room for a diagonal).
+TEST(MorphAuto, LargeAndCoarseDestinationsBakeWithoutPairs) {
+  for (const auto& [a, b] : {std::pair{"bunny.obj", "armadillo.obj"}, std::pair{"blub_lowres.obj", "Fox.glb"}}) {
+    std::string summary;
+    EXPECT_TRUE(auto_morph_holds(closed_input(a), closed_input(b), 16, &summary)) << a << " -> " << b << ": " << summary;
+    RecordProperty(std::string(a) + "_" + b, summary);
+  }
 }
 
 // Issue 16's campaign (outside CI: RTMESH_MORPH_CAMPAIGN=1): every ordered
