@@ -699,7 +699,7 @@ Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vec
     return kNone;
   };
   for (std::uint32_t id = 0; id < graph.curves.size(); ++id) {
-    const auto [i, j] = graph.curves[id];
+    const std::uint32_t i = graph.curves[id][0], j = graph.curves[id][1];
     const std::uint32_t ai = before(i, id), aj = before(j, id);
     std::vector<std::uint32_t> ps, pd;
     // The order is prescribed, so a curve that finds no room away from the
