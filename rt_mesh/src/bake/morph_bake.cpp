@@ -371,8 +371,9 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   // Closed meshes with a handle: the control points and their layout come
   // from cutting both open along a meridian and a longitude
   // (morph_handles.cpp), not from pairs.
-  const long long genus = (2 - euler_characteristic(source.triangles, EdgeTable(source.triangles))) / 2;
-  const bool handles = genus > 0 && boundary_loops(source.triangles, EdgeTable(source.triangles)).empty();
+  const EdgeTable source_edges(source.triangles);
+  const long long genus = (2 - euler_characteristic(source.triangles, source_edges)) / 2;
+  const bool handles = genus > 0 && boundary_loops(source.triangles, source_edges).empty();
   if (handles && genus > 1)
     return make_error("morph: genus " + std::to_string(genus) + " (2 and above): handle cuts are traced for genus 1 only");
   if (handles && !pairs_in.empty())

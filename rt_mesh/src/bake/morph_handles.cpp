@@ -18,14 +18,12 @@
 #include <queue>
 #include <unordered_set>
 
-#include "morph_internal.h"
+#include "morph_tracer.h"
 #include "rt_mesh/bake/parameterize.h"
 #include "rt_mesh/core/topology.h"
 
 namespace rtm::morph_detail {
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 struct Graph {
   std::vector<std::vector<std::uint32_t>> nb;
@@ -319,6 +317,63 @@ Result<std::vector<std::uint32_t>> torus_grid_points(const Mesh& m, std::uint32_
   if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
     return make_error("too coarse for a " + str(nu) + " x " + str(nv) + " grid of control points");
   return control;
+}
+
+Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
+                                 const std::vector<std::uint32_t>& cd, const LayoutGraph& graph) {
+  const std::size_t K = cs.size();
+  if (cd.size() != K || graph.order.size() != K) return make_error("traced layout: control points and graph differ");
+  Tracer ts(source, cs), td(destination, cd);
+  for (std::size_t i = 0; i < K; ++i)
+    if (!ts.has_ring(i) || !td.has_ring(i))
+      return make_error("traced layout: control point " + str(i) + " is not on a closed manifold vertex");
+  TracedLayout out;
+  std::vector<std::uint8_t> traced(graph.curves.size(), 0);
+  // The traced curve at point i that comes before `curve` in its prescribed
+  // cyclic order (kNone while none is traced there).
+  auto before = [&](std::uint32_t i, std::uint32_t curve) {
+    const auto& ord = graph.order[i];
+    const std::size_t n = ord.size(), at = std::size_t(std::find(ord.begin(), ord.end(), curve) - ord.begin());
+    for (std::size_t k = 1; k < n; ++k)
+      if (const std::uint32_t c = ord[(at + n - k) % n]; traced[c]) return c;
+    return kNone;
+  };
+  for (std::uint32_t id = 0; id < graph.curves.size(); ++id) {
+    const std::uint32_t i = graph.curves[id][0], j = graph.curves[id][1];
+    const std::uint32_t ai = before(i, id), aj = before(j, id);
+    std::vector<std::uint32_t> ps, pd;
+    // The order is prescribed, so a curve that finds no room away from the
+    // other control points' rings may pass through them (the sectors it
+    // closes there are checked when their curves come).
+    auto trace = [&](const Tracer& t) {
+      auto p = t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj));
+      return p.empty() ? t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj), false) : p;
+    };
+    for (int round = 0; round < 4; ++round) {
+      ps = trace(ts);
+      pd = trace(td);
+      if (!ps.empty() && !pd.empty()) break;
+      std::size_t added = 0;
+      if (ps.empty()) {
+        const std::size_t n = ts.unpinch();
+        out.refined_source += n, added += n;
+      }
+      if (pd.empty()) {
+        const std::size_t n = td.unpinch();
+        out.refined_destination += n, added += n;
+      }
+      if (added == 0) break;
+    }
+    if (ps.empty() || pd.empty())
+      return make_error("traced layout: curve " + str(id) + " (control points " + str(i) + " - " + str(j) +
+                        ") finds no room on the " + (ps.empty() ? "source" : "destination"));
+    ts.add(id, i, j, ps, ai, aj);
+    td.add(id, i, j, pd, ai, aj);
+    out.curves.push_back({i, j});
+    traced[id] = 1;
+  }
+  if (Status st = cut_into_patches(ts, td, graph.faces, out); !st) return st.error();
+  return out;
 }
 
 }  // namespace rtm::morph_detail

@@ -1,0 +1,407 @@
+// Internal to the bake part: the curve tracer behind the morph bake's
+// consistent layouts (morph_layout.cpp: genus 0, greedy with Steiner points;
+// morph_handles.cpp: genus 1, a prescribed graph). One Tracer per mesh holds
+// the curves traced on it so far: blocked vertices, per control point its
+// one-ring and the cyclic order of its curves, and the shortest admissible
+// path between two control points.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <queue>
+#include <span>
+#include <unordered_map>
+#include <vector>
+
+#include "morph_internal.h"
+#include "rt_mesh/core/topology.h"
+
+namespace rtm::morph_detail {
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+/// A path step next to an existing curve costs this many times its length.
+inline constexpr double kNearCost = 8.0;
+
+/// Splits every edge of `keys` at its midpoint: each face (u, v, w) on it
+/// becomes (u, m, w) and (m, v, w). Returns the vertices added. O(F + keys).
+std::size_t split_edges(Mesh& mesh, std::vector<EdgeKey> keys);
+
+/// Splits the ring edges of vertex c that `can_split` allows until c has at
+/// least `min_valence` faces (at most 4 passes). Returns the vertices added.
+std::size_t refine_ring(Mesh& mesh, std::uint32_t c, std::size_t min_valence,
+                        const std::function<bool(EdgeKey)>& can_split);
+
+/// One mesh and the curves traced on it so far.
+class Tracer {
+ public:
+  Tracer(Mesh& mesh, std::vector<std::uint32_t> control) : mesh_(mesh), control_(std::move(control)) {
+    order_.resize(control_.size());
+    rebuild();
+  }
+
+  /// Adjacency, rings and the per-vertex flags from the mesh and the curves
+  /// (after the mesh changed).
+  void rebuild() {
+    const std::size_t n = mesh_.positions.size();
+    // Per vertex its wedges (a, b, f): face f is (v, a, b), so around v the
+    // neighbour after a is b (counter-clockwise); sorted by a.
+    wedge_at_.assign(n + 1, 0);
+    for (const Tri& t : mesh_.triangles)
+      for (std::uint32_t v : t) ++wedge_at_[v + 1];
+    for (std::size_t v = 0; v < n; ++v) wedge_at_[v + 1] += wedge_at_[v];
+    wedges_.resize(3 * mesh_.triangles.size());
+    {
+      std::vector<std::uint32_t> cursor(wedge_at_.begin(), wedge_at_.end() - 1);
+      for (std::uint32_t f = 0; f < mesh_.triangles.size(); ++f) {
+        const Tri& t = mesh_.triangles[f];
+        for (int k = 0; k < 3; ++k) wedges_[cursor[t[k]]++] = {t[(k + 1) % 3], t[(k + 2) % 3], f};
+      }
+    }
+    for (std::size_t v = 0; v < n; ++v)
+      std::sort(wedges_.begin() + wedge_at_[v], wedges_.begin() + wedge_at_[v + 1],
+                [](const Wedge& x, const Wedge& y) { return x.a < y.a; });
+    blocked_.assign(n, 0);
+    near_.assign(n, 0);
+    for (std::uint32_t c : control_) blocked_[c] = 1;
+    for (const auto& path : paths_)
+      for (std::size_t k = 1; k + 1 < path.size(); ++k) {
+        blocked_[path[k]] = 1;
+        for (const Wedge& x : wedges(path[k])) near_[x.a] = 1;
+      }
+    ring_.resize(control_.size());
+    in_ring_.assign(n, 0);
+    for (std::size_t i = 0; i < control_.size(); ++i) {
+      ring_[i] = ring(control_[i]);
+      for (std::uint32_t v : ring_[i]) in_ring_[v] = 1;
+    }
+    departure_pos_.clear();
+    for (const auto& [key, v] : departure_vertex_) departure_pos_[key] = ring_pos(key.first, v);
+  }
+
+  /// Splits every edge that is on no curve but joins two blocked vertices
+  /// (curve vertices or control points): where two curves run side by side,
+  /// or leave a control point through neighbouring ring vertices, a free
+  /// vertex appears between them. The embedded graph is unchanged. Returns
+  /// the vertices added.
+  std::size_t unpinch() {
+    std::vector<EdgeKey> pinched;
+    for (const Tri& t : mesh_.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = t[k], b = t[(k + 1) % 3];
+        if (a < b && blocked_[a] && blocked_[b] && !curve_edges_.count(edge_key(a, b))) pinched.push_back(edge_key(a, b));
+      }
+    const std::size_t added = split_edges(mesh_, std::move(pinched));
+    if (added) rebuild();
+    return added;
+  }
+
+  /// The neighbours of v in counter-clockwise order (a closed manifold).
+  std::vector<std::uint32_t> ring(std::uint32_t v) const {
+    std::vector<std::uint32_t> r;
+    const auto ws = wedges(v);
+    if (ws.empty()) return r;
+    const std::uint32_t first = ws[0].a;
+    std::uint32_t cur = first;
+    do {
+      r.push_back(cur);
+      const Wedge* x = wedge_from(v, cur);
+      if (!x) return {};
+      cur = x->b;
+    } while (cur != first && r.size() <= ws.size());
+    return r;
+  }
+
+  struct Wedge {
+    std::uint32_t a, b, f;
+  };
+  std::span<const Wedge> wedges(std::uint32_t v) const {
+    return {wedges_.data() + wedge_at_[v], wedge_at_[v + 1] - wedge_at_[v]};
+  }
+  /// The wedge of v whose first neighbour is a (nullptr if none).
+  const Wedge* wedge_from(std::uint32_t v, std::uint32_t a) const {
+    const auto ws = wedges(v);
+    const auto it = std::lower_bound(ws.begin(), ws.end(), a, [](const Wedge& x, std::uint32_t k) { return x.a < k; });
+    return it != ws.end() && it->a == a ? &*it : nullptr;
+  }
+
+  /// Ring positions (of control point i's ring) a new curve may leave
+  /// through, given that it goes into the cyclic order at i right after curve
+  /// `after` (npos: anywhere).
+  std::vector<std::uint8_t> allowed(std::size_t i, std::uint32_t after) const {
+    const auto& r = ring_[i];
+    std::vector<std::uint8_t> ok(r.size(), 1);
+    const auto& ord = order_[i];
+    if (ord.empty() || after == kNone) return ok;
+    // Positions of the curves at i in the ring.
+    auto pos_of = [&](std::uint32_t curve) { return departure_pos_.at({std::uint32_t(i), curve}); };
+    if (ord.size() == 1) {
+      ok[pos_of(ord[0])] = 0;
+      return ok;
+    }
+    const auto at = std::find(ord.begin(), ord.end(), after);
+    const std::size_t a = pos_of(*at), b = pos_of(ord[(std::size_t(at - ord.begin()) + 1) % ord.size()]);
+    std::fill(ok.begin(), ok.end(), 0);
+    for (std::size_t p = (a + 1) % r.size(); p != b; p = (p + 1) % r.size()) ok[p] = 1;
+    return ok;
+  }
+
+  /// The curve in control point i's cyclic order after which a curve leaving
+  /// through ring position p goes (kNone while i has no curve).
+  std::uint32_t sector_of(std::size_t i, std::size_t p) const {
+    const auto& ord = order_[i];
+    if (ord.empty()) return kNone;
+    const std::size_t n = ring_[i].size();
+    std::uint32_t best = kNone;
+    std::size_t best_gap = SIZE_MAX;
+    for (std::uint32_t c : ord) {
+      const std::size_t q = departure_pos_.at({std::uint32_t(i), c});
+      const std::size_t gap = (p + n - q) % n;  // how far CCW p lies after the curve
+      if (gap != 0 && gap < best_gap) best_gap = gap, best = c;
+    }
+    return best;
+  }
+
+  /// Shortest edge path from control point i to j over free vertices,
+  /// leaving i and entering j only through the allowed ring positions.
+  /// `avoid_rings`: nor through the ring of any other control point.
+  std::vector<std::uint32_t> shortest(std::size_t i, std::size_t j, const std::vector<std::uint8_t>& start_ok,
+                                      const std::vector<std::uint8_t>& end_ok, bool avoid_rings = true) const {
+    const std::uint32_t vi = control_[i], vj = control_[j];
+    const auto& ri = ring_[i];
+    const auto& rj = ring_[j];
+    std::unordered_map<std::uint32_t, std::size_t> end_pos;
+    for (std::size_t p = 0; p < rj.size(); ++p)
+      if (end_ok[p]) end_pos[rj[p]] = p;
+    std::vector<double> dist(mesh_.positions.size(), kInf);
+    std::vector<std::uint32_t> prev(mesh_.positions.size(), kNone);
+    using Item = std::pair<double, std::uint32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+    double best = kInf;
+    std::uint32_t best_last = kNone;  // the vertex before vj (vi for a direct edge)
+    for (std::size_t p = 0; p < ri.size(); ++p) {
+      if (!start_ok[p]) continue;
+      const std::uint32_t x = ri[p];
+      const double d = distance(mesh_.positions[vi], mesh_.positions[x]) * (near_[x] ? kNearCost : 1.0);
+      if (x == vj) {
+        if (end_pos.count(vi) && d < best) best = d, best_last = vi;
+        continue;
+      }
+      if (blocked_[x] || !(d < dist[x])) continue;
+      dist[x] = d, prev[x] = vi;
+      heap.push({d, x});
+    }
+    while (!heap.empty()) {
+      const auto [d, v] = heap.top();
+      heap.pop();
+      if (d > dist[v] || d >= best) continue;
+      if (end_pos.count(v)) {  // next to j: the path ends here, it does not walk along j's ring
+        const double total = d + distance(mesh_.positions[v], mesh_.positions[vj]);
+        if (total < best) best = total, best_last = v;
+        continue;
+      }
+      for (const Wedge& x : wedges(v)) {
+        const std::uint32_t w = x.a;
+        // No curve vertex, and no ring vertex of a control point but the
+        // allowed ones around j: a curve along a control point's ring would
+        // close the sectors there to the curves that come later.
+        if (blocked_[w] || (avoid_rings && in_ring_[w] && !end_pos.count(w))) continue;
+        const double nd = d + distance(mesh_.positions[v], mesh_.positions[w]) * (near_[w] ? kNearCost : 1.0);
+        if (nd < dist[w]) dist[w] = nd, prev[w] = v, heap.push({nd, w});
+      }
+    }
+    if (best_last == kNone) return {};
+    std::vector<std::uint32_t> path{vj};
+    for (std::uint32_t v = best_last; v != vi; v = prev[v]) path.push_back(v);
+    path.push_back(vi);
+    std::reverse(path.begin(), path.end());
+    return path;
+  }
+
+  /// Adds the path as curve `id` between control points i and j, inserted
+  /// after curve ai at i and after aj at j (kNone: first curve there).
+  void add(std::uint32_t id, std::size_t i, std::size_t j, const std::vector<std::uint32_t>& path, std::uint32_t ai,
+           std::uint32_t aj) {
+    for (std::size_t k = 1; k + 1 < path.size(); ++k) {
+      blocked_[path[k]] = 1;
+      for (const Wedge& x : wedges(path[k])) near_[x.a] = 1;
+    }
+    for (std::size_t k = 0; k + 1 < path.size(); ++k) curve_edges_[edge_key(path[k], path[k + 1])] = id;
+    if (paths_.size() <= id) paths_.resize(id + 1);
+    paths_[id] = path;
+    auto insert = [&](std::size_t c, std::uint32_t after, std::uint32_t toward) {
+      departure_vertex_[{std::uint32_t(c), id}] = toward;
+      departure_pos_[{std::uint32_t(c), id}] = ring_pos(c, toward);
+      auto& ord = order_[c];
+      if (after == kNone) ord.push_back(id);
+      else ord.insert(std::find(ord.begin(), ord.end(), after) + 1, id);
+    };
+    insert(i, ai, path[1]);
+    insert(j, aj, path[path.size() - 2]);
+  }
+
+  std::size_t ring_pos(std::size_t i, std::uint32_t v) const {
+    const auto& r = ring_[i];
+    return std::size_t(std::find(r.begin(), r.end(), v) - r.begin());
+  }
+
+  bool has_ring(std::size_t i) const { return !ring_[i].empty(); }
+
+  /// A new control point at free vertex v (a Steiner point of the layout),
+  /// its ring refined to at least `valence` first. Returns its index.
+  std::uint32_t add_control(std::uint32_t v, std::size_t valence) {
+    // As refine_control_rings, but never through a curve's edge.
+    refine_ring(mesh_, v, valence, [&](EdgeKey e) { return !curve_edges_.count(e); });
+    control_.push_back(v);
+    order_.emplace_back();
+    rebuild();
+    return std::uint32_t(control_.size() - 1);
+  }
+
+  /// The sectors of the control points that open into region r (of
+  /// `face_region`): per sector the control point and the curve it follows
+  /// in the cyclic order there (kNone: a point with no curve yet).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> sectors_into(const std::vector<std::uint32_t>& face_region,
+                                                                   std::uint32_t r) const {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
+    for (std::uint32_t i = 0; i < control_.size(); ++i) {
+      const auto& ring = ring_[i];
+      if (ring.empty()) continue;
+      for (std::uint32_t c : order_[i]) {
+        // The face right after the curve's departure (CCW) is in its sector.
+        const Wedge* x = wedge_from(control_[i], ring[departure_pos_.at({i, c})]);
+        if (x && face_region[x->f] == r) out.push_back({i, c});
+      }
+    }
+    return out;
+  }
+
+  /// The vertex of region r farthest (along edges) from the region's
+  /// boundary, or kNone when every vertex of r is on a curve or a ring.
+  std::uint32_t center_of(const std::vector<std::uint32_t>& face_region, std::uint32_t r) const {
+    const std::size_t n = mesh_.positions.size();
+    std::vector<std::uint8_t> inside(n, 0), on_edge(n, 0);
+    for (std::uint32_t f = 0; f < mesh_.triangles.size(); ++f)
+      for (std::uint32_t v : mesh_.triangles[f]) (face_region[f] == r ? inside : on_edge)[v] = 1;
+    std::vector<double> dist(n, kInf);
+    using Item = std::pair<double, std::uint32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+    for (std::uint32_t v = 0; v < n; ++v)
+      if (inside[v] && (on_edge[v] || blocked_[v] || in_ring_[v] || near_[v])) dist[v] = 0, heap.push({0, v});
+    while (!heap.empty()) {
+      const auto [d, v] = heap.top();
+      heap.pop();
+      if (d > dist[v]) continue;
+      for (const Wedge& x : wedges(v)) {
+        const std::uint32_t w = x.a;
+        if (!inside[w]) continue;
+        const double nd = d + distance(mesh_.positions[v], mesh_.positions[w]);
+        if (nd < dist[w]) dist[w] = nd, heap.push({nd, w});
+      }
+    }
+    std::uint32_t best = kNone;
+    double bd = 0;
+    for (std::uint32_t v = 0; v < n; ++v)
+      if (inside[v] && dist[v] > bd && dist[v] < kInf) bd = dist[v], best = v;
+    return best;
+  }
+
+  /// Splits every edge inside region r (on no curve, between two faces of
+  /// r). Returns the vertices added.
+  std::size_t split_inside(const std::vector<std::uint32_t>& face_region, std::uint32_t r) {
+    std::vector<EdgeKey> inner;
+    std::unordered_map<EdgeKey, int> seen;
+    for (std::uint32_t f = 0; f < face_region.size(); ++f)
+      if (face_region[f] == r)
+        for (int k = 0; k < 3; ++k) {
+          const EdgeKey e = edge_key(mesh_.triangles[f][k], mesh_.triangles[f][(k + 1) % 3]);
+          if (!curve_edges_.count(e) && ++seen[e] == 2) inner.push_back(e);
+        }
+    const std::size_t added = split_edges(mesh_, std::move(inner));
+    if (added) rebuild();
+    return added;
+  }
+
+  std::size_t faces_in(const std::vector<std::uint32_t>& face_region, std::uint32_t r) const {
+    return std::size_t(std::count(face_region.begin(), face_region.end(), r));
+  }
+  std::uint32_t control(std::size_t i) const { return control_[i]; }
+
+  /// Faces flooded across the edges that are not on a curve; per region the
+  /// sorted ids of the curves on its boundary.
+  void regions(std::vector<std::uint32_t>& face_region, std::vector<std::vector<std::uint32_t>>& region_curves) const {
+    const EdgeTable edges(mesh_.triangles);
+    const std::size_t nf = mesh_.triangles.size();
+    face_region.assign(nf, kNone);
+    region_curves.clear();
+    for (std::uint32_t seed = 0; seed < nf; ++seed) {
+      if (face_region[seed] != kNone) continue;
+      const std::uint32_t r = std::uint32_t(region_curves.size());
+      std::vector<std::uint32_t> stack{seed}, curves;
+      face_region[seed] = r;
+      while (!stack.empty()) {
+        const std::uint32_t f = stack.back();
+        stack.pop_back();
+        const Tri& t = mesh_.triangles[f];
+        for (int k = 0; k < 3; ++k) {
+          if (auto it = curve_edges_.find(edge_key(t[k], t[(k + 1) % 3])); it != curve_edges_.end()) {
+            curves.push_back(it->second);
+            continue;
+          }
+          for (std::uint32_t side : edges.sides(edges.side_edge(f, k))) {
+            const std::uint32_t g = side / 3;
+            if (face_region[g] == kNone) face_region[g] = r, stack.push_back(g);
+          }
+        }
+      }
+      std::sort(curves.begin(), curves.end());
+      curves.erase(std::unique(curves.begin(), curves.end()), curves.end());
+      region_curves.push_back(std::move(curves));
+    }
+  }
+
+  /// The bounding-box diagonal.
+  double size() const {
+    Vec3 lo = mesh_.positions[0], hi = lo;
+    for (const Vec3& p : mesh_.positions)
+      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)},
+      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+    return std::max(distance(lo, hi), 1e-300);
+  }
+
+  double length(const std::vector<std::uint32_t>& path) const {
+    double l = 0;
+    for (std::size_t k = 0; k + 1 < path.size(); ++k) l += distance(mesh_.positions[path[k]], mesh_.positions[path[k + 1]]);
+    return l;
+  }
+
+ private:
+  struct PairHash {
+    std::size_t operator()(const std::pair<std::uint32_t, std::uint32_t>& p) const {
+      return std::hash<std::uint64_t>()((std::uint64_t(p.first) << 32) | p.second);
+    }
+  };
+  Mesh& mesh_;
+  std::vector<std::uint32_t> control_;
+  std::vector<std::vector<std::uint32_t>> paths_;  // per curve: its vertices, i to j
+  std::vector<std::uint32_t> wedge_at_;  // per vertex: its range in wedges_ (CSR)
+  std::vector<Wedge> wedges_;
+  std::vector<std::uint8_t> blocked_;
+  // Next to a curve: a path there costs kNearCost times its length, so curves
+  // keep a vertex between them where they can, leaving room for later ones.
+  std::vector<std::uint8_t> near_;
+  std::vector<std::uint8_t> in_ring_;  // in the one-ring of a control point
+  std::vector<std::vector<std::uint32_t>> ring_;   // per control point
+  std::vector<std::vector<std::uint32_t>> order_;  // per control point: curve ids, CCW
+  std::unordered_map<std::pair<std::uint32_t, std::uint32_t>, std::size_t, PairHash> departure_pos_;  // (point, curve)
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> departure_vertex_;             // (point, curve)
+  std::unordered_map<EdgeKey, std::uint32_t> curve_edges_;
+};
+
+/// The faces between the curves on both meshes, matched by the curves around
+/// them: `patches` triangles (three curves each) with the same ids.
+Status cut_into_patches(const Tracer& ts, const Tracer& td, std::size_t patches, TracedLayout& out);
+
+}  // namespace rtm::morph_detail
