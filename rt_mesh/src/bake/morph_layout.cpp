@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <map>
 #include <numeric>
+#include <optional>
 
 #include "morph_tracer.h"
 
@@ -71,13 +72,20 @@ Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::ve
     return x;
   };
   std::vector<std::uint8_t> used(cand.size(), 0);
-  auto try_add = [&](std::size_t ci) {
-    const Candidate& c = cand[ci];
-    // Where a curve finds no room, the edges between curves are split and it
-    // is traced again (Kraevoy and Sheffer's Steiner vertices, in the spirit).
+  // A curve from control point i (through any sector there) to j, entering j
+  // after curve *end_after, or through any sector of j when unset; the
+  // sectors the source's path takes hold on the destination.
+  // `ring_fallback`: where it finds no room otherwise, the path may pass
+  // through other control points' rings. Where a curve finds no room, the
+  // edges between curves are split and it is traced again (Kraevoy and
+  // Sheffer's Steiner vertices, in the spirit).
+  auto trace = [&](std::uint32_t i, std::uint32_t j, std::optional<std::uint32_t> end_after, bool ring_fallback) {
+    auto path = [&](const Tracer& t, std::uint32_t ai, std::uint32_t aj) {
+      auto p = t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj));
+      return p.empty() && ring_fallback ? t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj), false) : p;
+    };
     for (int round = 0; round < 3; ++round) {
-      // On the source: the shortest path through any sector.
-      const auto ps = ts.shortest(c.i, c.j, ts.allowed(c.i, kNone), ts.allowed(c.j, kNone));
+      const auto ps = path(ts, kNone, end_after.value_or(kNone));
       if (ps.empty()) {
         if (const std::size_t n = ts.unpinch(); n > 0) {
           out.refined_source += n;
@@ -85,10 +93,9 @@ Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::ve
         }
         return false;
       }
-      const std::uint32_t ai = ts.sector_of(c.i, ts.ring_pos(c.i, ps[1]));
-      const std::uint32_t aj = ts.sector_of(c.j, ts.ring_pos(c.j, ps[ps.size() - 2]));
-      // On the destination: the same sectors at both ends.
-      const auto pd = td.shortest(c.i, c.j, td.allowed(c.i, ai), td.allowed(c.j, aj));
+      const std::uint32_t ai = ts.sector_of(i, ts.ring_pos(i, ps[1]));
+      const std::uint32_t aj = end_after ? *end_after : ts.sector_of(j, ts.ring_pos(j, ps[ps.size() - 2]));
+      const auto pd = path(td, ai, aj);
       if (pd.empty()) {
         if (const std::size_t n = td.unpinch(); n > 0) {
           out.refined_destination += n;
@@ -97,14 +104,14 @@ Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::ve
         return false;
       }
       const std::uint32_t id = std::uint32_t(out.curves.size());
-      ts.add(id, c.i, c.j, ps, ai, aj);
-      td.add(id, c.i, c.j, pd, ai, aj);
-      out.curves.push_back({c.i, c.j});
-      used[ci] = 1;
+      ts.add(id, i, j, ps, ai, aj);
+      td.add(id, i, j, pd, ai, aj);
+      out.curves.push_back({i, j});
       return true;
     }
     return false;
   };
+  auto try_add = [&](std::size_t ci) { return used[ci] = trace(cand[ci].i, cand[ci].j, std::nullopt, false); };
   // 1. A spanning tree.
   for (std::size_t ci = 0; ci < cand.size(); ++ci) {
     if (find(cand[ci].i) == find(cand[ci].j)) continue;
@@ -123,32 +130,6 @@ Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::ve
   // with the same corners on both meshes, so the new curves keep the layouts
   // equal.
   std::size_t k_total = K;
-  // A curve from control point i (any sector) to j, entering j after curve aj.
-  auto trace_to = [&](std::uint32_t i, std::uint32_t j, std::uint32_t aj) {
-    auto path = [&](const Tracer& t, std::uint32_t ai) {
-      auto p = t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj));
-      return p.empty() ? t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj), false) : p;
-    };
-    for (int round = 0; round < 3; ++round) {
-      const auto ps = path(ts, kNone);
-      if (ps.empty()) {
-        if (const std::size_t n = ts.unpinch(); n > 0) { out.refined_source += n; continue; }
-        return false;
-      }
-      const std::uint32_t ai = ts.sector_of(i, ts.ring_pos(i, ps[1]));
-      const auto pd = path(td, ai);
-      if (pd.empty()) {
-        if (const std::size_t n = td.unpinch(); n > 0) { out.refined_destination += n; continue; }
-        return false;
-      }
-      const std::uint32_t id = std::uint32_t(out.curves.size());
-      ts.add(id, i, j, ps, ai, aj);
-      td.add(id, i, j, pd, ai, aj);
-      out.curves.push_back({i, j});
-      return true;
-    }
-    return false;
-  };
   int splits = 0;
   for (int round = 0; round < kMaxSteiner; ++round) {
     std::vector<std::uint32_t> fs, fd;
@@ -200,7 +181,7 @@ Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::ve
     out.steiner_source.push_back(vs), out.steiner_destination.push_back(vd);
     ++k_total;
     for (const auto& [c, after] : sectors)
-      if (!trace_to(s_idx, c, after))
+      if (!trace(s_idx, c, after, true))
         return make_error("traced layout: Steiner point " + str(s_idx) + " could not be joined to control point " + str(c));
   }
   const std::size_t target_total = 3 * k_total - 6;
