@@ -84,6 +84,7 @@ rtmesh_part(rtmesh_bake bake
   src/bake/morph_align.cpp
   src/bake/morph_layout.cpp
   src/bake/morph_handles.cpp
+  src/bake/morph_genus.cpp
   src/bake/morph_tracer.cpp
   src/bake/primitive.cpp)
 target_link_libraries(rtmesh_bake PUBLIC rtmesh_runtime rtmesh_asset rtmesh_weights rtmesh_core PRIVATE Eigen3::Eigen)

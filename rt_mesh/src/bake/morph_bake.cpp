@@ -17,8 +17,9 @@
 #include <limits>
 #include <numbers>
 #include <unordered_map>
+#include <unordered_set>
 
-#include "morph_internal.h"
+#include "morph_tracer.h"
 #include "rt_mesh/core/topology.h"
 #include "rt_mesh/core/triangulation.h"
 #include "rt_mesh/core/weights.h"
@@ -374,12 +375,11 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   const EdgeTable source_edges(source.triangles);
   const long long genus = (2 - euler_characteristic(source.triangles, source_edges)) / 2;
   const bool handles = genus > 0 && boundary_loops(source.triangles, source_edges).empty();
-  if (handles && genus > 1)
-    return make_error("morph: genus " + std::to_string(genus) + " (2 and above): handle cuts are traced for genus 1 only");
   if (handles && !pairs_in.empty())
-    return make_error("morph: genus 1: the control points come from the handle loops; give no pairs");
+    return make_error("morph: genus " + std::to_string(genus) + ": the control points come from the handle loops; give no pairs");
   if (handles && options.layout == MorphLayout::grown)
-    return make_error("morph: genus 1 needs the traced layout (region-grown charts do not cut a handle)");
+    return make_error("morph: genus " + std::to_string(genus) +
+                      " needs the traced layout (region-grown charts do not cut a handle)");
   if (!handles && pairs_in.size() < 2) return make_error("morph: at least 2 control pairs are needed");
   std::vector<MorphPair> pairs(pairs_in.begin(), pairs_in.end());
   Side S, D;
@@ -390,6 +390,9 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   Mesh src_refined, dst_refined;
   const Mesh* src_used = &source;
   const Mesh* dst_used = &destination;
+  // Genus 2 and above: the template variant tried (morph_genus.cpp).
+  int variant = 0;
+  const Similarity pose = handles && genus > 1 ? align_pose(source, destination) : Similarity{};
   auto build = [&](MorphLayout layout) -> Status {
     S = {}, D = {}, springs.clear();
     src_used = &source, dst_used = &destination;
@@ -398,22 +401,50 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
       if (auto s = build_side(source, pairs, true, S); !s) return s.error();
       if (auto s = build_side(destination, pairs, false, D); !s) return s.error();
     } else if (handles) {
-      constexpr std::uint32_t nu = 3, nv = 4;  // around the meridian, along the longitude
-      auto cs = torus_grid_points(source, nu, nv);
-      if (!cs) return make_error("source: " + cs.error().message);
-      auto cd = torus_grid_points(destination, nu, nv);
-      if (!cd) return make_error("destination: " + cd.error().message);
-      pairs.clear();
-      for (std::size_t k = 0; k < cs->size(); ++k)
-        pairs.push_back({source.positions[(*cs)[k]], destination.positions[(*cd)[k]]});
+      std::vector<std::uint32_t> cs, cd;
+      LayoutGraph graph;
+      std::size_t valence = 12, cut_refined = 0;
+      std::vector<std::vector<std::uint32_t>> given_s, given_d;  // curves along the cuts (genus 2 and above)
       src_refined = source, dst_refined = destination;
-      rep.refined_vertices = refine_control_rings(src_refined, *cs, 12) + refine_control_rings(dst_refined, *cd, 12);
+      if (genus == 1) {
+        constexpr std::uint32_t nu = 3, nv = 4;  // around the meridian, along the longitude
+        auto s = torus_grid_points(source, nu, nv);
+        if (!s) return make_error("source: " + s.error().message);
+        auto d = torus_grid_points(destination, nu, nv);
+        if (!d) return make_error("destination: " + d.error().message);
+        cs = std::move(*s), cd = std::move(*d), graph = torus_grid_graph(nu, nv);
+      } else {
+        auto g = genus_layout(src_refined, dst_refined, std::size_t(genus), pose, variant);
+        if (!g) return make_error("morph: genus " + std::to_string(genus) + ": " + g.error().message);
+        cs = std::move(g->source), cd = std::move(g->destination), graph = std::move(g->graph);
+        cut_refined = g->refined;
+        given_s = std::move(g->source_paths), given_d = std::move(g->destination_paths);
+      }
+      pairs.clear();
+      for (std::size_t k = 0; k < cs.size(); ++k)
+        pairs.push_back({src_refined.positions[cs[k]], dst_refined.positions[cd[k]]});
+      // Room for twice a point's curves round it.
+      rep.refined_vertices = cut_refined;
+      // The given curves keep their edges.
+      std::unordered_set<EdgeKey> keep_s, keep_d;
+      for (const auto& p : given_s)
+        for (std::size_t k = 0; k + 1 < p.size(); ++k) keep_s.insert(edge_key(p[k], p[k + 1]));
+      for (const auto& p : given_d)
+        for (std::size_t k = 0; k + 1 < p.size(); ++k) keep_d.insert(edge_key(p[k], p[k + 1]));
+      for (std::size_t k = 0; k < cs.size(); ++k) {
+        const std::size_t v = std::max(valence, 2 * graph.order[k].size());
+        rep.refined_vertices += refine_ring(src_refined, cs[k], v, [&](EdgeKey e) { return !keep_s.count(e); }) +
+                                refine_ring(dst_refined, cd[k], v, [&](EdgeKey e) { return !keep_d.count(e); });
+      }
       src_used = &src_refined, dst_used = &dst_refined;
-      auto layout_or = trace_graph(src_refined, dst_refined, *cs, *cd, torus_grid_graph(nu, nv));
+      auto layout_or = trace_graph(src_refined, dst_refined, cs, cd, graph, &given_s, &given_d);
       if (!layout_or) return layout_or.error();
       rep.refined_vertices += layout_or->refined_source + layout_or->refined_destination;
       if (auto s = build_side_from(src_refined, layout_or->source, true, S); !s) return s.error();
       if (auto s = build_side_from(dst_refined, layout_or->destination, false, D); !s) return s.error();
+      if (genus > 1)
+        for (Side* side : {&S, &D})
+          for (SideChart& sc : side->charts) sc.even_arcs = true;
       for (const auto& c : layout_or->curves) springs.push_back({c[0], c[1]});
     } else {
       std::vector<std::uint32_t> cs, cd;
@@ -474,6 +505,14 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
     if (Status grown = build(MorphLayout::grown); !grown) {
       if (Status traced = build(MorphLayout::traced); !traced)
         return make_error("grown charts: " + grown.error().message + "; traced curves: " + traced.error().message);
+    }
+  } else if (handles && genus > 1) {
+    Status first;
+    for (variant = 0; variant < kGenusVariants; ++variant) {
+      const Status st = build(MorphLayout::traced);
+      if (st) break;
+      if (variant == 0) first = st;
+      if (variant + 1 == kGenusVariants) return first.error();
     }
   } else if (Status st = build(handles ? MorphLayout::traced : options.layout); !st) {
     return st.error();

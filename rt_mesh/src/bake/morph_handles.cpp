@@ -9,7 +9,7 @@
 // meshes periodic coordinates (u along M, v along L), and the control points
 // are the vertices nearest to an nu x nv grid in them. The layout graph is
 // the grid with one diagonal per cell, a triangulation of the torus, traced
-// on both meshes by trace_graph (morph_layout.cpp) in its prescribed cyclic
+// on both meshes by trace_graph (below) in its prescribed cyclic
 // order: the two layouts agree by construction.
 #include <algorithm>
 #include <cmath>
@@ -18,29 +18,24 @@
 #include <queue>
 #include <unordered_set>
 
-#include "morph_tracer.h"
+#include "morph_cuts.h"
 #include "rt_mesh/bake/parameterize.h"
 #include "rt_mesh/core/topology.h"
 
 namespace rtm::morph_detail {
-namespace {
 
-struct Graph {
-  std::vector<std::vector<std::uint32_t>> nb;
-  explicit Graph(const Mesh& m) : nb(m.positions.size()) {
+Graph::Graph(const Mesh& m) : nb(m.positions.size()) {
     for (const Tri& t : m.triangles)
       for (int k = 0; k < 3; ++k) nb[t[k]].push_back(t[(k + 1) % 3]), nb[t[(k + 1) % 3]].push_back(t[k]);
     for (auto& n : nb) {
       std::sort(n.begin(), n.end());
       n.erase(std::unique(n.begin(), n.end()), n.end());
     }
-  }
-};
+}
 
-/// Dijkstra over edge lengths from `from`; vertices with blocked[v] are not
-/// entered (except `allow`).
 void dijkstra(const Mesh& m, const Graph& g, std::uint32_t from, const std::vector<std::uint8_t>* blocked,
-              std::uint32_t allow, std::vector<double>& dist, std::vector<std::uint32_t>& prev) {
+              std::uint32_t allow, std::vector<double>& dist, std::vector<std::uint32_t>& prev,
+              const std::vector<double>* penalty) {
   dist.assign(m.positions.size(), kInf);
   prev.assign(m.positions.size(), kNone);
   using Item = std::pair<double, std::uint32_t>;
@@ -54,19 +49,12 @@ void dijkstra(const Mesh& m, const Graph& g, std::uint32_t from, const std::vect
     if (v == allow && v != from) continue;  // the target: no path goes on through it
     for (std::uint32_t w : g.nb[v]) {
       if (blocked && (*blocked)[w] && w != allow) continue;
-      const double nd = d + distance(m.positions[v], m.positions[w]);
+      const double nd = d + distance(m.positions[v], m.positions[w]) + (penalty ? (*penalty)[w] : 0.0);
       if (nd < dist[w]) dist[w] = nd, prev[w] = v, heap.push({nd, w});
     }
   }
 }
 
-/// The mesh cut open along `cut` (undirected edge keys): a vertex gets one
-/// copy per fan of faces between cut edges around it. `original[v]` is the
-/// vertex a copy came from. Requires every edge in exactly two faces.
-struct Cut {
-  Mesh mesh;
-  std::vector<std::uint32_t> original;
-};
 Cut cut_along(const Mesh& m, const std::unordered_set<EdgeKey>& cut) {
   const std::size_t nc = 3 * m.triangles.size();
   std::vector<std::uint32_t> parent(nc);
@@ -114,16 +102,11 @@ double cycle_length(const Mesh& m, const std::vector<std::uint32_t>& c) {
   return l;
 }
 
-/// The shortest loop of the greedy homotopy basis at `base` (Erickson and
-/// Whittlesey 2005): shortest-path tree T, a maximum spanning tree of the
-/// dual over the edges not in T weighted by their loop's length; the edges
-/// left are the basis. The loop is returned as a simple cycle (its stem to
-/// the base cut off). Empty when the surface has no handle.
 std::vector<std::uint32_t> shortest_basis_loop(const Mesh& m, const Graph& g, const EdgeTable& edges,
-                                               std::uint32_t base) {
+                                               std::uint32_t base, const std::vector<double>* penalty) {
   std::vector<double> dist;
   std::vector<std::uint32_t> prev;
-  dijkstra(m, g, base, nullptr, kNone, dist, prev);
+  dijkstra(m, g, base, nullptr, kNone, dist, prev, penalty);
   std::unordered_set<EdgeKey> tree;
   for (std::uint32_t v = 0; v < prev.size(); ++v)
     if (prev[v] != kNone) tree.insert(edge_key(v, prev[v]));
@@ -165,12 +148,51 @@ std::vector<std::uint32_t> shortest_basis_loop(const Mesh& m, const Graph& g, co
     std::vector<std::uint32_t> cyc(pa.rbegin(), pa.rend());  // lca ... a
     for (std::size_t k = 0; k + 1 < pb.size(); ++k) cyc.push_back(pb[k]);  // b ... (before lca)
     if (cyc.size() < 3) continue;
-    if (const double l = cycle_length(m, cyc); l < best_len) best_len = l, best = std::move(cyc);
+    double l = cycle_length(m, cyc);
+    if (penalty)
+      for (std::uint32_t v : cyc) l += (*penalty)[v];
+    if (l < best_len) best_len = l, best = std::move(cyc);
   }
   return best;
 }
 
-}  // namespace
+Crossing shortest_crossing(const Cut& c, const Graph& g, const std::vector<std::uint32_t>& M,
+                           const std::vector<std::vector<std::uint32_t>>& copies, const std::vector<std::uint8_t>& blocked) {
+  Crossing best;
+  double best_len = kInf;
+  const std::size_t step = std::max<std::size_t>(1, M.size() / 16);
+  for (std::size_t k = 0; k < M.size(); k += step) {
+    const auto& cp = copies[M[k]];
+    if (cp.size() != 2) continue;
+    std::vector<double> dist;
+    std::vector<std::uint32_t> prev;
+    dijkstra(c.mesh, g, cp[0], &blocked, cp[1], dist, prev);
+    if (!(dist[cp[1]] < best_len)) continue;
+    std::vector<std::uint32_t> path;
+    for (std::uint32_t v = cp[1]; v != kNone; v = prev[v]) path.push_back(v);
+    if (path.size() < 3) continue;
+    best_len = dist[cp[1]], best.path = std::move(path), best.at = k;
+  }
+  return best;
+}
+
+std::vector<std::uint32_t> far_apart_bases(const Mesh& m, const Graph& g, std::uint32_t first, int count,
+                                           const std::vector<double>* penalty) {
+  std::vector<std::uint32_t> bases{first};
+  std::vector<double> nearest(m.positions.size(), kInf), dist;
+  std::vector<std::uint32_t> prev;
+  for (int k = 1; k < count; ++k) {
+    dijkstra(m, g, bases.back(), nullptr, kNone, dist, prev);
+    for (std::size_t v = 0; v < dist.size(); ++v) nearest[v] = std::min(nearest[v], dist[v]);
+    std::uint32_t far = kNone;
+    for (std::uint32_t v = 0; v < nearest.size(); ++v)
+      if ((!penalty || (*penalty)[v] == 0) && nearest[v] < kInf && (far == kNone || nearest[v] > nearest[far])) far = v;
+    if (far == kNone || !(nearest[far] > 0)) break;
+    bases.push_back(far);
+  }
+  return bases;
+}
+
 
 LayoutGraph torus_grid_graph(std::uint32_t nu, std::uint32_t nv) {
   LayoutGraph g;
@@ -200,18 +222,7 @@ Result<std::vector<std::uint32_t>> torus_grid_points(const Mesh& m, std::uint32_
     return make_error("not a closed genus-1 surface");
   const Graph g(m);
   // 1. The meridian: the shortest basis loop over a few far-apart bases.
-  std::vector<std::uint32_t> bases{0};
-  {
-    std::vector<double> nearest(m.positions.size(), kInf), dist;
-    std::vector<std::uint32_t> prev;
-    for (int k = 0; k < 8; ++k) {
-      dijkstra(m, g, bases.back(), nullptr, kNone, dist, prev);
-      for (std::size_t v = 0; v < dist.size(); ++v) nearest[v] = std::min(nearest[v], dist[v]);
-      const auto far = std::uint32_t(std::max_element(nearest.begin(), nearest.end()) - nearest.begin());
-      if (!(nearest[far] > 0) || nearest[far] == kInf) break;
-      bases.push_back(far);
-    }
-  }
+  const std::vector<std::uint32_t> bases = far_apart_bases(m, g, 0, 9);
   std::vector<std::uint32_t> M;
   double m_len = kInf;
   for (std::uint32_t b : bases) {
@@ -236,26 +247,12 @@ Result<std::vector<std::uint32_t>> torus_grid_points(const Mesh& m, std::uint32_
   for (std::uint32_t v : M)
     for (std::uint32_t c : copies[v]) on_cut[c] = 1;
   const Graph cg(cyl.mesh);
+  const Crossing x = shortest_crossing(cyl, cg, M, copies, on_cut);
   std::vector<std::uint32_t> L;
-  std::uint32_t p = kNone;
-  double l_len = kInf;
-  const std::size_t step = std::max<std::size_t>(1, M.size() / 16);
-  for (std::size_t k = 0; k < M.size(); k += step) {
-    const auto& cp = copies[M[k]];
-    if (cp.size() != 2) continue;
-    std::vector<double> dist;
-    std::vector<std::uint32_t> prev;
-    dijkstra(cyl.mesh, cg, cp[0], &on_cut, cp[1], dist, prev);
-    if (!(dist[cp[1]] < l_len)) continue;
-    std::vector<std::uint32_t> path;
-    for (std::uint32_t v = cp[1]; v != kNone; v = prev[v]) path.push_back(cyl.original[v]);
-    if (path.size() < 3) continue;
-    path.pop_back();  // the start copy: the same vertex as the end
-    std::reverse(path.begin(), path.end());
-    l_len = dist[cp[1]], L = std::move(path), p = M[k];
-  }
+  for (std::size_t k = 0; k + 1 < x.path.size(); ++k) L.push_back(cyl.original[x.path[x.path.size() - 2 - k]]);
+  const std::uint32_t p = L.empty() ? kNone : M[x.at];
   if (L.empty()) return make_error("no loop along the handle found");
-  // L starts and ends at p (stored once, at L[0]).
+  // L runs once round from p (stored once, at its end).
   // 3. Cut along both: a disk with boundary M L M^-1 L^-1, onto the square.
   auto both = m_edges;
   for (const EdgeKey e : cycle_edges(L, true)) both.insert(e);
@@ -320,7 +317,9 @@ Result<std::vector<std::uint32_t>> torus_grid_points(const Mesh& m, std::uint32_
 }
 
 Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
-                                 const std::vector<std::uint32_t>& cd, const LayoutGraph& graph) {
+                                 const std::vector<std::uint32_t>& cd, const LayoutGraph& graph,
+                                 const std::vector<std::vector<std::uint32_t>>* given_source,
+                                 const std::vector<std::vector<std::uint32_t>>* given_destination) {
   const std::size_t K = cs.size();
   if (cd.size() != K || graph.order.size() != K) return make_error("traced layout: control points and graph differ");
   Tracer ts(source, cs), td(destination, cd);
@@ -349,9 +348,19 @@ Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vec
       auto p = t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj));
       return p.empty() ? t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj), false) : p;
     };
+    auto given = [&](const std::vector<std::vector<std::uint32_t>>* g) -> const std::vector<std::uint32_t>* {
+      return g && id < g->size() && !(*g)[id].empty() ? &(*g)[id] : nullptr;
+    };
+    const auto *gs = given(given_source), *gd = given(given_destination);
+    // A given path must leave and enter in its sectors.
+    auto fits = [&](const Tracer& t, const std::vector<std::uint32_t>& p) {
+      return p.size() >= 2 && t.allowed(i, ai)[t.ring_pos(i, p[1])] && t.allowed(j, aj)[t.ring_pos(j, p[p.size() - 2])];
+    };
+    if (gs && !fits(ts, *gs)) return make_error("traced layout: given curve " + str(id) + " breaks the cyclic order on the source");
+    if (gd && !fits(td, *gd)) return make_error("traced layout: given curve " + str(id) + " breaks the cyclic order on the destination");
     for (int round = 0; round < 4; ++round) {
-      ps = trace(ts);
-      pd = trace(td);
+      ps = gs ? *gs : trace(ts);
+      pd = gd ? *gd : trace(td);
       if (!ps.empty() && !pd.empty()) break;
       std::size_t added = 0;
       if (ps.empty()) {

@@ -35,6 +35,7 @@ struct SideChart {
   std::vector<double> corner_fraction;   // per corner: loop-length fraction from corner 0
   std::vector<std::uint8_t> on_loop;     // per local vertex
   std::vector<float> uv, w;              // stored values (float32, verified)
+  bool even_arcs = false;                // arc fractions with short edges lengthened (arc_fractions)
 };
 
 struct Side {
@@ -86,17 +87,41 @@ struct LayoutGraph {
   std::vector<std::vector<std::uint32_t>> order;
   std::size_t faces = 0;
 };
+/// `given_source`, `given_destination` (optional, per curve): paths taken as
+/// they are instead of traced (checked against the cyclic order).
 Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
-                                 const std::vector<std::uint32_t>& cd, const LayoutGraph& graph);
+                                 const std::vector<std::uint32_t>& cd, const LayoutGraph& graph,
+                                 const std::vector<std::vector<std::uint32_t>>* given_source = nullptr,
+                                 const std::vector<std::vector<std::uint32_t>>* given_destination = nullptr);
 /// Genus 1 (morph_handles.cpp): the nu x nv torus grid with a diagonal per
 /// cell (nu, nv >= 3), and on a mesh the vertices of that grid in periodic
 /// coordinates from cutting it open along a meridian and a longitude.
 LayoutGraph torus_grid_graph(std::uint32_t nu, std::uint32_t nv);
 Result<std::vector<std::uint32_t>> torus_grid_points(const Mesh& mesh, std::uint32_t nu, std::uint32_t nv);
+/// Genus 2 and above (morph_genus.cpp): both meshes cut open into one disk
+/// along meridians, longitudes and connectors (the destination's handles
+/// matched to the source's in `pose`), and the layout graph of one template
+/// triangulation of that disk, glued; the control points on each mesh.
+/// Edges between two cut vertices are split (vertices appended to the
+/// meshes; the surfaces are unchanged).
+struct GenusLayout {
+  std::vector<std::uint32_t> source, destination;
+  // Per curve: the curves on the cuts are given (the cut between their
+  // points), not traced; empty for the others.
+  std::vector<std::vector<std::uint32_t>> source_paths, destination_paths;
+  LayoutGraph graph;
+  std::size_t max_degree = 0;  // curves at the busiest control point
+  std::size_t refined = 0;     // vertices added on both meshes
+};
+/// `variant` 0..7: the tracing order and the ring's place in the template.
+inline constexpr int kGenusVariants = 8;
+Result<GenusLayout> genus_layout(Mesh& source, Mesh& destination, std::size_t genus, const Similarity& pose,
+                                 int variant);
 /// Loop positions of the corners of a chart (label changes or marked corners).
 std::vector<std::size_t> corners_of(const SideChart& sc, const Side& side);
 double loop_edge_length(const SideChart& sc, std::size_t i);
-/// Arc-length fractions of the loop positions start..end (cyclic, inclusive).
+/// Arc-length fractions of the loop positions start..end (cyclic, inclusive);
+/// with sc.even_arcs no edge shorter than a quarter of the arc's mean.
 std::vector<double> arc_fractions(const SideChart& sc, std::size_t start, std::size_t end);
 /// Fills corner_at (aligned between the sides), arc_fraction, corner_fraction.
 Status match_corners(Side& S, Side& D);

@@ -78,8 +78,20 @@ double loop_edge_length(const SideChart& sc, std::size_t i) {
 /// Arc-length fractions of the loop positions start..end (cyclic, inclusive).
 std::vector<double> arc_fractions(const SideChart& sc, std::size_t start, std::size_t end) {
   const std::size_t nb = sc.loop.size();
+  std::vector<double> len;
+  for (std::size_t i = start; i != end; i = (i + 1) % nb) len.push_back(loop_edge_length(sc, i));
+  // Arcs along genus-2 cuts carry runs of split edges (split_chords,
+  // unpinch): spaced by length alone, their points come within float32
+  // rounding of collinear on the circle. There, no edge counts as shorter
+  // than a quarter of the arc's mean.
+  if (sc.even_arcs && !len.empty()) {
+    double mean = 0;
+    for (double l : len) mean += l;
+    mean /= double(len.size());
+    for (double& l : len) l = std::max(l, 0.25 * mean);
+  }
   std::vector<double> cum{0.0};
-  for (std::size_t i = start; i != end; i = (i + 1) % nb) cum.push_back(cum.back() + loop_edge_length(sc, i));
+  for (double l : len) cum.push_back(cum.back() + l);
   const double total = cum.back();
   for (double& c : cum) c = total > 0 ? c / total : 0.0;
   cum.back() = 1.0;

@@ -248,6 +248,7 @@ class Tracer {
   }
 
   bool has_ring(std::size_t i) const { return !ring_[i].empty(); }
+  const std::vector<std::uint32_t>& path(std::uint32_t curve) const { return paths_[curve]; }
 
   /// A new control point at free vertex v (a Steiner point of the layout),
   /// its ring refined to at least `valence` first. Returns its index.

@@ -109,7 +109,11 @@ Status check_morph_pair(const Mesh& source, const Mesh& destination);
 /// equal genus and boundary count. `pairs` seed the charts (chart i grows from
 /// pair i on both meshes). Closed genus 1: `pairs` must be empty; both meshes
 /// are cut open along a meridian and a longitude and the layout is a 3 x 4
-/// grid in those coordinates (24 charts). Genus 2 and above: an error. Errors say which chart or curve differs between
+/// grid in those coordinates (24 charts). Closed genus g >= 2: no pairs
+/// either; both are cut open into one disk along g meridians, g longitudes
+/// and g - 1 connectors, and one template triangulation of that (6g - 2)-gon
+/// is the layout (9 (6g - 2) charts; up to 8 template variants are tried).
+/// Errors say which chart or curve differs between
 /// the two chart graphs, or which chart does not verify. Cost: the charting
 /// of both meshes, one Tutte solve and one paper LP per chart and side, and
 /// two full morph evaluations (t = 0 and 1) for the verification.
