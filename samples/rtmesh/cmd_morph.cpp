@@ -55,7 +55,7 @@ on both meshes (Praun et al. 2001; genus 0; edges around control points may be s
 vertices to that end), corners matched, boundaries mapped by arc length, interior vertices by
 nearest uv, invalid mappings and fade-ins decided by threshold insertion on w_min. The asset holds
 the source positions with the destination as glTF morph target 0; t = 0 rebuilds the source's
-triangles exactly and t = 1 the destination's (refined where edges were split). Without --pairs, spread pairs are tried
+triangles exactly and t = 1 the destination's (refined where edges were split). Without --pairs, matched tips (high geodesic eccentricity) and then spread pairs are tried
 after aligning the destination's pose and size with the source's (principal axes). Genus 1: both
 meshes are cut open along a meridian and a longitude and the control points are a 3 x 4 grid in
 those coordinates (no --pairs); genus 2 and above: cut open into one disk along meridians, longitudes
@@ -106,6 +106,7 @@ and connectors, the layout a template triangulation of that polygon (no --pairs;
   rtm::Result<rtm::MorphMesh> morph = rtm::make_error("no pairs tried");
   rtm::MorphBakeReport report;
   std::uint32_t attempts = 0;
+  std::size_t feature_points = 0;
   if (args.has("--pairs")) {
     auto p = rtm::load_pairs(args.get("--pairs"));
     if (!p) throw cli::Failure{p.error().message};
@@ -123,6 +124,7 @@ and connectors, the layout a template triangulation of that polygon (no --pairs;
     if (!morph) throw cli::Failure{morph.error().message + "; give --pairs"};
     pairs = used.pairs;
     attempts = used.attempts;
+    feature_points = used.feature_points;
   }
   const double bake_s = seconds_since(t0);
   if (auto s = rtm::write_morph_asset(*morph, out); !s) throw cli::Failure{s.error().message};
@@ -132,6 +134,7 @@ and connectors, the layout a template triangulation of that polygon (no --pairs;
     cli::print_json({{"output", out.string()}, {"source_vertices", src.positions.size()},
                      {"destination_vertices", dst.positions.size()}, {"union_vertices", morph->position0.size()},
                      {"charts", morph->charts.size()}, {"pairs", pairs.size()}, {"attempts", attempts},
+                     {"feature_points", feature_points},
                      {"layout", report.layout == rtm::MorphLayout::traced ? "traced" : "grown"},
                      {"refined_vertices", report.refined_vertices}, {"steiner_points", report.steiner_points},
                      {"corners", morph->corners.size()}, {"invalid_mappings", report.invalid_mappings},

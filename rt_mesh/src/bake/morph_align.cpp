@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <queue>
 
 #include "morph_internal.h"
 
@@ -275,6 +276,102 @@ std::vector<MorphPair> spread_pairs(const Mesh& source, const Mesh& destination,
   const auto a = extremes(source, Similarity{}), b = extremes(destination, destination_pose);
   std::vector<MorphPair> out;
   for (std::size_t i = 0; i < a.size(); ++i) out.push_back({a[i], b[i]});
+  return out;
+}
+
+namespace {
+
+/// Tips of one mesh (as positions): vertices of high geodesic eccentricity,
+/// the average of their graph distances to 12 far-apart samples (Hilaga et
+/// al.'s integrated geodesic distance), in the top 15 %, each farther than
+/// `spacing` from the tips before it, highest first; at most `count`.
+std::vector<std::uint32_t> tips(const Mesh& m, double spacing, std::size_t count) {
+  const std::size_t n = m.positions.size();
+  std::vector<std::vector<std::pair<std::uint32_t, double>>> nb(n);
+  for (const Tri& t : m.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = t[k], b = t[(k + 1) % 3];
+      const double l = distance(m.positions[a], m.positions[b]);
+      nb[a].push_back({b, l}), nb[b].push_back({a, l});
+    }
+  std::vector<double> agd(n, 0.0), nearest(n, std::numeric_limits<double>::infinity()), dist;
+  std::uint32_t from = m.triangles.empty() ? 0 : m.triangles[0][0];
+  for (int s = 0; s < 12; ++s) {
+    dist.assign(n, std::numeric_limits<double>::infinity());
+    using Item = std::pair<double, std::uint32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+    dist[from] = 0, heap.push({0, from});
+    while (!heap.empty()) {
+      const auto [d, v] = heap.top();
+      heap.pop();
+      if (d > dist[v]) continue;
+      for (const auto& [w, l] : nb[v])
+        if (d + l < dist[w]) dist[w] = d + l, heap.push({d + l, w});
+    }
+    std::uint32_t far = from;
+    for (std::uint32_t v = 0; v < n; ++v) {
+      if (dist[v] == std::numeric_limits<double>::infinity()) continue;
+      agd[v] += dist[v];
+      nearest[v] = std::min(nearest[v], dist[v]);
+      if (nearest[v] > nearest[far]) far = v;
+    }
+    from = far;
+  }
+  std::vector<std::uint32_t> order;
+  for (std::uint32_t v = 0; v < n; ++v)
+    if (!nb[v].empty()) order.push_back(v);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return agd[x] > agd[y] || (agd[x] == agd[y] && x < y); });
+  std::vector<std::uint32_t> out;
+  for (std::size_t k = 0; k < order.size() * 15 / 100 && out.size() < count; ++k) {
+    const std::uint32_t v = order[k];
+    if (std::all_of(out.begin(), out.end(), [&](std::uint32_t t) { return distance(m.positions[t], m.positions[v]) > spacing; }))
+      out.push_back(v);
+  }
+  return out;
+}
+
+double rms_size(const Mesh& m) {
+  Vec3 c{};
+  for (const Vec3& p : m.positions) c = c + p;
+  c = c * (1.0 / double(std::max<std::size_t>(m.positions.size(), 1)));
+  double s = 0;
+  for (const Vec3& p : m.positions) s += dot(p - c, p - c);
+  return std::sqrt(s / double(std::max<std::size_t>(m.positions.size(), 1)));
+}
+
+}  // namespace
+
+std::vector<MorphPair> feature_pairs(const Mesh& source, const Mesh& destination, std::size_t count,
+                                     const Similarity& destination_pose, std::size_t* matched) {
+  // Tips spaced by half the source's RMS radius, matched as mutual nearest
+  // neighbours in the aligned pose closer than that radius.
+  const double size = rms_size(source), spacing = 0.5 * size;
+  const auto ts = tips(source, spacing, 12), td = tips(destination, spacing / destination_pose.scale, 12);
+  std::vector<MorphPair> out;
+  auto posed = [&](std::uint32_t v) { return destination_pose.apply(destination.positions[v]); };
+  for (std::uint32_t s : ts) {
+    std::uint32_t best = UINT32_MAX;
+    for (std::uint32_t d : td)
+      if (best == UINT32_MAX || distance(source.positions[s], posed(d)) < distance(source.positions[s], posed(best))) best = d;
+    if (best == UINT32_MAX || distance(source.positions[s], posed(best)) > size) continue;
+    std::uint32_t back = ts[0];
+    for (std::uint32_t s2 : ts)
+      if (distance(source.positions[s2], posed(best)) < distance(source.positions[back], posed(best))) back = s2;
+    if (back == s && out.size() < 12) out.push_back({source.positions[s], destination.positions[best]});
+  }
+  if (matched) *matched = out.size();
+  // Filled up to `count` with spread extremes away from the pairs so far
+  // (half as far, then a quarter, where too few are that far).
+  const auto spread = spread_pairs(source, destination, 12, 0, destination_pose);
+  for (const double away : {spacing, spacing / 2, spacing / 4})
+    for (const MorphPair& p : spread) {
+      if (out.size() >= count) break;
+      if (std::all_of(out.begin(), out.end(), [&](const MorphPair& q) {
+            return distance(q.source, p.source) > away &&
+                   distance(destination_pose.apply(q.destination), destination_pose.apply(p.destination)) > away;
+          }))
+        out.push_back(p);
+    }
   return out;
 }
 

@@ -550,6 +550,20 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
     return morph_bake(source, destination, {}, options, report);
   }
   std::string first_error = "no attempt";
+  // Matched tips first (a limb's end on one mesh onto a limb's end on the
+  // other); the spreads when that does not bake.
+  std::size_t matched = 0;
+  if (auto fp = feature_pairs(source, destination, count, out.pose, &matched); matched >= 2 && max_attempts > 0) {
+    out.pairs = fp;
+    ++out.attempts;
+    auto m = morph_bake(source, destination, out.pairs, options, report);
+    if (m) {
+      out.feature_points = matched;
+      return m;
+    }
+    first_error = m.error().message;
+    if (on_failed_attempt) on_failed_attempt(0, "feature points: " + m.error().message);
+  }
   for (std::uint32_t a = 0; a < max_attempts; ++a) {
     // Every four failed attempts two more pairs (up to 12): smaller charts,
     // shorter curves.
@@ -558,8 +572,8 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
     ++out.attempts;
     auto m = morph_bake(source, destination, out.pairs, options, report);
     if (m) return m;
-    if (a == 0) first_error = m.error().message;
-    if (on_failed_attempt) on_failed_attempt(a, m.error().message);
+    if (a == 0 && out.attempts == 1) first_error = m.error().message;
+    if (on_failed_attempt) on_failed_attempt(out.attempts - 1, m.error().message);
   }
   return make_error("no spread of " + str(count) + " pairs in " + str(max_attempts) +
                     " rotations bakes (first: " + first_error + ")");

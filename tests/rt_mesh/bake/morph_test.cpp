@@ -287,6 +287,30 @@ TEST(MorphAuto, RotatedScaledDestinationBakesWithoutPairs) {
   RecordProperty("summary", summary);
 }
 
+// Feature pairs (issue 16.2): the tips do not depend on pose or scale (a
+// turned, scaled copy gets the same vertices, matched onto themselves), and
+// two different animals get some tips matched (bunny ears, armadillo limbs).
+TEST(MorphAuto, FeaturePairsAreTipsMatchedInTheAlignedPose) {
+  const rtm::Mesh bunny = closed_input("bunny.obj"), armadillo = closed_input("armadillo.obj");
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const rtm::Mesh turned = rotated_scaled(bunny, seed);
+    const rtm::Similarity pose = rtm::align_pose(bunny, turned);
+    std::size_t matched = 0;
+    const auto pairs = rtm::feature_pairs(bunny, turned, 6, pose, &matched);
+    EXPECT_GE(matched, 3u) << "seed " << seed;
+    EXPECT_GE(pairs.size(), 6u);
+    double size = 0;
+    for (const auto& p : bunny.positions) size = std::max(size, rtm::distance(p, bunny.positions[0]));
+    for (std::size_t k = 0; k < matched; ++k)
+      EXPECT_LT(rtm::distance(pairs[k].source, pose.apply(pairs[k].destination)), 0.01 * size)
+          << "seed " << seed << ": tip " << k << " is matched onto itself";
+  }
+  std::size_t matched = 0;
+  const auto pairs = rtm::feature_pairs(bunny, armadillo, 6, rtm::align_pose(bunny, armadillo), &matched);
+  EXPECT_GE(matched, 2u);
+  EXPECT_EQ(pairs.size(), std::max<std::size_t>(6, matched));
+}
+
 // A destination eight times larger (the armadillo: its limbs crowd a chart
 // until Steiner points split it) and one seven times coarser (the Fox, 290
 // vertices: faces of the layout without room for a diagonal).
@@ -479,12 +503,10 @@ rtm::Mesh tori_chain(const std::vector<TorusSpec>& specs, double gap, int tube_r
 TEST(MorphHandles, ChainsOfToriOfEqualGenus) {
   const rtm::Mesh two = tori_chain({{1, 0.35, 24, 12}, {1, 0.35, 24, 12}}, 0.4);
   const rtm::Mesh other = tori_chain({{1.3, 0.5, 30, 12}, {0.8, 0.3, 20, 10}}, 0.6, 3);
-  const rtm::Mesh two_fine = tori_chain({{1, 0.35, 48, 24}, {1, 0.35, 48, 24}}, 0.4);
-  const rtm::Mesh other_fine = tori_chain({{1.3, 0.5, 60, 24}, {0.8, 0.3, 40, 20}}, 0.6, 3);
-  // The pairs that bake today; MorphHandles.CampaignOverChainsOfTori has
-  // those that do not yet (other -> two, genus 3).
-  const std::vector<std::tuple<rtm::Mesh, rtm::Mesh, long>> cases = {
-      {two, other, 2}, {two, rotated_scaled(other, 5), 2}, {other_fine, two_fine, 2}};
+  // Two pairs that bake today (43 s under ASan with a finer third); the
+  // campaign, MorphHandles.CampaignOverChainsOfTori, has those that do not
+  // yet (other -> two, genus 3).
+  const std::vector<std::tuple<rtm::Mesh, rtm::Mesh, long>> cases = {{two, other, 2}, {two, rotated_scaled(other, 5), 2}};
   for (std::size_t c = 0; c < cases.size(); ++c) {
     SCOPED_TRACE("case " + std::to_string(c));
     const auto& [src, dst, genus] = cases[c];

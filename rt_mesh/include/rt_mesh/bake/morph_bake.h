@@ -45,6 +45,16 @@ namespace rtm {
 std::vector<MorphPair> spread_pairs(const Mesh& source, const Mesh& destination, std::size_t count,
                                     std::uint32_t attempt = 0, const Similarity& destination_pose = {});
 
+/// Pairs of matched feature points: the tips of each mesh (vertices of high
+/// geodesic eccentricity, the average graph distance to 12 far-apart
+/// samples, in its top 15 %, spaced by half the source's RMS radius), matched
+/// as mutual nearest neighbours in `destination_pose` closer than that
+/// radius; then spread extremes (spread_pairs) away from the pairs so far
+/// (that radius, else half, else a quarter) up to `count`.
+/// `matched` (optional): how many pairs are tips. O(12 V log V).
+std::vector<MorphPair> feature_pairs(const Mesh& source, const Mesh& destination, std::size_t count,
+                                     const Similarity& destination_pose, std::size_t* matched = nullptr);
+
 /// A similarity that puts the destination into the source's pose and size,
 /// independent of how either is placed: area-weighted centres, RMS sizes and
 /// principal axes, with every proper axis assignment (signs, order) tried
@@ -124,12 +134,14 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
 struct AutoPairsReport {
   std::vector<MorphPair> pairs;  ///< the pairs of the attempt that baked
   std::uint32_t attempts = 0;    ///< bakes tried
+  std::size_t feature_points = 0;  ///< pairs of matched tips in `pairs` (0: spread pairs baked)
   Similarity pose;               ///< align_pose(source, destination)
 };
 
 /// A morph without hand-made pairs: the destination's pose and size are
-/// matched to the source's (align_pose), then `count` spread pairs (4..12)
-/// are tried under up to `max_attempts` rotations of the spread directions
+/// matched to the source's (align_pose); the first attempt takes the
+/// feature pairs (feature_pairs(), when at least 2 tips match), then `count`
+/// spread pairs (4..12) are tried under up to `max_attempts` rotations of the spread directions
 /// until one bakes, two more pairs every four failed attempts (up to 12:
 /// smaller charts). The error names the first attempt's failure.
 /// `on_failed_attempt` (optional) hears of each attempt that did not bake:
