@@ -236,6 +236,7 @@ Status cut_open(Mesh& m, Loops meridian, Disk& d) {
   }
   for (const EdgeKey e : edges_of(d.connector, false)) cut_set.insert(e);
   d.refined += split_chords(m, cut_set);
+  handle_of.resize(m.positions.size(), -1);  // the chords' midpoints
   // 4. The disk.
   d.cut = cut_along(m, cut_set);
   const EdgeTable de(d.cut.mesh.triangles);
