@@ -311,6 +311,32 @@ TEST(MorphAuto, FeaturePairsAreTipsMatchedInTheAlignedPose) {
   EXPECT_EQ(pairs.size(), std::max<std::size_t>(6, matched));
 }
 
+// Correspondence under pose and scale: a mesh morphed onto a turned, scaled
+// copy of itself should map every vertex onto itself (mean |p1 - p0| over the
+// source vertices, in units of the mesh's size). The tips are intrinsic, so
+// the feature attempt gives the identity; spread extremes of the turned copy
+// need not be the same vertices (spot, Fox: 4-19 % of the size off).
+TEST(MorphAuto, SelfMorphOntoATurnedCopyIsTheIdentity) {
+  for (const char* name : {"spot.obj", "Fox.glb"}) {
+    const rtm::Mesh m = closed_input(name), turned = rotated_scaled(m, 2);
+    double size = 0;
+    for (const auto& p : m.positions) size = std::max(size, rtm::distance(p, m.positions[0]));
+    auto error = [&](const rtm::MorphMesh& mm) {
+      double e = 0;
+      for (std::uint32_t v = 0; v < m.positions.size(); ++v) e += rtm::distance(mm.position0[v], mm.position1[v]);
+      return e / double(m.positions.size()) / size;
+    };
+    rtm::AutoPairsReport used;
+    auto a = rtm::morph_bake_auto(m, turned, 6, {}, nullptr, &used);
+    ASSERT_TRUE(a) << name << ": " << a.error().message;
+    EXPECT_GE(used.feature_points, 2u) << name;
+    EXPECT_LT(error(*a), 1e-6) << name << ": the feature attempt maps the mesh onto itself";
+    auto b = rtm::morph_bake(m, turned, rtm::spread_pairs(m, turned, 6, 0, used.pose));
+    ASSERT_TRUE(b) << name << ": " << b.error().message;
+    RecordProperty(std::string("spread_error_") + name, std::to_string(error(*b)));
+  }
+}
+
 // A destination eight times larger (the armadillo: its limbs crowd a chart
 // until Steiner points split it) and one seven times coarser (the Fox, 290
 // vertices: faces of the layout without room for a diagonal).
