@@ -5,9 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
 
-#include "morph_internal.h"
+#include "morph_cuts.h"
 
 namespace rtm {
 namespace morph_detail {
@@ -287,30 +286,15 @@ namespace {
 /// `spacing` from the tips before it, highest first; at most `count`.
 std::vector<std::uint32_t> tips(const Mesh& m, double spacing, std::size_t count) {
   const std::size_t n = m.positions.size();
-  std::vector<std::vector<std::pair<std::uint32_t, double>>> nb(n);
-  for (const Tri& t : m.triangles)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = t[k], b = t[(k + 1) % 3];
-      const double l = distance(m.positions[a], m.positions[b]);
-      nb[a].push_back({b, l}), nb[b].push_back({a, l});
-    }
-  std::vector<double> agd(n, 0.0), nearest(n, std::numeric_limits<double>::infinity()), dist;
+  const morph_detail::Graph graph(m);
+  std::vector<double> agd(n, 0.0), nearest(n, morph_detail::kInf), dist;
+  std::vector<std::uint32_t> prev;
   std::uint32_t from = m.triangles.empty() ? 0 : m.triangles[0][0];
   for (int s = 0; s < 12; ++s) {
-    dist.assign(n, std::numeric_limits<double>::infinity());
-    using Item = std::pair<double, std::uint32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
-    dist[from] = 0, heap.push({0, from});
-    while (!heap.empty()) {
-      const auto [d, v] = heap.top();
-      heap.pop();
-      if (d > dist[v]) continue;
-      for (const auto& [w, l] : nb[v])
-        if (d + l < dist[w]) dist[w] = d + l, heap.push({d + l, w});
-    }
+    morph_detail::dijkstra(m, graph, from, nullptr, morph_detail::kNone, dist, prev);
     std::uint32_t far = from;
     for (std::uint32_t v = 0; v < n; ++v) {
-      if (dist[v] == std::numeric_limits<double>::infinity()) continue;
+      if (dist[v] == morph_detail::kInf) continue;
       agd[v] += dist[v];
       nearest[v] = std::min(nearest[v], dist[v]);
       if (nearest[v] > nearest[far]) far = v;
@@ -319,7 +303,7 @@ std::vector<std::uint32_t> tips(const Mesh& m, double spacing, std::size_t count
   }
   std::vector<std::uint32_t> order;
   for (std::uint32_t v = 0; v < n; ++v)
-    if (!nb[v].empty()) order.push_back(v);
+    if (!graph.nb[v].empty()) order.push_back(v);
   std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return agd[x] > agd[y] || (agd[x] == agd[y] && x < y); });
   std::vector<std::uint32_t> out;
   for (std::size_t k = 0; k < order.size() * 15 / 100 && out.size() < count; ++k) {

@@ -403,7 +403,7 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
     } else if (handles) {
       std::vector<std::uint32_t> cs, cd;
       LayoutGraph graph;
-      std::size_t valence = 12, cut_refined = 0;
+      std::size_t cut_refined = 0;
       std::vector<std::vector<std::uint32_t>> given_s, given_d;  // curves along the cuts (genus 2 and above)
       src_refined = source, dst_refined = destination;
       if (genus == 1) {
@@ -426,13 +426,15 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
       // Room for twice a point's curves round it.
       rep.refined_vertices = cut_refined;
       // The given curves keep their edges.
-      std::unordered_set<EdgeKey> keep_s, keep_d;
-      for (const auto& p : given_s)
-        for (std::size_t k = 0; k + 1 < p.size(); ++k) keep_s.insert(edge_key(p[k], p[k + 1]));
-      for (const auto& p : given_d)
-        for (std::size_t k = 0; k + 1 < p.size(); ++k) keep_d.insert(edge_key(p[k], p[k + 1]));
+      auto edges_of = [](const std::vector<std::vector<std::uint32_t>>& paths) {
+        std::unordered_set<EdgeKey> keep;
+        for (const auto& p : paths)
+          for (std::size_t k = 0; k + 1 < p.size(); ++k) keep.insert(edge_key(p[k], p[k + 1]));
+        return keep;
+      };
+      const auto keep_s = edges_of(given_s), keep_d = edges_of(given_d);
       for (std::size_t k = 0; k < cs.size(); ++k) {
-        const std::size_t v = std::max(valence, 2 * graph.order[k].size());
+        const std::size_t v = std::max<std::size_t>(12, 2 * graph.order[k].size());
         rep.refined_vertices += refine_ring(src_refined, cs[k], v, [&](EdgeKey e) { return !keep_s.count(e); }) +
                                 refine_ring(dst_refined, cd[k], v, [&](EdgeKey e) { return !keep_d.count(e); });
       }

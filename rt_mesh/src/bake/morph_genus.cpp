@@ -279,7 +279,6 @@ struct Template {
   std::vector<std::uint32_t> partner;   // per side: the side glued to it
   std::size_t points = 0;
   LayoutGraph graph;
-  std::size_t max_degree = 0;
   std::vector<std::size_t> segment;  // per curve on the cut: the boundary segment b_j b_j+1 it was made from
 };
 
@@ -369,7 +368,6 @@ Result<Template> make_template(const std::vector<std::uint32_t>& label, bool rin
       cur = after[a].at(cur);
     } while (cur != ord[0] && ord.size() <= after[a].size());
     if (ord.size() != after[a].size()) return make_error("the layout template is not a manifold at a control point");
-    t.max_degree = std::max(t.max_degree, ord.size());
   }
   return t;
 }
@@ -475,10 +473,13 @@ Result<GenusLayout> genus_layout(Mesh& source, Mesh& destination, std::size_t ge
   std::vector<std::size_t> perm(genus), best_perm;
   std::iota(perm.begin(), perm.end(), 0u);
   double best = kInf;
+  std::vector<double> apart(genus * genus);  // source handle i to destination handle j
+  for (std::size_t i = 0; i < genus; ++i)
+    for (std::size_t j = 0; j < genus; ++j)
+      apart[i * genus + j] = distance(centroid(source, (*ms)[i], nullptr), centroid(destination, (*md)[j], &pose));
   auto cost = [&](const std::vector<std::size_t>& p) {
     double c = 0;
-    for (std::size_t i = 0; i < genus; ++i)
-      c += distance(centroid(source, (*ms)[i], nullptr), centroid(destination, (*md)[p[i]], &pose));
+    for (std::size_t i = 0; i < genus; ++i) c += apart[i * genus + p[i]];
     return c;
   };
   if (genus <= 6) {
@@ -490,9 +491,7 @@ Result<GenusLayout> genus_layout(Mesh& source, Mesh& destination, std::size_t ge
     for (std::size_t i = 0; i < genus; ++i) {
       std::size_t pick = SIZE_MAX;
       for (std::size_t j = 0; j < genus; ++j)
-        if (!taken[j] && (pick == SIZE_MAX || distance(centroid(source, (*ms)[i], nullptr), centroid(destination, (*md)[j], &pose)) <
-                                                  distance(centroid(source, (*ms)[i], nullptr), centroid(destination, (*md)[pick], &pose))))
-          pick = j;
+        if (!taken[j] && (pick == SIZE_MAX || apart[i * genus + j] < apart[i * genus + pick])) pick = j;
       taken[pick] = 1, best_perm.push_back(pick);
     }
   }
@@ -519,7 +518,6 @@ Result<GenusLayout> genus_layout(Mesh& source, Mesh& destination, std::size_t ge
   out.source = std::move(cs->control), out.destination = std::move(cd->control);
   out.source_paths = std::move(cs->paths), out.destination_paths = std::move(cd->paths);
   out.graph = std::move(t->graph);
-  out.max_degree = t->max_degree;
   out.refined = ds.refined + dd.refined;
   return out;
 }

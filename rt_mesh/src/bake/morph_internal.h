@@ -110,7 +110,6 @@ struct GenusLayout {
   // points), not traced; empty for the others.
   std::vector<std::vector<std::uint32_t>> source_paths, destination_paths;
   LayoutGraph graph;
-  std::size_t max_degree = 0;  // curves at the busiest control point
   std::size_t refined = 0;     // vertices added on both meshes
 };
 /// `variant` 0..7: the tracing order and the ring's place in the template.

@@ -65,6 +65,22 @@ rtm::Mesh compact(const rtm::Mesh& in) { return rtm::drop_unused_vertices(in); }
   return ::testing::AssertionSuccess();
 }
 
+/// At t = 0, 0.05, ..., 1: a closed manifold whose used vertices have Euler
+/// characteristic `euler` (2 - 2 genus).
+::testing::AssertionResult holds_at_every_t(const rtm::MorphMesh& m, long euler) {
+  for (int k = 0; k <= 20; ++k) {
+    const double t = k / 20.0;
+    const std::vector<rtm::Tri> tris = rtm::morph_triangles(m, t);
+    if (auto r = closed_manifold(tris); !r) return r << " at t = " << t;
+    std::set<std::uint32_t> used;
+    for (const auto& f : tris) used.insert(f.begin(), f.end());
+    if (long(used.size()) - long(tris.size()) / 2 != euler)
+      return ::testing::AssertionFailure() << "Euler characteristic " << long(used.size()) - long(tris.size()) / 2
+                                           << ", not " << euler << ", at t = " << t;
+  }
+  return ::testing::AssertionSuccess();
+}
+
 class MorphPairs : public ::testing::TestWithParam<MorphCase> {};
 
 TEST_P(MorphPairs, ExactEndsManifoldEverywhereNoInversion) {
@@ -207,14 +223,7 @@ TEST(MorphTraced, SpreadPairsGiveOneGraphAndExactEnds) {
     EXPECT_EQ(m.position0[v].x, src.positions[v].x);
     EXPECT_EQ(m.position0[v].z, src.positions[v].z);
   }
-  for (int k = 0; k <= 20; ++k) {
-    const double t = k / 20.0;
-    const std::vector<rtm::Tri> tris = rtm::morph_triangles(m, t);
-    EXPECT_TRUE(closed_manifold(tris)) << "t = " << t;
-    std::set<std::uint32_t> used;
-    for (const auto& f : tris) used.insert(f.begin(), f.end());
-    EXPECT_EQ(long(used.size()) - long(tris.size()) / 2, 2) << "t = " << t;
-  }
+  EXPECT_TRUE(holds_at_every_t(m, 2));
   // The ends: the (refined) source at t = 0, the (refined) destination at t = 1.
   EXPECT_EQ(rtm::morph_triangles(m, 0.0).size(), 2 * m.source_vertices - 4);
   EXPECT_EQ(rtm::morph_triangles(m, 1.0).size(), 2 * m.destination_vertex.size() - 4)
@@ -257,14 +266,7 @@ rtm::Mesh rotated_scaled(const rtm::Mesh& m, unsigned seed) {
                 used.pairs.size(), report.steiner_points, report.refined_vertices, seconds);
   *summary = line;
   if (!morph) return ::testing::AssertionFailure() << morph.error().message;
-  for (int k = 0; k <= 20; ++k) {
-    const std::vector<rtm::Tri> tris = rtm::morph_triangles(*morph, k / 20.0);
-    if (auto r = closed_manifold(tris); !r) return r << " at t = " << k / 20.0;
-    std::set<std::uint32_t> verts;
-    for (const auto& f : tris) verts.insert(f.begin(), f.end());
-    if (long(verts.size()) - long(tris.size()) / 2 != 2)
-      return ::testing::AssertionFailure() << "Euler characteristic at t = " << k / 20.0;
-  }
+  if (auto r = holds_at_every_t(*morph, 2); !r) return r;
   if (report.refined_vertices == 0 &&
       !rtm::compare_triangles(src.triangles, rtm::morph_triangles(*morph, 0.0)).exact())
     return ::testing::AssertionFailure() << "t = 0 is not the source";
@@ -432,14 +434,7 @@ TEST(MorphHandles, TorusKnotToTorus) {
       ASSERT_EQ(m.position0[v].x, src.positions[v].x) << v;
       ASSERT_EQ(m.position0[v].y, src.positions[v].y) << v;
     }
-    for (int k = 0; k <= 20; ++k) {
-      const double t = k / 20.0;
-      const std::vector<rtm::Tri> tris = rtm::morph_triangles(m, t);
-      EXPECT_TRUE(closed_manifold(tris)) << "t = " << t;
-      std::set<std::uint32_t> verts;
-      for (const auto& f : tris) verts.insert(f.begin(), f.end());
-      EXPECT_EQ(long(verts.size()) - long(tris.size()) / 2, 0) << "Euler characteristic of a torus at t = " << t;
-    }
+    EXPECT_TRUE(holds_at_every_t(m, 0)) << "a torus";
     // The ends: the (refined) source at t = 0, the (refined) destination at t = 1.
     EXPECT_EQ(rtm::morph_triangles(m, 0.0).size(), 2 * m.source_vertices);
     EXPECT_EQ(rtm::morph_triangles(m, 1.0).size(), 2 * m.destination_vertex.size());
@@ -547,14 +542,7 @@ TEST(MorphHandles, ChainsOfToriOfEqualGenus) {
     EXPECT_EQ(report.layout, rtm::MorphLayout::traced);
     EXPECT_EQ(m.charts.size(), std::size_t(9 * (6 * genus - 2))) << "the template's triangles";
     for (std::size_t v = 0; v < src.positions.size(); ++v) ASSERT_EQ(m.position0[v].x, src.positions[v].x) << v;
-    for (int k = 0; k <= 20; ++k) {
-      const double t = k / 20.0;
-      const std::vector<rtm::Tri> tris = rtm::morph_triangles(m, t);
-      EXPECT_TRUE(closed_manifold(tris)) << "t = " << t;
-      std::set<std::uint32_t> verts;
-      for (const auto& f : tris) verts.insert(f.begin(), f.end());
-      EXPECT_EQ(long(verts.size()) - long(tris.size()) / 2, 2 - 2 * genus) << "Euler characteristic at t = " << t;
-    }
+    EXPECT_TRUE(holds_at_every_t(m, 2 - 2 * genus));
     EXPECT_EQ(rtm::morph_triangles(m, 0.0).size(), 2 * (m.source_vertices + 2 * genus - 2));
     EXPECT_EQ(rtm::morph_triangles(m, 1.0).size(), 2 * (m.destination_vertex.size() + 2 * genus - 2));
   }
