@@ -393,6 +393,56 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   // Genus 2 and above: the template variant tried (morph_genus.cpp).
   int variant = 0;
   const Similarity pose = handles && genus > 1 ? align_pose(source, destination) : Similarity{};
+  // The traced layouts, each on fresh copies src_refined and dst_refined:
+  // `pairs` set to the control points it starts from (Steiner points are
+  // added by the caller); `split` names faces that get one more.
+  auto trace_handles = [&](const std::vector<std::vector<std::uint32_t>>& split) -> Result<TracedLayout> {
+    std::vector<std::uint32_t> cs, cd;
+    LayoutGraph graph;
+    std::vector<std::vector<std::uint32_t>> given_s, given_d;  // curves along the cuts (genus 2 and above)
+    rep.refined_vertices = 0;
+    if (genus == 1) {
+      constexpr std::uint32_t nu = 3, nv = 4;  // around the meridian, along the longitude
+      auto s = torus_grid_points(source, nu, nv);
+      if (!s) return make_error("source: " + s.error().message);
+      auto d = torus_grid_points(destination, nu, nv);
+      if (!d) return make_error("destination: " + d.error().message);
+      cs = std::move(*s), cd = std::move(*d), graph = torus_grid_graph(nu, nv);
+    } else {
+      auto g = genus_layout(src_refined, dst_refined, std::size_t(genus), pose, variant);
+      if (!g) return make_error("morph: genus " + std::to_string(genus) + ": " + g.error().message);
+      cs = std::move(g->source), cd = std::move(g->destination), graph = std::move(g->graph);
+      rep.refined_vertices = g->refined;
+      given_s = std::move(g->source_paths), given_d = std::move(g->destination_paths);
+    }
+    pairs.clear();
+    for (std::size_t k = 0; k < cs.size(); ++k)
+      pairs.push_back({src_refined.positions[cs[k]], dst_refined.positions[cd[k]]});
+    // Room for twice a point's curves round it; the given curves keep their edges.
+    auto edges_of = [](const std::vector<std::vector<std::uint32_t>>& paths) {
+      std::unordered_set<EdgeKey> keep;
+      for (const auto& p : paths)
+        for (std::size_t k = 0; k + 1 < p.size(); ++k) keep.insert(edge_key(p[k], p[k + 1]));
+      return keep;
+    };
+    const auto keep_s = edges_of(given_s), keep_d = edges_of(given_d);
+    for (std::size_t k = 0; k < cs.size(); ++k) {
+      const std::size_t v = std::max<std::size_t>(12, 2 * graph.order[k].size());
+      rep.refined_vertices += refine_ring(src_refined, cs[k], v, [&](EdgeKey e) { return !keep_s.count(e); }) +
+                              refine_ring(dst_refined, cd[k], v, [&](EdgeKey e) { return !keep_d.count(e); });
+    }
+    return trace_graph(src_refined, dst_refined, cs, cd, graph, &given_s, &given_d, split);
+  };
+  auto trace_genus0 = [&](const std::vector<MorphPair>& given,
+                          const std::vector<std::vector<std::uint32_t>>& split) -> Result<TracedLayout> {
+    pairs = given;
+    std::vector<std::uint32_t> cs, cd;
+    for (const MorphPair& p : pairs)
+      cs.push_back(nearest_vertex(source, p.source)), cd.push_back(nearest_vertex(destination, p.destination));
+    const std::size_t valence = 2 * pairs.size();
+    rep.refined_vertices = refine_control_rings(src_refined, cs, valence) + refine_control_rings(dst_refined, cd, valence);
+    return trace_layout(src_refined, dst_refined, cs, cd, split);
+  };
   auto build = [&](MorphLayout layout) -> Status {
     S = {}, D = {}, springs.clear();
     src_used = &source, dst_used = &destination;
@@ -400,106 +450,54 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
     if (layout == MorphLayout::grown) {
       if (auto s = build_side(source, pairs, true, S); !s) return s.error();
       if (auto s = build_side(destination, pairs, false, D); !s) return s.error();
-    } else if (handles) {
-      std::vector<std::uint32_t> cs, cd;
-      LayoutGraph graph;
-      std::size_t cut_refined = 0;
-      std::vector<std::vector<std::uint32_t>> given_s, given_d;  // curves along the cuts (genus 2 and above)
+      if (auto s = match_corners(S, D); !s) return s.error();
+      for (std::uint32_t c = 0; c < S.charts.size(); ++c)
+        if (auto s = parameterize_pair(S.charts[c], D.charts[c], c, options.parameterization); !s) return s.error();
+      // chart c grew from pair c: pairs of adjacent charts
+      for (std::uint32_t c = 0; c < S.charts.size(); ++c)
+        for (std::uint32_t l : S.charts[c].label)
+          if (l < S.charts.size() && l > c &&
+              std::find(springs.begin(), springs.end(), std::pair{c, l}) == springs.end())
+            springs.push_back({c, l});
+      rep.layout = layout;
+      return {};
+    }
+    // Traced: a chart whose float32 weights do not reproduce it (crowded: a
+    // limb or a handle inside one chart) is split by one more Steiner point
+    // and the layout traced again, up to kChartSplits times.
+    const std::vector<MorphPair> given = pairs;
+    std::vector<std::vector<std::uint32_t>> split;
+    for (int pass = 0;; ++pass) {
+      S = {}, D = {}, springs.clear();
       src_refined = source, dst_refined = destination;
-      if (genus == 1) {
-        constexpr std::uint32_t nu = 3, nv = 4;  // around the meridian, along the longitude
-        auto s = torus_grid_points(source, nu, nv);
-        if (!s) return make_error("source: " + s.error().message);
-        auto d = torus_grid_points(destination, nu, nv);
-        if (!d) return make_error("destination: " + d.error().message);
-        cs = std::move(*s), cd = std::move(*d), graph = torus_grid_graph(nu, nv);
-      } else {
-        auto g = genus_layout(src_refined, dst_refined, std::size_t(genus), pose, variant);
-        if (!g) return make_error("morph: genus " + std::to_string(genus) + ": " + g.error().message);
-        cs = std::move(g->source), cd = std::move(g->destination), graph = std::move(g->graph);
-        cut_refined = g->refined;
-        given_s = std::move(g->source_paths), given_d = std::move(g->destination_paths);
-      }
-      pairs.clear();
-      for (std::size_t k = 0; k < cs.size(); ++k)
-        pairs.push_back({src_refined.positions[cs[k]], dst_refined.positions[cd[k]]});
-      // Room for twice a point's curves round it.
-      rep.refined_vertices = cut_refined;
-      // The given curves keep their edges.
-      auto edges_of = [](const std::vector<std::vector<std::uint32_t>>& paths) {
-        std::unordered_set<EdgeKey> keep;
-        for (const auto& p : paths)
-          for (std::size_t k = 0; k + 1 < p.size(); ++k) keep.insert(edge_key(p[k], p[k + 1]));
-        return keep;
-      };
-      const auto keep_s = edges_of(given_s), keep_d = edges_of(given_d);
-      for (std::size_t k = 0; k < cs.size(); ++k) {
-        const std::size_t v = std::max<std::size_t>(12, 2 * graph.order[k].size());
-        rep.refined_vertices += refine_ring(src_refined, cs[k], v, [&](EdgeKey e) { return !keep_s.count(e); }) +
-                                refine_ring(dst_refined, cd[k], v, [&](EdgeKey e) { return !keep_d.count(e); });
-      }
       src_used = &src_refined, dst_used = &dst_refined;
-      auto layout_or = trace_graph(src_refined, dst_refined, cs, cd, graph, &given_s, &given_d);
+      auto layout_or = handles ? trace_handles(split) : trace_genus0(given, split);
       if (!layout_or) return layout_or.error();
       rep.refined_vertices += layout_or->refined_source + layout_or->refined_destination;
+      rep.steiner_points = layout_or->steiner_source.size();
+      for (std::size_t k = 0; k < layout_or->steiner_source.size(); ++k)
+        pairs.push_back({src_refined.positions[layout_or->steiner_source[k]],
+                         dst_refined.positions[layout_or->steiner_destination[k]]});
       if (auto s = build_side_from(src_refined, layout_or->source, true, S); !s) return s.error();
       if (auto s = build_side_from(dst_refined, layout_or->destination, false, D); !s) return s.error();
       if (genus > 1)
         for (Side* side : {&S, &D})
           for (SideChart& sc : side->charts) sc.even_arcs = true;
       for (const auto& c : layout_or->curves) springs.push_back({c[0], c[1]});
-    } else {
-      std::vector<std::uint32_t> cs, cd;
-      for (const MorphPair& p : pairs)
-        cs.push_back(nearest_vertex(source, p.source)), cd.push_back(nearest_vertex(destination, p.destination));
-      const std::vector<MorphPair> given = pairs;
-      // A chart whose float32 weights do not reproduce it (crowded: a limb
-      // inside one chart) is split by one more Steiner point and the layout
-      // traced again, up to kChartSplits times.
-      std::vector<std::vector<std::uint32_t>> split;
-      for (int pass = 0;; ++pass) {
-        S = {}, D = {}, springs.clear();
-        pairs = given;
-        src_refined = source, dst_refined = destination;
-        const std::size_t valence = 2 * pairs.size();
-        rep.refined_vertices = refine_control_rings(src_refined, cs, valence) + refine_control_rings(dst_refined, cd, valence);
-        src_used = &src_refined, dst_used = &dst_refined;
-        auto layout_or = trace_layout(src_refined, dst_refined, cs, cd, split);
-        if (!layout_or) return layout_or.error();
-        rep.refined_vertices += layout_or->refined_source + layout_or->refined_destination;
-        rep.steiner_points = layout_or->steiner_source.size();
-        for (std::size_t k = 0; k < layout_or->steiner_source.size(); ++k)
-          pairs.push_back({src_refined.positions[layout_or->steiner_source[k]],
-                           dst_refined.positions[layout_or->steiner_destination[k]]});
-        if (auto s = build_side_from(src_refined, layout_or->source, true, S); !s) return s.error();
-        if (auto s = build_side_from(dst_refined, layout_or->destination, false, D); !s) return s.error();
-        for (const auto& c : layout_or->curves) springs.push_back({c[0], c[1]});
-        if (auto s = match_corners(S, D); !s) return s.error();
-        // Every chart is tried, so one more trace splits all that failed.
-        std::vector<std::uint32_t> bad;
-        std::string why;
-        for (std::uint32_t c = 0; c < S.charts.size(); ++c)
-          if (auto s = parameterize_pair(S.charts[c], D.charts[c], c, options.parameterization); !s) {
-            if (bad.empty()) why = s.error().message;
-            bad.push_back(c);
-            if (pass >= kChartSplits) break;
-          }
-        if (bad.empty()) break;
-        if (pass >= kChartSplits) return make_error(why);
-        for (std::uint32_t c : bad) split.push_back(layout_or->chart_curves[c]);
-      }
-      rep.layout = layout;
-      return {};
-    }
-    if (auto s = match_corners(S, D); !s) return s.error();
-    for (std::uint32_t c = 0; c < S.charts.size(); ++c)
-      if (auto s = parameterize_pair(S.charts[c], D.charts[c], c, options.parameterization); !s) return s.error();
-    if (layout == MorphLayout::grown)  // chart c grew from pair c: pairs of adjacent charts
+      if (auto s = match_corners(S, D); !s) return s.error();
+      // Every chart is tried, so one more trace splits all that failed.
+      std::vector<std::uint32_t> bad;
+      std::string why;
       for (std::uint32_t c = 0; c < S.charts.size(); ++c)
-        for (std::uint32_t l : S.charts[c].label)
-          if (l < S.charts.size() && l > c &&
-              std::find(springs.begin(), springs.end(), std::pair{c, l}) == springs.end())
-            springs.push_back({c, l});
+        if (auto s = parameterize_pair(S.charts[c], D.charts[c], c, options.parameterization); !s) {
+          if (bad.empty()) why = s.error().message;
+          bad.push_back(c);
+          if (pass >= kChartSplits) break;
+        }
+      if (bad.empty()) break;
+      if (pass >= kChartSplits) return make_error(why);
+      for (std::uint32_t c : bad) split.push_back(layout_or->chart_curves[c]);
+    }
     rep.layout = layout;
     return {};
   };

@@ -319,7 +319,8 @@ Result<std::vector<std::uint32_t>> torus_grid_points(const Mesh& m, std::uint32_
 Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
                                  const std::vector<std::uint32_t>& cd, const LayoutGraph& graph,
                                  const std::vector<std::vector<std::uint32_t>>* given_source,
-                                 const std::vector<std::vector<std::uint32_t>>* given_destination) {
+                                 const std::vector<std::vector<std::uint32_t>>* given_destination,
+                                 const std::vector<std::vector<std::uint32_t>>& split_faces) {
   const std::size_t K = cs.size();
   if (cd.size() != K || graph.order.size() != K) return make_error("traced layout: control points and graph differ");
   Tracer ts(source, cs), td(destination, cd);
@@ -358,17 +359,24 @@ Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vec
     };
     if (gs && !fits(ts, *gs)) return make_error("traced layout: given curve " + str(id) + " breaks the cyclic order on the source");
     if (gd && !fits(td, *gd)) return make_error("traced layout: given curve " + str(id) + " breaks the cyclic order on the destination");
-    for (int round = 0; round < 4; ++round) {
+    // No room: first split only the pinched edges a path would cross, then
+    // (when that finds none) every pinched edge on the mesh.
+    auto make_room = [&](Tracer& t, int round) {
+      std::size_t n = round < 6 ? t.unpinch_toward(i, ai, j, aj) : 0;
+      if (n == 0 && round < 6) n = t.unpinch_toward(i, ai, j, aj, false);
+      return n > 0 ? n : t.unpinch();
+    };
+    for (int round = 0; round < 10; ++round) {
       ps = gs ? *gs : trace(ts);
       pd = gd ? *gd : trace(td);
       if (!ps.empty() && !pd.empty()) break;
       std::size_t added = 0;
       if (ps.empty()) {
-        const std::size_t n = ts.unpinch();
+        const std::size_t n = make_room(ts, round);
         out.refined_source += n, added += n;
       }
       if (pd.empty()) {
-        const std::size_t n = td.unpinch();
+        const std::size_t n = make_room(td, round);
         out.refined_destination += n, added += n;
       }
       if (added == 0) break;
@@ -381,7 +389,9 @@ Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vec
     out.curves.push_back({i, j});
     traced[id] = 1;
   }
-  if (Status st = cut_into_patches(ts, td, graph.faces, out); !st) return st.error();
+  auto added = add_steiner_points(ts, td, out, split_faces, false, true);
+  if (!added) return added.error();
+  if (Status st = cut_into_patches(ts, td, graph.faces + *added, out); !st) return st.error();
   return out;
 }
 

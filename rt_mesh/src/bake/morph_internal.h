@@ -89,10 +89,14 @@ struct LayoutGraph {
 };
 /// `given_source`, `given_destination` (optional, per curve): paths taken as
 /// they are instead of traced (checked against the cyclic order).
+/// `split_faces`: faces (by their curves, as in chart_curves of an earlier
+/// trace with the same input) that get a Steiner point after the graph's
+/// curves, as in trace_layout; faces over trace_layout's size cap get one too.
 Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
                                  const std::vector<std::uint32_t>& cd, const LayoutGraph& graph,
                                  const std::vector<std::vector<std::uint32_t>>* given_source = nullptr,
-                                 const std::vector<std::vector<std::uint32_t>>* given_destination = nullptr);
+                                 const std::vector<std::vector<std::uint32_t>>* given_destination = nullptr,
+                                 const std::vector<std::vector<std::uint32_t>>& split_faces = {});
 /// Genus 1 (morph_handles.cpp): the nu x nv torus grid with a diagonal per
 /// cell (nu, nv >= 3), and on a mesh the vertices of that grid in periodic
 /// coordinates from cutting it open along a meridian and a longitude.

@@ -20,8 +20,136 @@ namespace {
 
 constexpr std::size_t kSplitFaces = 50000;  // a cap; charts whose weights fail are split on demand
 constexpr int kMaxSteiner = 48;
+constexpr int kMaxInsideSplits = 4;  // per Steiner point: each one splits every inner edge of its face
 
 }  // namespace
+
+bool trace_curve(Tracer& ts, Tracer& td, TracedLayout& out, std::uint32_t i, std::uint32_t j,
+                 std::optional<std::uint32_t> end_after, bool ring_fallback, bool targeted) {
+  // From control point i (through any sector there) to j, entering j after
+  // curve *end_after, or through any sector of j when unset; the sectors the
+  // source's path takes hold on the destination. `ring_fallback`: where it
+  // finds no room otherwise, the path may pass through other control points'
+  // rings. Where a curve finds no room, the edges between curves are split
+  // and it is traced again (Kraevoy and Sheffer's Steiner vertices, in the
+  // spirit).
+  auto path = [&](const Tracer& t, std::uint32_t ai, std::uint32_t aj) {
+    auto p = t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj));
+    return p.empty() && ring_fallback ? t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj), false) : p;
+  };
+  // `targeted`: split only the pinched edges a path would cross first.
+  auto make_room = [&](Tracer& t, std::uint32_t ai, std::uint32_t aj, int round) {
+    std::size_t n = 0;
+    if (targeted && round < 6) {
+      n = t.unpinch_toward(i, ai, j, aj);
+      if (n == 0 && ring_fallback) n = t.unpinch_toward(i, ai, j, aj, false);
+    }
+    return n > 0 ? n : t.unpinch();
+  };
+  for (int round = 0; round < (targeted ? 9 : 3); ++round) {
+    const auto ps = path(ts, kNone, end_after.value_or(kNone));
+    if (ps.empty()) {
+      if (const std::size_t n = make_room(ts, kNone, end_after.value_or(kNone), round); n > 0) {
+        out.refined_source += n;
+        continue;
+      }
+      return false;
+    }
+    const std::uint32_t ai = ts.sector_of(i, ts.ring_pos(i, ps[1]));
+    const std::uint32_t aj = end_after ? *end_after : ts.sector_of(j, ts.ring_pos(j, ps[ps.size() - 2]));
+    const auto pd = path(td, ai, aj);
+    if (pd.empty()) {
+      if (const std::size_t n = make_room(td, ai, aj, round); n > 0) {
+        out.refined_destination += n;
+        continue;
+      }
+      return false;
+    }
+    const std::uint32_t id = std::uint32_t(out.curves.size());
+    ts.add(id, i, j, ps, ai, aj);
+    td.add(id, i, j, pd, ai, aj);
+    out.curves.push_back({i, j});
+    return true;
+  }
+  return false;
+}
+
+Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out,
+                                       const std::vector<std::vector<std::uint32_t>>& split_faces,
+                                       bool split_non_triangles, bool targeted) {
+  // Kraevoy and Sheffer 2004: a face of the layout that is not a triangle
+  // (with split_non_triangles), or that holds more than kSplitFaces faces on
+  // either mesh, or that split_faces names, gets a new control point at its
+  // centre on both meshes, joined to every corner of the face. The face is a
+  // disk with the same corners on both meshes, so the new curves keep the
+  // layouts equal.
+  std::size_t added_faces = 0;
+  int splits = 0;
+  for (int round = 0; round < kMaxSteiner; ++round) {
+    std::vector<std::uint32_t> fs, fd;
+    std::vector<std::vector<std::uint32_t>> rs, rd;
+    ts.regions(fs, rs);
+    td.regions(fd, rd);
+    std::map<std::vector<std::uint32_t>, std::uint32_t> dest_by;
+    for (std::uint32_t r = 0; r < rd.size(); ++r) dest_by.emplace(rd[r], r);
+    if (rs.size() != rd.size() || dest_by.size() != rd.size())
+      return make_error("traced layout: the curves cut the meshes differently (" + str(rs.size()) + " and " +
+                        str(rd.size()) + " faces)");
+    std::uint32_t pick = kNone, pick_d = kNone;
+    for (std::uint32_t r = 0; r < rs.size() && pick == kNone; ++r) {
+      const auto it = dest_by.find(rs[r]);
+      if (it == dest_by.end())
+        return make_error("traced layout: the curves cut the meshes differently (source face " + str(r) + ")");
+      if ((split_non_triangles && rs[r].size() != 3) || ts.faces_in(fs, r) > kSplitFaces ||
+          td.faces_in(fd, it->second) > kSplitFaces)
+        pick = r, pick_d = it->second;
+    }
+    // Then the faces asked for, in the order asked (so the rounds before
+    // them, and the curve ids they name, are those of the earlier trace).
+    for (const auto& want : split_faces) {
+      if (pick != kNone) break;
+      for (std::uint32_t r = 0; r < rs.size(); ++r)
+        if (rs[r] == want) {
+          pick = r, pick_d = dest_by.at(rs[r]);
+          break;
+        }
+    }
+    if (pick == kNone) break;
+    auto sectors = ts.sectors_into(fs, pick);
+    auto sectors_d = td.sectors_into(fd, pick_d);
+    std::sort(sectors.begin(), sectors.end());
+    std::sort(sectors_d.begin(), sectors_d.end());
+    if (sectors != sectors_d || sectors.size() < 3)
+      return make_error("traced layout: face " + str(pick) + " has different corners on the two meshes");
+    std::uint32_t vs = ts.center_of(fs, pick), vd = td.center_of(fd, pick_d);
+    // After the inner edges were split once, a vertex next to the face's
+    // curves will do.
+    if (vs == kNone && splits > 0) vs = ts.center_of(fs, pick, false);
+    if (vd == kNone && splits > 0) vd = td.center_of(fd, pick_d, false);
+    if (vs == kNone || vd == kNone) {
+      // Every vertex of the face is on or next to its boundary: split the
+      // face's inner edges (on the mesh that lacks room) and look again.
+      const std::size_t n = vs == kNone ? ts.split_inside(fs, pick) : td.split_inside(fd, pick_d);
+      (vs == kNone ? out.refined_source : out.refined_destination) += n;
+      if (n == 0 || ++splits > kMaxInsideSplits)
+        return make_error("traced layout: no room for a Steiner point in face " + str(pick));
+      --round;
+      continue;
+    }
+    const std::size_t valence = 2 * sectors.size() + 2;
+    ts.set_zone(vs), td.set_zone(vd);
+    const std::uint32_t s_idx = ts.add_control(vs, valence);
+    td.add_control(vd, valence);
+    out.steiner_source.push_back(vs), out.steiner_destination.push_back(vd);
+    for (const auto& [c, after] : sectors)
+      if (!trace_curve(ts, td, out, s_idx, c, after, true, targeted))
+        return make_error("traced layout: Steiner point " + str(s_idx) + " could not be joined to control point " + str(c));
+    ts.clear_zone(), td.clear_zone();
+    splits = 0;
+    added_faces += sectors.size() - 1;
+  }
+  return added_faces;
+}
 
 Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
                                   const std::vector<std::uint32_t>& cd,
@@ -72,44 +200,8 @@ Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::ve
     return x;
   };
   std::vector<std::uint8_t> used(cand.size(), 0);
-  // A curve from control point i (through any sector there) to j, entering j
-  // after curve *end_after, or through any sector of j when unset; the
-  // sectors the source's path takes hold on the destination.
-  // `ring_fallback`: where it finds no room otherwise, the path may pass
-  // through other control points' rings. Where a curve finds no room, the
-  // edges between curves are split and it is traced again (Kraevoy and
-  // Sheffer's Steiner vertices, in the spirit).
   auto trace = [&](std::uint32_t i, std::uint32_t j, std::optional<std::uint32_t> end_after, bool ring_fallback) {
-    auto path = [&](const Tracer& t, std::uint32_t ai, std::uint32_t aj) {
-      auto p = t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj));
-      return p.empty() && ring_fallback ? t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj), false) : p;
-    };
-    for (int round = 0; round < 3; ++round) {
-      const auto ps = path(ts, kNone, end_after.value_or(kNone));
-      if (ps.empty()) {
-        if (const std::size_t n = ts.unpinch(); n > 0) {
-          out.refined_source += n;
-          continue;
-        }
-        return false;
-      }
-      const std::uint32_t ai = ts.sector_of(i, ts.ring_pos(i, ps[1]));
-      const std::uint32_t aj = end_after ? *end_after : ts.sector_of(j, ts.ring_pos(j, ps[ps.size() - 2]));
-      const auto pd = path(td, ai, aj);
-      if (pd.empty()) {
-        if (const std::size_t n = td.unpinch(); n > 0) {
-          out.refined_destination += n;
-          continue;
-        }
-        return false;
-      }
-      const std::uint32_t id = std::uint32_t(out.curves.size());
-      ts.add(id, i, j, ps, ai, aj);
-      td.add(id, i, j, pd, ai, aj);
-      out.curves.push_back({i, j});
-      return true;
-    }
-    return false;
+    return trace_curve(ts, td, out, i, j, end_after, ring_fallback, false);
   };
   auto try_add = [&](std::size_t ci) { return used[ci] = trace(cand[ci].i, cand[ci].j, std::nullopt, false); };
   // 1. A spanning tree.
@@ -123,67 +215,11 @@ Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::ve
   const std::size_t target = 3 * K - 6;
   for (std::size_t ci = 0; ci < cand.size() && out.curves.size() < target; ++ci)
     if (!used[ci]) try_add(ci);
-  // 3. Steiner points (Kraevoy and Sheffer 2004): a face of the layout that
-  // is not a triangle (a diagonal found no room), or that holds more than
-  // kSplitFaces faces on either mesh, gets a new control point at its centre
-  // on both meshes, joined to every corner of the face. The face is a disk
-  // with the same corners on both meshes, so the new curves keep the layouts
-  // equal.
-  std::size_t k_total = K;
-  int splits = 0;
-  for (int round = 0; round < kMaxSteiner; ++round) {
-    std::vector<std::uint32_t> fs, fd;
-    std::vector<std::vector<std::uint32_t>> rs, rd;
-    ts.regions(fs, rs);
-    td.regions(fd, rd);
-    std::map<std::vector<std::uint32_t>, std::uint32_t> dest_by;
-    for (std::uint32_t r = 0; r < rd.size(); ++r) dest_by.emplace(rd[r], r);
-    std::uint32_t pick = kNone, pick_d = kNone;
-    for (std::uint32_t r = 0; r < rs.size() && pick == kNone; ++r) {
-      const auto it = dest_by.find(rs[r]);
-      if (it == dest_by.end() || rs.size() != rd.size()) {
-        return make_error("traced layout: the curves cut the meshes differently (source face " + str(r) + ")");
-      }
-      if (rs[r].size() != 3 || ts.faces_in(fs, r) > kSplitFaces || td.faces_in(fd, it->second) > kSplitFaces)
-        pick = r, pick_d = it->second;
-    }
-    // Then the faces asked for, in the order asked (so the rounds before
-    // them, and the curve ids they name, are those of the earlier trace).
-    for (const auto& want : split_faces) {
-      if (pick != kNone) break;
-      for (std::uint32_t r = 0; r < rs.size(); ++r)
-        if (rs[r] == want) {
-          pick = r, pick_d = dest_by.at(rs[r]);
-          break;
-        }
-    }
-    if (pick == kNone) break;
-    auto sectors = ts.sectors_into(fs, pick);
-    auto sectors_d = td.sectors_into(fd, pick_d);
-    std::sort(sectors.begin(), sectors.end());
-    std::sort(sectors_d.begin(), sectors_d.end());
-    if (sectors != sectors_d || sectors.size() < 3)
-      return make_error("traced layout: face " + str(pick) + " has different corners on the two meshes");
-    const std::uint32_t vs = ts.center_of(fs, pick), vd = td.center_of(fd, pick_d);
-    if (vs == kNone || vd == kNone) {
-      // Every vertex of the face is on or next to its boundary: split the
-      // face's inner edges (on the mesh that lacks room) and look again.
-      const std::size_t n = vs == kNone ? ts.split_inside(fs, pick) : td.split_inside(fd, pick_d);
-      (vs == kNone ? out.refined_source : out.refined_destination) += n;
-      if (n == 0 || ++splits > kMaxSteiner)
-        return make_error("traced layout: no room for a Steiner point in face " + str(pick));
-      --round;
-      continue;
-    }
-    const std::size_t valence = 2 * sectors.size() + 2;
-    const std::uint32_t s_idx = ts.add_control(vs, valence);
-    td.add_control(vd, valence);
-    out.steiner_source.push_back(vs), out.steiner_destination.push_back(vd);
-    ++k_total;
-    for (const auto& [c, after] : sectors)
-      if (!trace(s_idx, c, after, true))
-        return make_error("traced layout: Steiner point " + str(s_idx) + " could not be joined to control point " + str(c));
-  }
+  // 3. Steiner points: faces that are not triangles (a diagonal found no
+  // room), oversized ones, then those asked for.
+  auto added = add_steiner_points(ts, td, out, split_faces, true, false);
+  if (!added) return added.error();
+  const std::size_t k_total = K + out.steiner_source.size();
   const std::size_t target_total = 3 * k_total - 6;
   if (out.curves.size() != target_total)
     return make_error("traced layout: " + str(out.curves.size()) + " of " + str(target_total) +

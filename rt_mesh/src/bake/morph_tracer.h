@@ -7,10 +7,12 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 #include <queue>
 #include <span>
 #include <unordered_map>
@@ -86,14 +88,146 @@ class Tracer {
   /// or leave a control point through neighbouring ring vertices, a free
   /// vertex appears between them. The embedded graph is unchanged. Returns
   /// the vertices added.
+  /// With a zone set, only edges of its faces.
   std::size_t unpinch() {
     std::vector<EdgeKey> pinched;
-    for (const Tri& t : mesh_.triangles)
+    const std::vector<std::uint8_t> zone = zone_faces();
+    for (std::uint32_t f = 0; f < mesh_.triangles.size(); ++f) {
+      if (!zone.empty() && !zone[f]) continue;
+      const Tri& t = mesh_.triangles[f];
       for (int k = 0; k < 3; ++k) {
         const std::uint32_t a = t[k], b = t[(k + 1) % 3];
-        if (a < b && blocked_[a] && blocked_[b] && !curve_edges_.count(edge_key(a, b))) pinched.push_back(edge_key(a, b));
+        if (blocked_[a] && blocked_[b] && !curve_edges_.count(edge_key(a, b))) pinched.push_back(edge_key(a, b));
       }
+    }
     const std::size_t added = split_edges(mesh_, std::move(pinched));
+    if (added) rebuild();
+    return added;
+  }
+
+  /// Where `shortest` finds no path: a shortest path that may also cross
+  /// pinched edges (on no curve, both ends blocked) through their midpoints,
+  /// and only the pinched edges it crosses are split — a local unpinch
+  /// (global `unpinch` splits every pinched edge on the mesh). The same
+  /// rules at i, j and the rings as `shortest`, the curve going in after
+  /// curve after_i at i and after_j at j (kNone: anywhere). Returns the vertices added
+  /// (0: no such path either).
+  std::size_t unpinch_toward(std::size_t i, std::uint32_t after_i, std::size_t j, std::uint32_t after_j,
+                             bool avoid_rings = true) {
+    const std::vector<std::uint8_t> start_ok = allowed(i, after_i), end_ok = allowed(j, after_j);
+    const std::size_t n = mesh_.positions.size();
+    // The pinched edges, their faces and midpoints: nodes n, n + 1, ...
+    std::unordered_map<EdgeKey, std::uint32_t> pinched;
+    std::vector<EdgeKey> keys;
+    std::vector<std::array<std::uint32_t, 2>> faces_of;
+    std::vector<std::uint8_t> ring_end(n, 0);  // ends of a pinched edge: a control point
+    const std::vector<std::uint8_t> zone = zone_faces();
+    for (std::uint32_t f = 0; f < mesh_.triangles.size(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = mesh_.triangles[f][k], b = mesh_.triangles[f][(k + 1) % 3];
+        if (!blocked_[a] || !blocked_[b] || curve_edges_.count(edge_key(a, b))) continue;
+        if (!zone.empty() && !zone[f]) continue;
+        auto [it, fresh] = pinched.emplace(edge_key(a, b), std::uint32_t(keys.size()));
+        if (fresh) keys.push_back(it->first), faces_of.push_back({f, kNone});
+        else faces_of[it->second][1] = f;
+      }
+    if (keys.empty()) return 0;
+    for (std::uint32_t c : control_) ring_end[c] = 1;
+    const std::size_t nodes = n + keys.size();
+    auto pos = [&](std::size_t x) {
+      if (x < n) return mesh_.positions[x];
+      const Vec3 pa = mesh_.positions[key_first(keys[x - n])], pb = mesh_.positions[key_second(keys[x - n])];
+      return Vec3{(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2};
+    };
+    const std::uint32_t vi = control_[i], vj = control_[j];
+    const auto& ri = ring_[i];
+    const auto& rj = ring_[j];
+    std::vector<std::uint8_t> is_end(n, 0);
+    for (std::size_t p = 0; p < rj.size(); ++p)
+      if (end_ok[p]) is_end[rj[p]] = 1;
+    // A midpoint next to a control point would join its ring: not a way.
+    auto mid_ok = [&](std::uint32_t e) {
+      return !avoid_rings || (!ring_end[key_first(keys[e])] && !ring_end[key_second(keys[e])]);
+    };
+    auto free_ok = [&](std::uint32_t w) { return !blocked_[w] && (!avoid_rings || !in_ring_[w] || is_end[w]); };
+    std::vector<double> dist(nodes, kInf);
+    std::vector<std::uint32_t> prev(nodes, kNone);
+    using Item = std::pair<double, std::uint32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+    auto relax = [&](std::uint32_t from, std::uint32_t to, double d0) {
+      const double nd = d0 + distance(pos(from), pos(to)) * (to >= n || near_[to] ? kNearCost : 1.0);
+      if (nd < dist[to]) dist[to] = nd, prev[to] = from, heap.push({nd, to});
+    };
+    for (std::size_t p = 0; p < ri.size(); ++p)
+      if (start_ok[p] && !blocked_[ri[p]]) {
+        const std::uint32_t x = ri[p];
+        const double d = distance(mesh_.positions[vi], mesh_.positions[x]);
+        if (d < dist[x]) dist[x] = d, prev[x] = vi, heap.push({d, x});
+      }
+    // A pinched edge of i's or j's ring in the sector (between two allowed
+    // positions, or next to one) becomes a ring vertex there when split.
+    auto ring_gaps = [&](std::size_t c, std::uint32_t after) {
+      const auto& r = ring_[c];
+      const auto& ord = order_[c];
+      std::size_t from = 0, to = r.size();  // gaps from..to-1 (cyclic), gap p between p and p + 1
+      if (after != kNone && ord.size() >= 2) {
+        const auto at = std::find(ord.begin(), ord.end(), after);
+        from = departure_pos_.at({std::uint32_t(c), after});
+        to = departure_pos_.at({std::uint32_t(c), ord[(std::size_t(at - ord.begin()) + 1) % ord.size()]});
+        if (to <= from) to += r.size();
+      }
+      std::vector<std::uint32_t> out;
+      for (std::size_t k = from; k < to; ++k) {
+        const std::size_t p = k % r.size(), q = (k + 1) % r.size();
+        if (auto it = pinched.find(edge_key(r[p], r[q])); it != pinched.end()) out.push_back(it->second);
+      }
+      return out;
+    };
+    for (std::uint32_t e : ring_gaps(i, after_i)) {
+      const std::uint32_t m = std::uint32_t(n + e);
+      const double d = distance(mesh_.positions[vi], pos(m));
+      if (d < dist[m]) dist[m] = d, prev[m] = vi, heap.push({d, m});
+    }
+    std::vector<std::uint8_t> end_mid(keys.size(), 0);
+    for (std::uint32_t e : ring_gaps(j, after_j)) end_mid[e] = 1;
+    std::uint32_t last = kNone;
+    double best = kInf;
+    while (!heap.empty()) {
+      const auto [d, v] = heap.top();
+      heap.pop();
+      if (d > dist[v] || d >= best) continue;
+      if ((v < n && is_end[v]) || (v >= n && end_mid[v - n])) {
+        if (const double t = d + distance(pos(v), mesh_.positions[vj]); t < best) best = t, last = v;
+        continue;
+      }
+      if (v < n) {
+        for (const Wedge& x : wedges(v)) {
+          if (free_ok(x.a)) relax(v, x.a, d);
+          if (auto it = pinched.find(edge_key(x.a, x.b)); it != pinched.end() && mid_ok(it->second))
+            relax(v, std::uint32_t(n + it->second), d);
+        }
+        continue;
+      }
+      // A midpoint: the far corners and the other pinched edges of its faces.
+      const std::uint32_t e = v - std::uint32_t(n);
+      for (std::uint32_t f : faces_of[e]) {
+        if (f == kNone) continue;
+        const Tri& t = mesh_.triangles[f];
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t a = t[k], b = t[(k + 1) % 3], c = t[(k + 2) % 3];
+          if (edge_key(a, b) != keys[e]) continue;
+          if (free_ok(c)) relax(v, c, d);
+          for (const EdgeKey o : {edge_key(b, c), edge_key(c, a)})
+            if (auto it = pinched.find(o); it != pinched.end() && mid_ok(it->second))
+              relax(v, std::uint32_t(n + it->second), d);
+        }
+      }
+    }
+    if (last == kNone) return 0;
+    std::vector<EdgeKey> cross;
+    for (std::uint32_t v = last; v != vi && v != kNone; v = prev[v])
+      if (v >= n) cross.push_back(keys[v - n]);
+    const std::size_t added = split_edges(mesh_, std::move(cross));
     if (added) rebuild();
     return added;
   }
@@ -281,7 +415,9 @@ class Tracer {
 
   /// The vertex of region r farthest (along edges) from the region's
   /// boundary, or kNone when every vertex of r is on a curve or a ring.
-  std::uint32_t center_of(const std::vector<std::uint32_t>& face_region, std::uint32_t r) const {
+  /// `strict` false: vertices next to a curve or in a ring may be picked
+  /// (a face one vertex across).
+  std::uint32_t center_of(const std::vector<std::uint32_t>& face_region, std::uint32_t r, bool strict = true) const {
     const std::size_t n = mesh_.positions.size();
     std::vector<std::uint8_t> inside(n, 0), on_edge(n, 0);
     for (std::uint32_t f = 0; f < mesh_.triangles.size(); ++f)
@@ -290,7 +426,7 @@ class Tracer {
     using Item = std::pair<double, std::uint32_t>;
     std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
     for (std::uint32_t v = 0; v < n; ++v)
-      if (inside[v] && (on_edge[v] || blocked_[v] || in_ring_[v] || near_[v])) dist[v] = 0, heap.push({0, v});
+      if (inside[v] && (on_edge[v] || blocked_[v] || (strict && (in_ring_[v] || near_[v])))) dist[v] = 0, heap.push({0, v});
     while (!heap.empty()) {
       const auto [d, v] = heap.top();
       heap.pop();
@@ -310,7 +446,8 @@ class Tracer {
   }
 
   /// Splits every edge inside region r (on no curve, between two faces of
-  /// r). Returns the vertices added.
+  /// r); with none, its largest triangle at the centroid. Returns the
+  /// vertices added.
   std::size_t split_inside(const std::vector<std::uint32_t>& face_region, std::uint32_t r) {
     std::vector<EdgeKey> inner;
     std::unordered_map<EdgeKey, int> seen;
@@ -320,9 +457,60 @@ class Tracer {
           const EdgeKey e = edge_key(mesh_.triangles[f][k], mesh_.triangles[f][(k + 1) % 3]);
           if (!curve_edges_.count(e) && ++seen[e] == 2) inner.push_back(e);
         }
-    const std::size_t added = split_edges(mesh_, std::move(inner));
+    std::size_t added = split_edges(mesh_, std::move(inner));
+    if (added == 0) {
+      // No inner edge (a face of one triangle, or triangles joined only at
+      // corners): the largest triangle gets a vertex at its centroid.
+      std::uint32_t big = kNone;
+      double area = 0;
+      for (std::uint32_t f = 0; f < face_region.size(); ++f)
+        if (face_region[f] == r) {
+          const Tri& t = mesh_.triangles[f];
+          const Vec3 a = mesh_.positions[t[0]], b = mesh_.positions[t[1]], c = mesh_.positions[t[2]];
+          const Vec3 u{b.x - a.x, b.y - a.y, b.z - a.z}, w{c.x - a.x, c.y - a.y, c.z - a.z};
+          const Vec3 n{u.y * w.z - u.z * w.y, u.z * w.x - u.x * w.z, u.x * w.y - u.y * w.x};
+          if (const double ar = n.x * n.x + n.y * n.y + n.z * n.z; ar > area) area = ar, big = f;
+        }
+      if (big != kNone) {
+        const Tri t = mesh_.triangles[big];
+        const std::uint32_t m = std::uint32_t(mesh_.positions.size());
+        const Vec3 a = mesh_.positions[t[0]], b = mesh_.positions[t[1]], c = mesh_.positions[t[2]];
+        mesh_.positions.push_back({(a.x + b.x + c.x) / 3, (a.y + b.y + c.y) / 3, (a.z + b.z + c.z) / 3});
+        mesh_.triangles[big] = {t[0], t[1], m};
+        mesh_.triangles.push_back({t[1], t[2], m});
+        mesh_.triangles.push_back({t[2], t[0], m});
+        added = 1;
+      }
+    }
     if (added) rebuild();
     return added;
+  }
+
+  /// Limits unpinch to the face of the layout that holds vertex v now (a
+  /// face being split: its new curves stay inside it), as bounded by the
+  /// curves traced so far; `clear_zone` lifts the limit.
+  void set_zone(std::uint32_t v) { zone_seed_ = v, zone_curves_ = paths_.size(); }
+  void clear_zone() { zone_seed_ = kNone; }
+  /// The zone's faces now (flooded from the seed across edges on no curve
+  /// older than the zone; empty: no zone).
+  std::vector<std::uint8_t> zone_faces() const {
+    if (zone_seed_ == kNone) return {};
+    const EdgeTable edges(mesh_.triangles);
+    std::vector<std::uint8_t> in(mesh_.triangles.size(), 0);
+    std::vector<std::uint32_t> stack;
+    for (const Wedge& x : wedges(zone_seed_)) in[x.f] = 1, stack.push_back(x.f);
+    while (!stack.empty()) {
+      const std::uint32_t f = stack.back();
+      stack.pop_back();
+      const Tri& t = mesh_.triangles[f];
+      for (int k = 0; k < 3; ++k) {
+        if (auto it = curve_edges_.find(edge_key(t[k], t[(k + 1) % 3])); it != curve_edges_.end() && it->second < zone_curves_)
+          continue;
+        for (std::uint32_t side : edges.sides(edges.side_edge(f, k)))
+          if (!in[side / 3]) in[side / 3] = 1, stack.push_back(side / 3);
+      }
+    }
+    return in;
   }
 
   std::size_t faces_in(const std::vector<std::uint32_t>& face_region, std::uint32_t r) const {
@@ -399,7 +587,26 @@ class Tracer {
   std::unordered_map<std::pair<std::uint32_t, std::uint32_t>, std::size_t, PairHash> departure_pos_;  // (point, curve)
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> departure_vertex_;             // (point, curve)
   std::unordered_map<EdgeKey, std::uint32_t> curve_edges_;
+  std::uint32_t zone_seed_ = kNone;  // kNone: the whole mesh
+  std::size_t zone_curves_ = 0;
 };
+
+/// Traces the curve from control point i to j on both meshes (morph_layout.cpp):
+/// the source's shortest admissible path first, the sectors it takes at i and
+/// j then required on the destination; entering j after curve *end_after when
+/// set. Pinched edges are split where there is no room (3 rounds; with
+/// `targeted`, first only those a path would cross). Returns
+/// whether the curve was added to both tracers and `out.curves`.
+bool trace_curve(Tracer& ts, Tracer& td, TracedLayout& out, std::uint32_t i, std::uint32_t j,
+                 std::optional<std::uint32_t> end_after, bool ring_fallback, bool targeted);
+/// Steiner points (Kraevoy and Sheffer 2004) in faces of a traced layout:
+/// non-triangles (with `split_non_triangles`), faces over a size cap, then
+/// the faces `split_faces` names (by their sorted curve ids), each split by a
+/// new control point joined to its corners on both meshes. Returns the faces
+/// added (a k-cornered face becomes k). `targeted`: as in trace_curve.
+Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out,
+                                       const std::vector<std::vector<std::uint32_t>>& split_faces,
+                                       bool split_non_triangles, bool targeted);
 
 /// The faces between the curves on both meshes, matched by the curves around
 /// them: `patches` triangles (three curves each) with the same ids.

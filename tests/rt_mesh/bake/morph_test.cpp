@@ -540,7 +540,8 @@ TEST(MorphHandles, ChainsOfToriOfEqualGenus) {
                    std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
     const rtm::MorphMesh& m = *morph;
     EXPECT_EQ(report.layout, rtm::MorphLayout::traced);
-    EXPECT_EQ(m.charts.size(), std::size_t(9 * (6 * genus - 2))) << "the template's triangles";
+    EXPECT_EQ(m.charts.size(), std::size_t(9 * (6 * genus - 2)) + 2 * report.steiner_points)
+        << "the template's triangles, each Steiner point splitting one into three";
     for (std::size_t v = 0; v < src.positions.size(); ++v) ASSERT_EQ(m.position0[v].x, src.positions[v].x) << v;
     EXPECT_TRUE(holds_at_every_t(m, 2 - 2 * genus));
     EXPECT_EQ(rtm::morph_triangles(m, 0.0).size(), 2 * (m.source_vertices + 2 * genus - 2));
@@ -548,19 +549,23 @@ TEST(MorphHandles, ChainsOfToriOfEqualGenus) {
   }
 }
 
-// Every ordered pair of a few chains of tori of genus 2 and 3 (outside CI:
-// RTMESH_GENUS_CAMPAIGN=1): each must bake; prints the time or the failure.
+// Every ordered pair of a few chains of tori of genus 2 and 3, and the skull
+// (outside CI: RTMESH_GENUS_CAMPAIGN=1): each must bake; prints the time or
+// the failure.
 TEST(MorphHandles, CampaignOverChainsOfTori) {
-  if (!std::getenv("RTMESH_GENUS_CAMPAIGN")) GTEST_SKIP() << "set RTMESH_GENUS_CAMPAIGN=1 (about 2 minutes)";
+  if (!std::getenv("RTMESH_GENUS_CAMPAIGN")) GTEST_SKIP() << "set RTMESH_GENUS_CAMPAIGN=1 (about 6 minutes)";
   const rtm::Mesh two = tori_chain({{1, 0.35, 24, 12}, {1, 0.35, 24, 12}}, 0.4);
   const rtm::Mesh other = tori_chain({{1.3, 0.5, 30, 12}, {0.8, 0.3, 20, 10}}, 0.6, 3);
   const rtm::Mesh three = tori_chain({{1, 0.4, 24, 12}, {0.8, 0.3, 20, 10}, {1, 0.4, 24, 12}}, 0.5);
   const rtm::Mesh three_b = tori_chain({{1.2, 0.45, 26, 12}, {1.2, 0.45, 26, 12}, {0.7, 0.3, 20, 10}}, 0.3);
   const rtm::Mesh two_fine = tori_chain({{1, 0.35, 48, 24}, {1, 0.35, 48, 24}}, 0.4);
   const rtm::Mesh other_fine = tori_chain({{1.3, 0.5, 60, 24}, {0.8, 0.3, 40, 20}}, 0.6, 3);
+  const rtm::Mesh skull = closed_input("skull_lowres.obj");
   const std::vector<std::pair<rtm::Mesh, rtm::Mesh>> cases = {
       {two, other}, {other, two}, {two, rotated_scaled(other, 5)}, {three, three_b}, {three_b, three},
-      {two_fine, other_fine}, {other_fine, two_fine}, {two, other_fine}, {other, two_fine}, {two, two}, {other, other}};
+      {two_fine, other_fine}, {other_fine, two_fine}, {two, other_fine}, {other, two_fine}, {two, two}, {other, other},
+      // A real genus-2 mesh: the skull, from and to a chain, and onto a turned copy of itself.
+      {two, skull}, {skull, two}, {skull, rotated_scaled(skull, 5)}};
   if (const char* dir = std::getenv("RTMESH_GENUS_OBJ_DIR")) {  // for rtmesh morph-bake and morph_strip
     ASSERT_TRUE(rtm::save_obj(std::filesystem::path(dir) / "tori2.obj", two));
     ASSERT_TRUE(rtm::save_obj(std::filesystem::path(dir) / "tori2_other.obj", other));
