@@ -74,8 +74,7 @@ bool trace_curve(Tracer& ts, Tracer& td, TracedLayout& out, std::uint32_t i, std
   return false;
 }
 
-Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out,
-                                       const std::vector<std::vector<std::uint32_t>>& split_faces,
+Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out, const std::vector<FaceSplit>& split_faces,
                                        bool split_non_triangles, bool targeted) {
   // Kraevoy and Sheffer 2004: a face of the layout that is not a triangle
   // (with split_non_triangles), or that holds more than kSplitFaces faces on
@@ -85,6 +84,7 @@ Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out
   // layouts equal.
   std::size_t added_faces = 0;
   int splits = 0;
+  std::vector<std::uint8_t> used(split_faces.size(), 0);  // asked faces done
   for (int round = 0; round < kMaxSteiner; ++round) {
     std::vector<std::uint32_t> fs, fd;
     std::vector<std::vector<std::uint32_t>> rs, rd;
@@ -96,6 +96,7 @@ Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out
       return make_error("traced layout: the curves cut the meshes differently (" + str(rs.size()) + " and " +
                         str(rd.size()) + " faces)");
     std::uint32_t pick = kNone, pick_d = kNone;
+    const FaceSplit* asked = nullptr;
     for (std::uint32_t r = 0; r < rs.size() && pick == kNone; ++r) {
       const auto it = dest_by.find(rs[r]);
       if (it == dest_by.end())
@@ -106,22 +107,40 @@ Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out
     }
     // Then the faces asked for, in the order asked (so the rounds before
     // them, and the curve ids they name, are those of the earlier trace).
-    for (const auto& want : split_faces) {
-      if (pick != kNone) break;
+    std::size_t asked_at = 0;
+    for (std::size_t k = 0; k < split_faces.size() && pick == kNone; ++k) {
+      if (used[k]) continue;
       for (std::uint32_t r = 0; r < rs.size(); ++r)
-        if (rs[r] == want) {
-          pick = r, pick_d = dest_by.at(rs[r]);
+        if (rs[r] == split_faces[k].curves) {
+          pick = r, pick_d = dest_by.at(rs[r]), asked = &split_faces[k], asked_at = k;
           break;
         }
     }
     if (pick == kNone) break;
+    if (asked) {
+      used[asked_at] = 1;
+      // A chart asked for with no vertex inside, off its curves' rings (a
+      // strip between two curves: its map has only chords, near-cocircular
+      // points): its inner edges are split first, no Steiner point; asked
+      // again (a later pass), it gets one.
+      const bool bare_s = ts.center_of(fs, pick) == kNone, bare_d = td.center_of(fd, pick_d) == kNone;
+      if (bare_s || bare_d) {
+        if (bare_s) out.refined_source += ts.split_inside(fs, pick);
+        if (bare_d) out.refined_destination += td.split_inside(fd, pick_d);
+        continue;
+      }
+    }
     auto sectors = ts.sectors_into(fs, pick);
     auto sectors_d = td.sectors_into(fd, pick_d);
     std::sort(sectors.begin(), sectors.end());
     std::sort(sectors_d.begin(), sectors_d.end());
     if (sectors != sectors_d || sectors.size() < 3)
       return make_error("traced layout: face " + str(pick) + " has different corners on the two meshes");
-    std::uint32_t vs = ts.center_of(fs, pick), vd = td.center_of(fd, pick_d);
+    // Where the chart's map was squeezed most, else the face's centre.
+    std::uint32_t vs = asked && asked->source ? ts.interior_near(fs, pick, *asked->source) : kNone;
+    std::uint32_t vd = asked && asked->destination ? td.interior_near(fd, pick_d, *asked->destination) : kNone;
+    if (vs == kNone) vs = ts.center_of(fs, pick);
+    if (vd == kNone) vd = td.center_of(fd, pick_d);
     // After the inner edges were split once, a vertex next to the face's
     // curves will do.
     if (vs == kNone && splits > 0) vs = ts.center_of(fs, pick, false);
@@ -153,7 +172,7 @@ Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out
 
 Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
                                   const std::vector<std::uint32_t>& cd,
-                                  const std::vector<std::vector<std::uint32_t>>& split_faces) {
+                                  const std::vector<FaceSplit>& split_faces) {
   const std::size_t K = cs.size();
   if (K < 4 || cd.size() != K) return make_error("traced layout: needs at least 4 control pairs");
   for (const auto& [c, who] : {std::pair{&cs, "source"}, std::pair{&cd, "destination"}}) {
