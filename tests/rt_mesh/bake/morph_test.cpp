@@ -549,6 +549,24 @@ TEST(MorphHandles, ChainsOfToriOfEqualGenus) {
   }
 }
 
+// A real genus-2 mesh: a chain of two tori onto the skull (the template's
+// 90 charts; a chart whose map failed would be split by a Steiner point, two
+// more charts each); the morph holds at every t. The skull onto a turned copy
+// of itself, which needs those splits, is in the campaign below (7 s).
+TEST(MorphHandles, ChainOfToriOntoTheSkull) {
+  const rtm::Mesh two = tori_chain({{1, 0.35, 24, 12}, {1, 0.35, 24, 12}}, 0.4), skull = closed_input("skull_lowres.obj");
+  rtm::MorphBakeReport report;
+  auto morph = rtm::morph_bake_auto(two, skull, 6, {}, &report);
+  ASSERT_TRUE(morph) << morph.error().message;
+  const rtm::MorphMesh& m = *morph;
+  EXPECT_EQ(m.charts.size(), 90 + 2 * report.steiner_points) << "the template's triangles, each Steiner point splitting one into three";
+  EXPECT_TRUE(holds_at_every_t(m, -2));
+  EXPECT_EQ(rtm::morph_triangles(m, 0.0).size(), 2 * (m.source_vertices + 2));
+  EXPECT_EQ(rtm::morph_triangles(m, 1.0).size(), 2 * (m.destination_vertex.size() + 2));
+  RecordProperty("steiner_points", std::to_string(report.steiner_points));
+  RecordProperty("union_vertices", std::to_string(m.position0.size()));
+}
+
 // Every ordered pair of a few chains of tori of genus 2 and 3, and the skull
 // (outside CI: RTMESH_GENUS_CAMPAIGN=1): each must bake; prints the time or
 // the failure.
