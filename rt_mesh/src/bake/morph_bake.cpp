@@ -396,7 +396,7 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   // The traced layouts, each on fresh copies src_refined and dst_refined:
   // `pairs` set to the control points it starts from (Steiner points are
   // added by the caller); `split` names faces that get one more.
-  auto trace_handles = [&](const std::vector<FaceSplit>& split) -> Result<TracedLayout> {
+  auto trace_handles = [&](const std::vector<std::vector<std::uint32_t>>& split) -> Result<TracedLayout> {
     std::vector<std::uint32_t> cs, cd;
     LayoutGraph graph;
     std::vector<std::vector<std::uint32_t>> given_s, given_d;  // curves along the cuts (genus 2 and above)
@@ -434,7 +434,7 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
     return trace_graph(src_refined, dst_refined, cs, cd, graph, &given_s, &given_d, split);
   };
   auto trace_genus0 = [&](const std::vector<MorphPair>& given,
-                          const std::vector<FaceSplit>& split) -> Result<TracedLayout> {
+                          const std::vector<std::vector<std::uint32_t>>& split) -> Result<TracedLayout> {
     pairs = given;
     std::vector<std::uint32_t> cs, cd;
     for (const MorphPair& p : pairs)
@@ -466,7 +466,7 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
     // limb or a handle inside one chart) is split by one more Steiner point
     // and the layout traced again, up to kChartSplits times.
     const std::vector<MorphPair> given = pairs;
-    std::vector<FaceSplit> split;
+    std::vector<std::vector<std::uint32_t>> split;
     for (int pass = 0;; ++pass) {
       S = {}, D = {}, springs.clear();
       src_refined = source, dst_refined = destination;
@@ -486,19 +486,17 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
       for (const auto& c : layout_or->curves) springs.push_back({c[0], c[1]});
       if (auto s = match_corners(S, D); !s) return s.error();
       // Every chart is tried, so one more trace splits all that failed.
-      std::vector<FaceSplit> bad;
+      std::vector<std::uint32_t> bad;
       std::string why;
-      for (std::uint32_t c = 0; c < S.charts.size(); ++c) {
-        CrowdHint hint;
-        if (auto s = parameterize_pair(S.charts[c], D.charts[c], c, options.parameterization, &hint); !s) {
+      for (std::uint32_t c = 0; c < S.charts.size(); ++c)
+        if (auto s = parameterize_pair(S.charts[c], D.charts[c], c, options.parameterization); !s) {
           if (bad.empty()) why = s.error().message;
-          bad.push_back({layout_or->chart_curves[c], hint.source, hint.destination});
+          bad.push_back(c);
           if (pass >= kChartSplits) break;
         }
-      }
       if (bad.empty()) break;
       if (pass >= kChartSplits) return make_error(why);
-      split.insert(split.end(), bad.begin(), bad.end());
+      for (std::uint32_t c : bad) split.push_back(layout_or->chart_curves[c]);
     }
     rep.layout = layout;
     return {};

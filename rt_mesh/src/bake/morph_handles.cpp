@@ -320,7 +320,7 @@ Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vec
                                  const std::vector<std::uint32_t>& cd, const LayoutGraph& graph,
                                  const std::vector<std::vector<std::uint32_t>>* given_source,
                                  const std::vector<std::vector<std::uint32_t>>* given_destination,
-                                 const std::vector<FaceSplit>& split_faces) {
+                                 const std::vector<std::vector<std::uint32_t>>& split_faces) {
   const std::size_t K = cs.size();
   if (cd.size() != K || graph.order.size() != K) return make_error("traced layout: control points and graph differ");
   Tracer ts(source, cs), td(destination, cd);

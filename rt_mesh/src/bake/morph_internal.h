@@ -8,7 +8,6 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <optional>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -54,14 +53,6 @@ Status build_side(const Mesh& mesh, const std::vector<MorphPair>& pairs, bool so
 /// The same from a given charting (every chart a disk).
 Status build_side_from(const Mesh& mesh, const Charting& charting, bool source, Side& side);
 
-/// A layout face to split by one more Steiner point: by its curves (sorted,
-/// as in chart_curves of an earlier trace with the same input), and where on
-/// each mesh (the face's centre where unset).
-struct FaceSplit {
-  std::vector<std::uint32_t> curves;
-  std::optional<Vec3> source, destination;
-};
-
 /// A consistent patch layout (morph_layout.cpp): the same triangulation of
 /// the K control points embedded in both meshes as vertex-disjoint edge
 /// paths; its 2K - 4 faces are the charts, with the same ids on both sides.
@@ -86,7 +77,7 @@ std::size_t refine_control_rings(Mesh& mesh, const std::vector<std::uint32_t>& c
 /// earlier trace with the same input) that get a Steiner point as well.
 Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
                                   const std::vector<std::uint32_t>& cd,
-                                  const std::vector<FaceSplit>& split_faces = {});
+                                  const std::vector<std::vector<std::uint32_t>>& split_faces = {});
 /// A layout given as a graph (genus above 0): curves between control points
 /// in tracing order, and per control point its curves in counter-clockwise
 /// order. trace_graph traces it on both meshes in that order; its `faces`
@@ -105,7 +96,7 @@ Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vec
                                  const std::vector<std::uint32_t>& cd, const LayoutGraph& graph,
                                  const std::vector<std::vector<std::uint32_t>>* given_source = nullptr,
                                  const std::vector<std::vector<std::uint32_t>>* given_destination = nullptr,
-                                 const std::vector<FaceSplit>& split_faces = {});
+                                 const std::vector<std::vector<std::uint32_t>>& split_faces = {});
 /// Genus 1 (morph_handles.cpp): the nu x nv torus grid with a diagonal per
 /// cell (nu, nv >= 3), and on a mesh the vertices of that grid in periodic
 /// coordinates from cutting it open along a meridian and a longitude.
@@ -139,17 +130,9 @@ std::vector<double> arc_fractions(const SideChart& sc, std::size_t start, std::s
 Status match_corners(Side& S, Side& D);
 /// Heights of both sides at one scale (kept only if still exact in float32).
 void normalize_heights(SideChart& sc);
-/// Where a chart's map failed: the interior vertex its Tutte map squeezes
-/// most (smallest share of the uv area against its share of the surface),
-/// a place for the Steiner point that splits it. Per side; unset where that
-/// side did not fail or has no interior vertex off the boundary's ring.
-struct CrowdHint {
-  std::optional<Vec3> source, destination;
-};
 /// Both charts of pair c on the unit circle, corners at common angles, Tutte
-/// inside, float32 weights verified. `hint` (optional): filled on failure.
-Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeighting weighting,
-                         CrowdHint* hint = nullptr);
+/// inside, float32 weights verified.
+Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeighting weighting);
 
 /// The similarity that the mass-spring relaxation of the control points
 /// comes to rest at, and the RMS distance left.

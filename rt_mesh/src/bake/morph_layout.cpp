@@ -74,7 +74,8 @@ bool trace_curve(Tracer& ts, Tracer& td, TracedLayout& out, std::uint32_t i, std
   return false;
 }
 
-Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out, const std::vector<FaceSplit>& split_faces,
+Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out,
+                                       const std::vector<std::vector<std::uint32_t>>& split_faces,
                                        bool split_non_triangles, bool targeted) {
   // Kraevoy and Sheffer 2004: a face of the layout that is not a triangle
   // (with split_non_triangles), or that holds more than kSplitFaces faces on
@@ -96,7 +97,7 @@ Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out
       return make_error("traced layout: the curves cut the meshes differently (" + str(rs.size()) + " and " +
                         str(rd.size()) + " faces)");
     std::uint32_t pick = kNone, pick_d = kNone;
-    const FaceSplit* asked = nullptr;
+    bool asked = false;
     for (std::uint32_t r = 0; r < rs.size() && pick == kNone; ++r) {
       const auto it = dest_by.find(rs[r]);
       if (it == dest_by.end())
@@ -111,8 +112,8 @@ Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out
     for (std::size_t k = 0; k < split_faces.size() && pick == kNone; ++k) {
       if (used[k]) continue;
       for (std::uint32_t r = 0; r < rs.size(); ++r)
-        if (rs[r] == split_faces[k].curves) {
-          pick = r, pick_d = dest_by.at(rs[r]), asked = &split_faces[k], asked_at = k;
+        if (rs[r] == split_faces[k]) {
+          pick = r, pick_d = dest_by.at(rs[r]), asked = true, asked_at = k;
           break;
         }
     }
@@ -136,11 +137,7 @@ Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out
     std::sort(sectors_d.begin(), sectors_d.end());
     if (sectors != sectors_d || sectors.size() < 3)
       return make_error("traced layout: face " + str(pick) + " has different corners on the two meshes");
-    // Where the chart's map was squeezed most, else the face's centre.
-    std::uint32_t vs = asked && asked->source ? ts.interior_near(fs, pick, *asked->source) : kNone;
-    std::uint32_t vd = asked && asked->destination ? td.interior_near(fd, pick_d, *asked->destination) : kNone;
-    if (vs == kNone) vs = ts.center_of(fs, pick);
-    if (vd == kNone) vd = td.center_of(fd, pick_d);
+    std::uint32_t vs = ts.center_of(fs, pick), vd = td.center_of(fd, pick_d);
     // After the inner edges were split once, a vertex next to the face's
     // curves will do.
     if (vs == kNone && splits > 0) vs = ts.center_of(fs, pick, false);
@@ -172,7 +169,7 @@ Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out
 
 Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
                                   const std::vector<std::uint32_t>& cd,
-                                  const std::vector<FaceSplit>& split_faces) {
+                                  const std::vector<std::vector<std::uint32_t>>& split_faces) {
   const std::size_t K = cs.size();
   if (K < 4 || cd.size() != K) return make_error("traced layout: needs at least 4 control pairs");
   for (const auto& [c, who] : {std::pair{&cs, "source"}, std::pair{&cd, "destination"}}) {

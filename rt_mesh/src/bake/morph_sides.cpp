@@ -3,7 +3,6 @@
 // and each chart pair laid onto the unit circle with its corners at common
 // angles (docs/DESIGN.md "Morph boundaries").
 #include <algorithm>
-#include <optional>
 #include <cmath>
 #include <numbers>
 
@@ -260,40 +259,9 @@ void normalize_heights(SideChart& sc) {
   if (rt.hidden == 0 && compare_triangles(sc.mesh.triangles, rt.triangles).exact()) sc.w = std::move(w);
 }
 
-/// The interior vertex (not on the loop nor next to it) whose faces hold the
-/// smallest share of the map's area against their share of the surface.
-std::optional<Vec3> squeezed_vertex(const SideChart& sc, const std::vector<Vec2>& uv) {
-  const Mesh& m = sc.mesh;
-  const std::size_t n = m.positions.size();
-  std::vector<double> flat(n, 0.0), area(n, 0.0);
-  std::vector<std::uint8_t> off(n, 0);  // on the loop or next to it
-  double flat_total = 0, area_total = 0;
-  for (const Tri& t : m.triangles) {
-    const Vec2 a = uv[t[0]], b = uv[t[1]], c = uv[t[2]];
-    const double f = std::abs((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
-    const Vec3 p = m.positions[t[0]], q = m.positions[t[1]], r = m.positions[t[2]];
-    const Vec3 u{q.x - p.x, q.y - p.y, q.z - p.z}, w{r.x - p.x, r.y - p.y, r.z - p.z};
-    const double s = std::sqrt(std::pow(u.y * w.z - u.z * w.y, 2) + std::pow(u.z * w.x - u.x * w.z, 2) +
-                               std::pow(u.x * w.y - u.y * w.x, 2));
-    flat_total += f, area_total += s;
-    bool on = false;
-    for (std::uint32_t v : t) flat[v] += f, area[v] += s, on = on || sc.on_loop[v];
-    if (on)
-      for (std::uint32_t v : t) off[v] = 1;
-  }
-  std::optional<Vec3> best;
-  double lowest = std::numeric_limits<double>::infinity();
-  for (std::size_t v = 0; v < n; ++v) {
-    if (off[v] || !(area[v] > 0) || !(flat_total > 0) || !(area_total > 0)) continue;
-    if (const double ratio = (flat[v] / flat_total) / (area[v] / area_total); ratio < lowest)
-      lowest = ratio, best = m.positions[v];
-  }
-  return best;
-}
-
 constexpr std::size_t kLpFirstVertices = 1000, kLpMaxVertices = 1500;
 
-Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeighting weighting, CrowdHint* hint) {
+Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeighting weighting) {
   const std::size_t k = a.corner_at.size();
   std::vector<double> theta(k + 1);
   for (std::size_t i = 0; i < k; ++i) theta[i] = std::numbers::pi * (a.corner_fraction[i] + b.corner_fraction[i]);
@@ -312,15 +280,10 @@ Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeight
     }
     auto map = tutte_disk_fixed(sc->mesh, sc->loop, at, weighting);
     if (!map) return make_error(std::string(who) + " chart " + str(c) + ": " + map.error().message);
-    // Past here a failure is the map's: it notes where the map squeezes most.
-    auto fail = [&](std::string why) -> Status {
-      if (hint) (sc == &a ? hint->source : hint->destination) = squeezed_vertex(*sc, map->uv);
-      return make_error(std::move(why));
-    };
     Triangulation2 t{map->uv, sc->mesh.triangles};
     auto info = analyze_triangulation(t);
-    if (!info) return fail(std::string(who) + " chart " + str(c) + ": parameterization is not an embedding: " +
-                           info.error().message);
+    if (!info) return make_error(std::string(who) + " chart " + str(c) + ": parameterization is not an embedding: " +
+                                 info.error().message);
     // The paper LP (smallest weights, w >= 0) keeps the weights close to
     // Delaunay's, so interpolating them between two different meshes hides
     // few vertices; the lift is the fallback.
@@ -339,9 +302,9 @@ Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeight
       wo.method = WeightMethod::automatic;
       f32 = float32_weights(t, wo);
     }
-    if (!f32) return fail(std::string(who) + " chart " + str(c) + ": " + f32.error().message);
+    if (!f32) return make_error(std::string(who) + " chart " + str(c) + ": " + f32.error().message);
     if (!f32->exact)
-      return fail(std::string(who) + " chart " + str(c) + " (" + str(nv) + " vertices): float32 weights do not reproduce the chart (" +
+      return make_error(std::string(who) + " chart " + str(c) + " (" + str(nv) + " vertices): float32 weights do not reproduce the chart (" +
                         str(f32->mismatched_triangles) + " triangles differ" +
                         (wo.method == WeightMethod::lift ? ", lift only past " + str(kLpMaxVertices) + " vertices" : std::string()) +
                         "); add control pairs to make charts smaller");

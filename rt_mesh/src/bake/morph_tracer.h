@@ -445,21 +445,6 @@ class Tracer {
     return best;
   }
 
-  /// The vertex of region r nearest to p (straight-line distance) among
-  /// those off every curve, ring and curve neighbour, kNone if none.
-  std::uint32_t interior_near(const std::vector<std::uint32_t>& face_region, std::uint32_t r, Vec3 p) const {
-    const std::size_t n = mesh_.positions.size();
-    std::vector<std::uint8_t> inside(n, 0), outside(n, 0);
-    for (std::uint32_t f = 0; f < mesh_.triangles.size(); ++f)
-      for (std::uint32_t v : mesh_.triangles[f]) (face_region[f] == r ? inside : outside)[v] = 1;
-    std::uint32_t best = kNone;
-    double bd = kInf;
-    for (std::uint32_t v = 0; v < n; ++v)
-      if (inside[v] && !outside[v] && !blocked_[v] && !in_ring_[v] && !near_[v])
-        if (const double d = distance(mesh_.positions[v], p); d < bd) bd = d, best = v;
-    return best;
-  }
-
   /// Splits every edge inside region r (on no curve, between two faces of
   /// r); with none, its largest triangle at the centroid. Returns the
   /// vertices added.
@@ -617,10 +602,11 @@ bool trace_curve(Tracer& ts, Tracer& td, TracedLayout& out, std::uint32_t i, std
 /// Steiner points (Kraevoy and Sheffer 2004) in faces of a traced layout:
 /// non-triangles (with `split_non_triangles`), faces over a size cap, then
 /// the faces `split_faces` names (by their sorted curve ids), each split by a
-/// new control point joined to its corners on both meshes (at the face's
-/// interior vertex nearest to the split's position where it gives one). Returns the faces
+/// new control point joined to its corners on both meshes (a face named with
+/// no interior vertex has its inner edges split instead, the first time). Returns the faces
 /// added (a k-cornered face becomes k). `targeted`: as in trace_curve.
-Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out, const std::vector<FaceSplit>& split_faces,
+Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out,
+                                       const std::vector<std::vector<std::uint32_t>>& split_faces,
                                        bool split_non_triangles, bool targeted);
 
 /// The faces between the curves on both meshes, matched by the curves around
