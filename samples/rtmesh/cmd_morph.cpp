@@ -59,7 +59,8 @@ triangles exactly and t = 1 the destination's (refined where edges were split). 
 after aligning the destination's pose and size with the source's (principal axes). Genus 1: both
 meshes are cut open along a meridian and a longitude and the control points are a 3 x 4 grid in
 those coordinates (no --pairs); genus 2 and above: cut open into one disk along meridians, longitudes
-and connectors, the layout a template triangulation of that polygon (no --pairs; some pairs still fail).)");
+and connectors, the layout a template triangulation of that polygon (no --pairs). At any genus a
+chart whose weights fail gets a Steiner point and the layout is traced again (json steiner_points).)");
   args.positional("SRC", "source mesh (.obj/.gltf/.glb, one triangle primitive)")
       .positional("DST", "destination mesh")
       .option("-o", "OUT", "output asset (.gltf or .glb)")

@@ -583,7 +583,7 @@ TEST(MorphHandles, CampaignOverChainsOfTori) {
       {two, other}, {other, two}, {two, rotated_scaled(other, 5)}, {three, three_b}, {three_b, three},
       {two_fine, other_fine}, {other_fine, two_fine}, {two, other_fine}, {other, two_fine}, {two, two}, {other, other},
       // A real genus-2 mesh: the skull, from and to a chain, and onto a turned copy of itself.
-      {two, skull}, {skull, two}, {skull, rotated_scaled(skull, 5)}};
+      {two, skull}, {skull, two}, {skull, rotated_scaled(skull, 5)}, {two, rotated_scaled(two, 4)}};
   if (const char* dir = std::getenv("RTMESH_GENUS_OBJ_DIR")) {  // for rtmesh morph-bake and morph_strip
     ASSERT_TRUE(rtm::save_obj(std::filesystem::path(dir) / "tori2.obj", two));
     ASSERT_TRUE(rtm::save_obj(std::filesystem::path(dir) / "tori2_other.obj", other));
@@ -592,8 +592,21 @@ TEST(MorphHandles, CampaignOverChainsOfTori) {
   for (std::size_t c = 0; c < cases.size(); ++c) {
     const auto t0 = std::chrono::steady_clock::now();
     auto morph = rtm::morph_bake_auto(cases[c].first, cases[c].second, 6);
-    std::printf("case %zu: %s %.2f s\n", c, morph ? "ok" : morph.error().message.c_str(),
+    std::printf("case %zu: %s %.2f s", c, morph ? "ok" : morph.error().message.c_str(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (morph) {
+      // A mesh onto (a turned copy of) itself: how far the morph moves its
+      // vertices in the aligned pose (0 for the identity), per the mesh's size.
+      const rtm::Mesh& a = cases[c].first;
+      std::printf(", %zu union vertices", morph->position0.size());
+      if (a.triangles == cases[c].second.triangles) {
+        double size = 0, e = 0;
+        for (const auto& p : a.positions) size = std::max(size, rtm::distance(p, a.positions[0]));
+        for (std::uint32_t v = 0; v < a.positions.size(); ++v) e += rtm::distance(morph->position0[v], morph->position1[v]);
+        std::printf(", self-morph error %.4f", e / double(a.positions.size()) / size);
+      }
+    }
+    std::printf("\n");
     baked += morph ? 1 : 0;
   }
   EXPECT_EQ(baked, cases.size());
