@@ -393,31 +393,43 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   // Genus 2 and above: the template variant tried (morph_genus.cpp).
   int variant = 0;
   const Similarity pose = handles && genus > 1 ? align_pose(source, destination) : Similarity{};
-  // The traced layouts, each on fresh copies src_refined and dst_refined:
-  // `pairs` set to the control points it starts from (Steiner points are
-  // added by the caller); `split` names faces that get one more.
-  auto trace_handles = [&](const std::vector<std::vector<std::uint32_t>>& split) -> Result<TracedLayout> {
+  // What a traced layout starts from, the same on every pass of the chart
+  // splits (so computed once per build): both meshes with the cuts and the
+  // control points' rings refined, the control points and, for genus >= 1,
+  // the prescribed graph and the curves given along the cuts.
+  struct TraceStart {
+    Mesh source, destination;
     std::vector<std::uint32_t> cs, cd;
     LayoutGraph graph;
-    std::vector<std::vector<std::uint32_t>> given_s, given_d;  // curves along the cuts (genus 2 and above)
-    rep.refined_vertices = 0;
+    std::vector<std::vector<std::uint32_t>> given_s, given_d;
+    std::vector<MorphPair> pairs;
+    std::size_t refined = 0;
+  };
+  auto trace_start = [&]() -> Result<TraceStart> {
+    TraceStart st{source, destination};
+    if (!handles) {
+      st.pairs = pairs;
+      for (const MorphPair& p : pairs)
+        st.cs.push_back(nearest_vertex(source, p.source)), st.cd.push_back(nearest_vertex(destination, p.destination));
+      const std::size_t valence = 2 * pairs.size();
+      st.refined = refine_control_rings(st.source, st.cs, valence) + refine_control_rings(st.destination, st.cd, valence);
+      return st;
+    }
     if (genus == 1) {
       constexpr std::uint32_t nu = 3, nv = 4;  // around the meridian, along the longitude
       auto s = torus_grid_points(source, nu, nv);
       if (!s) return make_error("source: " + s.error().message);
       auto d = torus_grid_points(destination, nu, nv);
       if (!d) return make_error("destination: " + d.error().message);
-      cs = std::move(*s), cd = std::move(*d), graph = torus_grid_graph(nu, nv);
+      st.cs = std::move(*s), st.cd = std::move(*d), st.graph = torus_grid_graph(nu, nv);
     } else {
-      auto g = genus_layout(src_refined, dst_refined, std::size_t(genus), pose, variant);
+      auto g = genus_layout(st.source, st.destination, std::size_t(genus), pose, variant);
       if (!g) return make_error("morph: genus " + std::to_string(genus) + ": " + g.error().message);
-      cs = std::move(g->source), cd = std::move(g->destination), graph = std::move(g->graph);
-      rep.refined_vertices = g->refined;
-      given_s = std::move(g->source_paths), given_d = std::move(g->destination_paths);
+      st.cs = std::move(g->source), st.cd = std::move(g->destination), st.graph = std::move(g->graph);
+      st.refined = g->refined;
+      st.given_s = std::move(g->source_paths), st.given_d = std::move(g->destination_paths);
     }
-    pairs.clear();
-    for (std::size_t k = 0; k < cs.size(); ++k)
-      pairs.push_back({src_refined.positions[cs[k]], dst_refined.positions[cd[k]]});
+    for (std::size_t k = 0; k < st.cs.size(); ++k) st.pairs.push_back({st.source.positions[st.cs[k]], st.destination.positions[st.cd[k]]});
     // Room for twice a point's curves round it; the given curves keep their edges.
     auto edges_of = [](const std::vector<std::vector<std::uint32_t>>& paths) {
       std::unordered_set<EdgeKey> keep;
@@ -425,23 +437,13 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
         for (std::size_t k = 0; k + 1 < p.size(); ++k) keep.insert(edge_key(p[k], p[k + 1]));
       return keep;
     };
-    const auto keep_s = edges_of(given_s), keep_d = edges_of(given_d);
-    for (std::size_t k = 0; k < cs.size(); ++k) {
-      const std::size_t v = std::max<std::size_t>(12, 2 * graph.order[k].size());
-      rep.refined_vertices += refine_ring(src_refined, cs[k], v, [&](EdgeKey e) { return !keep_s.count(e); }) +
-                              refine_ring(dst_refined, cd[k], v, [&](EdgeKey e) { return !keep_d.count(e); });
+    const auto keep_s = edges_of(st.given_s), keep_d = edges_of(st.given_d);
+    for (std::size_t k = 0; k < st.cs.size(); ++k) {
+      const std::size_t v = std::max<std::size_t>(12, 2 * st.graph.order[k].size());
+      st.refined += refine_ring(st.source, st.cs[k], v, [&](EdgeKey e) { return !keep_s.count(e); }) +
+                    refine_ring(st.destination, st.cd[k], v, [&](EdgeKey e) { return !keep_d.count(e); });
     }
-    return trace_graph(src_refined, dst_refined, cs, cd, graph, &given_s, &given_d, split);
-  };
-  auto trace_genus0 = [&](const std::vector<MorphPair>& given,
-                          const std::vector<std::vector<std::uint32_t>>& split) -> Result<TracedLayout> {
-    pairs = given;
-    std::vector<std::uint32_t> cs, cd;
-    for (const MorphPair& p : pairs)
-      cs.push_back(nearest_vertex(source, p.source)), cd.push_back(nearest_vertex(destination, p.destination));
-    const std::size_t valence = 2 * pairs.size();
-    rep.refined_vertices = refine_control_rings(src_refined, cs, valence) + refine_control_rings(dst_refined, cd, valence);
-    return trace_layout(src_refined, dst_refined, cs, cd, split);
+    return st;
   };
   auto build = [&](MorphLayout layout) -> Status {
     S = {}, D = {}, springs.clear();
@@ -465,15 +467,18 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
     // Traced: a chart whose float32 weights do not reproduce it (crowded: a
     // limb or a handle inside one chart) is split by one more Steiner point
     // and the layout traced again, up to kChartSplits times.
-    const std::vector<MorphPair> given = pairs;
+    auto start = trace_start();
+    if (!start) return start.error();
     std::vector<std::vector<std::uint32_t>> split;
     for (int pass = 0;; ++pass) {
       S = {}, D = {}, springs.clear();
-      src_refined = source, dst_refined = destination;
+      src_refined = start->source, dst_refined = start->destination, pairs = start->pairs;
       src_used = &src_refined, dst_used = &dst_refined;
-      auto layout_or = handles ? trace_handles(split) : trace_genus0(given, split);
+      auto layout_or = handles ? trace_graph(src_refined, dst_refined, start->cs, start->cd, start->graph, &start->given_s,
+                                             &start->given_d, split)
+                               : trace_layout(src_refined, dst_refined, start->cs, start->cd, split);
       if (!layout_or) return layout_or.error();
-      rep.refined_vertices += layout_or->refined_source + layout_or->refined_destination;
+      rep.refined_vertices = start->refined + layout_or->refined_source + layout_or->refined_destination;
       rep.steiner_points = layout_or->steiner_source.size();
       for (std::size_t k = 0; k < layout_or->steiner_source.size(); ++k)
         pairs.push_back({src_refined.positions[layout_or->steiner_source[k]],

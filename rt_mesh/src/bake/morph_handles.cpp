@@ -361,22 +361,17 @@ Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vec
     if (gd && !fits(td, *gd)) return make_error("traced layout: given curve " + str(id) + " breaks the cyclic order on the destination");
     // No room: first split only the pinched edges a path would cross, then
     // (when that finds none) every pinched edge on the mesh.
-    auto make_room = [&](Tracer& t, int round) {
-      std::size_t n = round < 6 ? t.unpinch_toward(i, ai, j, aj) : 0;
-      if (n == 0 && round < 6) n = t.unpinch_toward(i, ai, j, aj, false);
-      return n > 0 ? n : t.unpinch();
-    };
     for (int round = 0; round < 10; ++round) {
       ps = gs ? *gs : trace(ts);
       pd = gd ? *gd : trace(td);
       if (!ps.empty() && !pd.empty()) break;
       std::size_t added = 0;
       if (ps.empty()) {
-        const std::size_t n = make_room(ts, round);
+        const std::size_t n = ts.make_room(i, ai, j, aj, round, true, true);
         out.refined_source += n, added += n;
       }
       if (pd.empty()) {
-        const std::size_t n = make_room(td, round);
+        const std::size_t n = td.make_room(i, ai, j, aj, round, true, true);
         out.refined_destination += n, added += n;
       }
       if (added == 0) break;

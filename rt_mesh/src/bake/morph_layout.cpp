@@ -37,19 +37,11 @@ bool trace_curve(Tracer& ts, Tracer& td, TracedLayout& out, std::uint32_t i, std
     auto p = t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj));
     return p.empty() && ring_fallback ? t.shortest(i, j, t.allowed(i, ai), t.allowed(j, aj), false) : p;
   };
-  // `targeted`: split only the pinched edges a path would cross first.
-  auto make_room = [&](Tracer& t, std::uint32_t ai, std::uint32_t aj, int round) {
-    std::size_t n = 0;
-    if (targeted && round < 6) {
-      n = t.unpinch_toward(i, ai, j, aj);
-      if (n == 0 && ring_fallback) n = t.unpinch_toward(i, ai, j, aj, false);
-    }
-    return n > 0 ? n : t.unpinch();
-  };
   for (int round = 0; round < (targeted ? 9 : 3); ++round) {
     const auto ps = path(ts, kNone, end_after.value_or(kNone));
     if (ps.empty()) {
-      if (const std::size_t n = make_room(ts, kNone, end_after.value_or(kNone), round); n > 0) {
+      if (const std::size_t n = ts.make_room(i, kNone, j, end_after.value_or(kNone), round, targeted, ring_fallback);
+          n > 0) {
         out.refined_source += n;
         continue;
       }
@@ -59,7 +51,7 @@ bool trace_curve(Tracer& ts, Tracer& td, TracedLayout& out, std::uint32_t i, std
     const std::uint32_t aj = end_after ? *end_after : ts.sector_of(j, ts.ring_pos(j, ps[ps.size() - 2]));
     const auto pd = path(td, ai, aj);
     if (pd.empty()) {
-      if (const std::size_t n = make_room(td, ai, aj, round); n > 0) {
+      if (const std::size_t n = td.make_room(i, ai, j, aj, round, targeted, ring_fallback); n > 0) {
         out.refined_destination += n;
         continue;
       }
@@ -118,16 +110,16 @@ Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out
         }
     }
     if (pick == kNone) break;
+    std::uint32_t vs = ts.center_of(fs, pick), vd = td.center_of(fd, pick_d);
     if (asked) {
       used[asked_at] = 1;
       // A chart asked for with no vertex inside, off its curves' rings (a
       // strip between two curves: its map has only chords, near-cocircular
       // points): its inner edges are split first, no Steiner point; asked
       // again (a later pass), it gets one.
-      const bool bare_s = ts.center_of(fs, pick) == kNone, bare_d = td.center_of(fd, pick_d) == kNone;
-      if (bare_s || bare_d) {
-        if (bare_s) out.refined_source += ts.split_inside(fs, pick);
-        if (bare_d) out.refined_destination += td.split_inside(fd, pick_d);
+      if (vs == kNone || vd == kNone) {
+        if (vs == kNone) out.refined_source += ts.split_inside(fs, pick);
+        if (vd == kNone) out.refined_destination += td.split_inside(fd, pick_d);
         continue;
       }
     }
@@ -137,7 +129,6 @@ Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out
     std::sort(sectors_d.begin(), sectors_d.end());
     if (sectors != sectors_d || sectors.size() < 3)
       return make_error("traced layout: face " + str(pick) + " has different corners on the two meshes");
-    std::uint32_t vs = ts.center_of(fs, pick), vd = td.center_of(fd, pick_d);
     // After the inner edges were split once, a vertex next to the face's
     // curves will do.
     if (vs == kNone && splits > 0) vs = ts.center_of(fs, pick, false);

@@ -232,6 +232,21 @@ class Tracer {
     return added;
   }
 
+  /// Room for a curve from i to j (going in after after_i and after_j) that
+  /// found none: in the first rounds (`targeted`, round < 6) the pinched
+  /// edges one path crosses, away from other control points' rings and then
+  /// (with `through_rings`) through them; else, or when no such path exists,
+  /// every pinched edge (`unpinch`). Returns the vertices added.
+  std::size_t make_room(std::size_t i, std::uint32_t after_i, std::size_t j, std::uint32_t after_j, int round,
+                        bool targeted, bool through_rings) {
+    std::size_t n = 0;
+    if (targeted && round < 6) {
+      n = unpinch_toward(i, after_i, j, after_j);
+      if (n == 0 && through_rings) n = unpinch_toward(i, after_i, j, after_j, false);
+    }
+    return n > 0 ? n : unpinch();
+  }
+
   /// The neighbours of v in counter-clockwise order (a closed manifold).
   std::vector<std::uint32_t> ring(std::uint32_t v) const {
     std::vector<std::uint32_t> r;
@@ -466,10 +481,9 @@ class Tracer {
       for (std::uint32_t f = 0; f < face_region.size(); ++f)
         if (face_region[f] == r) {
           const Tri& t = mesh_.triangles[f];
-          const Vec3 a = mesh_.positions[t[0]], b = mesh_.positions[t[1]], c = mesh_.positions[t[2]];
-          const Vec3 u{b.x - a.x, b.y - a.y, b.z - a.z}, w{c.x - a.x, c.y - a.y, c.z - a.z};
-          const Vec3 n{u.y * w.z - u.z * w.y, u.z * w.x - u.x * w.z, u.x * w.y - u.y * w.x};
-          if (const double ar = n.x * n.x + n.y * n.y + n.z * n.z; ar > area) area = ar, big = f;
+          const Vec3 a = mesh_.positions[t[0]];
+          const Vec3 n = cross(mesh_.positions[t[1]] - a, mesh_.positions[t[2]] - a);
+          if (const double ar = dot(n, n); ar > area) area = ar, big = f;
         }
       if (big != kNone) {
         const Tri t = mesh_.triangles[big];

@@ -313,6 +313,15 @@ TEST(MorphAuto, FeaturePairsAreTipsMatchedInTheAlignedPose) {
   EXPECT_EQ(pairs.size(), std::max<std::size_t>(6, matched));
 }
 
+/// A mesh m morphed onto (a turned copy of) itself: the mean |p1 - p0| over
+/// its vertices in the aligned pose, per its size (0 for the identity).
+double self_morph_error(const rtm::Mesh& m, const rtm::MorphMesh& mm) {
+  double size = 0, e = 0;
+  for (const auto& p : m.positions) size = std::max(size, rtm::distance(p, m.positions[0]));
+  for (std::uint32_t v = 0; v < m.positions.size(); ++v) e += rtm::distance(mm.position0[v], mm.position1[v]);
+  return e / double(m.positions.size()) / size;
+}
+
 // Correspondence under pose and scale: a mesh morphed onto a turned, scaled
 // copy of itself should map every vertex onto itself (mean |p1 - p0| over the
 // source vertices, in units of the mesh's size). The tips are intrinsic, so
@@ -321,13 +330,7 @@ TEST(MorphAuto, FeaturePairsAreTipsMatchedInTheAlignedPose) {
 TEST(MorphAuto, SelfMorphOntoATurnedCopyIsTheIdentity) {
   for (const char* name : {"spot.obj", "Fox.glb"}) {
     const rtm::Mesh m = closed_input(name), turned = rotated_scaled(m, 2);
-    double size = 0;
-    for (const auto& p : m.positions) size = std::max(size, rtm::distance(p, m.positions[0]));
-    auto error = [&](const rtm::MorphMesh& mm) {
-      double e = 0;
-      for (std::uint32_t v = 0; v < m.positions.size(); ++v) e += rtm::distance(mm.position0[v], mm.position1[v]);
-      return e / double(m.positions.size()) / size;
-    };
+    auto error = [&](const rtm::MorphMesh& mm) { return self_morph_error(m, mm); };
     rtm::AutoPairsReport used;
     auto a = rtm::morph_bake_auto(m, turned, 6, {}, nullptr, &used);
     ASSERT_TRUE(a) << name << ": " << a.error().message;
@@ -595,16 +598,9 @@ TEST(MorphHandles, CampaignOverChainsOfTori) {
     std::printf("case %zu: %s %.2f s", c, morph ? "ok" : morph.error().message.c_str(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     if (morph) {
-      // A mesh onto (a turned copy of) itself: how far the morph moves its
-      // vertices in the aligned pose (0 for the identity), per the mesh's size.
-      const rtm::Mesh& a = cases[c].first;
       std::printf(", %zu union vertices", morph->position0.size());
-      if (a.triangles == cases[c].second.triangles) {
-        double size = 0, e = 0;
-        for (const auto& p : a.positions) size = std::max(size, rtm::distance(p, a.positions[0]));
-        for (std::uint32_t v = 0; v < a.positions.size(); ++v) e += rtm::distance(morph->position0[v], morph->position1[v]);
-        std::printf(", self-morph error %.4f", e / double(a.positions.size()) / size);
-      }
+      if (cases[c].first.triangles == cases[c].second.triangles)  // a mesh onto (a turned copy of) itself
+        std::printf(", self-morph error %.4f", self_morph_error(cases[c].first, *morph));
     }
     std::printf("\n");
     baked += morph ? 1 : 0;
