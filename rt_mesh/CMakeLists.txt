@@ -20,14 +20,25 @@ function(rtmesh_part name export_name)
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${export_name})
 endfunction()
 
-# core: math, mesh, topology, triangulations, exact predicates and
-# Regular_triangulation_2 (CGAL: regular_cgal.cpp only).
+# core: math, mesh, topology, triangulations, the exact predicates and the
+# runtime's dynamic regular triangulation — all written here, permissive: no
+# third-party library.
 rtmesh_part(rtmesh_core core
   src/core/mesh.cpp
   src/core/topology.cpp
   src/core/triangulation.cpp
-  src/core/regular_cgal.cpp)
-target_link_libraries(rtmesh_core PRIVATE CGAL::CGAL PUBLIC Threads::Threads)
+  src/core/predicates.cpp
+  src/core/regular.cpp)
+target_link_libraries(rtmesh_core PUBLIC Threads::Threads)
+# Expansion arithmetic needs every rounding as written: no fused multiply-adds.
+set_source_files_properties(src/core/predicates.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+
+# cgal: CGAL's Regular_triangulation_2 and exact kernel (GPL-3.0-or-later) as
+# the tests' oracle and the benchmarks' baseline. Linked by tests, benchmarks
+# and the CLI only; never by core, asset, runtime, bake or the engine.
+rtmesh_part(rtmesh_cgal cgal
+  src/cgal/regular_cgal.cpp)
+target_link_libraries(rtmesh_cgal PUBLIC rtmesh_core PRIVATE CGAL::CGAL)
 
 # core/weights: weights that make a triangulation regular — the paper's LP
 # (CLP: lp_clp.cpp only) and the closed-form lifting (Eigen: lift.cpp).

@@ -9,6 +9,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/cgal/regular_cgal.h"
 #include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/kept.h"
 #include "rt_mesh/runtime/keys.h"
@@ -90,7 +91,7 @@ Prints a table; --json the figures. Compare ratios, not milliseconds: machines a
     std::vector<rtm::Vec2> pts(points);
     std::vector<double> ws(points);
     for (std::size_t i = 0; i < points; ++i) pts[i] = {u(rng), u(rng)}, ws[i] = w(rng);
-    const double baseline = best_of(repeats, [&] { (void)rtm::regular_triangulation(pts, ws); });
+    const double baseline = best_of(repeats, [&] { (void)rtm::cgal::regular_triangulation(pts, ws); });
     rows.push_back({{"primitive", p.source.name}, {"charts", p.baked.charts.size()}, {"points", points},
                     {"triangles", full_triangles}, {"threads", pool.concurrency()},
                     {"full_seconds_1_thread", full1}, {"full_seconds", fullN}, {"parallel_speedup", full1 / fullN},

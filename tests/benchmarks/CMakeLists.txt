@@ -5,12 +5,12 @@ find_package(benchmark REQUIRED)
 # reconstruction and validation on uniform Tutte disks of 1k/10k/100k vertices
 # (and mountain.obj of tests/data/meshes).
 add_executable(regular_bench regular_bench.cpp)
-target_link_libraries(regular_bench PRIVATE rtmesh::rt_mesh benchmark::benchmark rtmesh_warnings)
+target_link_libraries(regular_bench PRIVATE rtmesh::rt_mesh rtmesh::cgal benchmark::benchmark rtmesh_warnings)
 target_compile_definitions(regular_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}")
 
 # bake_bench: time per bake stage and vertices per second (armadillo, dragon_res2).
 add_executable(bake_bench bake_bench.cpp)
-target_link_libraries(bake_bench PRIVATE rtmesh::rt_mesh benchmark::benchmark rtmesh_warnings)
+target_link_libraries(bake_bench PRIVATE rtmesh::rt_mesh rtmesh::cgal benchmark::benchmark rtmesh_warnings)
 target_compile_definitions(bake_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}")
 
 # lod_bench: LOD by rebuild (greedy and curvature keys) vs meshopt_simplify at
@@ -35,7 +35,7 @@ target_link_libraries(engine_bench PRIVATE rtmesh::engine rtmesh_warnings)
 # morph_bench: morph connectivity rebuild time per t for the committed pairs,
 # with a same-size CGAL regular triangulation as baseline in the same run.
 add_executable(morph_bench morph_bench.cpp)
-target_link_libraries(morph_bench PRIVATE rtmesh::rt_mesh benchmark::benchmark rtmesh_warnings)
+target_link_libraries(morph_bench PRIVATE rtmesh::rt_mesh rtmesh::cgal benchmark::benchmark rtmesh_warnings)
 target_compile_definitions(morph_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}"
   RTMESH_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 
@@ -43,5 +43,5 @@ target_compile_definitions(morph_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DI
 # armadillo baked in-process): full detail on 1 and N threads, fresh levels, an
 # incremental 1 % step, and a CGAL one-shot of as many points (issue 14).
 add_executable(rebuild_bench rebuild_bench.cpp)
-target_link_libraries(rebuild_bench PRIVATE rtmesh::rt_mesh benchmark::benchmark rtmesh_warnings)
+target_link_libraries(rebuild_bench PRIVATE rtmesh::rt_mesh rtmesh::cgal benchmark::benchmark rtmesh_warnings)
 target_compile_definitions(rebuild_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}")

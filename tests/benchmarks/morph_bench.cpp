@@ -15,6 +15,7 @@
 #include <random>
 #include <string>
 
+#include "rt_mesh/cgal/regular_cgal.h"
 #include "rt_mesh/asset/obj.h"
 #include "rt_mesh/bake/morph_bake.h"
 #include "rt_mesh/core/mesh.h"
@@ -66,7 +67,7 @@ void BM_MorphRebuild(benchmark::State& state, const Pair* pair) {
   double base = 1e30;
   for (int k = 0; k < 5; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(rtm::regular_triangulation(pts, ws).triangles.size());
+    benchmark::DoNotOptimize(rtm::cgal::regular_triangulation(pts, ws).triangles.size());
     base = std::min(base, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   state.counters["inserted"] = double(stats.inserted);

@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "rt_mesh/cgal/regular_cgal.h"
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/bake/primitive.h"
 #include "rt_mesh/core/regular.h"
@@ -94,7 +95,7 @@ void BM_CgalOneShot(benchmark::State& state) {
   std::vector<rtm::Vec2> pts(in.points);
   std::vector<double> ws(in.points);
   for (std::size_t i = 0; i < in.points; ++i) pts[i] = {u(rng), u(rng)}, ws[i] = w(rng);
-  for (auto _ : state) benchmark::DoNotOptimize(rtm::regular_triangulation(pts, ws).triangles.size());
+  for (auto _ : state) benchmark::DoNotOptimize(rtm::cgal::regular_triangulation(pts, ws).triangles.size());
   state.counters["points"] = double(in.points);
   std::size_t largest = 0;
   for (const auto& c : in.primitive->baked.charts) largest = std::max(largest, c.vertices.size());

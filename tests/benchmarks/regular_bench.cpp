@@ -10,7 +10,8 @@
 // shared mountain.obj (a real disk mesh, 25.6k vertices) is a fourth input.
 //
 // Benchmarks, per input: the paper LP, the margin LP, the Maxwell–Cremona
-// lifting, CGAL's regular triangulation of the lifted weights, and
+// lifting, the regular triangulation of the lifted weights (rtmesh's own
+// kernel, then CGAL's as the baseline), and
 // analyze_triangulation for reference. Counters: vertices, rows (interior
 // edges), verts/s (vertices per wall-clock second), exact (1 when the weights
 // reproduce T exactly with no hidden vertex; checked once per benchmark, after
@@ -52,6 +53,7 @@
 
 #include "rt_mesh/asset/obj.h"
 #include "rt_mesh/bake/parameterize.h"
+#include "rt_mesh/cgal/regular_cgal.h"
 #include "rt_mesh/core/mesh.h"
 #include "rt_mesh/core/regular.h"
 #include "rt_mesh/core/triangulation.h"
@@ -278,7 +280,7 @@ void bm_lift(benchmark::State& state, int which) {
   set_check_counters(state, check_weights(in, **r));
 }
 
-void bm_regular(benchmark::State& state, int which) {
+void bm_regular(benchmark::State& state, int which, bool cgal) {
   const Input& in = input(which);
   if (!in.error.empty()) {
     state.SkipWithError(in.error.c_str());
@@ -286,7 +288,7 @@ void bm_regular(benchmark::State& state, int which) {
   }
   rtm::RegularTriangulation rt;
   for (auto _ : state) {
-    rt = rtm::regular_triangulation(in.t.points, in.lift);
+    rt = cgal ? rtm::cgal::regular_triangulation(in.t.points, in.lift) : rtm::regular_triangulation(in.t.points, in.lift);
     benchmark::DoNotOptimize(rt);
   }
   set_size_counters(state, in);
@@ -376,7 +378,10 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("lift/" + std::string(kSpecs[w].name)).c_str(), bm_lift, w)
         ->Unit(benchmark::kMillisecond)->UseRealTime();
   for (int w = 0; w < kInputs; ++w)
-    benchmark::RegisterBenchmark(("regular_cgal/" + std::string(kSpecs[w].name)).c_str(), bm_regular, w)
+    benchmark::RegisterBenchmark(("regular/" + std::string(kSpecs[w].name)).c_str(), bm_regular, w, false)
+        ->Unit(benchmark::kMillisecond)->UseRealTime();
+  for (int w = 0; w < kInputs; ++w)
+    benchmark::RegisterBenchmark(("regular_cgal/" + std::string(kSpecs[w].name)).c_str(), bm_regular, w, true)
         ->Unit(benchmark::kMillisecond)->UseRealTime();
   for (int w = 0; w < kInputs; ++w)
     benchmark::RegisterBenchmark(("analyze/" + std::string(kSpecs[w].name)).c_str(), bm_analyze, w)

@@ -1,5 +1,6 @@
 # Geometry tests, mirroring rt_mesh's parts.
 rtmesh_test(triangulation_test core/triangulation_test.cpp)
+rtmesh_test(kernel_test core/kernel_test.cpp LIBS rtmesh::cgal)
 rtmesh_test(disk_mesh_test core/disk_mesh_test.cpp)
 rtmesh_test(topcom_test core/topcom_test.cpp)
 rtmesh_test(asset_test asset/asset_test.cpp)

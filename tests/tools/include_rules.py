@@ -29,11 +29,17 @@ RULES = [
     (["samples/"], ["CGAL/", "coin/", "opensubdiv/", "Eigen/"], "samples use the libraries' own headers"),
     (["rt_mesh/include/"], ["CGAL/", "coin/", "opensubdiv/", "Eigen/", "tiny_gltf", "nlohmann/"],
      "public headers expose no third-party type"),
+    # The GPL boundary: CGAL's triangulations (rt_mesh/cgal/) are the tests'
+    # oracle and the bench's baseline, never in what a game links or the bake.
+    (["rt_mesh/include/rt_mesh/core/", "rt_mesh/src/core/", "rt_mesh/include/rt_mesh/asset/", "rt_mesh/src/asset/",
+      "rt_mesh/include/rt_mesh/runtime/", "rt_mesh/src/runtime/", "rt_mesh/include/rt_mesh/bake/", "rt_mesh/src/bake/",
+      "engine/", "samples/embed/", "samples/walkthrough/", "samples/common/"], ["rt_mesh/cgal/"],
+     "only tests, benchmarks and the CLI's bench link the CGAL oracle (GPL-3)"),
 ]
 
 # Third-party headers confined to the translation units that own them.
 CONFINED = [
-    ("CGAL/", ["rt_mesh/src/core/regular_cgal.cpp", "tests/benchmarks/mesh_distance.cpp"]),
+    ("CGAL/", ["rt_mesh/src/cgal/regular_cgal.cpp", "tests/benchmarks/mesh_distance.cpp"]),
     ("coin/", ["rt_mesh/src/core/weights/lp_clp.cpp"]),
     ("opensubdiv/", ["rt_mesh/src/bake/subdiv.cpp"]),
     ("tiny_gltf", ["rt_mesh/src/asset/", "tests/fuzz/"]),

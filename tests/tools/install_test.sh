@@ -76,8 +76,19 @@ done
 for good in librtmesh_runtime librtmesh_asset librtmesh_core librtmesh_engine; do
   case "$link" in *"$good"*) ;; *) fail "embed does not link $good: $link" ;; esac
 done
-if ldd "$exe" | grep -E -q 'libClp|libCoinUtils|libosdCPU'; then fail "embed depends on $(ldd "$exe" | grep -E -o 'lib(Clp|CoinUtils|osdCPU)[^ ]*' | tr '\n' ' ')"; fi
-step "built samples/embed standalone with find_package(rtmesh COMPONENTS runtime engine) from $cmakedir (no Eigen package; links no CLP, OpenSubdiv, bake or weights)"
+for bad in libgmp libmpfr librtmesh_cgal; do
+  case "$link" in *"$bad"*) fail "embed links $bad: $link" ;; esac
+done
+if ldd "$exe" | grep -E -q 'libClp|libCoinUtils|libosdCPU|libgmp|libmpfr'; then
+  fail "embed depends on $(ldd "$exe" | grep -E -o 'lib(Clp|CoinUtils|osdCPU|gmp|mpfr)[^ ]*' | tr '\n' ' ')"
+fi
+# What a game ships: no CGAL code at all (its 2D triangulations are GPL-3).
+symbols=$work/embed.nm
+nm -C "$exe" >"$symbols" 2>/dev/null || fail "nm $exe failed"
+cgal_symbols=$(grep -c 'CGAL::' "$symbols" || true)
+[ "$cgal_symbols" -eq 0 ] || fail "embed has $cgal_symbols CGAL:: symbols: $(grep -m3 'CGAL::' "$symbols" | tr '\n' ' ')"
+grep -q 'rtm::DynamicRegular' "$symbols" || fail "embed has no rtm::DynamicRegular symbol: is nm reading the right binary?"
+step "built samples/embed standalone with find_package(rtmesh COMPONENTS runtime engine) from $cmakedir (no Eigen package; links no CLP, OpenSubdiv, GMP, MPFR, bake or weights; 0 CGAL:: symbols)"
 
 # ---- 3. run it
 "$build/bin/rtmesh" bake "$src/samples/data/spot.obj" -o "$work/spot.gltf" >>"$log" 2>&1 || fail "rtmesh bake spot.obj failed (log: $log)"

@@ -1,9 +1,13 @@
-// rt_mesh/core/regular.h — regular (weighted Delaunay) triangulations, paper §III.A.
+// rt_mesh/core/regular.h — regular (weighted Delaunay) triangulations,
+// paper §III.A, computed by the runtime's own kernel (written here,
+// permissive; docs/DESIGN.md "The runtime kernel"). CGAL's
+// Regular_triangulation_2 is the tests' oracle (rt_mesh/cgal/), never linked
+// by this part.
 //
-// The reconstruction side of the method: given weighted points, build their
-// regular triangulation with CGAL's Regular_triangulation_2 (exact predicates,
-// range insertion with spatial sorting) and return its triangles in the
-// caller's vertex ids. CGAL stays inside regular_cgal.cpp; no CGAL type leaks.
+// Every decision is an exact predicate on the stored values with the
+// lexicographic symbolic perturbation (core/predicates.h), so the
+// triangulation of a point set is unique — the same as CGAL's — whatever the
+// order of insertions and removals.
 #pragma once
 
 #include <cstddef>
@@ -13,6 +17,7 @@
 #include <vector>
 
 #include "rt_mesh/core/math.h"
+#include "rt_mesh/core/result.h"
 
 namespace rtm {
 
@@ -25,65 +30,141 @@ struct RegularTriangulation {
 /// Regular triangulation of the weighted points (points[i], weights[i]).
 /// `ids` maps each input point to the id written into the triangles; empty
 /// means the index itself. Requires points.size() == weights.size() (and ==
-/// ids.size() when ids is not empty) and finite values. Runs in
-/// O(n log n) expected time; safe to call from several threads at once.
-RegularTriangulation regular_triangulation(std::span<const Vec2> points,
-                                           std::span<const double> weights,
+/// ids.size() when ids is not empty) and finite values. Insertion in Hilbert
+/// order, O(n log n) expected; safe to call from several threads at once.
+RegularTriangulation regular_triangulation(std::span<const Vec2> points, std::span<const double> weights,
                                            std::span<const std::uint32_t> ids = {});
 
 /// Same, for float32 data exactly as stored in an asset (converted to double
 /// losslessly, so the exact predicates decide on the stored values).
-RegularTriangulation regular_triangulation(std::span<const float> uv_xy,
-                                           std::span<const float> weights,
+RegularTriangulation regular_triangulation(std::span<const float> uv_xy, std::span<const float> weights,
                                            std::span<const std::uint32_t> ids = {});
 
+/// The regular triangulation of the vertices of a simple counter-clockwise
+/// polygon restricted to it (the retriangulation of a removed vertex's star,
+/// Devillers 2002: an ear whose power circle holds no other polygon vertex
+/// is a triangle of it; with the perturbation one always exists). `polygon`
+/// holds indices into points/weights. Appends the k - 2 triangles to `out`
+/// (counter-clockwise) and returns true; false when no ear is found (the
+/// polygon is not simple or not counter-clockwise). O(k^3) worst case, k the
+/// polygon's size; no allocation once `out` and `scratch` have grown.
+/// The runtime kernel's removals and the bake's removal order both use it.
+bool regular_fill(std::span<const std::uint32_t> polygon, std::span<const Vec2> points,
+                  std::span<const double> weights, std::vector<Tri>& out, std::vector<std::uint32_t>& scratch);
+
 /// A chart's regular triangulation kept alive between rebuilds (incremental
-/// LOD, docs/DESIGN.md "rebuild"): the chart's m weighted points are fixed at
-/// construction (float32 as stored), and assign() makes the triangulation's
-/// vertex set any subset by inserting and removing only the points whose flag
-/// changed (CGAL insert with a hint after a spatial sort of the batch,
-/// CGAL remove), or by a fresh range insertion when most of them changed. In
-/// generic position (no four co-power-circular points, the case on every
-/// test mesh) the triangles are exactly those of a fresh regular_triangulation
-/// of the subset; their order is the triangulation's own. Points are
-/// identified by their chart-local index 0 .. m-1.
+/// LOD and morph, docs/DESIGN.md "The runtime kernel"). The chart's m
+/// weighted points are fixed at construction; the triangulation holds any
+/// subset of them ("asked" points; an asked point may be hidden by the
+/// weights). Plain index arrays: faces with three vertices and three
+/// neighbours, an infinite vertex closing the hull, a free list of faces.
+///
+///  - seed(): the stored full-detail triangles, verified once to be the
+///    regular triangulation of all points (every triangle counter-clockwise,
+///    a disk with a strictly convex boundary, every interior edge locally
+///    regular): a full-detail build is then O(m) and copies the seed.
+///  - insert: located by a visibility walk from a hint (a full-detail
+///    neighbour that is a vertex now), then the conflict region is replaced
+///    by the star of the new point (Bowyer-Watson in the lift); vertices
+///    inside the region become hidden.
+///  - remove: the star is retriangulated by regular_fill() of its link; a hull
+///    vertex's link is split at the new hull (a convex chain) into pockets.
+///    Hidden points whose cover went away come back after removals.
+///  - fresh builds insert in Hilbert order.
+///
+/// Output-sensitive: a change log lists the finite faces created and
+/// destroyed since clear_log(), so a consumer patches its copy of the
+/// triangles instead of re-extracting them.
 ///
 /// Threading: one object is used by one thread at a time; distinct objects
-/// are independent. CGAL stays in regular_cgal.cpp.
+/// are independent.
 class DynamicRegular {
  public:
+  static constexpr std::uint32_t kNone = UINT32_MAX;
+
+  /// Float32 values as stored (uv pairs, one weight per point).
   DynamicRegular(std::span<const float> uv_xy, std::span<const float> weights);
+  /// Double values (the bake, before rounding).
+  DynamicRegular(std::span<const Vec2> points, std::span<const double> weights);
   ~DynamicRegular();
   DynamicRegular(DynamicRegular&&) noexcept;
   DynamicRegular& operator=(DynamicRegular&&) noexcept;
 
-  /// Makes the vertex set `keep` (one flag per point). Returns how many
-  /// points were inserted or removed; O(changes log m) expected, or O(k log k)
-  /// for a fresh build of k kept points when more than a quarter of them change.
+  /// Verifies that `triangles` (chart-local ids) is the regular triangulation
+  /// of all points and keeps it as the full-detail state; the triangulation
+  /// then holds every point. Fails with the first violation ("triangle 12 is
+  /// not counter-clockwise", "edge (3,9) is not locally regular"), leaving the
+  /// object empty and unseeded. O(m + triangles * degree).
+  Status seed(std::span<const Tri> triangles);
+  bool seeded() const;
+
+  /// Makes the asked set `keep` (one flag per point). Returns how many points
+  /// were inserted or removed. Removes and inserts only the points whose flag
+  /// changed, or starts afresh (from the seed, or by insertion) when that is
+  /// cheaper. O(m) to diff the flags plus the changes.
   std::size_t assign(std::span<const std::uint8_t> keep);
-  /// Adds one point (no-op if present).
+  /// The same from change lists: `removed` asked points leave, `added`
+  /// points come (entries already in the wanted state are ignored).
+  /// O(changes) plus their retriangulation.
+  std::size_t apply(std::span<const std::uint32_t> removed, std::span<const std::uint32_t> added);
+  /// Adds one point (no-op if asked already).
   void insert(std::uint32_t point);
+  /// Removes one point (no-op if not asked).
+  void remove(std::uint32_t point);
+
+  std::size_t points() const;
   /// Whether point i is a vertex now (a hidden point is not).
   bool has_vertex(std::uint32_t point) const;
-  /// The points asked for (inserted and not removed), hidden ones included.
+  /// Whether point i is asked for (a vertex, or hidden).
+  bool asked(std::uint32_t point) const;
+  /// The asked points, hidden ones included.
   std::size_t size() const;
-  /// Points inserted but hidden (not vertices); 0 for a baked chart's subsets.
+  /// Asked points that are hidden; 0 for a baked chart's subsets.
   std::size_t hidden() const;
+  /// Finite triangles now (none while fewer than three asked points span the plane).
+  std::size_t triangle_count() const;
+
   /// The finite triangles, counter-clockwise, each point mapped through `ids`
-  /// (ids[i] for point i); none while fewer than three points span the plane.
-  /// O(triangles).
+  /// (ids[i] for point i). O(faces).
   void triangles(std::span<const std::uint32_t> ids, std::vector<Tri>& out) const;
   /// The points adjacent to point i (finite neighbours); empty if i is not a vertex.
   void neighbours(std::uint32_t point, std::vector<std::uint32_t>& out) const;
   /// Whether points a and b are adjacent now.
   bool adjacent(std::uint32_t a, std::uint32_t b) const;
-  /// What the last assign() may have given a new edge: false when it built
-  /// the triangulation afresh (any edge may be new); else `touched()` lists
-  /// every endpoint of a new edge — the points it inserted and the former
-  /// neighbours of the points it removed (an insertion's new edges all end at
-  /// the inserted point; a removal's lie in the removed point's link).
+  /// The hull vertices, counter-clockwise, starting anywhere.
+  void hull(std::vector<std::uint32_t>& out) const;
+  /// The hull vertex after `point` counter-clockwise, or kNone when `point`
+  /// is not a hull vertex. O(degree).
+  std::uint32_t hull_next(std::uint32_t point) const;
+
+  /// Faces by id (0 .. face_capacity()); a finite live face's vertices, or
+  /// {kNone, kNone, kNone} for a dead or infinite one.
+  std::size_t face_capacity() const;
+  Tri face(std::uint32_t f) const;
+
+  /// What changed since clear_log(): the finite faces created and destroyed
+  /// (a face id can be in both, and reused); `rebuilt` when the whole
+  /// triangulation was replaced (then the lists are not kept: every live
+  /// face is new). `touched` lists every vertex of a created face and every
+  /// removed point: the endpoints of every edge that is new or gone.
+  struct Log {
+    bool rebuilt = false;
+    std::vector<std::uint32_t> created, destroyed, touched;
+  };
+  const Log& log() const;
+  void clear_log();
+
+  /// What the last assign()/apply() may have given a new edge: false when it
+  /// built the triangulation afresh (any edge may be new); else `touched()`
+  /// lists every endpoint of a new edge.
   bool last_assign_incremental() const;
   const std::vector<std::uint32_t>& touched() const;
+
+  /// Every invariant of the structure (faces and neighbours consistent,
+  /// counter-clockwise, the hull convex, every edge locally regular, every
+  /// asked point a vertex or hidden under a face it does not conflict with):
+  /// O(faces * degree + hidden * faces). For tests (CGAL's is_valid() habit).
+  Status validate() const;
 
  private:
   struct Impl;
