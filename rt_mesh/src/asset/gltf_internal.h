@@ -94,6 +94,14 @@ bool fs_write(std::string* err, const std::string&, const std::vector<unsigned c
 std::string sniff_mime(const unsigned char* b, std::size_t n);
 
 // ---- scene graph (gltf_scene.cpp)
+/// The node hierarchy of the whole document, as glTF 2.0 (3.5.2) requires:
+/// every index in nodes[*].children and scenes[*].nodes names a node, no
+/// cycle, no node with two parents, a scene lists only parentless nodes and
+/// each once (a node may be a root of several scenes). Errors name the
+/// reference or the node: "F: nodes[3]: reached twice (a cycle or two
+/// parents)". Run by parse_gltf, so on every glTF read (load_source for the
+/// bake, load_asset); read_scene_graph relies on it. O(nodes + references).
+Status check_node_graph(const std::string& F, const json& root);
 /// Materials, images (encoded bytes) and the default scene's mesh instances.
 /// Errors name the node or image. O(nodes + images + materials).
 Result<SceneGraph> read_scene_graph(const tinygltf::Model& m, const std::string& file);

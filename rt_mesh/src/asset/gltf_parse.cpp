@@ -293,6 +293,7 @@ Result<Parsed> parse_gltf(const fs::path& path, const LoadLimits& limits) {
   if (ec) return make_error(F + ": cannot resolve the asset's folder (" + ec.message() + ")");
   std::vector<std::uint64_t> buffer_lengths;
   if (auto s = precheck_json(F, out.root, binary, bin_size, limits, ctx.base, buffer_lengths); !s) return s.error();
+  if (auto s = check_node_graph(F, out.root); !s) return s.error();
 
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks(tinygltf::FsCallbacks{&fs_exists, &fs_expand, &fs_read, &fs_write, &ctx});
@@ -334,6 +335,15 @@ Result<Parsed> parse_gltf(const fs::path& path, const LoadLimits& limits) {
       return make_error(F + ": meshes[" + str(i) + "].primitives: " + str(m.meshes[i].primitives.size()) +
                         " parsed of " + str(n) + " (an invalid primitive)");
   }
+  // The node hierarchy (read_scene_graph walks the model's nodes and scenes,
+  // which line up with the JSON's).
+  const auto count = [&](const char* key) {
+    const auto it = out.root.find(key);
+    return it != out.root.end() && it->is_array() ? it->size() : 0;
+  };
+  if (count("nodes") != m.nodes.size() || count("scenes") != m.scenes.size())
+    return make_error(F + ": nodes/scenes: " + str(m.nodes.size()) + "/" + str(m.scenes.size()) + " parsed of " +
+                      str(count("nodes")) + "/" + str(count("scenes")));
   for (std::size_t i = 0; i < m.bufferViews.size(); ++i) {
     const tinygltf::BufferView& v = m.bufferViews[i];
     if (v.buffer < 0 || std::size_t(v.buffer) >= m.buffers.size() ||

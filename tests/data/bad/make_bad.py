@@ -251,6 +251,16 @@ def hand_made(out):
     put("gltf_deep_extras.gltf", deep)
     # A good glTF mesh that is not a baked asset (verify / lod / render need extras.rtmesh).
     put("gltf_not_baked.gltf", gltf_text(doc, data))
+    # Node hierarchies glTF 2.0 forbids (3.5.2: disjoint strict trees), each
+    # with the good mesh on a node: a cycle (nodes[0] <-> nodes[1]) and a node
+    # with two parents (nodes[2] under nodes[0] and nodes[1]).
+    d2 = json.loads(json.dumps(doc))
+    d2["nodes"] = [{"mesh": 0, "children": [1]}, {"children": [0]}]
+    put("gltf_node_cycle.gltf", gltf_text(d2, data))
+    d2 = json.loads(json.dumps(doc))
+    d2["scenes"] = [{"nodes": [0, 1]}]
+    d2["nodes"] = [{"children": [2]}, {"children": [2]}, {"mesh": 0}]
+    put("gltf_node_two_parents.gltf", gltf_text(d2, data))
 
     os.makedirs(out, exist_ok=True)
     for name, content in sorted(files.items()):
