@@ -160,9 +160,9 @@ void RtMeshInstance::step() {
         pending_.reset();
       }
       const auto t0 = std::chrono::steady_clock::now();
-      rebuilder_->rebuild(req.selection, &scheduler_.executor());  // CGAL runs here, with no lock held
-      built_ = Built{req, rebuilder_->last_rebuilt_charts(),
-                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+      rebuilder_->rebuild(req.selection, &scheduler_.executor());  // the kernels run here, with no lock held
+      built_ = Built{req, rebuilder_->last_rebuilt_charts(), rebuilder_->last_changed_vertices(),
+                     rebuilder_->publish(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
     }
     int slot;
     {
@@ -179,12 +179,24 @@ void RtMeshInstance::step() {
       throw std::runtime_error("rebuild produced " + std::to_string(count) + " indices, capacity " +
                                std::to_string(capacity_));
     std::span<std::uint32_t> dst(static_cast<std::uint32_t*>(s.buffer.mapped()), capacity_);
-    s.count = static_cast<std::uint32_t>(rebuilder_->write_indices(dst, &scheduler_.executor()));
+    // Direct: what the GPU reads is this write. Staging: the slot's
+    // device-local copy still lacks every write since its last transfer
+    // (a published slot can be dropped untaken), so ranges accumulate until
+    // update() transfers them.
+    if (!staged_) s.dirty.clear();
+    const std::size_t before = s.dirty.size();
+    s.count = static_cast<std::uint32_t>(rebuilder_->copy_changes(s.generation, dst, s.dirty));
+    if (s.dirty.size() > 4096) s.dirty.assign(1, IndexRange{0, s.count});  // many small writes: one copy
+    s.generation = built_->generation;
     s.buffer.flush();
+    // The journal must reach back to the older of the two slots.
+    rebuilder_->trim(std::min(slots_[0].generation, slots_[1].generation));
     s.selection = built_->request.selection;
     s.request = built_->request.id;
-    const double seconds =
-        built_->seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::size_t written = 0;
+    for (std::size_t k = before; k < s.dirty.size(); ++k) written += s.dirty[k].count;
+    const double write_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double seconds = built_->seconds + write_seconds;
     bool report = false;
     {
       std::lock_guard lock(mutex_);
@@ -193,6 +205,10 @@ void RtMeshInstance::step() {
       stats_.charts_rebuilt += built_->charts_rebuilt;
       stats_.last_seconds = seconds;
       stats_.total_seconds += seconds;
+      stats_.last_rebuild_seconds = built_->seconds;
+      stats_.last_write_seconds = write_seconds;
+      stats_.last_vertices_changed = built_->vertices_changed;
+      stats_.last_indices_written = written;
       if (!stats_.fallback && !rebuilder_->fallback().empty()) {
         stats_.fallback = true;
         stats_.fallback_reason = rebuilder_->fallback();
@@ -256,10 +272,20 @@ Result<bool> RtMeshInstance::update() {
       published_.store(s, std::memory_order_release);  // try again at the next update()
       return cmd.error();
     }
-    if (slot.count > 0) {
-      const VkBufferCopy region{0, 0, VkDeviceSize(slot.count) * sizeof(std::uint32_t)};
-      vkCmdCopyBuffer(*cmd, slot.buffer.vk(), slot.gpu.vk(), 1, &region);
+    // Only what the slot's write changed (its device-local copy held the
+    // slot's previous contents).
+    std::sort(slot.dirty.begin(), slot.dirty.end(), [](const IndexRange& a, const IndexRange& b) { return a.first < b.first; });
+    std::vector<VkBufferCopy> regions;
+    for (const IndexRange& r : slot.dirty) {
+      const VkDeviceSize at = VkDeviceSize(r.first) * sizeof(std::uint32_t), end = at + VkDeviceSize(r.count) * sizeof(std::uint32_t);
+      if (!regions.empty() && at <= regions.back().dstOffset + regions.back().size) {  // overlapping or adjacent: merge
+        regions.back().size = std::max(regions.back().size, end - regions.back().dstOffset);
+        continue;
+      }
+      regions.push_back({at, at, end - at});
     }
+    slot.dirty.clear();
+    if (!regions.empty()) vkCmdCopyBuffer(*cmd, slot.buffer.vk(), slot.gpu.vk(), std::uint32_t(regions.size()), regions.data());
     VkBufferMemoryBarrier barrier{};
     barrier.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
     barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;

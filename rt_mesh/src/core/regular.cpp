@@ -942,6 +942,12 @@ void DynamicRegular::hull(std::vector<std::uint32_t>& out) const {
   std::reverse(out.begin(), out.end());
 }
 
+std::size_t DynamicRegular::hull_size() const {
+  const Impl& d = *impl_;
+  if (!d.two_d) return 0;
+  return d.V.size() / 3 - d.free_faces.size() - d.finite;  // the infinite faces
+}
+
 std::size_t DynamicRegular::face_capacity() const { return impl_->V.size() / 3; }
 
 Tri DynamicRegular::face(std::uint32_t f) const {

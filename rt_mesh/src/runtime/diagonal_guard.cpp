@@ -6,7 +6,6 @@
 #include <unordered_map>
 
 #include "rt_mesh/core/predicates.h"
-#include "rt_mesh/runtime/rebuilder.h"
 
 namespace rtm {
 
@@ -28,6 +27,7 @@ DiagonalGuard::DiagonalGuard(const BakedMesh& baked, std::span<const Tri> mesh_t
     Chart& ch = charts_[c];
     const std::size_t m = bc.vertices.size();
     ch.on_boundary.assign(m, 0);
+    ch.has_links.assign(m, 0);
     ch.position.assign(m, kNone);
     ch.boundary = bc.boundary;
     for (std::uint32_t k = 0; k < bc.boundary.size(); ++k) {
@@ -38,6 +38,7 @@ DiagonalGuard::DiagonalGuard(const BakedMesh& baked, std::span<const Tri> mesh_t
       for (std::uint32_t d : charts_of[W(bc.vertices[i])])
         if (d != c) others.push_back(d);
       std::sort(others.begin(), others.end());
+      ch.has_links[i] = !others.empty();
       ch.other_charts.push_back(std::move(others));
     }
   }
@@ -83,57 +84,57 @@ bool DiagonalGuard::linked(const Chart& ch, std::uint32_t a, std::uint32_t b) co
   return false;
 }
 
-std::vector<std::uint32_t> DiagonalGuard::repair(std::uint32_t c, DynamicRegular& rt, std::vector<std::uint8_t>& keep,
-                                                 std::size_t* unresolved) const {
-  std::vector<std::uint32_t> added;
+void DiagonalGuard::repair(std::uint32_t c, DynamicRegular& rt, std::vector<std::uint32_t>& added,
+                           std::size_t* unresolved) const {
   const BakedChart& bc = baked_.charts[c];
   const Chart& ch = charts_[c];
   const std::size_t nv = bc.vertices.size();
-  if (rt.size() == nv || rt.size() < 3) return added;
+  if (rt.size() == nv || rt.size() < 3) return;
   auto uv = [&](std::uint32_t i) { return Vec2{double(bc.uv[2 * i]), double(bc.uv[2 * i + 1])}; };
-  // The kept boundary cycle: consecutive kept boundary vertices are hull
-  // edges. at[k]: the cycle position of boundary position k (kNone: not kept).
-  std::vector<std::uint32_t> at(ch.boundary.size(), kNone);
-  std::uint32_t len = 0;
-  for (std::size_t k = 0; k < ch.boundary.size(); ++k)
-    if (keep[ch.boundary[k]]) at[k] = len++;
-  if (len < 3) return added;
-  auto hull_edge = [&](std::uint32_t a, std::uint32_t b) {
-    const std::uint32_t x = at[ch.position[a]], y = at[ch.position[b]];
-    return (x + 1) % len == y || (y + 1) % len == x;
-  };
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> bad;
-  std::vector<std::uint32_t> around;
+  thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> bad;
+  thread_local std::vector<std::uint32_t> around, second, seeds;
+  bad.clear();
+  // A diagonal is bad when it joins two boundary vertices that another chart
+  // also holds, is not a hull edge (a kept chord), and is not an edge of the
+  // chart's full triangulation.
   auto check = [&](std::uint32_t a) {
-    if (!ch.on_boundary[a] || !keep[a]) return;
+    if (a >= nv || !ch.has_links[a] || !rt.has_vertex(a)) return;
     rt.neighbours(a, around);
+    const std::uint32_t next = rt.hull_next(a);
     for (std::uint32_t b : around) {
-      if (!ch.on_boundary[b] || hull_edge(a, b) || !linked(ch, a, b)) continue;
+      if (!ch.has_links[b] || b == next || rt.hull_next(b) == a || !linked(ch, a, b)) continue;
       if (std::binary_search(ch.full_edges.begin(), ch.full_edges.end(), edge_key(a, b))) continue;
       bad.emplace_back(std::min(a, b), std::max(a, b));
     }
   };
   // Only new edges can be bad diagonals (the state before was repaired):
-  // after an incremental assign() they all end at a touched point.
-  // A kept boundary point's insertion also turns the hull edge it splits
-  // into an inner edge: check its boundary neighbours too.
+  // after an incremental change they all end at a touched point. A kept
+  // boundary point's insertion also turns the hull edge it splits into an
+  // inner edge: check its boundary neighbours too.
+  seeds.clear();
   if (rt.last_assign_incremental()) {
-    std::vector<std::uint32_t> second;
-    for (std::uint32_t a : rt.touched()) {
-      check(a);
-      if (!ch.on_boundary[a] || !keep[a]) continue;
-      rt.neighbours(a, second);
+    for (std::uint32_t a : rt.touched())
+      if (a < nv && ch.on_boundary[a]) seeds.push_back(a);
+    std::sort(seeds.begin(), seeds.end());
+    seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
+    const std::size_t direct = seeds.size();
+    for (std::size_t k = 0; k < direct; ++k) {
+      rt.neighbours(seeds[k], second);
       for (std::uint32_t b : second)
-        if (ch.on_boundary[b]) check(b);
+        if (ch.on_boundary[b]) seeds.push_back(b);
     }
+    std::sort(seeds.begin(), seeds.end());
+    seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
+    for (std::uint32_t a : seeds) check(a);
   } else {
     for (std::uint32_t a : ch.boundary) check(a);
   }
-  if (bad.empty()) return added;
+  if (bad.empty()) return;
   // Rare from here on: the kept boundary polygon, and guard vertices inside it.
+  std::vector<std::uint32_t> hull;
+  rt.hull(hull);
   std::vector<Vec2> poly;
-  for (std::uint32_t i : ch.boundary)
-    if (keep[i]) poly.push_back(uv(i));
+  for (std::uint32_t i : hull) poly.push_back(uv(i));
   const CirclePolygon inside(poly);
   for (int iteration = 0; iteration < 64; ++iteration) {
     std::sort(bad.begin(), bad.end());  // deterministic
@@ -145,13 +146,12 @@ std::vector<std::uint32_t> DiagonalGuard::repair(std::uint32_t c, DynamicRegular
       std::uint32_t best = kNone;
       double bd = std::numeric_limits<double>::infinity();
       for (std::uint32_t i = 0; i < nv; ++i) {
-        if (ch.on_boundary[i] || keep[i]) continue;
+        if (ch.on_boundary[i] || rt.asked(i)) continue;
         const Vec2 q = uv(i);
         const double d = (q.x - mid.x) * (q.x - mid.x) + (q.y - mid.y) * (q.y - mid.y);
         if (d < bd && inside.contains(q)) bd = d, best = i;
       }
       if (best == kNone) continue;
-      keep[best] = 1;
       rt.insert(best);
       added.push_back(best);
       progress = true;
@@ -159,13 +159,12 @@ std::vector<std::uint32_t> DiagonalGuard::repair(std::uint32_t c, DynamicRegular
     // Inserting an interior point only takes edges away: what is left bad is
     // among the diagonals already found.
     std::erase_if(bad, [&](const auto& e) { return !rt.adjacent(e.first, e.second); });
-    if (bad.empty()) return added;
+    if (bad.empty()) return;
     if (!progress) {
       if (unresolved) *unresolved += bad.size();
-      return added;
+      return;
     }
   }
-  return added;
 }
 
 }  // namespace rtm

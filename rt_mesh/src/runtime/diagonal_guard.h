@@ -35,18 +35,22 @@ class DiagonalGuard {
   explicit DiagonalGuard(const BakedMesh& baked, std::span<const Tri> mesh_triangles = {},
                          std::span<const std::uint32_t> weld = {});
 
-  /// Chart c's triangulation `rt` holds the kept set `keep` (chart-local
-  /// flags); inserts guard vertices into both until no bad diagonal is left
-  /// (at most 64 rounds). Returns the added chart-local vertices;
-  /// `unresolved` counts diagonals no vertex removed. Cost: the kept
-  /// boundary vertices' neighbourhoods, plus a scan of the chart per bad
+  /// Chart c's triangulation `rt` (its hull the kept boundary: interior
+  /// points outside it are not in it); inserts guard vertices (interior
+  /// points rt does not hold, strictly inside the hull, nearest to the
+  /// diagonal's midpoint) until no bad diagonal is left (at most 64 rounds).
+  /// Appends the added chart-local vertices to `added`; `unresolved` counts
+  /// diagonals no vertex removed. Cost: after an incremental change, the
+  /// neighbourhoods of the boundary vertices it touched (rt.touched()), else
+  /// of every kept boundary vertex; plus a scan of the chart per bad
   /// diagonal (rare).
-  std::vector<std::uint32_t> repair(std::uint32_t c, DynamicRegular& rt, std::vector<std::uint8_t>& keep,
-                                    std::size_t* unresolved = nullptr) const;
+  void repair(std::uint32_t c, DynamicRegular& rt, std::vector<std::uint32_t>& added,
+              std::size_t* unresolved = nullptr) const;
 
  private:
   struct Chart {
     std::vector<std::uint8_t> on_boundary;                 // per chart vertex
+    std::vector<std::uint8_t> has_links;                   // per chart vertex: a boundary vertex shared with another chart
     std::vector<std::uint32_t> boundary;                   // loop order, chart-local
     std::vector<std::vector<std::uint32_t>> other_charts;  // per boundary position: the other charts holding it
     std::vector<std::uint32_t> position;                   // chart-local -> boundary position (or UINT32_MAX)

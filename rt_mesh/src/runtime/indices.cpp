@@ -64,4 +64,75 @@ std::size_t assemble_indices(std::span<const std::vector<Tri>> per_chart, std::s
   return offset.back();
 }
 
+// ---------------------------------------------------------------- IndexPool
+
+void IndexPool::reset(std::size_t capacity) {
+  idx_.resize(3 * capacity);
+  size_ = 0;
+  journal_.clear();
+  base_ = gen_;  // copies from before this generation are stale
+  ++base_;       // (a copy of generation base_ - 1 predates the reset)
+  gen_ = base_;
+}
+
+void IndexPool::note(std::uint32_t pos) {
+  journal_.emplace_back(gen_, pos);
+  // A journal longer than the list itself is not worth replaying: forget it,
+  // so older copies make a full copy.
+  if (journal_.size() > 2 * capacity() + 64) {
+    journal_.clear();
+    base_ = gen_ + 1;
+  }
+}
+
+std::uint32_t IndexPool::add(const Tri& t) {
+  const auto pos = static_cast<std::uint32_t>(size_++);
+  set(pos, t);
+  return pos;
+}
+
+std::uint32_t IndexPool::remove(std::uint32_t pos) {
+  const auto last = static_cast<std::uint32_t>(--size_);
+  if (pos != last) set(pos, at(last));
+  return last;
+}
+
+void IndexPool::set(std::uint32_t pos, const Tri& t) {
+  idx_[3 * pos] = t[0], idx_[3 * pos + 1] = t[1], idx_[3 * pos + 2] = t[2];
+  note(pos);
+}
+
+std::size_t IndexPool::copy_changes(std::uint64_t since, std::span<std::uint32_t> dst,
+                                    std::vector<IndexRange>& ranges) const {
+  const std::size_t n = 3 * size_;
+  if (since + 1 < base_ || since == 0) {
+    std::copy(idx_.begin(), idx_.begin() + std::ptrdiff_t(n), dst.begin());
+    if (n) ranges.push_back({0, static_cast<std::uint32_t>(n)});
+    return n;
+  }
+  thread_local std::vector<std::uint32_t> pos;
+  pos.clear();
+  for (auto it = journal_.rbegin(); it != journal_.rend() && it->first > since; ++it)
+    if (it->second < size_) pos.push_back(it->second);
+  std::sort(pos.begin(), pos.end());
+  pos.erase(std::unique(pos.begin(), pos.end()), pos.end());
+  for (std::size_t k = 0; k < pos.size();) {
+    std::size_t e = k + 1;
+    while (e < pos.size() && pos[e] == pos[e - 1] + 1) ++e;
+    const std::uint32_t first = 3 * pos[k], count = 3 * std::uint32_t(e - k);
+    std::copy(idx_.begin() + first, idx_.begin() + first + count, dst.begin() + first);
+    ranges.push_back({first, count});
+    k = e;
+  }
+  return n;
+}
+
+void IndexPool::trim(std::uint64_t oldest) {
+  std::size_t k = 0;
+  while (k < journal_.size() && journal_[k].first <= oldest) ++k;
+  if (k == 0) return;
+  journal_.erase(journal_.begin(), journal_.begin() + std::ptrdiff_t(k));
+  base_ = std::max(base_, oldest + 1);
+}
+
 }  // namespace rtm

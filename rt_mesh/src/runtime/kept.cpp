@@ -23,19 +23,70 @@ std::vector<std::uint8_t> held_vertices(const BakedMesh& baked, std::size_t n) {
 
 }  // namespace
 
-std::vector<std::uint8_t> kept_vertices(const BakedMesh& baked, std::span<const float> keys, float level) {
+std::vector<std::uint8_t> wanted_vertices(const BakedMesh& baked, std::span<const float> keys, float level) {
   level = std::clamp(level, 0.0f, 1.0f);
   const float threshold = 1.0f - level;
   std::vector<std::uint8_t> kept(keys.size(), 0);
   for (std::size_t v = 0; v < keys.size(); ++v) kept[v] = level >= 1.0f || keys[v] >= threshold;
   for (std::uint32_t c : baked.corners)
     if (c < kept.size()) kept[c] = 1;
+  return kept;
+}
+
+std::vector<std::uint8_t> kept_vertices(const BakedMesh& baked, std::span<const float> keys, float level) {
+  std::vector<std::uint8_t> kept = wanted_vertices(baked, keys, level);
   drop_outside_hull(baked, kept);
   return kept;
 }
 
+LevelIndex::LevelIndex(const BakedMesh& baked, std::span<const float> keys) {
+  std::vector<std::uint8_t> corner(keys.size(), 0);
+  for (std::uint32_t c : baked.corners)
+    if (c < corner.size()) corner[c] = 1;
+  std::vector<std::pair<float, std::uint32_t>> order;
+  order.reserve(keys.size());
+  for (std::uint32_t v = 0; v < keys.size(); ++v)
+    if (!corner[v]) order.emplace_back(keys[v], v);
+  // Largest key first; NaN keys (never kept below level 1) last.
+  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
+    const bool an = std::isnan(a.first), bn = std::isnan(b.first);
+    if (an != bn) return bn;
+    return a.first > b.first || (a.first == b.first && a.second < b.second);
+  });
+  key_.reserve(order.size()), vertex_.reserve(order.size());
+  for (const auto& [k, v] : order) key_.push_back(k), vertex_.push_back(v);
+}
+
+std::size_t LevelIndex::kept_count(float level) const {
+  level = std::clamp(level, 0.0f, 1.0f);
+  if (level >= 1.0f) return key_.size();
+  const float threshold = 1.0f - level;
+  // The prefix with key >= threshold (NaN compares false: never in it).
+  std::size_t lo = 0, hi = key_.size();
+  while (lo < hi) {
+    const std::size_t mid = (lo + hi) / 2;
+    if (key_[mid] >= threshold) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo;
+}
+
+void LevelIndex::changes(float from, float to, std::vector<std::uint32_t>& came,
+                         std::vector<std::uint32_t>& went) const {
+  const std::size_t a = kept_count(from), b = kept_count(to);
+  if (b > a) came.insert(came.end(), vertex_.begin() + std::ptrdiff_t(a), vertex_.begin() + std::ptrdiff_t(b));
+  if (a > b) went.insert(went.end(), vertex_.begin() + std::ptrdiff_t(b), vertex_.begin() + std::ptrdiff_t(a));
+}
+
 std::vector<std::uint8_t> kept_for_view(const BakedMesh& baked, std::span<const float> errors,
                                         std::span<const Vec3> positions, const Selection& view) {
+  std::vector<std::uint8_t> kept = wanted_for_view(baked, errors, positions, view);
+  drop_outside_hull(baked, kept);
+  return kept;
+}
+
+std::vector<std::uint8_t> wanted_for_view(const BakedMesh& baked, std::span<const float> errors,
+                                          std::span<const Vec3> positions, const Selection& view) {
   const std::size_t n = std::min(errors.size(), positions.size());
   std::vector<std::uint8_t> kept(n, 0);
   // Pixels per model unit at distance 1.
@@ -48,7 +99,6 @@ std::vector<std::uint8_t> kept_for_view(const BakedMesh& baked, std::span<const 
   }
   for (std::uint32_t c : baked.corners)
     if (c < kept.size()) kept[c] = 1;
-  drop_outside_hull(baked, kept);
   return kept;
 }
 

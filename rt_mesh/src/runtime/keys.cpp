@@ -170,7 +170,10 @@ ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<cons
       for (auto k : keep) count += k;
       if (count < 3) return;
       rt[c].assign(keep);
-      for (std::uint32_t i : guard.repair(std::uint32_t(c), rt[c], keep, &unresolved[c])) {
+      std::vector<std::uint32_t> added;
+      guard.repair(std::uint32_t(c), rt[c], added, &unresolved[c]);
+      rt[c].clear_log();
+      for (std::uint32_t i : added) {
         const std::uint32_t v = ch.vertices[i];
         if (keys[v] < raised_key) keys[v] = raised_key, ++raised[c];
       }

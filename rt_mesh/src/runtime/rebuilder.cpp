@@ -9,6 +9,7 @@
 #include "rt_mesh/runtime/indices.h"
 #include "rt_mesh/runtime/kept.h"
 #include "rt_mesh/runtime/morph_eval.h"
+#include "rt_mesh/core/predicates.h"
 
 namespace rtm {
 
@@ -25,47 +26,350 @@ RegularTriangulation rebuild_chart(const BakedChart& chart, std::span<const std:
   return regular_triangulation(uv, w, ids);
 }
 
+// ---------------------------------------------------------------- ChartRebuilder
+
+namespace {
+constexpr std::uint32_t kNone = UINT32_MAX;
+}  // namespace
+
+struct ChartRebuilder::Chart {
+  explicit Chart(const BakedChart& c) : rt(c.uv, c.weights) {}
+  DynamicRegular rt;
+  std::vector<std::uint8_t> on_boundary;  // per local point
+  std::vector<std::uint8_t> want;         // per local point: kept as asked
+  std::uint32_t want_boundary = 0;        // kept boundary points
+  std::vector<std::uint32_t> guard;       // guard vertices in rt (interior, not wanted)
+  std::vector<std::uint32_t> peeled;      // wanted interior points left out (outside the kept boundary)
+  std::vector<std::uint32_t> rem, add;    // this update's changes (local)
+  bool boundary_came = false;
+  std::vector<std::uint32_t> fpos;        // kernel face -> pool position (kNone: not placed)
+  std::string seed_problem, problem;
+  std::size_t changes = 0;
+  bool dirty = false;
+};
+
 ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh_triangles,
-                               std::span<const std::uint32_t> weld)
+                               std::span<const std::uint32_t> weld, std::span<const std::uint32_t> vertex_chart,
+                               IndexPool* pool)
     : baked_(baked),
       guard_(std::make_unique<DiagonalGuard>(baked, mesh_triangles, weld)),
-      target_(baked.charts.size()),
-      next_(baked.charts.size()),
-      changed_(baked.charts.size(), 0),
-      changes_(baked.charts.size(), 0),
-      per_chart_(baked.charts.size()),
-      problem_(baked.charts.size()),
-      local_(baked.charts.size()) {
-  rt_.reserve(baked.charts.size());
-  std::size_t largest = 0;
-  for (const BakedChart& c : baked.charts) {
-    rt_.emplace_back(c.uv, c.weights);
-    largest = std::max(largest, c.vertices.size());
+      weld_(weld.begin(), weld.end()),
+      vertex_chart_(vertex_chart.begin(), vertex_chart.end()),
+      pool_(pool ? pool : &own_pool_) {
+  const std::size_t K = baked.charts.size();
+  std::size_t n = 0;
+  for (const BakedChart& c : baked.charts)
+    for (std::uint32_t v : c.vertices) n = std::max<std::size_t>(n, std::size_t(v) + 1);
+  n = std::max(n, weld.size());
+  // Where each mesh vertex lives: (chart, local) pairs, CSR.
+  where_off_.assign(n + 1, 0);
+  for (const BakedChart& c : baked.charts)
+    for (std::uint32_t v : c.vertices) ++where_off_[v + 1];
+  for (std::size_t v = 0; v < n; ++v) where_off_[v + 1] += where_off_[v];
+  where_pair_.resize(where_off_[n]);
+  {
+    std::vector<std::uint32_t> at(where_off_.begin(), where_off_.end() - 1);
+    for (std::uint32_t c = 0; c < K; ++c)
+      for (std::uint32_t i = 0; i < baked.charts[c].vertices.size(); ++i)
+        where_pair_[at[baked.charts[c].vertices[i]]++] = (std::uint64_t(c) << 32) | i;
   }
-  identity_.resize(largest);
-  for (std::uint32_t i = 0; i < identity_.size(); ++i) identity_[i] = i;
+  want_.assign(n, 1);  // the seed: full detail
+  on_rim_.assign(n, 0);
+  // Each chart's faces in its local ids, from the mesh (the order of face_chart).
+  std::vector<std::vector<Tri>> local(K);
+  const bool from_mesh = !mesh_triangles.empty() && mesh_triangles.size() == baked.face_chart.size();
+  if (from_mesh) {
+    std::vector<std::uint32_t> local_of(n, kNone);
+    std::vector<std::vector<std::uint32_t>> faces(K);
+    for (std::uint32_t f = 0; f < baked.face_chart.size(); ++f)
+      if (baked.face_chart[f] < K) faces[baked.face_chart[f]].push_back(f);
+    for (std::uint32_t c = 0; c < K; ++c) {
+      const auto& vs = baked.charts[c].vertices;
+      for (std::uint32_t i = 0; i < vs.size(); ++i) local_of[vs[i]] = i;
+      for (std::uint32_t f : faces[c]) {
+        Tri t = mesh_triangles[f];
+        bool ok = true;
+        for (std::uint32_t& v : t) {
+          if (v >= n || local_of[v] == kNone) ok = false;
+          else v = local_of[v];
+        }
+        if (ok) local[c].push_back(t);
+        else local[c].push_back({kNone, kNone, kNone});  // refused by seed()
+      }
+      for (std::uint32_t v : vs) local_of[v] = kNone;
+    }
+  }
+  charts_.reserve(K);
+  for (std::uint32_t c = 0; c < K; ++c) {
+    const BakedChart& bc = baked.charts[c];
+    charts_.emplace_back(bc);
+    Chart& ch = charts_.back();
+    const std::size_t m = bc.vertices.size();
+    ch.on_boundary.assign(m, 0);
+    for (std::uint32_t b : bc.boundary)
+      if (b < m) ch.on_boundary[b] = 1, on_rim_[bc.vertices[b]] = 1;
+    ch.want.assign(m, 1);
+    ch.want_boundary = std::uint32_t(bc.boundary.size());
+  }
+  parallel_for(nullptr, K, [&](std::size_t c) {
+    Chart& ch = charts_[c];
+    const BakedChart& bc = baked.charts[c];
+    if (!from_mesh) {  // the chart's own regular triangulation is its seed
+      local[c] = regular_triangulation(std::span<const float>(bc.uv), std::span<const float>(bc.weights)).triangles;
+    }
+    if (Status s = ch.rt.seed(local[c]); !s) {
+      ch.seed_problem = "its stored faces are not the regular triangulation of its stored values: " + s.error().message;
+      std::vector<std::uint8_t> all(bc.vertices.size(), 1);
+      ch.rt.assign(all);  // something to draw from; the primitive falls back anyway
+    }
+    ch.problem = ch.seed_problem;
+  });
+  pool_->reset(index_capacity(baked));
+  owner_.assign(pool_->capacity(), 0);
+  for (std::size_t c = 0; c < K; ++c) patch_pool(c);
+  for (std::size_t c = 0; c < K; ++c)
+    if (!charts_[c].problem.empty()) {
+      first_bad_ = c;
+      break;
+    }
+  last_rebuilt_ = K;
 }
 
 ChartRebuilder::~ChartRebuilder() = default;
 
-void ChartRebuilder::update_chart(std::size_t c) {
-  std::vector<std::uint8_t>& keep = next_[c];
-  // The kept set as asked, plus the interior vertices the guard adds so no
-  // diagonal between linked boundary vertices can double an edge (fewer than
-  // three points: no triangle, and the guard has nothing to do).
-  changes_[c] = rt_[c].assign(keep);
-  const std::vector<std::uint32_t> added = guard_->repair(static_cast<std::uint32_t>(c), rt_[c], keep);
-  for (std::uint32_t i : added) keep[i] = 0;  // target_ is the set as asked
-  changes_[c] += added.size();
-  // Chart-local triangles once: checked (untrusted data: a valid disk of the
-  // kept set), then mapped to mesh ids.
-  const std::vector<std::uint32_t>& ids = baked_.charts[c].vertices;
-  rt_[c].triangles(std::span<const std::uint32_t>(identity_.data(), ids.size()), local_[c]);
-  problem_[c] = check_chart_triangles(baked_.charts[c], keep, local_[c]);
-  per_chart_[c].resize(local_[c].size());
-  for (std::size_t k = 0; k < local_[c].size(); ++k)
-    for (std::size_t e = 0; e < 3; ++e) per_chart_[c][k][e] = ids[local_[c][k][e]];
-  target_[c].swap(keep);
+const std::string& ChartRebuilder::chart_problem(std::size_t chart) const { return charts_[chart].problem; }
+
+void ChartRebuilder::count_chords(const Tri& t, int delta, std::size_t c) {
+  auto W = [&](std::uint32_t v) { return v < weld_.size() ? weld_[v] : v; };
+  for (int k = 0; k < 3; ++k) {
+    const std::uint32_t a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
+    if (a >= on_rim_.size() || b >= on_rim_.size() || !on_rim_[a] || !on_rim_[b]) continue;
+    const std::uint64_t e = (std::uint64_t(W(a)) << 32) | W(b);
+    if (delta < 0) {
+      if (auto it = chord_count_.find(e); it != chord_count_.end() && --it->second == 0) chord_count_.erase(it);
+    } else if (++chord_count_[e] > 1 && overlap_.empty()) {
+      overlap_ = "chart " + std::to_string(c) + " builds edge (" + std::to_string(e >> 32) + "," +
+                 std::to_string(e & 0xffffffffu) + ") that another chart builds too (charts overlap)";
+    }
+  }
+}
+
+void ChartRebuilder::place(std::size_t c, std::uint32_t face) {
+  Chart& ch = charts_[c];
+  if (face >= ch.fpos.size()) ch.fpos.resize(ch.rt.face_capacity(), kNone);
+  if (ch.fpos[face] != kNone) return;
+  const Tri local = ch.rt.face(face);
+  if (local[0] == DynamicRegular::kNone) return;  // dead again, or infinite
+  const auto& ids = baked_.charts[c].vertices;
+  Tri t{ids[local[0]], ids[local[1]], ids[local[2]]};
+  // The provoking vertex (flat chart colour): one of this chart's own.
+  for (int i = 0; i < 3; ++i)
+    if (t[std::size_t(i)] < vertex_chart_.size() && vertex_chart_[t[std::size_t(i)]] == c) {
+      std::rotate(t.begin(), t.begin() + i, t.end());
+      break;
+    }
+  count_chords(t, +1, c);
+  const std::uint32_t pos = pool_->add(t);
+  owner_[pos] = (std::uint64_t(c) << 32) | face;
+  ch.fpos[face] = pos;
+}
+
+void ChartRebuilder::unplace(std::size_t c, std::uint32_t face) {
+  Chart& ch = charts_[c];
+  if (face >= ch.fpos.size() || ch.fpos[face] == kNone) return;
+  const std::uint32_t pos = ch.fpos[face];
+  count_chords(pool_->at(pos), -1, c);
+  const std::uint32_t moved = pool_->remove(pos);
+  ch.fpos[face] = kNone;
+  if (moved != pos) {
+    const std::uint64_t o = owner_[moved];
+    owner_[pos] = o;
+    charts_[o >> 32].fpos[o & 0xffffffffu] = pos;
+  }
+}
+
+void ChartRebuilder::patch_pool(std::size_t c) {
+  Chart& ch = charts_[c];
+  const DynamicRegular::Log& log = ch.rt.log();
+  if (log.rebuilt) {
+    for (std::uint32_t f = 0; f < ch.fpos.size(); ++f) unplace(c, f);
+    ch.fpos.assign(ch.rt.face_capacity(), kNone);
+    for (std::uint32_t f = 0; f < ch.rt.face_capacity(); ++f) place(c, f);
+  } else {
+    for (std::uint32_t f : log.destroyed) unplace(c, f);
+    for (std::uint32_t f : log.created) place(c, f);
+  }
+  ch.rt.clear_log();
+}
+
+void ChartRebuilder::refill_pool() {
+  pool_->reset(index_capacity(baked_));
+  owner_.assign(pool_->capacity(), 0);
+  chord_count_.clear();
+  overlap_.clear();
+  for (std::size_t c = 0; c < charts_.size(); ++c) {
+    Chart& ch = charts_[c];
+    ch.fpos.assign(ch.rt.face_capacity(), kNone);
+    for (std::uint32_t f = 0; f < ch.rt.face_capacity(); ++f) place(c, f);
+    ch.rt.clear_log();
+  }
+}
+
+void ChartRebuilder::update_chart(Chart& ch, std::size_t c) {
+  DynamicRegular& rt = ch.rt;
+  const BakedChart& bc = baked_.charts[c];
+  ch.changes = 0;
+  if (!ch.seed_problem.empty()) return;  // falls back; nothing to rebuild
+  // Guard vertices no longer asked for go (the guard finds what is needed
+  // again); peeled points no longer wanted are forgotten.
+  for (std::uint32_t g : ch.guard)
+    if (!ch.want[g]) ch.rem.push_back(g);
+  ch.guard.clear();
+  std::erase_if(ch.peeled, [&](std::uint32_t p) { return !ch.want[p]; });
+  ch.changes += rt.apply(ch.rem, ch.add);
+  // Peeled points inside the kept boundary again (a boundary point came back).
+  if (ch.boundary_came && !ch.peeled.empty()) {
+    thread_local std::vector<Vec2> poly;
+    poly.clear();
+    for (std::uint32_t b : bc.boundary)
+      if (ch.want[b]) poly.push_back({double(bc.uv[2 * b]), double(bc.uv[2 * b + 1])});
+    const CirclePolygon inside(poly);
+    thread_local std::vector<std::uint32_t> back;
+    back.clear();
+    std::erase_if(ch.peeled, [&](std::uint32_t p) {
+      if (!inside.contains({double(bc.uv[2 * p]), double(bc.uv[2 * p + 1])})) return false;
+      back.push_back(p);
+      return true;
+    });
+    ch.changes += rt.apply({}, back);
+  }
+  // Peel: a wanted interior point on the hull lies outside the polygon of the
+  // kept boundary points; it leaves until that boundary returns. Only points
+  // the changes touched can have become hull vertices.
+  thread_local std::vector<std::uint32_t> peel, hull;
+  for (int round = 0; round < 1 << 20; ++round) {
+    peel.clear();
+    if (rt.log().rebuilt) {
+      rt.hull(hull);
+      for (std::uint32_t v : hull)
+        if (!ch.on_boundary[v]) peel.push_back(v);
+    } else {
+      for (std::uint32_t v : rt.log().touched)
+        if (!ch.on_boundary[v] && rt.has_vertex(v) && rt.hull_next(v) != DynamicRegular::kNone) peel.push_back(v);
+    }
+    std::sort(peel.begin(), peel.end());
+    peel.erase(std::unique(peel.begin(), peel.end()), peel.end());
+    if (peel.empty()) break;
+    for (std::uint32_t v : peel)
+      if (ch.want[v]) ch.peeled.push_back(v);
+    ch.changes += rt.apply(peel, {});
+  }
+  // The linked-diagonal guard.
+  const std::size_t before = ch.guard.size();
+  guard_->repair(std::uint32_t(c), rt, ch.guard);
+  ch.changes += ch.guard.size() - before;
+  // Untrusted data: the hull must be exactly the kept boundary points (all
+  // hull vertices are boundary points after the peel; unwanted boundary
+  // points are not in rt), so counting them is enough.
+  ch.problem.clear();
+  if (ch.want_boundary >= 3 && rt.hull_size() != ch.want_boundary) {
+    std::uint32_t missing = kNone;
+    for (std::uint32_t b : bc.boundary)
+      if (ch.want[b] && rt.hull_next(b) == DynamicRegular::kNone) {
+        missing = b;
+        break;
+      }
+    ch.problem = missing != kNone ? "kept boundary vertex " + std::to_string(bc.vertices[missing]) + " is " +
+                                        (rt.has_vertex(missing) ? "inside its chart's hull" : "hidden by the weights")
+                                  : std::to_string(rt.hull_size()) + " hull vertices for " +
+                                        std::to_string(ch.want_boundary) + " kept boundary vertices";
+  }
+}
+
+void ChartRebuilder::update(std::span<const std::uint8_t> kept, Executor* executor) {
+  came_.clear(), went_.clear();
+  const std::size_t n = want_.size();
+  for (std::size_t v = 0; v < n; ++v) {
+    const std::uint8_t k = v < kept.size() && kept[v] ? 1 : 0;
+    if (k != want_[v]) (k ? came_ : went_).push_back(std::uint32_t(v));
+  }
+  const std::vector<std::uint32_t> came = came_, went = went_;
+  update_changes(came, went, executor);
+}
+
+void ChartRebuilder::update_changes(std::span<const std::uint32_t> came, std::span<const std::uint32_t> went,
+                                    Executor* executor) {
+  // Distribute the changes to the charts that hold the vertices.
+  todo_.clear();
+  auto touch = [&](std::uint32_t v, bool on) {
+    if (v >= want_.size() || want_[v] == (on ? 1 : 0)) return;
+    want_[v] = on ? 1 : 0;
+    for (std::uint32_t k = where_off_[v]; k < where_off_[v + 1]; ++k) {
+      const std::size_t c = where_pair_[k] >> 32;
+      const std::uint32_t i = std::uint32_t(where_pair_[k]);
+      Chart& ch = charts_[c];
+      if (!ch.dirty) ch.dirty = true, todo_.push_back(c);
+      ch.want[i] = on ? 1 : 0;
+      (on ? ch.add : ch.rem).push_back(i);
+      if (ch.on_boundary[i]) {
+        ch.want_boundary += on ? 1 : std::uint32_t(-1);
+        if (on) ch.boundary_came = true;
+      }
+    }
+  };
+  for (std::uint32_t v : went) touch(v, false);
+  for (std::uint32_t v : came) touch(v, true);
+  // Largest first: a big chart started last would finish last.
+  std::sort(todo_.begin(), todo_.end(), [&](std::size_t a, std::size_t b) {
+    const std::size_t sa = charts_[a].rem.size() + charts_[a].add.size(), sb = charts_[b].rem.size() + charts_[b].add.size();
+    return sa != sb ? sa > sb : a < b;
+  });
+  parallel_for(executor, todo_.size(), [&](std::size_t k) { update_chart(charts_[todo_[k]], todo_[k]); }, 1);
+  // The index list: removals everywhere first, then additions (serial; O(changed faces)).
+  first_bad_ = SIZE_MAX;
+  last_changes_ = 0;
+  for (std::size_t c : todo_) {
+    Chart& ch = charts_[c];
+    const DynamicRegular::Log& log = ch.rt.log();
+    if (log.rebuilt) {
+      for (std::uint32_t f = 0; f < ch.fpos.size(); ++f) unplace(c, f);
+    } else {
+      for (std::uint32_t f : log.destroyed) unplace(c, f);
+    }
+  }
+  for (std::size_t c : todo_) {
+    Chart& ch = charts_[c];
+    const DynamicRegular::Log& log = ch.rt.log();
+    if (log.rebuilt) {
+      ch.fpos.assign(ch.rt.face_capacity(), kNone);
+      for (std::uint32_t f = 0; f < ch.rt.face_capacity(); ++f) place(c, f);
+    } else {
+      if (ch.fpos.size() < ch.rt.face_capacity()) ch.fpos.resize(ch.rt.face_capacity(), kNone);
+      for (std::uint32_t f : log.created) place(c, f);
+    }
+    ch.rt.clear_log();
+    ch.rem.clear(), ch.add.clear();
+    ch.boundary_came = false;
+    ch.dirty = false;
+    last_changes_ += ch.changes;
+  }
+  for (std::size_t c = 0; c < charts_.size() && first_bad_ == SIZE_MAX; ++c)
+    if (!charts_[c].problem.empty()) first_bad_ = c;
+  last_rebuilt_ = todo_.size();
+}
+
+const std::vector<Tri>& ChartRebuilder::rebuild(std::span<const std::uint8_t> kept, Executor* executor) {
+  update(kept, executor);
+  all_.clear();
+  for (const auto& tris : chart_triangles()) all_.insert(all_.end(), tris.begin(), tris.end());
+  return all_;
+}
+
+const std::vector<std::vector<Tri>>& ChartRebuilder::chart_triangles() const {
+  per_chart_.resize(charts_.size());
+  for (std::size_t c = 0; c < charts_.size(); ++c)
+    charts_[c].rt.triangles(baked_.charts[c].vertices, per_chart_[c]);
+  return per_chart_;
 }
 
 std::string check_chart_triangles(const BakedChart& chart, std::span<const std::uint8_t> keep,
@@ -130,45 +434,6 @@ std::string check_chart_triangles(const BakedChart& chart, std::span<const std::
   return {};
 }
 
-void ChartRebuilder::update(std::span<const std::uint8_t> kept, Executor* executor) {
-  const std::size_t K = baked_.charts.size();
-  // Which charts' kept sets changed (a chart's vertices are one contiguous list: cheap to compare).
-  parallel_for(executor, K, [&](std::size_t c) {
-    const BakedChart& chart = baked_.charts[c];
-    std::vector<std::uint8_t>& keep = next_[c];
-    keep.resize(chart.vertices.size());
-    for (std::size_t i = 0; i < chart.vertices.size(); ++i) {
-      const std::uint32_t v = chart.vertices[i];
-      keep[i] = v < kept.size() && kept[v];
-    }
-    changed_[c] = first_ || keep != target_[c];
-    changes_[c] = 0;
-  });
-  std::vector<std::size_t> todo;
-  for (std::size_t c = 0; c < K; ++c)
-    if (changed_[c]) todo.push_back(c);
-  // Largest first: a big chart started last would finish last.
-  std::sort(todo.begin(), todo.end(), [&](std::size_t a, std::size_t b) {
-    return baked_.charts[a].vertices.size() > baked_.charts[b].vertices.size();
-  });
-  parallel_for(executor, todo.size(), [&](std::size_t k) { update_chart(todo[k]); }, 1);
-  todo_ = todo;
-  first_bad_ = SIZE_MAX;
-  for (std::size_t c : todo)
-    if (!problem_[c].empty()) first_bad_ = std::min(first_bad_, c);
-  last_rebuilt_ = todo.size();
-  last_changes_ = 0;
-  for (std::size_t c : todo) last_changes_ += changes_[c];
-  first_ = false;
-}
-
-const std::vector<Tri>& ChartRebuilder::rebuild(std::span<const std::uint8_t> kept, Executor* executor) {
-  update(kept, executor);
-  all_.clear();
-  for (const auto& tris : per_chart_) all_.insert(all_.end(), tris.begin(), tris.end());
-  return all_;
-}
-
 std::vector<Tri> chart_id_triangles(const AssetPrimitive& primitive) {
   const SourcePrimitive& src = primitive.source;
   const BakedMesh& b = primitive.baked;
@@ -213,119 +478,122 @@ PrimitiveRebuilder::PrimitiveRebuilder(const AssetPrimitive& primitive, std::spa
       keys_(keys),
       vertex_chart_(vertex_charts(primitive)),
       // Room for the stored triangles too (the fallback draws them).
-      capacity_(std::max(rtm::index_capacity(primitive), 3 * primitive.source.mesh.triangles.size())) {
-  if (!primitive.morph) {
-    mesh_triangles_ = chart_id_triangles(primitive);
-    const auto& weld = primitive.source.weld;
-    lod_ = std::make_unique<ChartRebuilder>(
-        primitive.baked, mesh_triangles_,
-        weld.size() == primitive.source.mesh.positions.size() ? std::span<const std::uint32_t>(weld)
-                                                               : std::span<const std::uint32_t>());
-    // Charts that disagree with the stored faces (vertices shuffled, offsets
-    // shifted after the bake) cannot rebuild this surface: the stored one is drawn.
-    if (Status s = check_chart_faces(primitive.baked, primitive.source.mesh.triangles, primitive.source.weld,
-                                     primitive.source.name);
-        !s)
-      force_fallback(s.error().message);
+      capacity_(std::max(rtm::index_capacity(primitive), 3 * primitive.source.mesh.triangles.size())),
+      morph_(primitive.morph != nullptr) {
+  if (morph_) {
+    pool_.reset(capacity_ / 3);
+    return;
   }
+  mesh_triangles_ = chart_id_triangles(primitive);
+  const auto& weld = primitive.source.weld;
+  lod_ = std::make_unique<ChartRebuilder>(
+      primitive.baked, mesh_triangles_,
+      weld.size() == primitive.source.mesh.positions.size() ? std::span<const std::uint32_t>(weld)
+                                                             : std::span<const std::uint32_t>(),
+      vertex_chart_, &pool_);
+  levels_ = std::make_unique<LevelIndex>(primitive.baked, keys);
+  at_level_ = true, level_ = 1.0f;  // the seed is full detail
+  // Charts that disagree with the stored faces (vertices shuffled, offsets
+  // shifted after the bake) cannot rebuild this surface: the stored one is drawn.
+  if (Status s = check_chart_faces(primitive.baked, primitive.source.mesh.triangles, primitive.source.weld,
+                                   primitive.source.name);
+      !s)
+    force_fallback(s.error().message);
+  else if (const std::size_t c = lod_->first_bad_chart(); c != SIZE_MAX)
+    force_fallback("chart " + std::to_string(c) + ": " + lod_->chart_problem(c));
 }
 
 PrimitiveRebuilder::~PrimitiveRebuilder() = default;
 
-const std::vector<std::vector<Tri>>& PrimitiveRebuilder::rebuild(const Selection& selection, Executor* executor) {
-  if (!fallback_.empty()) {
-    last_rebuilt_ = 0;  // the stored triangles do not change
-    current_ = &stored_;
-  } else if (primitive_.morph) {
+void PrimitiveRebuilder::rebuild(const Selection& selection, Executor* executor) {
+  last_rebuilt_ = 0, last_changed_ = 0;
+  if (!fallback_.empty()) return;  // the stored triangles do not change
+  if (morph_) {
     // Every chart moves with t.
-    morph_tris_ = morph_chart_triangles(*primitive_.morph, std::clamp(double(selection.morph_t), 0.0, 1.0), nullptr,
-                                        executor);
-    last_rebuilt_ = morph_tris_.size();
-    current_ = &morph_tris_;
-  } else if (fallback_.empty()) {
-    lod_->update(kept_for_selection(primitive_, keys_, selection), executor);
-    last_rebuilt_ = lod_->last_rebuilt_charts();
-    current_ = &lod_->chart_triangles();
-    if (const std::size_t c = lod_->first_bad_chart(); c != SIZE_MAX)
-      force_fallback("chart " + std::to_string(c) + ": " + lod_->chart_problem(c));
-    else if (std::string why = check_across_charts(); !why.empty())
-      force_fallback(why);
+    const auto per = morph_chart_triangles(*primitive_.morph, std::clamp(double(selection.morph_t), 0.0, 1.0), nullptr,
+                                           executor);
+    fill_pool(per);
+    last_rebuilt_ = per.size();
+    return;
   }
-  return *current_;
+  const BakedMesh& b = primitive_.baked;
+  came_.clear(), went_.clear();
+  if (selection.pixel_error > 0 && !b.lod_error.empty()) {
+    // Screen-space: every vertex's error against its distance (O(V)), diffed.
+    wanted_ = wanted_for_view(b, b.lod_error, primitive_.source.mesh.positions, selection);
+    const auto& now = lod_->kept();
+    for (std::size_t v = 0; v < now.size(); ++v) {
+      const std::uint8_t k = v < wanted_.size() ? wanted_[v] : 0;
+      if (k != now[v]) (k ? came_ : went_).push_back(std::uint32_t(v));
+    }
+    at_level_ = false;
+  } else if (at_level_) {
+    levels_->changes(level_, selection.level, came_, went_);
+    level_ = selection.level;
+  } else {
+    wanted_ = wanted_vertices(b, keys_, selection.level);
+    const auto& now = lod_->kept();
+    for (std::size_t v = 0; v < now.size(); ++v) {
+      const std::uint8_t k = v < wanted_.size() ? wanted_[v] : 0;
+      if (k != now[v]) (k ? came_ : went_).push_back(std::uint32_t(v));
+    }
+    at_level_ = true, level_ = selection.level;
+  }
+  lod_->update_changes(came_, went_, executor);
+  last_rebuilt_ = lod_->last_rebuilt_charts();
+  last_changed_ = came_.size() + went_.size();
+  if (const std::size_t c = lod_->first_bad_chart(); c != SIZE_MAX)
+    force_fallback("chart " + std::to_string(c) + ": " + lod_->chart_problem(c));
+  else if (!lod_->overlap().empty())
+    force_fallback(lod_->overlap());
 }
 
-std::string PrimitiveRebuilder::check_across_charts() {
-  // Two charts building one directed edge between shared boundary vertices
-  // overlap (an edge in four faces): only such edges can meet across charts.
-  const BakedMesh& b = primitive_.baked;
-  const auto& weld = primitive_.source.weld;
-  const std::size_t n = primitive_.source.mesh.positions.size();
-  if (on_boundary_.empty()) {
-    on_boundary_.assign(n, 0);
-    for (const BakedChart& c : b.charts)
-      for (std::uint32_t k : c.boundary)
-        if (c.vertices[k] < n) on_boundary_[c.vertices[k]] = 1;
-    chords_.assign(b.charts.size(), {});
-  }
-  auto W = [&](std::uint32_t v) { return v < weld.size() ? weld[v] : v; };
-  const auto& per_chart = lod_->chart_triangles();
-  std::string problem;
-  // Every rebuilt chart's old edges out first, then the new ones in: a chart
-  // still counted with its old edges would meet another's new ones.
-  for (std::size_t c : lod_->last_rebuilt_list())
-    for (std::uint64_t e : chords_[c])
-      if (auto it = chord_count_.find(e); it != chord_count_.end() && --it->second == 0) chord_count_.erase(it);
-  for (std::size_t c : lod_->last_rebuilt_list()) {
-    chords_[c].clear();
-    for (const Tri& t : per_chart[c])
-      for (int k = 0; k < 3; ++k) {
-        const std::uint32_t a = t[std::size_t(k)], bb = t[std::size_t((k + 1) % 3)];
-        if (a < n && bb < n && on_boundary_[a] && on_boundary_[bb])
-          chords_[c].push_back((std::uint64_t(W(a)) << 32) | W(bb));
-      }
-    for (std::uint64_t e : chords_[c])
-      if (++chord_count_[e] > 1 && problem.empty()) {
-        std::size_t other = SIZE_MAX;
-        for (std::size_t d = 0; d < chords_.size() && other == SIZE_MAX; ++d)
-          if (d != c && std::find(chords_[d].begin(), chords_[d].end(), e) != chords_[d].end()) other = d;
-        problem = "charts " + std::to_string(c) + " and " +
-                  (other == SIZE_MAX ? std::string("itself") : std::to_string(other)) + " both build edge (" +
-                  std::to_string(e >> 32) + "," + std::to_string(e & 0xffffffffu) + ") (charts overlap)";
-      }
-  }
-  return problem;
+void PrimitiveRebuilder::fill_pool(const std::vector<std::vector<Tri>>& per_chart) {
+  pool_.reset(capacity_ / 3);
+  for (std::size_t c = 0; c < per_chart.size(); ++c)
+    for (Tri t : per_chart[c]) {
+      for (int i = 0; i < 3; ++i)
+        if (t[std::size_t(i)] < vertex_chart_.size() && vertex_chart_[t[std::size_t(i)]] == c) {
+          std::rotate(t.begin(), t.begin() + i, t.end());
+          break;
+        }
+      pool_.add(t);
+    }
 }
 
 void PrimitiveRebuilder::force_fallback(const std::string& why) {
   if (!fallback_.empty()) return;
   fallback_ = why.empty() ? std::string("fallback requested") : why;
-  use_stored_triangles();
-}
-
-void PrimitiveRebuilder::use_stored_triangles() {
   // The asset's own indices (the full-detail faces as stored), grouped by the
-  // chart of each face so the index assembly is unchanged.
+  // chart of each face.
   const BakedMesh& b = primitive_.baked;
   const auto& tris = primitive_.source.mesh.triangles;
   const std::size_t K = std::max<std::size_t>(1, primitive_.morph ? primitive_.morph->charts.size() : b.charts.size());
-  stored_.assign(K, {});
+  std::vector<std::vector<Tri>> stored(K);
   for (std::size_t f = 0; f < tris.size(); ++f) {
     const std::size_t c = f < b.face_chart.size() && b.face_chart[f] < K ? b.face_chart[f] : 0;
-    stored_[c].push_back(tris[f]);
+    stored[c].push_back(tris[f]);
   }
-  current_ = &stored_;
+  fill_pool(stored);
 }
 
-std::size_t PrimitiveRebuilder::index_count() const {
-  std::size_t n = 0;
-  if (current_)
-    for (const auto& tris : *current_) n += 3 * tris.size();
-  return n;
+std::size_t PrimitiveRebuilder::write_indices(std::span<std::uint32_t> out) const {
+  const auto idx = pool_.indices();
+  std::copy(idx.begin(), idx.end(), out.begin());
+  return idx.size();
 }
 
-std::size_t PrimitiveRebuilder::write_indices(std::span<std::uint32_t> out, Executor* executor) const {
-  if (!current_) return 0;
-  return assemble_indices(*current_, vertex_chart_, out, executor);
+const std::vector<std::vector<Tri>>& PrimitiveRebuilder::chart_triangles() const {
+  if (lod_ && fallback_.empty()) return lod_->chart_triangles();
+  // Morph or fallback: the pool's triangles grouped by the chart of their first vertex.
+  const std::size_t K = std::max<std::size_t>(1, morph_ ? primitive_.morph->charts.size() : primitive_.baked.charts.size());
+  tris_.assign(K, {});
+  for (std::uint32_t k = 0; k < pool_.size(); ++k) {
+    const Tri t = pool_.at(k);
+    const std::size_t c = t[0] < vertex_chart_.size() && vertex_chart_[t[0]] < K ? vertex_chart_[t[0]] : 0;
+    tris_[c].push_back(t);
+  }
+  return tris_;
 }
 
 std::vector<std::uint32_t> reference_indices(const AssetPrimitive& primitive, std::span<const float> keys,

@@ -104,7 +104,8 @@ TEST_P(SeamTest, RebuiltTrianglesStayOnTheirSideAndSeamsStayClosed) {
     }
     for (const rtm::Selection& sel : selections) {
       SCOPED_TRACE("level " + std::to_string(sel.level) + " pixel_error " + std::to_string(sel.pixel_error));
-      const auto& per_chart = rebuilder.rebuild(sel);
+      rebuilder.rebuild(sel);
+      const auto& per_chart = rebuilder.chart_triangles();
       ASSERT_EQ(per_chart.size(), K);
       std::size_t off_side = 0;
       std::vector<std::uint8_t> used(n, 0);

@@ -88,7 +88,7 @@ std::vector<rtm::Tri> as_set(const std::vector<std::uint32_t>& idx) {
 std::vector<std::uint32_t> indices(rtm::PrimitiveRebuilder& r, const rtm::Selection& s, rtm::Executor* ex) {
   r.rebuild(s, ex);
   std::vector<std::uint32_t> out(r.index_count());
-  out.resize(r.write_indices(out, ex));
+  out.resize(r.write_indices(out));
   return out;
 }
 

@@ -14,13 +14,15 @@
 // every instance, or the host engine's job system — one job per instance at a
 // time. Protocol of the job:
 //            take the newest request (mutex, a few instructions)
-//            -> kept set + rtm::PrimitiveRebuilder::rebuild (CGAL; no lock
+//            -> the change list + rtm::PrimitiveRebuilder::rebuild (no lock
 //               held; only the vertices whose kept flag changed are inserted
-//               or removed, charts in parallel on the same executor)
+//               or removed, charts in parallel on the same executor; the
+//               index list is one pool patched in place)
 //            -> take a free slot; if there is none, keep the result and end
 //               the job (update() kicks the task again when it frees one)
-//            -> write the indices into its mapped memory (charts in
-//               parallel), flush
+//            -> replay into its mapped memory only the triangles written
+//               since that slot was last written (each slot remembers the
+//               index list's generation it holds), flush
 //            -> publish: published_.exchange(slot, release)
 //   render thread, at a frame boundary (update()):
 //            published_.exchange(-1, acquire) -> that slot becomes the front;
@@ -34,8 +36,8 @@
 // job's writes are what the GPU reads (flushed on non-coherent memory).
 // Elsewhere (IndexUpload::staging, chosen from the memory properties) each
 // slot also has a device-local index buffer: the host-visible one is its
-// staging copy, and update() submits a transfer (copy + barrier to index
-// reads) when it swaps the slot in; the slot is free again once both that
+// staging copy, and update() submits a transfer of the changed ranges
+// (region copies + barrier to index reads) when it swaps the slot in; the slot is free again once both that
 // transfer and the last frame that drew it have completed.
 //
 // Morph: positions are drawn at the morph t of the *shown* connectivity (each
@@ -126,6 +128,10 @@ struct RebuildStats {
   std::size_t last_charts_rebuilt = 0;
   double last_seconds = 0;           ///< kept set + rebuild + write, last request (not the wait for a slot)
   double total_seconds = 0;
+  double last_rebuild_seconds = 0;   ///< of last_seconds: the kept set and the rebuild
+  double last_write_seconds = 0;     ///< of last_seconds: writing the slot (the changed ranges only)
+  std::size_t last_vertices_changed = 0;  ///< kept flags that changed in the last request (LOD)
+  std::size_t last_indices_written = 0;   ///< indices the last write copied into its slot
   std::uint64_t swaps = 0;           ///< publishes the render thread swapped in
   /// The asset's connectivity data failed a check (at creation with verify, or
   /// in a rebuild): the instance draws its stored full-detail triangles.
@@ -201,6 +207,11 @@ class RtMeshInstance {
     std::uint32_t count = 0;
     Selection selection{};
     std::uint64_t request = 0;
+    // The rebuilder's index-list generation the slot holds (0: never
+    // written), and the index ranges its last write changed (the staging
+    // path copies exactly those into `gpu`).
+    std::uint64_t generation = 0;
+    std::vector<IndexRange> dirty;
   };
   struct Request {
     Selection selection;
@@ -242,6 +253,8 @@ class RtMeshInstance {
   struct Built {
     Request request;
     std::size_t charts_rebuilt = 0;
+    std::size_t vertices_changed = 0;
+    std::uint64_t generation = 0;  // the index list's, closed by the rebuild
     double seconds = 0;
   };
   std::optional<Built> built_;

@@ -133,6 +133,8 @@ class DynamicRegular {
   bool adjacent(std::uint32_t a, std::uint32_t b) const;
   /// The hull vertices, counter-clockwise, starting anywhere.
   void hull(std::vector<std::uint32_t>& out) const;
+  /// How many there are (0 with no faces). O(1).
+  std::size_t hull_size() const;
   /// The hull vertex after `point` counter-clockwise, or kNone when `point`
   /// is not a hull vertex. O(degree).
   std::uint32_t hull_next(std::uint32_t point) const;

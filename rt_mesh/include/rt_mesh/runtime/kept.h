@@ -45,6 +45,33 @@ std::vector<std::uint8_t> kept_for_view(const BakedMesh& baked, std::span<const 
 /// dropped. O(chart sizes * log).
 std::size_t drop_outside_hull(const BakedMesh& baked, std::vector<std::uint8_t>& kept);
 
+/// kept_vertices() and kept_for_view() before drop_outside_hull(): what
+/// the keys ask for (ChartRebuilder peels the interior vertices outside the
+/// kept boundary itself, from its kernels' changes). O(V).
+std::vector<std::uint8_t> wanted_vertices(const BakedMesh& baked, std::span<const float> keys, float level);
+std::vector<std::uint8_t> wanted_for_view(const BakedMesh& baked, std::span<const float> errors,
+                                          std::span<const Vec3> positions, const Selection& view);
+
+/// The vertices ordered by LOD key, for stepping from one level to another
+/// in time proportional to the vertices whose flag changes (the rebuild's
+/// change list) instead of O(V). Same rule as wanted_vertices(): key >=
+/// 1 - level (every vertex at level 1), corners always.
+/// Immutable after construction: any thread.
+class LevelIndex {
+ public:
+  /// O(V log V).
+  LevelIndex(const BakedMesh& baked, std::span<const float> keys);
+  /// Appends the vertices kept at `to` but not at `from` to `came`, and
+  /// those kept at `from` but not at `to` to `went`. O(changes + log V).
+  void changes(float from, float to, std::vector<std::uint32_t>& came, std::vector<std::uint32_t>& went) const;
+
+ private:
+  // Non-corner vertices by key, largest first (kept at a level: a prefix).
+  std::vector<float> key_;
+  std::vector<std::uint32_t> vertex_;
+  std::size_t kept_count(float level) const;
+};
+
 /// Vertices of a kept set that some chart holds. O(V + chart sizes).
 std::size_t kept_count(const BakedMesh& baked, std::span<const std::uint8_t> kept);
 

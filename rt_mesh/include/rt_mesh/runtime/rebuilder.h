@@ -15,90 +15,137 @@
 #include "rt_mesh/asset/baked.h"
 #include "rt_mesh/asset/scene.h"
 #include "rt_mesh/core/regular.h"
+#include "rt_mesh/runtime/indices.h"
 #include "rt_mesh/runtime/selection.h"
 
 namespace rtm {
 
 class DiagonalGuard;  // src/runtime/diagonal_guard.h
 class Executor;       // runtime/executor.h
+class LevelIndex;     // runtime/kept.h
 
 /// The regular triangulation of a chart's stored values, in mesh vertex ids.
 /// `keep` (per chart vertex, empty = all) selects a subset (LOD).
 /// O(n log n) expected; any thread.
 RegularTriangulation rebuild_chart(const BakedChart& chart, std::span<const std::uint8_t> keep = {});
 
-/// Rebuilds the charts of one primitive for a kept set. Each chart keeps its
-/// regular triangulation alive (DynamicRegular): a rebuild inserts and
-/// removes only the vertices whose kept flag changed, and skips charts whose
-/// kept set did not change (docs/DESIGN.md "rebuild"). Every chart it
-/// rebuilds also goes through the linked-diagonal guard (docs/DESIGN.md
-/// "Crack-free boundaries"), so the result is crack-free at every level and
-/// for caller-made kept sets. The triangles of a chart are the same set as a
-/// fresh rebuild_chart() of the guarded kept set gives (in generic position;
-/// their order is the triangulation's); tests compare them as sets.
+/// Rebuilds the charts of one primitive for a kept set, output-sensitively
+/// (docs/DESIGN.md "rebuild"). Each chart keeps its regular triangulation
+/// alive (DynamicRegular, seeded from the stored full-detail triangles and
+/// verified once at construction). A change list (which vertices came and
+/// went) touches only the charts that hold them; in each, the kernel
+/// removes and inserts only those points, then
+///  - peels: a kept interior point that became a hull vertex lies outside
+///    the polygon of the kept boundary vertices (it would open a crack along
+///    the neighbour chart), so it leaves until the boundary around it returns
+///    (the same set as drop_outside_hull(), found from the kernel's changes);
+///  - guards: the linked-diagonal guard (docs/DESIGN.md "Crack-free
+///    boundaries") adds interior vertices until no diagonal between two
+///    linked boundary vertices is left;
+///  - checks: every kept boundary vertex is a hull vertex and the hull has
+///    no other (so the hull is exactly the kept chords), and no directed edge
+///    between chart-boundary vertices is built by two charts.
+/// The triangles live in an IndexPool (one contiguous index list patched in
+/// place from the kernels' face logs): a step costs in proportion to what
+/// changed. The triangles of a chart are the same set as a fresh
+/// ChartRebuilder gives for the same kept set; tests compare them as sets.
 ///
-/// Charts are rebuilt in parallel on the executor given to rebuild() (null:
-/// on the calling thread).
+/// Charts are updated in parallel on the executor given (null: the calling
+/// thread); the pool is patched serially after them (O(changed triangles)).
 ///
 /// Threading: one ChartRebuilder is used by one caller at a time (its
-/// parallel work stays inside rebuild()). The BakedMesh must outlive it and
+/// parallel work stays inside update()). The BakedMesh must outlive it and
 /// not change.
 class ChartRebuilder {
  public:
   /// `mesh_triangles`: the mesh's faces in the charts' ids, in the order of
-  /// baked.face_chart (chart_id_triangles() for an asset primitive), from
-  /// which the guard takes the charts' full edges in O(F); empty: one full
-  /// triangulation per chart at construction.
+  /// baked.face_chart (chart_id_triangles() for an asset primitive): each
+  /// chart's kernel is seeded from its faces and the guard takes the charts'
+  /// full edges from them; empty: each chart's own regular triangulation
+  /// (computed once here) is its seed. A chart whose faces are not the
+  /// regular triangulation of its stored values is reported by
+  /// chart_problem() from the start.
   /// `weld` (per vertex, empty = identity): which vertex ids are one position
   /// (the sides of a uv seam), for the guard's links between charts.
+  /// `vertex_chart` (per vertex, empty = none): the chart each vertex belongs
+  /// to for the index list's provoking vertex (vertex_charts()).
+  /// O(V + F * degree).
+  /// `pool` (null: its own): where the index list lives; a caller that
+  /// also writes other lists into it (PrimitiveRebuilder's fallback and
+  /// morph) keeps one generation count for all of them.
   explicit ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh_triangles = {},
-                          std::span<const std::uint32_t> weld = {});
+                          std::span<const std::uint32_t> weld = {}, std::span<const std::uint32_t> vertex_chart = {},
+                          IndexPool* pool = nullptr);
   ~ChartRebuilder();
   ChartRebuilder(const ChartRebuilder&) = delete;
   ChartRebuilder& operator=(const ChartRebuilder&) = delete;
 
-  /// `kept`: one flag per mesh vertex. Updates every chart whose kept set
-  /// changed (in parallel on `executor`). Cost: O(V) to compare kept sets,
-  /// plus per changed chart O(changes log n) (or a fresh build when most of
-  /// it changed) and its triangle list.
+  /// `kept`: one flag per mesh vertex (shorter: the rest not kept). Diffs
+  /// against the current set (O(V) byte compare), then update_changes().
   void update(std::span<const std::uint8_t> kept, Executor* executor = nullptr);
+  /// The vertices (mesh ids) whose kept flag turned on (`came`) and off
+  /// (`went`); entries already in that state are ignored. O(changes) plus
+  /// their retriangulation.
+  void update_changes(std::span<const std::uint32_t> came, std::span<const std::uint32_t> went,
+                      Executor* executor = nullptr);
   /// update(), then the triangles of all charts, chart by chart,
-  /// counter-clockwise in each chart's domain.
+  /// counter-clockwise in each chart's domain. O(triangles): for tests and tools.
   const std::vector<Tri>& rebuild(std::span<const std::uint8_t> kept, Executor* executor = nullptr);
+
+  /// The kept flag per mesh vertex now (as asked; peeled and guard vertices
+  /// are not in it).
+  const std::vector<std::uint8_t>& kept() const { return want_; }
+  /// The index list: every chart's triangles, each rotated so its first
+  /// vertex is one of its chart's (vertex_chart), in no particular order.
+  const IndexPool& pool() const { return *pool_; }
+  /// Writes the index list afresh into the pool (after someone else used it).
+  void refill_pool();
 
   /// Charts recomputed by the last update().
   std::size_t last_rebuilt_charts() const { return last_rebuilt_; }
-  /// Vertices inserted or removed by the last update(), guard vertices included.
+  /// Points inserted or removed by the last update(), peeled and guard vertices included.
   std::size_t last_changes() const { return last_changes_; }
-  /// The triangles of every chart after the last update().
-  const std::vector<std::vector<Tri>>& chart_triangles() const { return per_chart_; }
-  /// Why a chart's last triangulation is not a valid disk (empty: it is):
-  /// every chart rebuilt is checked (check_chart_triangles). A chart whose
-  /// stored values were altered after the bake shows here.
-  const std::string& chart_problem(std::size_t chart) const { return problem_[chart]; }
+  /// The triangles of every chart (mesh ids), from the kernels. O(triangles).
+  const std::vector<std::vector<Tri>>& chart_triangles() const;
+  /// Why a chart cannot be rebuilt from its stored values (empty: it can):
+  /// its seed failed, a kept boundary vertex is not a hull vertex, or the
+  /// hull has a vertex that is not a kept boundary vertex.
+  const std::string& chart_problem(std::size_t chart) const;
   /// The first chart with a problem after the last update(), or SIZE_MAX.
   std::size_t first_bad_chart() const { return first_bad_; }
+  /// Two charts building one directed edge (they overlap), after the last
+  /// update(); empty when none do.
+  const std::string& overlap() const { return overlap_; }
   /// The charts the last update() rebuilt.
   const std::vector<std::size_t>& last_rebuilt_list() const { return todo_; }
 
  private:
-  void update_chart(std::size_t c);
+  struct Chart;
+  void update_chart(Chart& ch, std::size_t c);
+  void patch_pool(std::size_t c);
+  void place(std::size_t c, std::uint32_t face);
+  void unplace(std::size_t c, std::uint32_t face);
+  void count_chords(const Tri& t, int delta, std::size_t c);
   const BakedMesh& baked_;
   std::unique_ptr<DiagonalGuard> guard_;
-  std::vector<DynamicRegular> rt_;                    // per chart
-  std::vector<std::vector<std::uint8_t>> target_;     // per chart: the kept set asked for last
-  std::vector<std::vector<std::uint8_t>> next_;       // per chart: the kept set asked for now
-  std::vector<std::uint8_t> changed_;
-  std::vector<std::size_t> changes_;
-  std::vector<std::vector<Tri>> per_chart_;
-  std::vector<std::string> problem_;                  // per chart: check_chart_triangles() of the last rebuild
-  std::vector<std::vector<Tri>> local_;               // per chart: scratch, the triangles in chart-local ids
-  std::vector<std::uint32_t> identity_;               // 0, 1, 2, ... (chart-local ids)
-  std::size_t first_bad_ = SIZE_MAX;
+  std::vector<Chart> charts_;
+  std::vector<std::uint32_t> where_off_, where_;  // mesh vertex -> (chart << 32 | local) entries, CSR
+  std::vector<std::uint64_t> where_pair_;
+  std::vector<std::uint8_t> want_;        // per mesh vertex: kept as asked
+  std::vector<std::uint8_t> on_rim_;      // per mesh vertex: on some chart's boundary
+  std::vector<std::uint32_t> weld_;       // per mesh vertex (welded id), empty = identity
+  std::vector<std::uint32_t> vertex_chart_;
+  IndexPool own_pool_;
+  IndexPool* pool_ = nullptr;
+  std::vector<std::uint64_t> owner_;      // pool position -> (chart << 32 | face)
+  std::unordered_map<std::uint64_t, std::uint32_t> chord_count_;  // directed edges between rim vertices
+  std::string overlap_;
   std::vector<std::size_t> todo_;
+  mutable std::vector<std::vector<Tri>> per_chart_;
   std::vector<Tri> all_;
+  std::vector<std::uint32_t> came_, went_;
+  std::size_t first_bad_ = SIZE_MAX;
   std::size_t last_rebuilt_ = 0, last_changes_ = 0;
-  bool first_ = true;
 };
 
 /// Whether `tris` (chart-local ids) is a valid rebuild of `chart` for the
@@ -124,42 +171,65 @@ std::vector<Tri> chart_id_triangles(const AssetPrimitive& primitive);
 std::vector<std::uint8_t> kept_for_selection(const AssetPrimitive& primitive, std::span<const float> keys,
                                              const Selection& selection);
 
-/// One primitive's connectivity for any Selection: the LOD path (kept set,
-/// ChartRebuilder, only changed charts) or, for a morph asset, the morph
-/// evaluation at t (runtime/morph_eval.h). What an engine's rebuild worker
-/// runs; the index list it writes is the one draw call of the primitive.
+/// One primitive's connectivity for any Selection: the LOD path (a change
+/// list from the last selection, ChartRebuilder, only the charts that hold
+/// a changed vertex) or, for a morph asset, the morph evaluation at t
+/// (runtime/morph_eval.h). What an engine's rebuild job runs. Its index list
+/// is one IndexPool: the engine's index slots replay what changed since
+/// they were last written (copy_changes), so a step's upload is
+/// proportional to the change too.
 ///
-/// Threading: one caller at a time; rebuild() runs CGAL (on `executor`'s
-/// threads too when given) and holds no lock. The primitive and the keys
-/// must outlive it and not change.
+/// Threading: one caller at a time; rebuild() runs on `executor`'s threads
+/// too when given and holds no lock. The primitive and the keys must outlive
+/// it and not change.
 class PrimitiveRebuilder {
  public:
+  /// Seeds every chart from the stored full-detail triangles (verified:
+  /// a chart that is not the regular triangulation of its stored values makes
+  /// the primitive fall back, see fallback()). O(V + F * degree).
   PrimitiveRebuilder(const AssetPrimitive& primitive, std::span<const float> keys);
   ~PrimitiveRebuilder();
   PrimitiveRebuilder(const PrimitiveRebuilder&) = delete;
   PrimitiveRebuilder& operator=(const PrimitiveRebuilder&) = delete;
 
-  /// Rebuilds for `selection`; returns the triangles of every chart. Cost:
-  /// the kept set (O(V)) and the changed charts (LOD, incremental), or every
-  /// chart (morph); charts run in parallel on `executor` (null: this thread).
-  const std::vector<std::vector<Tri>>& rebuild(const Selection& selection, Executor* executor = nullptr);
+  /// Rebuilds for `selection`. Cost: a level after a level is O(vertices
+  /// whose flag changed) to select (LevelIndex) and to rebuild; a
+  /// screen-space selection is O(V) to select, then the same; a morph t
+  /// rebuilds every chart; charts run in parallel on `executor` (null: this
+  /// thread).
+  void rebuild(const Selection& selection, Executor* executor = nullptr);
   /// Charts recomputed by the last rebuild() (a morph recomputes them all).
   std::size_t last_rebuilt_charts() const { return last_rebuilt_; }
+  /// Vertices whose kept flag changed in the last rebuild() (LOD; a morph: 0).
+  std::size_t last_changed_vertices() const { return last_changed_; }
   /// 3 * the triangles of the last rebuild().
-  std::size_t index_count() const;
+  std::size_t index_count() const { return 3 * pool_.size(); }
   /// Upper bound of index_count() over every selection (index_capacity()).
   std::size_t index_capacity() const { return capacity_; }
-  /// Writes the last rebuild's index list (assemble_indices) into `out`,
-  /// which holds at least index_count() entries; returns the count. Charts
-  /// are written in parallel on `executor` (null: this thread).
-  std::size_t write_indices(std::span<std::uint32_t> out, Executor* executor = nullptr) const;
-  /// Untrusted connectivity (issue 17): when the charts disagree with the
-  /// stored faces at construction (check_chart_faces), or a rebuilt chart fails
-  /// check_chart_triangles() — the asset's uv or weights were altered after
-  /// the bake — the primitive falls back for good to its stored full-detail
-  /// triangles (the glTF indices, grouped by face_chart), and this says why
-  /// ("chart 12: ..."); empty while it rebuilds normally. Morph charts are
-  /// not checked (force_fallback still applies).
+  /// Writes the whole index list into `out`, which holds at least
+  /// index_count() entries; returns the count. O(triangles).
+  std::size_t write_indices(std::span<std::uint32_t> out) const;
+  /// Brings a copy of the list that holds generation `since` (0: never
+  /// written) up to date: IndexPool::copy_changes. Returns the index count.
+  std::size_t copy_changes(std::uint64_t since, std::span<std::uint32_t> out, std::vector<IndexRange>& ranges) const {
+    return pool_.copy_changes(since, out, ranges);
+  }
+  /// Closes the list's generation; a copy made from now holds the returned one.
+  std::uint64_t publish() { return pool_.publish(); }
+  /// Every copy holds at least generation `oldest`.
+  void trim(std::uint64_t oldest) { pool_.trim(oldest); }
+  /// The triangles of every chart after the last rebuild (mesh ids; the
+  /// fallback's stored triangles grouped by chart). O(triangles): tests and tools.
+  const std::vector<std::vector<Tri>>& chart_triangles() const;
+  /// Untrusted connectivity (issue 17, 24): when the charts disagree with
+  /// the stored faces at construction (check_chart_faces), a chart's seed is
+  /// not the regular triangulation of its stored values, or a rebuild finds a
+  /// kept boundary vertex off its chart's hull, a hull vertex that is not a
+  /// kept boundary vertex, or two charts building one edge — the asset's uv or
+  /// weights were altered after the bake — the primitive falls back for good
+  /// to its stored full-detail triangles (the glTF indices), and this says
+  /// why ("chart 12: ..."); empty while it rebuilds normally. Morph charts
+  /// are not checked (force_fallback still applies).
   const std::string& fallback() const { return fallback_; }
   /// Falls back now (e.g. the caller verified the charts at load and found
   /// them wrong).
@@ -170,20 +240,19 @@ class PrimitiveRebuilder {
   std::span<const float> keys_;
   std::vector<std::uint32_t> vertex_chart_;
   std::size_t capacity_ = 0;
-  std::vector<Tri> mesh_triangles_;  // chart_id_triangles(), for the guard
+  std::vector<Tri> mesh_triangles_;  // chart_id_triangles()
+  IndexPool pool_;
   std::unique_ptr<ChartRebuilder> lod_;
-  std::vector<std::vector<Tri>> morph_tris_;
-  const std::vector<std::vector<Tri>>* current_ = nullptr;
-  std::size_t last_rebuilt_ = 0;
-  void use_stored_triangles();
-  std::string check_across_charts();
+  std::unique_ptr<LevelIndex> levels_;
+  bool at_level_ = false;  // the kept set is a level's (levels_ can step it)
+  float level_ = 1.0f;
+  std::vector<std::uint32_t> came_, went_;
+  std::vector<std::uint8_t> wanted_;
+  mutable std::vector<std::vector<Tri>> tris_;
+  std::size_t last_rebuilt_ = 0, last_changed_ = 0;
+  void fill_pool(const std::vector<std::vector<Tri>>& per_chart);
   std::string fallback_;
-  // Across charts: each chart's directed edges between two chart-boundary
-  // vertices (in position ids), and how many charts build each.
-  std::vector<std::uint8_t> on_boundary_;
-  std::vector<std::vector<std::uint64_t>> chords_;
-  std::unordered_map<std::uint64_t, std::uint32_t> chord_count_;
-  std::vector<std::vector<Tri>> stored_;
+  bool morph_ = false;
 };
 
 /// The index list for a selection, rebuilt from scratch by a fresh
