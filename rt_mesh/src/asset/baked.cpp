@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
 #include <limits>
 #include <string>
 #include <vector>
@@ -98,64 +97,6 @@ Status check_baked(const BakedMesh& b, std::size_t vertex_count, std::size_t tri
     if (b.face_chart[f] >= b.charts.size())
       return make_error(where + ": face_chart[" + str(f) + "] = " + std::to_string(b.face_chart[f]) + " out of range (" +
                         str(b.charts.size()) + " charts)");
-  return {};
-}
-
-Status check_chart_faces(const BakedMesh& b, std::span<const Tri> triangles, std::span<const std::uint32_t> weld,
-                         const std::string& where) {
-  const std::size_t K = b.charts.size();
-  std::vector<std::vector<std::uint32_t>> faces(K);
-  for (std::uint32_t f = 0; f < b.face_chart.size() && f < triangles.size(); ++f)
-    if (b.face_chart[f] < K) faces[b.face_chart[f]].push_back(f);
-  auto W = [&](std::uint32_t v) { return v < weld.size() ? weld[v] : v; };
-  std::unordered_map<std::uint32_t, std::uint32_t> local, local_welded;
-  std::vector<std::uint64_t> directed;
-  for (std::size_t c = 0; c < K; ++c) {
-    const BakedChart& ch = b.charts[c];
-    const std::string w = where + ": chart " + str(c);
-    if (faces[c].empty()) return make_error(w + ": no faces (face_chart)");
-    local.clear(), local_welded.clear();
-    for (std::uint32_t k = 0; k < ch.vertices.size(); ++k) {
-      local.emplace(ch.vertices[k], k);
-      local_welded.emplace(W(ch.vertices[k]), k);
-    }
-    std::vector<std::uint8_t> used(ch.vertices.size(), 0);
-    directed.clear();
-    for (std::uint32_t f : faces[c]) {
-      std::uint32_t l[3];
-      for (std::size_t e = 0; e < 3; ++e) {
-        const std::uint32_t raw = triangles[f][e];
-        auto it = local.find(raw);
-        if (it == local.end()) {
-          it = local_welded.find(W(raw));
-          if (it == local_welded.end())
-            return make_error(w + ": face " + str(f) + " uses vertex " + std::to_string(raw) +
-                              ", which is not a vertex of the chart");
-        }
-        l[e] = it->second;
-        used[it->second] = 1;
-      }
-      for (std::size_t e = 0; e < 3; ++e) directed.push_back((std::uint64_t(l[e]) << 32) | l[(e + 1) % 3]);
-    }
-    for (std::size_t k = 0; k < used.size(); ++k)
-      if (!used[k]) return make_error(w + ": vertex " + std::to_string(ch.vertices[k]) + " is in none of its faces");
-    std::sort(directed.begin(), directed.end());
-    std::vector<std::uint64_t> open;
-    for (std::uint64_t e : directed)
-      if (!std::binary_search(directed.begin(), directed.end(), (e << 32) | (e >> 32))) open.push_back(e);
-    std::vector<std::uint64_t> loop;
-    for (std::size_t k = 0; k < ch.boundary.size(); ++k)
-      loop.push_back((std::uint64_t(ch.boundary[k]) << 32) | ch.boundary[(k + 1) % ch.boundary.size()]);
-    std::sort(loop.begin(), loop.end());
-    if (open != loop) {
-      for (std::uint64_t e : loop)
-        if (!std::binary_search(open.begin(), open.end(), e))
-          return make_error(w + ": boundary edge (" + std::to_string(ch.vertices[e >> 32]) + "," +
-                            std::to_string(ch.vertices[e & 0xffffffffu]) + ") is not an open edge of its faces");
-      return make_error(w + ": its faces have " + str(open.size()) + " open edges, its boundary loop " +
-                        str(loop.size()));
-    }
-  }
   return {};
 }
 

@@ -27,11 +27,9 @@
 namespace rtm {
 namespace {
 
-constexpr double kEps = 1.1102230246251565e-16;  // 2^-53
-constexpr double kOrientBound = 8 * kEps;
-constexpr double kPowerBound = 64 * kEps;
+using predicates_detail::kEps;
+using predicates_detail::kTiny;
 constexpr double kCollinearBound = 32 * kEps;
-constexpr double kTiny = 1e-250;
 
 std::atomic<unsigned long long> g_orient_exact{0}, g_power_exact{0};
 
@@ -124,39 +122,15 @@ int collinear_exact(Vec2 p0, double w0, Vec2 p1, double w1, Vec2 q, double wq) {
 
 }  // namespace
 
-int orientation(Vec2 a, Vec2 b, Vec2 c) {
-  const double l = (a.x - c.x) * (b.y - c.y), r = (a.y - c.y) * (b.x - c.x);
-  const double det = l - r;
-  const double perm = std::abs(l) + std::abs(r);
-  const double bound = kOrientBound * perm;
-  if (perm > kTiny) {
-    if (det > bound) return 1;
-    if (-det > bound) return -1;
-  }
-  return orient_exact(a, b, c);
-}
+namespace predicates_detail {
 
-int power_test(Vec2 p0, double w0, Vec2 p1, double w1, Vec2 p2, double w2, Vec2 q, double wq) {
-  const double x0 = p0.x - q.x, y0 = p0.y - q.y, x1 = p1.x - q.x, y1 = p1.y - q.y, x2 = p2.x - q.x, y2 = p2.y - q.y;
-  const double s0 = x0 * x0 + y0 * y0, s1 = x1 * x1 + y1 * y1, s2 = x2 * x2 + y2 * y2;
-  const double z0 = s0 - (w0 - wq), z1 = s1 - (w1 - wq), z2 = s2 - (w2 - wq);
-  const double m12 = x1 * y2 - x2 * y1, m02 = x0 * y2 - x2 * y0, m01 = x0 * y1 - x1 * y0;
-  const double det = z0 * m12 - z1 * m02 + z2 * m01;
-  const double aw = std::abs(wq);
-  const double perm = (s0 + std::abs(w0) + aw) * (std::abs(x1 * y2) + std::abs(x2 * y1)) +
-                      (s1 + std::abs(w1) + aw) * (std::abs(x0 * y2) + std::abs(x2 * y0)) +
-                      (s2 + std::abs(w2) + aw) * (std::abs(x0 * y1) + std::abs(x1 * y0));
-  const double bound = kPowerBound * perm;
-  if (perm > kTiny && std::isfinite(perm)) {
-    if (det > bound) return -1;  // q inside the orthocircle: conflict
-    if (-det > bound) return 1;
-  }
+int orientation_exact(Vec2 a, Vec2 b, Vec2 c) { return orient_exact(a, b, c); }
+
+int power_test_exact(Vec2 p0, double w0, Vec2 p1, double w1, Vec2 p2, double w2, Vec2 q, double wq) {
   return -power_exact(p0, w0, p1, w1, p2, w2, q, wq);
 }
 
-int power_test_perturbed(Vec2 p0, double w0, Vec2 p1, double w1, Vec2 p2, double w2, Vec2 q, double wq) {
-  const int s = power_test(p0, w0, p1, w1, p2, w2, q, wq);
-  if (s != 0) return s;
+int perturbed_tie(Vec2 p0, Vec2 p1, Vec2 p2, Vec2 q) {
   // Degenerate: the leading monomials of the perturbed determinant, from the
   // lexicographically largest point down (CGAL Regular_triangulation_2::power_test
   // with perturb; two steps suffice for a counter-clockwise p0 p1 p2).
@@ -171,6 +145,8 @@ int power_test_perturbed(Vec2 p0, double w0, Vec2 p1, double w1, Vec2 p2, double
   }
   return 1;  // unreachable for valid input (CGAL asserts); decide "no conflict"
 }
+
+}  // namespace predicates_detail
 
 int power_test_collinear(Vec2 p0, double w0, Vec2 p1, double w1, Vec2 q, double wq) {
   const bool use_x = p0.x != p1.x;

@@ -120,6 +120,8 @@ struct DynamicRegular::Impl {
   std::vector<Edge> edges;
   std::vector<int> back;
   bool has_dups = false;  // two points share a position (tampered data): every change rebuilds
+  bool dups_known = false;  // has_dups decided (by a seed, or with the spatial order)
+  bool dup_found = false;   // an insertion met a duplicate position just now: rebuild
   std::vector<std::uint32_t> batch;
   std::uint64_t rng = 0x9E3779B97F4A7C15ull;
 
@@ -200,9 +202,6 @@ struct DynamicRegular::Impl {
 
   void init(std::uint32_t count) {
     n = count;
-    std::vector<Vec2> sorted(P.begin(), P.end());
-    std::sort(sorted.begin(), sorted.end(), lex_less);
-    has_dups = std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
     vface.assign(n + 1, kNone);
     state.assign(n, 0);
     hidden_at.assign(n, kNone);
@@ -269,9 +268,14 @@ struct DynamicRegular::Impl {
 
   /// Start face for locating p: a face of a full-detail neighbour that is a vertex now.
   std::uint32_t hint_for(std::uint32_t p, std::uint32_t fallback) const {
-    if (!adj_off.empty())
+    // A full-detail neighbour that is a vertex now, else one two steps away.
+    if (!adj_off.empty()) {
       for (std::uint32_t k = adj_off[p]; k < adj_off[p + 1]; ++k)
         if (state[adj[k]] == 1) return vface[adj[k]];
+      for (std::uint32_t k = adj_off[p]; k < adj_off[p + 1]; ++k)
+        for (std::uint32_t j = adj_off[adj[k]]; j < adj_off[adj[k] + 1]; ++j)
+          if (state[adj[j]] == 1) return vface[adj[j]];
+    }
     return fallback;
   }
 
@@ -280,9 +284,10 @@ struct DynamicRegular::Impl {
   /// at p (or kNone if p is hidden).
   std::uint32_t insert_2d(std::uint32_t p, std::uint32_t hint) {
     std::uint32_t f = locate(p, hint);
-    if (!inf_face(f))  // the same position as a vertex (only in charts with has_dups, pre-filtered)
+    if (!inf_face(f))  // the same position as a vertex: tampered data; the caller rebuilds with has_dups
       for (int k = 0; k < 3; ++k)
         if (P[V[3 * f + k]] == P[p]) {
+          if (!has_dups) has_dups = dups_known = dup_found = true;
           hide(p);
           return kNone;
         }
@@ -494,6 +499,21 @@ struct DynamicRegular::Impl {
     std::sort(key.begin(), key.end());
     order.resize(n), rank.resize(n);
     for (std::uint32_t k = 0; k < n; ++k) order[k] = std::uint32_t(key[k]), rank[order[k]] = k;
+    // Equal positions have equal Hilbert keys: look for them inside each run.
+    if (!dups_known) {
+      for (std::uint32_t k = 0; k < n && !has_dups;) {
+        std::uint32_t e = k + 1;
+        while (e < n && (key[e] >> 32) == (key[k] >> 32)) ++e;
+        if (e - k > 1) {
+          std::vector<Vec2> run;
+          for (std::uint32_t j = k; j < e; ++j) run.push_back(P[order[j]]);
+          std::sort(run.begin(), run.end(), lex_less);
+          has_dups = std::adjacent_find(run.begin(), run.end()) != run.end();
+        }
+        k = e;
+      }
+      dups_known = true;
+    }
   }
 
   /// Builds the triangulation of the asked points afresh by insertion in
@@ -508,11 +528,14 @@ struct DynamicRegular::Impl {
     hidden_list.clear();
     for (std::uint32_t i : batch) state[i] = 0;
     clear_faces();
-    std::vector<std::uint32_t> pts = batch;
+    std::vector<std::uint32_t> pts;
+    pts.swap(batch);
     build_by_insertion(pts);
+    batch.swap(pts);
   }
 
-  void build_by_insertion(std::vector<std::uint32_t>& pts) {
+  void build_by_insertion(std::vector<std::uint32_t>& pts, bool hinted = false) {
+    V.reserve(3 * (2 * pts.size() + 8)), N.reserve(3 * (2 * pts.size() + 8)), fmark.reserve(2 * pts.size() + 8);
     if (has_dups) {
       // One point per position: the largest weight (CGAL keeps the heavier
       // one; on a tie the smaller id here), the others hidden.
@@ -569,8 +592,12 @@ struct DynamicRegular::Impl {
     std::uint32_t hint = f;
     for (std::uint32_t i : pts) {
       if (i == a || i == b || i == c || state[i] != 0) continue;
-      const std::uint32_t g = insert_2d(i, hint);
+      const std::uint32_t g = insert_2d(i, hinted ? hint_for(i, hint) : hint);
       if (g != kNone) hint = g;
+    }
+    if (dup_found) {  // now has_dups: again, one point per position
+      dup_found = false;
+      rebuild_from_asked();
     }
   }
 
@@ -639,6 +666,7 @@ struct DynamicRegular::Impl {
       if (g != kNone) hint = g;
     }
     if (!two_d && asked >= 3 && changes) rebuild_from_asked();  // flat so far: maybe 2D now
+    if (dup_found) dup_found = false, rebuild_from_asked();  // a duplicate position met: has_dups now
     return changes;
   }
 };
@@ -724,12 +752,13 @@ Status DynamicRegular::seed(std::span<const Tri> tris) {
     for (std::uint32_t k = off[a]; k < off[a + 1]; ++k) {
       const std::uint32_t b = out[k].to, t = out[k].face;
       const int opp = cw(out[k].at);  // the index opposite edge (a, b) in t
-      for (std::uint32_t k2 = off[a]; k2 < off[a + 1]; ++k2)
-        if (k2 != k && out[k2].to == b) return fail("edge (" + str(a) + "," + str(b) + ") is in two triangles with one orientation");
-      std::uint32_t twin = kNone;
+      // The twin b -> a, once at most (a directed edge twice shows here from
+      // its twin's side, or as a point on the boundary twice).
+      std::uint32_t twin = kNone, twins = 0;
       int twin_opp = -1;
       for (std::uint32_t k2 = off[b]; k2 < off[b + 1]; ++k2)
-        if (out[k2].to == a) twin = out[k2].face, twin_opp = cw(out[k2].at);
+        if (out[k2].to == a) twin = out[k2].face, twin_opp = cw(out[k2].at), ++twins;
+      if (twins > 1) return fail("edge (" + str(b) + "," + str(a) + ") is in two triangles with one orientation");
       if (twin == kNone) {
         if (bnext[a] != kNone) return fail("point " + str(a) + " is on the boundary twice (pinched)");
         bnext[a] = b, bface[a] = t;
@@ -796,6 +825,7 @@ Status DynamicRegular::seed(std::span<const Tri> tris) {
   d.adj.resize(d.adj_off[n]);
   for (std::uint32_t a = 0; a < n; ++a)
     for (std::uint32_t k = off[a]; k < off[a + 1]; ++k) d.adj[d.adj_off[a] + (k - off[a])] = out[k].to;
+  d.has_dups = false, d.dups_known = true;  // a valid triangulation of all points: no two share a position
   d.sV = d.V, d.sN = d.N, d.svface = d.vface;
   d.s_finite = d.finite;
   d.seeded = true;
@@ -807,6 +837,39 @@ Status DynamicRegular::seed(std::span<const Tri> tris) {
 }
 
 bool DynamicRegular::seeded() const { return impl_->seeded; }
+
+void DynamicRegular::set_hints(std::span<const Tri> tris) {
+  Impl& d = *impl_;
+  const std::uint32_t n = d.n;
+  d.adj_off.assign(n + 1, 0);
+  for (const Tri& t : tris)
+    if (t[0] < n && t[1] < n && t[2] < n)
+      for (std::uint32_t v : t) ++d.adj_off[v + 1];
+  for (std::uint32_t v = 0; v < n; ++v) d.adj_off[v + 1] += d.adj_off[v];
+  d.adj.resize(d.adj_off[n]);
+  std::vector<std::uint32_t> at(d.adj_off.begin(), d.adj_off.end() - 1);
+  for (const Tri& t : tris)
+    if (t[0] < n && t[1] < n && t[2] < n)
+      for (int i = 0; i < 3; ++i) d.adj[at[t[std::size_t(i)]]++] = t[std::size_t(ccw(i))];
+}
+
+void DynamicRegular::build(std::span<const std::uint32_t> points) {
+  Impl& d = *impl_;
+  d.begin_rebuild();
+  for (std::uint32_t h : d.hidden_list) d.hidden_at[h] = kNone;
+  d.hidden_list.clear();
+  std::fill(d.state.begin(), d.state.end(), std::uint8_t(0));
+  d.clear_faces();
+  d.batch.clear();
+  for (std::uint32_t p : points)
+    if (p < d.n && d.state[p] == 0) d.batch.push_back(p), d.state[p] = 6;  // listed (dedupe)
+  for (std::uint32_t p : d.batch) d.state[p] = 0;
+  d.asked = d.batch.size();
+  std::vector<std::uint32_t> pts;
+  pts.swap(d.batch);
+  d.build_by_insertion(pts, /*hinted=*/true);
+  d.batch.swap(pts);
+}
 
 std::size_t DynamicRegular::assign(std::span<const std::uint8_t> keep) {
   Impl& d = *impl_;
@@ -840,8 +903,10 @@ std::size_t DynamicRegular::assign(std::span<const std::uint8_t> keep) {
     std::fill(d.state.begin(), d.state.end(), std::uint8_t(0));
     d.asked = target;
     d.clear_faces();
-    std::vector<std::uint32_t> pts = d.batch;
+    std::vector<std::uint32_t> pts;
+    pts.swap(d.batch);
     d.build_by_insertion(pts);
+    d.batch.swap(pts);
     return changes;
   }
   thread_local std::vector<std::uint32_t> drops, adds;

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <limits>
-#include <unordered_map>
 
 #include "rt_mesh/core/predicates.h"
 
@@ -13,15 +12,92 @@ namespace {
 constexpr std::uint32_t kNone = UINT32_MAX;
 }  // namespace
 
+std::vector<std::vector<Tri>> chart_local_triangles(const BakedMesh& baked, std::span<const Tri> mesh_triangles,
+                                                    std::span<const std::uint32_t> weld) {
+  const std::size_t K = baked.charts.size();
+  std::vector<std::vector<Tri>> local(K);
+  if (mesh_triangles.size() != baked.face_chart.size()) return local;
+  std::size_t n = weld.size();
+  for (const BakedChart& c : baked.charts)
+    for (std::uint32_t v : c.vertices) n = std::max<std::size_t>(n, std::size_t(v) + 1);
+  for (const Tri& t : mesh_triangles)
+    for (std::uint32_t v : t) n = std::max<std::size_t>(n, std::size_t(v) + 1);
+  auto W = [&](std::uint32_t v) { return v < weld.size() ? weld[v] : v; };
+  std::vector<std::uint32_t> by_id(n, kNone), by_weld(n, kNone);
+  std::vector<std::uint32_t> count(K, 0);
+  for (std::uint32_t f = 0; f < baked.face_chart.size(); ++f)
+    if (baked.face_chart[f] < K) ++count[baked.face_chart[f]];
+  for (std::uint32_t c = 0; c < K; ++c) local[c].reserve(count[c]);
+  // Faces grouped by chart in one pass: the face lists, then each chart's maps.
+  std::vector<std::uint32_t> off(K + 1, 0);
+  for (std::uint32_t c = 0; c < K; ++c) off[c + 1] = off[c] + count[c];
+  std::vector<std::uint32_t> faces(off[K]);
+  {
+    std::vector<std::uint32_t> at(off.begin(), off.end() - 1);
+    for (std::uint32_t f = 0; f < baked.face_chart.size(); ++f)
+      if (baked.face_chart[f] < K) faces[at[baked.face_chart[f]]++] = f;
+  }
+  for (std::uint32_t c = 0; c < K; ++c) {
+    const auto& vs = baked.charts[c].vertices;
+    for (std::uint32_t i = 0; i < vs.size(); ++i) {
+      by_id[vs[i]] = i;
+      if (by_weld[W(vs[i])] == kNone) by_weld[W(vs[i])] = i;
+    }
+    for (std::uint32_t k = off[c]; k < off[c + 1]; ++k) {
+      Tri t = mesh_triangles[faces[k]];
+      bool ok = true;
+      for (std::uint32_t& v : t) {
+        const std::uint32_t l = by_id[v] != kNone ? by_id[v] : by_weld[W(v)];
+        if (l == kNone) ok = false;
+        v = l;
+      }
+      local[c].push_back(ok ? t : Tri{kNone, kNone, kNone});
+    }
+    for (std::uint32_t v : vs) by_id[v] = kNone, by_weld[W(v)] = kNone;
+  }
+  return local;
+}
+
 DiagonalGuard::DiagonalGuard(const BakedMesh& baked, std::span<const Tri> mesh_triangles,
                              std::span<const std::uint32_t> weld)
     : baked_(baked), charts_(baked.charts.size()) {
+  std::vector<std::vector<Tri>> local;
+  if (!mesh_triangles.empty() && mesh_triangles.size() == baked.face_chart.size()) {
+    local = chart_local_triangles(baked, mesh_triangles, weld);
+  } else {
+    // Each chart's own regular triangulation (chart-local ids: its point indices).
+    local.resize(baked.charts.size());
+    for (std::uint32_t c = 0; c < baked.charts.size(); ++c)
+      local[c] = regular_triangulation(std::span<const float>(baked.charts[c].uv),
+                                       std::span<const float>(baked.charts[c].weights))
+                     .triangles;
+  }
+  init(local, weld);
+}
+
+DiagonalGuard::DiagonalGuard(const BakedMesh& baked, const std::vector<std::vector<Tri>>& local_triangles,
+                             std::span<const std::uint32_t> weld)
+    : baked_(baked), charts_(baked.charts.size()) {
+  init(local_triangles, weld);
+}
+
+void DiagonalGuard::init(const std::vector<std::vector<Tri>>& local, std::span<const std::uint32_t> weld) {
+  const BakedMesh& baked = baked_;
   auto W = [&](std::uint32_t v) { return v < weld.size() ? weld[v] : v; };
-  // Which charts hold each boundary position (once, for the whole mesh).
-  std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> charts_of;
-  for (std::uint32_t c = 0; c < baked.charts.size(); ++c)
-    for (auto i : baked.charts[c].boundary) charts_of[W(baked.charts[c].vertices[i])].push_back(c);
-  const bool from_mesh = !mesh_triangles.empty() && mesh_triangles.size() == baked.face_chart.size();
+  // Which charts hold each boundary position (once, for the whole mesh): CSR by welded id.
+  std::size_t n = weld.size();
+  for (const BakedChart& c : baked.charts)
+    for (std::uint32_t v : c.vertices) n = std::max<std::size_t>(n, std::size_t(v) + 1);
+  std::vector<std::uint32_t> off(n + 1, 0);
+  for (const BakedChart& c : baked.charts)
+    for (auto i : c.boundary) ++off[W(c.vertices[i]) + 1];
+  for (std::size_t v = 0; v < n; ++v) off[v + 1] += off[v];
+  std::vector<std::uint32_t> holder(off[n]);
+  {
+    std::vector<std::uint32_t> at(off.begin(), off.end() - 1);
+    for (std::uint32_t c = 0; c < baked.charts.size(); ++c)
+      for (auto i : baked.charts[c].boundary) holder[at[W(baked.charts[c].vertices[i])]++] = c;
+  }
   for (std::uint32_t c = 0; c < baked.charts.size(); ++c) {
     const BakedChart& bc = baked.charts[c];
     Chart& ch = charts_[c];
@@ -34,43 +110,23 @@ DiagonalGuard::DiagonalGuard(const BakedMesh& baked, std::span<const Tri> mesh_t
       const std::uint32_t i = bc.boundary[k];
       ch.on_boundary[i] = 1;
       ch.position[i] = k;
+      const std::uint32_t w = W(bc.vertices[i]);
       std::vector<std::uint32_t> others;
-      for (std::uint32_t d : charts_of[W(bc.vertices[i])])
-        if (d != c) others.push_back(d);
+      for (std::uint32_t j = off[w]; j < off[w + 1]; ++j)
+        if (holder[j] != c) others.push_back(holder[j]);
       std::sort(others.begin(), others.end());
+      others.erase(std::unique(others.begin(), others.end()), others.end());
       ch.has_links[i] = !others.empty();
       ch.other_charts.push_back(std::move(others));
     }
-  }
-  // Full edges between two boundary vertices of a chart: mesh edges, which a
-  // diagonal may be.
-  if (from_mesh) {
-    std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> pos(baked.charts.size());
-    std::unordered_map<std::uint64_t, std::uint32_t> at;  // (chart, mesh vertex) -> chart-local, boundary only
-    for (std::uint32_t c = 0; c < baked.charts.size(); ++c)
-      for (auto i : baked.charts[c].boundary) at[(std::uint64_t(c) << 32) | baked.charts[c].vertices[i]] = i;
-    for (std::size_t f = 0; f < mesh_triangles.size(); ++f) {
-      const std::uint32_t c = baked.face_chart[f];
-      if (c >= charts_.size()) continue;
-      const Tri& t = mesh_triangles[f];
-      for (int k = 0; k < 3; ++k) {
-        const auto a = at.find((std::uint64_t(c) << 32) | t[std::size_t(k)]);
-        const auto b = at.find((std::uint64_t(c) << 32) | t[std::size_t((k + 1) % 3)]);
-        if (a != at.end() && b != at.end()) charts_[c].full_edges.push_back(edge_key(a->second, b->second));
-      }
-    }
-  } else {
-    for (std::uint32_t c = 0; c < baked.charts.size(); ++c) {
-      const BakedChart& bc = baked.charts[c];
-      // Chart-local ids: the triangulation's own point indices.
-      for (const Tri& t : regular_triangulation(std::span<const float>(bc.uv), std::span<const float>(bc.weights)).triangles)
+    // Full edges between two boundary vertices of the chart: mesh edges,
+    // which a diagonal may be.
+    if (c < local.size())
+      for (const Tri& t : local[c])
         for (int k = 0; k < 3; ++k) {
           const std::uint32_t a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
-          if (charts_[c].on_boundary[a] && charts_[c].on_boundary[b]) charts_[c].full_edges.push_back(edge_key(a, b));
+          if (a < m && b < m && ch.on_boundary[a] && ch.on_boundary[b]) ch.full_edges.push_back(edge_key(a, b));
         }
-    }
-  }
-  for (Chart& ch : charts_) {
     std::sort(ch.full_edges.begin(), ch.full_edges.end());
     ch.full_edges.erase(std::unique(ch.full_edges.begin(), ch.full_edges.end()), ch.full_edges.end());
   }

@@ -23,6 +23,14 @@ namespace rtm {
 ///
 /// Immutable after construction: repair() is const and may run for
 /// different charts on different threads at once.
+/// Each chart's faces in its own local ids: a mesh face of chart c (by
+/// baked.face_chart) uses each vertex as the chart's vertex of that id, else
+/// the chart's vertex at that welded position (the sides of a uv seam). A
+/// face with a vertex the chart does not hold becomes {UINT32_MAX x3} (a
+/// caller that verifies refuses it). O(V + F).
+std::vector<std::vector<Tri>> chart_local_triangles(const BakedMesh& baked, std::span<const Tri> mesh_triangles,
+                                                    std::span<const std::uint32_t> weld);
+
 class DiagonalGuard {
  public:
   /// `mesh_triangles`: the mesh's faces in the ids of `baked`, in the order
@@ -34,6 +42,10 @@ class DiagonalGuard {
   /// different attribute vertices there.
   explicit DiagonalGuard(const BakedMesh& baked, std::span<const Tri> mesh_triangles = {},
                          std::span<const std::uint32_t> weld = {});
+  /// The same from each chart's full triangles in chart-local ids
+  /// (chart_local_triangles()). O(V + F).
+  DiagonalGuard(const BakedMesh& baked, const std::vector<std::vector<Tri>>& local_triangles,
+                std::span<const std::uint32_t> weld);
 
   /// Chart c's triangulation `rt` (its hull the kept boundary: interior
   /// points outside it are not in it); inserts guard vertices (interior
@@ -56,6 +68,7 @@ class DiagonalGuard {
     std::vector<std::uint32_t> position;                   // chart-local -> boundary position (or UINT32_MAX)
     std::vector<EdgeKey> full_edges;                       // sorted, chart-local, both ends on the boundary
   };
+  void init(const std::vector<std::vector<Tri>>& local_triangles, std::span<const std::uint32_t> weld);
   bool linked(const Chart& ch, std::uint32_t a, std::uint32_t b) const;
   const BakedMesh& baked_;
   std::vector<Chart> charts_;

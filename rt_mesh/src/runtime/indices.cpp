@@ -70,12 +70,19 @@ void IndexPool::reset(std::size_t capacity) {
   idx_.resize(3 * capacity);
   size_ = 0;
   journal_.clear();
-  base_ = gen_;  // copies from before this generation are stale
-  ++base_;       // (a copy of generation base_ - 1 predates the reset)
-  gen_ = base_;
+  // Every copy is stale: it makes a full copy until the next publish(), so
+  // this generation's writes need no journal.
+  base_ = ++gen_ + 1;
+  journal_off_ = true;
+}
+
+std::uint64_t IndexPool::publish() {
+  journal_off_ = false;
+  return gen_++;
 }
 
 void IndexPool::note(std::uint32_t pos) {
+  if (journal_off_) return;
   journal_.emplace_back(gen_, pos);
   // A journal longer than the list itself is not worth replaying: forget it,
   // so older copies make a full copy.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include "rt_mesh/core/predicates.h"
@@ -43,18 +44,34 @@ LevelIndex::LevelIndex(const BakedMesh& baked, std::span<const float> keys) {
   std::vector<std::uint8_t> corner(keys.size(), 0);
   for (std::uint32_t c : baked.corners)
     if (c < corner.size()) corner[c] = 1;
-  std::vector<std::pair<float, std::uint32_t>> order;
-  order.reserve(keys.size());
-  for (std::uint32_t v = 0; v < keys.size(); ++v)
-    if (!corner[v]) order.emplace_back(keys[v], v);
-  // Largest key first; NaN keys (never kept below level 1) last.
-  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
-    const bool an = std::isnan(a.first), bn = std::isnan(b.first);
-    if (an != bn) return bn;
-    return a.first > b.first || (a.first == b.first && a.second < b.second);
-  });
-  key_.reserve(order.size()), vertex_.reserve(order.size());
-  for (const auto& [k, v] : order) key_.push_back(k), vertex_.push_back(v);
+  // Largest key first; NaN keys (never kept below level 1) last. An LSD
+  // radix sort of the keys' bits made order-preserving (O(V); rank keys
+  // make every key distinct).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> a, b;
+  a.reserve(keys.size());
+  for (std::uint32_t v = 0; v < keys.size(); ++v) {
+    if (corner[v]) continue;
+    std::uint32_t bits;
+    const float k = keys[v];
+    std::memcpy(&bits, &k, 4);
+    // Ascending unsigned order of `bits` = descending key order; NaN last.
+    bits = std::isnan(k) ? 0xffffffffu : ((bits & 0x80000000u) ? bits : (~bits & 0x7fffffffu));
+    a.emplace_back(bits, v);
+  }
+  b.resize(a.size());
+  for (int shift = 0; shift < 32; shift += 16) {
+    std::vector<std::uint32_t> count(65537, 0);
+    for (const auto& e : a) ++count[((e.first >> shift) & 0xffffu) + 1];
+    for (std::size_t i = 0; i < 65536; ++i) count[i + 1] += count[i];
+    for (const auto& e : a) b[count[(e.first >> shift) & 0xffffu]++] = e;
+    a.swap(b);
+  }
+  key_.reserve(a.size()), vertex_.reserve(a.size());
+  for (const auto& [bits, v] : a) key_.push_back(keys[v]), vertex_.push_back(v);
+  order_.reserve(keys.size());
+  for (std::uint32_t c : baked.corners)
+    if (c < corner.size() && corner[c] == 1) order_.push_back(c), corner[c] = 2;  // once each
+  order_.insert(order_.end(), vertex_.begin(), vertex_.end());
 }
 
 std::size_t LevelIndex::kept_count(float level) const {

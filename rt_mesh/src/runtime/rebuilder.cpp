@@ -43,16 +43,18 @@ struct ChartRebuilder::Chart {
   std::vector<std::uint32_t> rem, add;    // this update's changes (local)
   bool boundary_came = false;
   std::vector<std::uint32_t> fpos;        // kernel face -> pool position (kNone: not placed)
+  std::vector<Tri> seed_tris;             // the stored faces in local ids (seed() verifies them)
+  std::vector<std::uint32_t> order;       // local points, coarse to fine (the LOD keys), for fresh builds
   std::string seed_problem, problem;
   std::size_t changes = 0;
   bool dirty = false;
+  bool built = false;  // the kernel holds this chart's triangulation (built at its first update)
 };
 
 ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh_triangles,
                                std::span<const std::uint32_t> weld, std::span<const std::uint32_t> vertex_chart,
-                               IndexPool* pool)
+                               IndexPool* pool, std::span<const std::uint32_t> insertion_order)
     : baked_(baked),
-      guard_(std::make_unique<DiagonalGuard>(baked, mesh_triangles, weld)),
       weld_(weld.begin(), weld.end()),
       vertex_chart_(vertex_chart.begin(), vertex_chart.end()),
       pool_(pool ? pool : &own_pool_) {
@@ -75,30 +77,20 @@ ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh
   }
   want_.assign(n, 1);  // the seed: full detail
   on_rim_.assign(n, 0);
-  // Each chart's faces in its local ids, from the mesh (the order of face_chart).
-  std::vector<std::vector<Tri>> local(K);
+  // Each chart's faces in its local ids (or, without faces, its own regular
+  // triangulation: the chart's point indices).
   const bool from_mesh = !mesh_triangles.empty() && mesh_triangles.size() == baked.face_chart.size();
+  std::vector<std::vector<Tri>> local;
   if (from_mesh) {
-    std::vector<std::uint32_t> local_of(n, kNone);
-    std::vector<std::vector<std::uint32_t>> faces(K);
-    for (std::uint32_t f = 0; f < baked.face_chart.size(); ++f)
-      if (baked.face_chart[f] < K) faces[baked.face_chart[f]].push_back(f);
-    for (std::uint32_t c = 0; c < K; ++c) {
-      const auto& vs = baked.charts[c].vertices;
-      for (std::uint32_t i = 0; i < vs.size(); ++i) local_of[vs[i]] = i;
-      for (std::uint32_t f : faces[c]) {
-        Tri t = mesh_triangles[f];
-        bool ok = true;
-        for (std::uint32_t& v : t) {
-          if (v >= n || local_of[v] == kNone) ok = false;
-          else v = local_of[v];
-        }
-        if (ok) local[c].push_back(t);
-        else local[c].push_back({kNone, kNone, kNone});  // refused by seed()
-      }
-      for (std::uint32_t v : vs) local_of[v] = kNone;
-    }
+    local = chart_local_triangles(baked, mesh_triangles, weld);
+  } else {
+    local.resize(K);
+    for (std::uint32_t c = 0; c < K; ++c)
+      local[c] = regular_triangulation(std::span<const float>(baked.charts[c].uv),
+                                       std::span<const float>(baked.charts[c].weights))
+                     .triangles;
   }
+  guard_ = std::make_unique<DiagonalGuard>(baked, local, weld);
   charts_.reserve(K);
   for (std::uint32_t c = 0; c < K; ++c) {
     const BakedChart& bc = baked.charts[c];
@@ -111,28 +103,68 @@ ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh
     ch.want.assign(m, 1);
     ch.want_boundary = std::uint32_t(bc.boundary.size());
   }
-  parallel_for(nullptr, K, [&](std::size_t c) {
-    Chart& ch = charts_[c];
-    const BakedChart& bc = baked.charts[c];
-    if (!from_mesh) {  // the chart's own regular triangulation is its seed
-      local[c] = regular_triangulation(std::span<const float>(bc.uv), std::span<const float>(bc.weights)).triangles;
-    }
-    if (Status s = ch.rt.seed(local[c]); !s) {
-      ch.seed_problem = "its stored faces are not the regular triangulation of its stored values: " + s.error().message;
-      std::vector<std::uint8_t> all(bc.vertices.size(), 1);
-      ch.rt.assign(all);  // something to draw from; the primitive falls back anyway
-    }
-    ch.problem = ch.seed_problem;
-  });
+  // The coarse-to-fine order of fresh builds, per chart.
+  if (!insertion_order.empty())
+    for (std::uint32_t v : insertion_order)
+      if (v < n)
+        for (std::uint32_t k = where_off_[v]; k < where_off_[v + 1]; ++k)
+          charts_[where_pair_[k] >> 32].order.push_back(std::uint32_t(where_pair_[k]));
+  // Each chart is built at its first update: seeded from its faces (verified)
+  // when most of it is asked for, else by insertion (the faces only hint).
+  for (std::uint32_t c = 0; c < K; ++c) {
+    charts_[c].rt.set_hints(local[c]);
+    charts_[c].seed_tris = std::move(local[c]);
+  }
   pool_->reset(index_capacity(baked));
   owner_.assign(pool_->capacity(), 0);
-  for (std::size_t c = 0; c < K; ++c) patch_pool(c);
-  for (std::size_t c = 0; c < K; ++c)
-    if (!charts_[c].problem.empty()) {
-      first_bad_ = c;
-      break;
+  last_rebuilt_ = 0;
+}
+
+/// Builds chart c's kernel for the first time: from the seed (the stored
+/// faces, verified: they must be the regular triangulation of the stored
+/// values, and close on the stored boundary loop) when three quarters of it or
+/// more are asked for, then the rest removed; else by insertion of what is
+/// asked, coarse to fine.
+void ChartRebuilder::build_chart(Chart& ch, std::size_t c) {
+  const BakedChart& bc = baked_.charts[c];
+  const std::size_t m = bc.vertices.size();
+  std::size_t wanted = 0;
+  for (std::uint8_t w : ch.want) wanted += w;
+  ch.built = true;
+  if (4 * wanted >= 3 * m || ch.order.size() != m) {
+    if (Status s = ch.rt.seed(ch.seed_tris); !s) {
+      ch.seed_problem = "its stored faces are not the regular triangulation of its stored values: " + s.error().message;
+    } else {
+      thread_local std::vector<std::uint32_t> hull;
+      ch.rt.hull(hull);
+      const std::size_t nb = bc.boundary.size();
+      const std::size_t at = nb ? std::size_t(std::find(hull.begin(), hull.end(), bc.boundary[0]) - hull.begin()) : 0;
+      bool same = nb >= 3 && hull.size() == nb && at < nb;
+      for (std::size_t k = 0; same && k < nb; ++k) same = hull[(at + k) % nb] == bc.boundary[k];
+      if (!same)
+        ch.seed_problem = "its stored boundary loop (" + std::to_string(nb) +
+                          " vertices) is not the boundary of its faces (" + std::to_string(hull.size()) + ")";
     }
-  last_rebuilt_ = K;
+    if (!ch.seed_problem.empty()) {
+      ch.problem = ch.seed_problem;
+      std::vector<std::uint8_t> all(m, 1);
+      ch.rt.assign(all);  // something to draw from; the primitive falls back anyway
+      ch.rem.clear(), ch.add.clear();
+      return;
+    }
+    ch.rem.clear(), ch.add.clear();
+    for (std::uint32_t i = 0; i < m; ++i)
+      if (!ch.want[i]) ch.rem.push_back(i);
+    return;  // update_chart removes ch.rem
+  }
+  // Coarse to fine (a Z-order sort of rounds, BRIO, measured no faster:
+  // the keys' own order is already spread evenly).
+  thread_local std::vector<std::uint32_t> pts;
+  pts.clear();
+  for (std::uint32_t i : ch.order)
+    if (ch.want[i]) pts.push_back(i);
+  ch.rt.build(pts);
+  ch.rem.clear(), ch.add.clear();
 }
 
 ChartRebuilder::~ChartRebuilder() = default;
@@ -219,6 +251,7 @@ void ChartRebuilder::update_chart(Chart& ch, std::size_t c) {
   DynamicRegular& rt = ch.rt;
   const BakedChart& bc = baked_.charts[c];
   ch.changes = 0;
+  if (!ch.built) build_chart(ch, c);
   if (!ch.seed_problem.empty()) return;  // falls back; nothing to rebuild
   // Guard vertices no longer asked for go (the guard finds what is needed
   // again); peeled points no longer wanted are forgotten.
@@ -319,9 +352,17 @@ void ChartRebuilder::update_changes(std::span<const std::uint32_t> came, std::sp
   };
   for (std::uint32_t v : went) touch(v, false);
   for (std::uint32_t v : came) touch(v, true);
+  if (!all_built_) {  // the first update builds every chart
+    for (std::size_t c = 0; c < charts_.size(); ++c)
+      if (!charts_[c].dirty) charts_[c].dirty = true, todo_.push_back(c);
+    all_built_ = true;
+  }
   // Largest first: a big chart started last would finish last.
   std::sort(todo_.begin(), todo_.end(), [&](std::size_t a, std::size_t b) {
-    const std::size_t sa = charts_[a].rem.size() + charts_[a].add.size(), sb = charts_[b].rem.size() + charts_[b].add.size();
+    auto cost = [&](std::size_t x) {
+      return charts_[x].built ? charts_[x].rem.size() + charts_[x].add.size() : baked_.charts[x].vertices.size();
+    };
+    const std::size_t sa = cost(a), sb = cost(b);
     return sa != sb ? sa > sb : a < b;
   });
   parallel_for(executor, todo_.size(), [&](std::size_t k) { update_chart(charts_[todo_[k]], todo_[k]); }, 1);
@@ -438,29 +479,18 @@ std::vector<Tri> chart_id_triangles(const AssetPrimitive& primitive) {
   const SourcePrimitive& src = primitive.source;
   const BakedMesh& b = primitive.baked;
   const std::size_t n = src.mesh.positions.size();
-  const bool welds = src.weld.size() == n;
-  // Per chart: its vertices, and its vertex at each welded position (a chart
-  // holds one attribute vertex per position: charts never cross a seam).
-  std::unordered_map<std::uint64_t, std::uint32_t> at;  // (chart, vertex or weld) -> chart vertex
-  auto key = [](std::size_t c, std::uint32_t v, bool welded) {
-    return (std::uint64_t(c) << 33) | (std::uint64_t(welded) << 32) | v;
-  };
-  for (std::size_t c = 0; c < b.charts.size(); ++c)
-    for (std::uint32_t v : b.charts[c].vertices) {
-      at.emplace(key(c, v, false), v);
-      if (welds && v < n) at.emplace(key(c, src.weld[v], true), v);
-    }
-  std::vector<Tri> out;
-  out.reserve(src.mesh.triangles.size());
-  for (std::size_t f = 0; f < src.mesh.triangles.size(); ++f) {
-    const std::size_t c = f < b.face_chart.size() ? b.face_chart[f] : 0;
-    Tri t = src.mesh.triangles[f];
-    for (std::uint32_t& v : t) {
-      if (at.count(key(c, v, false))) continue;
-      if (welds && v < n)
-        if (auto it = at.find(key(c, src.weld[v], true)); it != at.end()) v = it->second;
-    }
-    out.push_back(t);
+  const auto local = chart_local_triangles(
+      b, src.mesh.triangles, src.weld.size() == n ? std::span<const std::uint32_t>(src.weld) : std::span<const std::uint32_t>());
+  std::vector<Tri> out(src.mesh.triangles.begin(), src.mesh.triangles.end());
+  if (local.empty() || b.face_chart.size() != out.size()) return out;
+  // chart_local_triangles lists each chart's faces in face order.
+  std::vector<std::size_t> next(b.charts.size(), 0);
+  for (std::size_t f = 0; f < out.size(); ++f) {
+    const std::size_t c = b.face_chart[f];
+    if (c >= b.charts.size()) continue;
+    const Tri& t = local[c][next[c]++];
+    if (t[0] == UINT32_MAX) continue;  // a vertex the chart does not hold: as given
+    for (int k = 0; k < 3; ++k) out[f][std::size_t(k)] = b.charts[c].vertices[t[std::size_t(k)]];
   }
   return out;
 }
@@ -484,22 +514,20 @@ PrimitiveRebuilder::PrimitiveRebuilder(const AssetPrimitive& primitive, std::spa
     pool_.reset(capacity_ / 3);
     return;
   }
-  mesh_triangles_ = chart_id_triangles(primitive);
   const auto& weld = primitive.source.weld;
+  // The stored faces seed the charts (each face's vertex by id, else by
+  // welded position within its chart): charts that disagree with them
+  // (vertices shuffled, offsets shifted, weights or uv altered after the
+  // bake) cannot rebuild this surface, and the stored one is drawn.
+  levels_ = std::make_unique<LevelIndex>(primitive.baked, keys);
   lod_ = std::make_unique<ChartRebuilder>(
-      primitive.baked, mesh_triangles_,
+      primitive.baked, primitive.source.mesh.triangles,
       weld.size() == primitive.source.mesh.positions.size() ? std::span<const std::uint32_t>(weld)
                                                              : std::span<const std::uint32_t>(),
-      vertex_chart_, &pool_);
-  levels_ = std::make_unique<LevelIndex>(primitive.baked, keys);
+      vertex_chart_, &pool_, keys.size() == primitive.source.mesh.positions.size() ? levels_->order()
+                                                                                     : std::vector<std::uint32_t>{});
   at_level_ = true, level_ = 1.0f;  // the seed is full detail
-  // Charts that disagree with the stored faces (vertices shuffled, offsets
-  // shifted after the bake) cannot rebuild this surface: the stored one is drawn.
-  if (Status s = check_chart_faces(primitive.baked, primitive.source.mesh.triangles, primitive.source.weld,
-                                   primitive.source.name);
-      !s)
-    force_fallback(s.error().message);
-  else if (const std::size_t c = lod_->first_bad_chart(); c != SIZE_MAX)
+  if (const std::size_t c = lod_->first_bad_chart(); c != SIZE_MAX)
     force_fallback("chart " + std::to_string(c) + ": " + lod_->chart_problem(c));
 }
 

@@ -63,14 +63,4 @@ struct BakedMesh {
 Status check_baked(const BakedMesh& baked, std::size_t vertex_count, std::size_t triangle_count,
                    const std::string& where);
 
-/// Checks that the charts agree with the primitive's faces: each chart's
-/// faces (face_chart) use exactly its vertices — a face's vertex by id, or by
-/// `weld` (position) within the chart — and the open edges of those faces,
-/// in their winding, are exactly the chart's boundary loop. Catches chart
-/// vertices shuffled or offsets shifted after the bake. `where` starts every
-/// error ("...: chart 3: boundary edge (7,9) is not an open edge of its
-/// faces"). O(V + F) expected.
-Status check_chart_faces(const BakedMesh& baked, std::span<const Tri> triangles, std::span<const std::uint32_t> weld,
-                         const std::string& where);
-
 }  // namespace rtm

@@ -98,6 +98,16 @@ class DynamicRegular {
   Status seed(std::span<const Tri> triangles);
   bool seeded() const;
 
+  /// Full-detail neighbours as insertion hints, from triangles (chart-local
+  /// ids) that are not verified (a wrong hint only lengthens a walk); seed()
+  /// sets them too. Ids out of range are skipped. O(m + triangles).
+  void set_hints(std::span<const Tri> triangles);
+  /// Makes the asked set exactly `points`, inserted afresh in that order
+  /// (each located from a full-detail neighbour already in, else from the
+  /// previous point): the coarse-to-fine order of the LOD keys makes each
+  /// insertion local. Logged as a rebuild. O(k) expected for such an order.
+  void build(std::span<const std::uint32_t> points);
+
   /// Makes the asked set `keep` (one flag per point). Returns how many points
   /// were inserted or removed. Removes and inserts only the points whose flag
   /// changed, or starts afresh (from the seed, or by insertion) when that is

@@ -74,7 +74,7 @@ class IndexPool {
   /// The generation being written; publish() closes it and returns it: a
   /// copy made now holds the list as of that generation.
   std::uint64_t generation() const { return gen_; }
-  std::uint64_t publish() { return gen_++; }
+  std::uint64_t publish();
   /// Brings `dst` (a copy holding the list as of generation `since`; 0: never
   /// written) up to the list as of the last publish(): copies the triangles
   /// written after `since`, or everything when the journal does not reach
@@ -94,6 +94,7 @@ class IndexPool {
   std::size_t size_ = 0;
   std::uint64_t gen_ = 1, base_ = 1;  // the journal holds every write of generations >= base_
   std::vector<std::pair<std::uint64_t, std::uint32_t>> journal_;
+  bool journal_off_ = false;  // after reset(), until publish(): every copy is a full copy anyway
 };
 
 }  // namespace rtm

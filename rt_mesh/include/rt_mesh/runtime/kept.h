@@ -64,12 +64,17 @@ class LevelIndex {
   /// Appends the vertices kept at `to` but not at `from` to `came`, and
   /// those kept at `from` but not at `to` to `went`. O(changes + log V).
   void changes(float from, float to, std::vector<std::uint32_t>& came, std::vector<std::uint32_t>& went) const;
+  /// Non-corner vertices kept at `level`. O(log V).
+  std::size_t kept_count(float level) const;
+  /// Every vertex, coarse to fine: the corners, then by key, largest first
+  /// (the reverse of the bake's removal order for its greedy keys).
+  const std::vector<std::uint32_t>& order() const { return order_; }
 
  private:
   // Non-corner vertices by key, largest first (kept at a level: a prefix).
   std::vector<float> key_;
   std::vector<std::uint32_t> vertex_;
-  std::size_t kept_count(float level) const;
+  std::vector<std::uint32_t> order_;
 };
 
 /// Vertices of a kept set that some chart holds. O(V + chart sizes).

@@ -73,9 +73,13 @@ class ChartRebuilder {
   /// `pool` (null: its own): where the index list lives; a caller that
   /// also writes other lists into it (PrimitiveRebuilder's fallback and
   /// morph) keeps one generation count for all of them.
+  /// `insertion_order` (mesh vertex ids, coarse to fine: LevelIndex::order();
+  /// empty: none): a chart whose first update asks for less than three
+  /// quarters of it is built by inserting in this order instead of from its
+  /// seed.
   explicit ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh_triangles = {},
                           std::span<const std::uint32_t> weld = {}, std::span<const std::uint32_t> vertex_chart = {},
-                          IndexPool* pool = nullptr);
+                          IndexPool* pool = nullptr, std::span<const std::uint32_t> insertion_order = {});
   ~ChartRebuilder();
   ChartRebuilder(const ChartRebuilder&) = delete;
   ChartRebuilder& operator=(const ChartRebuilder&) = delete;
@@ -109,7 +113,8 @@ class ChartRebuilder {
   const std::vector<std::vector<Tri>>& chart_triangles() const;
   /// Why a chart cannot be rebuilt from its stored values (empty: it can):
   /// its seed failed, a kept boundary vertex is not a hull vertex, or the
-  /// hull has a vertex that is not a kept boundary vertex.
+  /// hull has a vertex that is not a kept boundary vertex. Charts are built
+  /// (and their seeds verified) at the first update().
   const std::string& chart_problem(std::size_t chart) const;
   /// The first chart with a problem after the last update(), or SIZE_MAX.
   std::size_t first_bad_chart() const { return first_bad_; }
@@ -122,6 +127,7 @@ class ChartRebuilder {
  private:
   struct Chart;
   void update_chart(Chart& ch, std::size_t c);
+  void build_chart(Chart& ch, std::size_t c);
   void patch_pool(std::size_t c);
   void place(std::size_t c, std::uint32_t face);
   void unplace(std::size_t c, std::uint32_t face);
@@ -146,6 +152,7 @@ class ChartRebuilder {
   std::vector<std::uint32_t> came_, went_;
   std::size_t first_bad_ = SIZE_MAX;
   std::size_t last_rebuilt_ = 0, last_changes_ = 0;
+  bool all_built_ = false;
 };
 
 /// Whether `tris` (chart-local ids) is a valid rebuild of `chart` for the
@@ -221,9 +228,9 @@ class PrimitiveRebuilder {
   /// The triangles of every chart after the last rebuild (mesh ids; the
   /// fallback's stored triangles grouped by chart). O(triangles): tests and tools.
   const std::vector<std::vector<Tri>>& chart_triangles() const;
-  /// Untrusted connectivity (issue 17, 24): when the charts disagree with
-  /// the stored faces at construction (check_chart_faces), a chart's seed is
-  /// not the regular triangulation of its stored values, or a rebuild finds a
+  /// Untrusted connectivity (issue 17, 24): when a chart's stored faces (its
+  /// seed) are not the regular triangulation of its stored values or do not
+  /// close on its stored boundary loop, or a rebuild finds a
   /// kept boundary vertex off its chart's hull, a hull vertex that is not a
   /// kept boundary vertex, or two charts building one edge — the asset's uv or
   /// weights were altered after the bake — the primitive falls back for good
@@ -240,7 +247,6 @@ class PrimitiveRebuilder {
   std::span<const float> keys_;
   std::vector<std::uint32_t> vertex_chart_;
   std::size_t capacity_ = 0;
-  std::vector<Tri> mesh_triangles_;  // chart_id_triangles()
   IndexPool pool_;
   std::unique_ptr<ChartRebuilder> lod_;
   std::unique_ptr<LevelIndex> levels_;
