@@ -235,10 +235,14 @@ struct DynamicRegular::Impl {
     if (inf_face(f)) f = N[3 * f + index_in(f, n)];
     const Vec2 q = P[p];
     std::uint32_t prev = kNone;
+    int r = 0;
     const std::size_t cap = 8 * (V.size() / 3) + 64;
     for (std::size_t steps = 0; steps < cap; ++steps) {
       const std::uint32_t* v = &V[3 * f];
-      const int r = int(next_rand() % 3);
+      // The edges in turn from the one after the entry edge (every few steps
+      // from a random one: a visibility walk in a regular triangulation ends,
+      // the randomness only guards against long detours).
+      if ((steps & 7) == 7) r = int(next_rand() % 3);
       bool moved = false;
       for (int k = 0; k < 3; ++k) {
         const int e = (r + k) % 3;
@@ -247,6 +251,8 @@ struct DynamicRegular::Impl {
         if (orientation(P[v[ccw(e)]], P[v[cw(e)]], q) < 0) {
           if (inf_face(g)) return g;
           prev = f, f = g, moved = true;
+          const int back = neighbour_index(g, prev);
+          r = back < 0 ? 0 : ccw(back);
           break;
         }
       }
@@ -315,7 +321,10 @@ struct DynamicRegular::Impl {
         }
       }
     }
-    // Vertices of the region not on its boundary become hidden.
+    // Vertices of the region not on its boundary become hidden. A disk of c
+    // faces with h inner vertices has c + 2 - 2h boundary edges: none unless
+    // the count says so.
+    if (bface.size() != cavity.size() + 2) {
     const std::uint32_t ve = new_vepoch();
     for (std::size_t k = 0; k < bface.size(); ++k) {
       const std::uint32_t g = bface[k];
@@ -332,6 +341,7 @@ struct DynamicRegular::Impl {
         hide(v);
         if (!log.rebuilt) log.touched.push_back(v);
       }
+    }
     // The star of p: one face per boundary edge a -> b, (p, a, b).
     edges.clear();
     for (std::size_t k = 0; k < bface.size(); ++k) {

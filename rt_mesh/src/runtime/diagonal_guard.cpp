@@ -106,18 +106,18 @@ void DiagonalGuard::init(const std::vector<std::vector<Tri>>& local, std::span<c
     ch.has_links.assign(m, 0);
     ch.position.assign(m, kNone);
     ch.boundary = bc.boundary;
+    ch.others_off.assign(1, 0);
+    ch.others.clear();
     for (std::uint32_t k = 0; k < bc.boundary.size(); ++k) {
       const std::uint32_t i = bc.boundary[k];
       ch.on_boundary[i] = 1;
       ch.position[i] = k;
       const std::uint32_t w = W(bc.vertices[i]);
-      std::vector<std::uint32_t> others;
-      for (std::uint32_t j = off[w]; j < off[w + 1]; ++j)
-        if (holder[j] != c) others.push_back(holder[j]);
-      std::sort(others.begin(), others.end());
-      others.erase(std::unique(others.begin(), others.end()), others.end());
-      ch.has_links[i] = !others.empty();
-      ch.other_charts.push_back(std::move(others));
+      const std::size_t first = ch.others.size();
+      for (std::uint32_t j = off[w]; j < off[w + 1]; ++j)  // holder lists charts in increasing order
+        if (holder[j] != c && (ch.others.size() == first || ch.others.back() != holder[j])) ch.others.push_back(holder[j]);
+      ch.has_links[i] = ch.others.size() > first;
+      ch.others_off.push_back(std::uint32_t(ch.others.size()));
     }
     // Full edges between two boundary vertices of the chart: mesh edges,
     // which a diagonal may be.
@@ -133,10 +133,11 @@ void DiagonalGuard::init(const std::vector<std::vector<Tri>>& local, std::span<c
 }
 
 bool DiagonalGuard::linked(const Chart& ch, std::uint32_t a, std::uint32_t b) const {
-  const auto& x = ch.other_charts[ch.position[a]];
-  const auto& y = ch.other_charts[ch.position[b]];
-  for (std::uint32_t d : x)
-    if (std::binary_search(y.begin(), y.end(), d)) return true;
+  const std::uint32_t pa = ch.position[a], pb = ch.position[b];
+  const auto* y0 = ch.others.data() + ch.others_off[pb];
+  const auto* y1 = ch.others.data() + ch.others_off[pb + 1];
+  for (std::uint32_t k = ch.others_off[pa]; k < ch.others_off[pa + 1]; ++k)
+    if (std::binary_search(y0, y1, ch.others[k])) return true;
   return false;
 }
 

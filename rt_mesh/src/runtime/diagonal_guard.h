@@ -64,7 +64,7 @@ class DiagonalGuard {
     std::vector<std::uint8_t> on_boundary;                 // per chart vertex
     std::vector<std::uint8_t> has_links;                   // per chart vertex: a boundary vertex shared with another chart
     std::vector<std::uint32_t> boundary;                   // loop order, chart-local
-    std::vector<std::vector<std::uint32_t>> other_charts;  // per boundary position: the other charts holding it
+    std::vector<std::uint32_t> others_off, others;         // per boundary position (CSR): the other charts holding it, sorted
     std::vector<std::uint32_t> position;                   // chart-local -> boundary position (or UINT32_MAX)
     std::vector<EdgeKey> full_edges;                       // sorted, chart-local, both ends on the boundary
   };

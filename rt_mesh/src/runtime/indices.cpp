@@ -67,7 +67,8 @@ std::size_t assemble_indices(std::span<const std::vector<Tri>> per_chart, std::s
 // ---------------------------------------------------------------- IndexPool
 
 void IndexPool::reset(std::size_t capacity) {
-  idx_.resize(3 * capacity);
+  capacity_ = capacity;
+  idx_.clear();  // grows with size(): only what is used is touched
   size_ = 0;
   journal_.clear();
   // Every copy is stale: it makes a full copy until the next publish(), so
@@ -94,6 +95,7 @@ void IndexPool::note(std::uint32_t pos) {
 
 std::uint32_t IndexPool::add(const Tri& t) {
   const auto pos = static_cast<std::uint32_t>(size_++);
+  if (idx_.size() < 3 * size_) idx_.resize(3 * size_);
   set(pos, t);
   return pos;
 }

@@ -59,11 +59,12 @@ LevelIndex::LevelIndex(const BakedMesh& baked, std::span<const float> keys) {
     a.emplace_back(bits, v);
   }
   b.resize(a.size());
-  for (int shift = 0; shift < 32; shift += 16) {
-    std::vector<std::uint32_t> count(65537, 0);
-    for (const auto& e : a) ++count[((e.first >> shift) & 0xffffu) + 1];
-    for (std::size_t i = 0; i < 65536; ++i) count[i + 1] += count[i];
-    for (const auto& e : a) b[count[(e.first >> shift) & 0xffffu]++] = e;
+  std::uint32_t count[2049];
+  for (int shift = 0; shift < 32; shift += 11) {  // 11-bit digits: the counts stay in L1
+    std::fill(count, count + 2049, 0u);
+    for (const auto& e : a) ++count[((e.first >> shift) & 0x7ffu) + 1];
+    for (std::size_t i = 0; i < 2048; ++i) count[i + 1] += count[i];
+    for (const auto& e : a) b[count[(e.first >> shift) & 0x7ffu]++] = e;
     a.swap(b);
   }
   key_.reserve(a.size()), vertex_.reserve(a.size());

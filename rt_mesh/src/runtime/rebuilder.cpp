@@ -116,7 +116,7 @@ ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh
     charts_[c].seed_tris = std::move(local[c]);
   }
   pool_->reset(index_capacity(baked));
-  owner_.assign(pool_->capacity(), 0);
+  owner_.clear();
   last_rebuilt_ = 0;
 }
 
@@ -178,11 +178,52 @@ void ChartRebuilder::count_chords(const Tri& t, int delta, std::size_t c) {
     if (a >= on_rim_.size() || b >= on_rim_.size() || !on_rim_[a] || !on_rim_[b]) continue;
     const std::uint64_t e = (std::uint64_t(W(a)) << 32) | W(b);
     if (delta < 0) {
-      if (auto it = chord_count_.find(e); it != chord_count_.end() && --it->second == 0) chord_count_.erase(it);
-    } else if (++chord_count_[e] > 1 && overlap_.empty()) {
+      chord_count_.sub(e);
+    } else if (chord_count_.add(e) > 1 && overlap_.empty()) {
       overlap_ = "chart " + std::to_string(c) + " builds edge (" + std::to_string(e >> 32) + "," +
                  std::to_string(e & 0xffffffffu) + ") that another chart builds too (charts overlap)";
     }
+  }
+}
+
+namespace {
+constexpr std::uint64_t kEmptyKey = ~std::uint64_t(0);
+std::size_t home(std::uint64_t k, std::size_t mask) { return std::size_t((k * 0x9E3779B97F4A7C15ull) >> 20) & mask; }
+}  // namespace
+
+std::uint32_t ChartRebuilder::EdgeCounts::add(std::uint64_t k) {
+  if (2 * (size + 1) > key.size()) {  // grow to keep the load under a half
+    std::vector<std::uint64_t> old_key = std::move(key);
+    std::vector<std::uint32_t> old_count = std::move(count);
+    const std::size_t cap = std::max<std::size_t>(64, 2 * old_key.size());
+    key.assign(cap, kEmptyKey), count.assign(cap, 0);
+    size = 0;
+    for (std::size_t i = 0; i < old_key.size(); ++i)
+      if (old_key[i] != kEmptyKey) {
+        std::size_t j = home(old_key[i], cap - 1);
+        while (key[j] != kEmptyKey) j = (j + 1) & (cap - 1);
+        key[j] = old_key[i], count[j] = old_count[i], ++size;
+      }
+  }
+  const std::size_t mask = key.size() - 1;
+  std::size_t j = home(k, mask);
+  while (key[j] != kEmptyKey && key[j] != k) j = (j + 1) & mask;
+  if (key[j] == kEmptyKey) key[j] = k, count[j] = 0, ++size;
+  return ++count[j];
+}
+
+void ChartRebuilder::EdgeCounts::sub(std::uint64_t k) {
+  if (key.empty()) return;
+  const std::size_t mask = key.size() - 1;
+  std::size_t i = home(k, mask);
+  while (key[i] != kEmptyKey && key[i] != k) i = (i + 1) & mask;
+  if (key[i] == kEmptyKey || --count[i] > 0) return;
+  // Backward-shift deletion: later entries of the probe run move up.
+  key[i] = kEmptyKey, --size;
+  for (std::size_t j = (i + 1) & mask; key[j] != kEmptyKey; j = (j + 1) & mask) {
+    const std::size_t h = home(key[j], mask);
+    const bool movable = i <= j ? (h <= i || h > j) : (h <= i && h > j);
+    if (movable) key[i] = key[j], count[i] = count[j], key[j] = kEmptyKey, i = j;
   }
 }
 
@@ -202,6 +243,7 @@ void ChartRebuilder::place(std::size_t c, std::uint32_t face) {
     }
   count_chords(t, +1, c);
   const std::uint32_t pos = pool_->add(t);
+  if (owner_.size() <= pos) owner_.resize(std::size_t(pos) + 1);
   owner_[pos] = (std::uint64_t(c) << 32) | face;
   ch.fpos[face] = pos;
 }
@@ -236,7 +278,7 @@ void ChartRebuilder::patch_pool(std::size_t c) {
 
 void ChartRebuilder::refill_pool() {
   pool_->reset(index_capacity(baked_));
-  owner_.assign(pool_->capacity(), 0);
+  owner_.clear();
   chord_count_.clear();
   overlap_.clear();
   for (std::size_t c = 0; c < charts_.size(); ++c) {

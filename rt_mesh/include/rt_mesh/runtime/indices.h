@@ -59,7 +59,7 @@ class IndexPool {
   /// (its next copy_changes() is a full copy). O(1) amortised.
   void reset(std::size_t capacity);
   std::size_t size() const { return size_; }
-  std::size_t capacity() const { return idx_.size() / 3; }
+  std::size_t capacity() const { return capacity_; }
   /// Appends a triangle; returns its position. Precondition: size() < capacity().
   std::uint32_t add(const Tri& t);
   /// Removes the triangle at `pos`: the last triangle moves there. Returns
@@ -91,7 +91,7 @@ class IndexPool {
  private:
   void note(std::uint32_t pos);
   std::vector<std::uint32_t> idx_;
-  std::size_t size_ = 0;
+  std::size_t size_ = 0, capacity_ = 0;
   std::uint64_t gen_ = 1, base_ = 1;  // the journal holds every write of generations >= base_
   std::vector<std::pair<std::uint64_t, std::uint32_t>> journal_;
   bool journal_off_ = false;  // after reset(), until publish(): every copy is a full copy anyway

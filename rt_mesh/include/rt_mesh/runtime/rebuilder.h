@@ -144,7 +144,17 @@ class ChartRebuilder {
   IndexPool own_pool_;
   IndexPool* pool_ = nullptr;
   std::vector<std::uint64_t> owner_;      // pool position -> (chart << 32 | face)
-  std::unordered_map<std::uint64_t, std::uint32_t> chord_count_;  // directed edges between rim vertices
+  /// Counts per directed edge between rim vertices (open addressing, linear
+  /// probing with backward-shift deletion: the pool's hot path).
+  struct EdgeCounts {
+    std::vector<std::uint64_t> key;
+    std::vector<std::uint32_t> count;
+    std::size_t size = 0;
+    std::uint32_t add(std::uint64_t k);
+    void sub(std::uint64_t k);
+    void clear() { key.clear(), count.clear(), size = 0; }
+  };
+  EdgeCounts chord_count_;
   std::string overlap_;
   std::vector<std::size_t> todo_;
   mutable std::vector<std::vector<Tri>> per_chart_;
