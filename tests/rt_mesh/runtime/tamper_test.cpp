@@ -1,6 +1,7 @@
 // Untrusted connectivity data (issue 17): an asset that is well formed but
 // whose charts were altered after the bake — bits flipped in chart_uv and
-// chart_weights, chart vertices shuffled, offsets truncated — is refused at
+// chart_weights (also flips that keep every chart a disk, issue 24), chart
+// vertices shuffled, offsets truncated — is refused at
 // load naming the element, or rebuilds into a valid surface, or makes the
 // rebuilder fall back to the stored full-detail triangles. Never a broken
 // surface, never a crash. On every shared asset (RTMESH_TAMPER_ASSETS, a
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -23,6 +25,7 @@
 
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/bake/primitive.h"
+#include "rt_mesh/core/regular.h"
 #include "rt_mesh/core/topology.h"
 #include "rt_mesh/runtime/keys.h"
 #include "rt_mesh/runtime/rebuilder.h"
@@ -140,7 +143,7 @@ bool surface_ok(const rtm::AssetPrimitive& p, std::span<const std::uint32_t> idx
 
 /// Load checks, then rebuilds at several levels and one view: every result
 /// must be a valid surface, or the fallback (exactly the stored triangles).
-Outcome exercise(rtm::AssetPrimitive p, const std::string& where) {
+Outcome exercise(rtm::AssetPrimitive p, const std::string& where, bool many_selections = false) {
   if (rtm::Status s = rtm::check_baked(p.baked, p.source.mesh.positions.size(), p.source.mesh.triangles.size(), where);
       !s) {
     EXPECT_EQ(s.error().message.rfind(where + ": ", 0), 0u) << s.error().message;
@@ -162,6 +165,16 @@ Outcome exercise(rtm::AssetPrimitive p, const std::string& where) {
   view.eye = p.source.mesh.positions[0];
   view.eye.z += 3.0;
   sels.push_back(view);
+  if (many_selections) {  // every level a tenth apart and views from three sides, near and far
+    for (float l : {0.9f, 0.8f, 0.7f, 0.5f, 0.4f, 0.2f, 0.05f, 0.0f}) sels.push_back({l});
+    for (int k = 0; k < 3; ++k) {
+      rtm::Selection v = view;
+      v.eye = p.source.mesh.positions[(k + 1) * p.source.mesh.positions.size() / 4];
+      (k == 0 ? v.eye.x : k == 1 ? v.eye.y : v.eye.z) += k == 2 ? 10.0 : 0.5;
+      v.pixel_error = k == 2 ? 0.5f : 4.0f;
+      sels.push_back(v);
+    }
+  }
   std::vector<std::uint32_t> idx(r.index_capacity());
   bool fell_back = false;
   for (const rtm::Selection& s : sels) {
@@ -237,6 +250,31 @@ TEST_P(TamperTest, RefusedValidOrFallbackNeverBroken) {
         const Outcome o = exercise(p, where);
         ++table[kind][name_of(o)];
         EXPECT_NE(o, Outcome::broken) << where << ": " << kind << " in chart " << c << " gave a broken surface";
+      }
+    }
+    // Weight bits that keep every chart a disk (issue 24.4): each tampered
+    // chart's own regular triangulation still holds every point and closes
+    // on its stored boundary loop, so a per-chart disk check passes; the
+    // surface must stay closed at every level and view, or fall back.
+    for (int trial = 0; trial < 2; ++trial) {
+      for (int attempt = 0; attempt < 40; ++attempt) {
+        rtm::AssetPrimitive p = clean;
+        const std::size_t c = std::uniform_int_distribution<std::size_t>(0, K - 1)(rng);
+        rtm::BakedChart& ch = p.baked.charts[c];
+        for (int f = 0; f < 6; ++f) {
+          const std::size_t i = std::uniform_int_distribution<std::size_t>(0, ch.weights.size() - 1)(rng);
+          std::uint32_t bits;
+          std::memcpy(&bits, &ch.weights[i], 4);
+          bits ^= 1u << std::uniform_int_distribution<int>(0, 30)(rng);  // any bit but the sign
+          std::memcpy(&ch.weights[i], &bits, 4);
+        }
+        if (!std::all_of(ch.weights.begin(), ch.weights.end(), [](float w) { return std::isfinite(w); })) continue;
+        const rtm::RegularTriangulation rt = rtm::regular_triangulation(ch.uv, ch.weights);
+        if (rt.hidden != 0 || rt.triangles.size() + 2 != 2 * ch.vertices.size() - ch.boundary.size()) continue;
+        const Outcome o = exercise(p, where, /*many_selections=*/true);
+        ++table["weight bits, every chart a disk"][name_of(o)];
+        EXPECT_NE(o, Outcome::broken) << where << ": weight bits keeping chart " << c << " a disk gave a broken surface";
+        break;
       }
     }
   }
