@@ -105,13 +105,15 @@ run_asan_tests() {
     return 1
   fi
   echo "run.sh: LSan self-test: the planted leak is reported" >&2
-  # rebuild_test: 200 of its 10k random steps per walk (the main build runs them all; CI time).
-  # tamper_test: three assets of the fourteen (the main build runs them all; CI time).
+  # rebuild_test and oracle_test: 200 of their 10k random steps per walk (the main build runs them all; CI time).
+  # tamper_test and oracle_test's every-asset case: three assets of the fourteen (the main build runs them all).
+  # kernel_test: 1M of its 10M predicate cases.
   # The 200-instance stress: 2000 posts per instance (10k in the main build).
   # bake_all_meshes and the per-mesh LOD crack test: without the four largest
   # meshes (14k-30k vertices; the main build runs them).
   RTMESH_BAKE_ALL_SKIP=armadillo.obj,mountain.obj,hammer.obj,dragon_res2.obj \
-  RTMESH_TAMPER_ASSETS=bunny.obj,Fox.glb,CesiumMilkTruck.glb RTMESH_REBUILD_STEPS=200 RTMESH_STRESS_POSTS=2000 \
+  RTMESH_TAMPER_ASSETS=bunny.obj,Fox.glb,CesiumMilkTruck.glb RTMESH_ORACLE_ASSETS=bunny.obj,Fox.glb,CesiumMilkTruck.glb \
+  RTMESH_REBUILD_STEPS=200 RTMESH_STRESS_POSTS=2000 RTMESH_PREDICATE_CASES=1000000 \
   LD_PRELOAD="$keep" ASAN_OPTIONS="$asan" LSAN_OPTIONS="suppressions=$supp" \
   UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1" \
     ctest --test-dir "$dir" --output-on-failure -j "$JOBS" \

@@ -170,6 +170,7 @@ void ChartRebuilder::build_chart(Chart& ch, std::size_t c) {
 ChartRebuilder::~ChartRebuilder() = default;
 
 const std::string& ChartRebuilder::chart_problem(std::size_t chart) const { return charts_[chart].problem; }
+const DynamicRegular& ChartRebuilder::kernel(std::size_t chart) const { return charts_[chart].rt; }
 
 void ChartRebuilder::count_chords(const Tri& t, int delta, std::size_t c) {
   auto W = [&](std::uint32_t v) { return v < weld_.size() ? weld_[v] : v; };

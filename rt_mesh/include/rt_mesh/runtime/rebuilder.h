@@ -123,6 +123,9 @@ class ChartRebuilder {
   const std::string& overlap() const { return overlap_; }
   /// The charts the last update() rebuilt.
   const std::vector<std::size_t>& last_rebuilt_list() const { return todo_; }
+  /// Chart c's kernel (its asked points: the kept ones minus the peeled,
+  /// plus guard vertices): for tests that compare it with an oracle.
+  const DynamicRegular& kernel(std::size_t chart) const;
 
  private:
   struct Chart;
@@ -251,6 +254,8 @@ class PrimitiveRebuilder {
   /// Falls back now (e.g. the caller verified the charts at load and found
   /// them wrong).
   void force_fallback(const std::string& why);
+  /// The LOD path's chart rebuilder (null for a morph asset).
+  const ChartRebuilder* lod() const { return lod_.get(); }
 
  private:
   const AssetPrimitive& primitive_;
