@@ -13,7 +13,9 @@
 #include "cli.h"
 #include "commands.h"
 #include "rt_mesh/asset/gltf.h"
+#ifdef RTMESH_CGAL_BASELINE
 #include "rt_mesh/cgal/regular_cgal.h"
+#endif
 #include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/kept.h"
 #include "rt_mesh/runtime/keys.h"
@@ -38,6 +40,10 @@ double best_of(int repeats, F&& f) {
 /// CGAL one-shot of every chart's points that `kept` keeps (all when empty),
 /// chart by chart, on this thread: the baseline.
 double cgal_charts(const rtm::BakedMesh& b, std::span<const std::uint8_t> kept, std::size_t& triangles) {
+#ifndef RTMESH_CGAL_BASELINE
+  (void)b, (void)kept, triangles = 0;
+  return 0;  // built without the CGAL baseline (RTMESH_CLI_CGAL_BASELINE=OFF)
+#else
   std::vector<float> uv, w;
   const auto t0 = Clock::now();
   triangles = 0;
@@ -54,6 +60,7 @@ double cgal_charts(const rtm::BakedMesh& b, std::span<const std::uint8_t> kept, 
     triangles += rtm::cgal::regular_triangulation(std::span<const float>(uv), std::span<const float>(w)).triangles.size();
   }
   return since(t0);
+#endif
 }
 
 /// The level below `from` at which `changes` fewer non-corner vertices are
@@ -159,16 +166,19 @@ Prints a table; --json the figures. Compare ratios, not milliseconds: machines a
         steps.push_back({{"vertices_changed", changed}, {"best_seconds", best}, {"mean_seconds", total / runs}});
       }
     }
+    // Without the CGAL baseline (RTMESH_CLI_CGAL_BASELINE=OFF) its fields are null.
+    const bool have = baseline > 0;
+    auto or_null = [&](double v) { return have ? nlohmann::json(v) : nlohmann::json(nullptr); };
     nlohmann::json row = {{"primitive", p.source.name}, {"charts", p.baked.charts.size()}, {"points", points},
                           {"triangles", full_triangles}, {"threads", pool.concurrency()},
                           {"full_seconds_1_thread", full1}, {"full_seconds", fullN}, {"parallel_speedup", full1 / fullN},
-                          {"baseline_seconds", baseline}, {"baseline_triangles", cgal_tris},
-                          {"full_1_thread_over_baseline", full1 / baseline},
-                          {"level_0.5_seconds_1_thread", l05_1}, {"baseline_0.5_seconds", baseline05},
-                          {"level_0.5_1_thread_over_baseline", l05_1 / baseline05},
+                          {"baseline_seconds", or_null(baseline)}, {"baseline_triangles", cgal_tris},
+                          {"full_1_thread_over_baseline", or_null(full1 / baseline)},
+                          {"level_0.5_seconds_1_thread", l05_1}, {"baseline_0.5_seconds", or_null(baseline05)},
+                          {"level_0.5_1_thread_over_baseline", or_null(l05_1 / baseline05)},
                           {"level_0.5_seconds", l05}, {"level_0.1_seconds", l01}, {"step_1pct_seconds", step_s},
-                          {"step_1pct_over_baseline", step_s / baseline}, {"step_vertices_changed", step_changed},
-                          {"ratio", fullN / baseline}};
+                          {"step_1pct_over_baseline", or_null(step_s / baseline)}, {"step_vertices_changed", step_changed},
+                          {"ratio", or_null(fullN / baseline)}};
     if (curve) row["steps"] = steps;
     rows.push_back(row);
     if (!json) {

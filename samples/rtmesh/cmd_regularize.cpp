@@ -15,7 +15,7 @@ int cmd_regularize(const std::vector<std::string>& argv) {
   cli::Args args("regularize", "rtmesh regularize IN.json [--method lp|lift|auto] [--objective paper|margin] [--json]",
                  R"(Reads {"points": [[x,y],...], "triangles": [[i,j,k],...]}, a triangulation of the points'
 convex hull, and computes weights that make it the regular triangulation of the weighted
-points. The weights are verified with CGAL (exact predicates) before they are reported.
+points. The weights are verified (the exact regular triangulation of the points rebuilds the input) before they are reported.
 When the triangulation is not regular it says so and names the failing edges.
 Exit 0 when regular, 1 when not regular or on bad input, 2 on usage errors.)");
   args.positional("IN.json", "the triangulation")

@@ -151,13 +151,20 @@ int main(int argc, char** argv) {
 
       // Paced at 60 Hz: the latency a player sees with vsync.
       const auto period = std::chrono::microseconds(16667);
-      auto paced = [&](auto&& next_level, int count, double* mean_frames, int* max_frames, double* mean_ms,
-                       double* rebuild) {
+      // Per measurement: frames from post to shown (mean, max), ms, and apart
+      // the rebuild job's cost (change list + kernels, then the slot write)
+      // and the frame's own cost (draw_instance: swap, record, submit, wait).
+      struct Paced {
+        double frames = 0, ms = 0, rebuild = 0, write = 0, frame = 0, changed = 0;
+        int max_frames = 0;
+      };
+      auto paced = [&](auto&& next_level, int count) {
         std::vector<int> fr;
-        double total_ms = 0;
-        const double r0 = rt.stats().total_seconds;
-        const uint64_t n0 = rt.stats().rebuilds;
+        double total_ms = 0, frame_ms = 0;
+        int frame_count = 0;
+        const auto s0 = rt.stats();
         auto tick = Clock::now();
+        double changed = 0;
         for (int k = 0; k < count; ++k) {
           const auto t0 = Clock::now();
           const uint64_t id = rt.post({next_level(k), 0.0f});
@@ -165,34 +172,40 @@ int main(int argc, char** argv) {
           for (;;) {
             std::this_thread::sleep_until(tick);
             tick = std::max(tick + period, Clock::now());
+            const auto f0 = Clock::now();
             if (auto d = draw_instance(**ren, *target, rt, p); !d) die(d.error().message);
+            frame_ms += ms_since(f0), ++frame_count;
             ++n;
             if (rt.shown().request >= id) break;
             if (n > 100000) die("selection never shown");
           }
           fr.push_back(n);
           total_ms += ms_since(t0);
+          changed += double(rt.stats().last_vertices_changed);
         }
         if (!device.wait_idle().ok()) die("wait_idle");
-        double m = 0;
-        for (int f : fr) m += f;
-        *mean_frames = m / double(count);
-        *max_frames = *std::max_element(fr.begin(), fr.end());
-        *mean_ms = total_ms / double(count);
+        Paced out;
+        for (int f : fr) out.frames += f;
+        out.frames /= double(count);
+        out.max_frames = *std::max_element(fr.begin(), fr.end());
+        out.ms = total_ms / double(count);
         const auto s2 = rt.stats();
-        *rebuild = 1000.0 * (s2.total_seconds - r0) / double(std::max<uint64_t>(1, s2.rebuilds - n0));
+        const double n = double(std::max<uint64_t>(1, s2.rebuilds - s0.rebuilds));
+        out.rebuild = 1000.0 * (s2.total_rebuild_seconds - s0.total_rebuild_seconds) / n;
+        out.write = 1000.0 * (s2.total_write_seconds - s0.total_write_seconds) / n;
+        out.frame = frame_ms / double(std::max(1, frame_count));
+        out.changed = changed / double(count);
+        return out;
       };
       if (!rt.wait_shown(rt.post({0.5f, 0.0f})).ok()) die("wait_shown");
-      double step_f, step_ms, step_rb, jump_f, jump_ms, jump_rb;
-      int step_max, jump_max;
-      paced([](int k) { return 0.5f + 0.01f * float((k / 10) % 2 ? 10 - k % 10 : k % 10 + 1) - 0.05f; }, steps,
-            &step_f, &step_max, &step_ms, &step_rb);
-      paced([](int k) { return k % 2 ? 1.0f : 0.1f; }, std::max(4, changes / 2), &jump_f, &jump_max, &jump_ms,
-            &jump_rb);
-      std::printf("%-16s 60 Hz: 1%% step: %.2f frames (max %d), %.1f ms, rebuild %.2f ms | "
-                  "jump L=1<->0.1: %.2f frames (max %d), %.1f ms, rebuild %.2f ms  [%zu pool threads]\n",
-                  "", step_f, step_max, step_ms, step_rb, jump_f, jump_max, jump_ms, jump_rb,
-                  scheduler.executor().concurrency());
+      const Paced step =
+          paced([](int k) { return 0.5f + 0.01f * float((k / 10) % 2 ? 10 - k % 10 : k % 10 + 1) - 0.05f; }, steps);
+      const Paced jump = paced([](int k) { return k % 2 ? 1.0f : 0.1f; }, std::max(4, changes / 2));
+      for (const auto& [what, m] : {std::pair{"1% step", step}, std::pair{"jump L=1<->0.1", jump}})
+        std::printf("%-16s 60 Hz, %s: %.2f frames to show (max %d), %.1f ms; rebuild %.2f ms + slot write %.2f ms "
+                    "(%.0f vertices changed); frame %.2f ms  [%zu pool threads]\n",
+                    "", what, m.frames, m.max_frames, m.ms, m.rebuild, m.write, m.changed, m.frame,
+                    scheduler.executor().concurrency());
     }
   }
   if (!device.wait_idle().ok()) die("wait_idle");

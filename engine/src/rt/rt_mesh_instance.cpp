@@ -207,6 +207,8 @@ void RtMeshInstance::step() {
       stats_.total_seconds += seconds;
       stats_.last_rebuild_seconds = built_->seconds;
       stats_.last_write_seconds = write_seconds;
+      stats_.total_rebuild_seconds += built_->seconds;
+      stats_.total_write_seconds += write_seconds;
       stats_.last_vertices_changed = built_->vertices_changed;
       stats_.last_indices_written = written;
       if (!stats_.fallback && !rebuilder_->fallback().empty()) {

@@ -93,8 +93,6 @@ struct DynamicRegular::Impl {
 
   // The seed (full detail), its full-detail neighbours (insertion hints).
   bool seeded = false;
-  std::vector<std::uint32_t> sV, sN, svface;
-  std::size_t s_finite = 0;
   std::vector<std::uint32_t> adj_off, adj;
 
   // Spatial order (lazy).
@@ -148,7 +146,6 @@ struct DynamicRegular::Impl {
       f = std::uint32_t(V.size() / 3);
       V.resize(V.size() + 3);
       N.resize(N.size() + 3);
-      fmark.push_back(0);
     }
     V[3 * f] = a, V[3 * f + 1] = b, V[3 * f + 2] = c;
     N[3 * f] = N[3 * f + 1] = N[3 * f + 2] = kNone;
@@ -181,6 +178,7 @@ struct DynamicRegular::Impl {
   }
   void hide(std::uint32_t p) {
     state[p] = 2;
+    if (hidden_at.empty()) hidden_at.assign(n, kNone);  // hidden points are rare: allocated when one appears
     hidden_at[p] = std::uint32_t(hidden_list.size());
     hidden_list.push_back(p);
   }
@@ -196,18 +194,22 @@ struct DynamicRegular::Impl {
     return fepoch;
   }
   std::uint32_t new_vepoch() {
+    if (vmark.empty()) vmark.assign(n + 1, 0), vpos.assign(n + 1, 0), start.assign(n + 1, kNone);
     if (++vepoch == 0) std::fill(vmark.begin(), vmark.end(), 0), vepoch = 1;
     return vepoch;
+  }
+  /// Per-point and per-face scratch, allocated at the first insertion or
+  /// removal (a seeded chart shown at full detail never needs them).
+  void ensure_scratch() {
+    if (vmark.empty()) vmark.assign(n + 1, 0), vpos.assign(n + 1, 0), start.assign(n + 1, kNone);
+    if (fmark.size() < V.size() / 3) fmark.resize(V.size() / 3, 0);
   }
 
   void init(std::uint32_t count) {
     n = count;
     vface.assign(n + 1, kNone);
     state.assign(n, 0);
-    hidden_at.assign(n, kNone);
-    vmark.assign(n + 1, 0);
-    vpos.assign(n + 1, 0);
-    start.assign(n + 1, kNone);
+
   }
 
   // ---------------------------------------------------------- predicates on faces
@@ -302,6 +304,7 @@ struct DynamicRegular::Impl {
       return kNone;
     }
     // The conflict region, by a search over neighbours from f.
+    ensure_scratch();
     const std::uint32_t ep = new_fepoch();
     cavity.clear(), stack.clear(), bface.clear(), bedge.clear();
     fmark[f] = ep;
@@ -578,7 +581,7 @@ struct DynamicRegular::Impl {
       for (std::uint32_t h : hidden_list) hidden_at[h] = kNone;
       hidden_list.clear();
       for (std::uint32_t i : pts) state[i] = 2;
-      for (std::uint32_t i = 0; i < n; ++i)
+      for (std::uint32_t i = 0; i < n && !hidden_at.empty(); ++i)
         if (state[i] == 2) hidden_at[i] = kNone;
       two_d = false;
       return;
@@ -609,22 +612,6 @@ struct DynamicRegular::Impl {
       dup_found = false;
       rebuild_from_asked();
     }
-  }
-
-  void reset_to_seed() {
-    begin_rebuild();
-    V = sV, N = sN, vface = svface;
-    free_faces.clear();
-    fmark.assign(V.size() / 3, 0);
-    fepoch = 0;
-    finite = s_finite;
-    for (std::uint32_t h : hidden_list) hidden_at[h] = kNone;
-    hidden_list.clear();
-    std::fill(state.begin(), state.end(), std::uint8_t(1));
-    vertices = n;
-    asked = n;
-    two_d = true;
-    any_face = 0;
   }
 
   // ---------------------------------------------------------- changes
@@ -669,7 +656,8 @@ struct DynamicRegular::Impl {
       ++changes;
       ++asked;
       if (!two_d) {
-        state[v] = 2, hidden_at[v] = kNone;  // asked; placed by the rebuild below
+        state[v] = 2;  // asked; placed by the rebuild below (not in the hidden list)
+        if (!hidden_at.empty()) hidden_at[v] = kNone;
         continue;
       }
       const std::uint32_t g = insert_2d(v, hint_for(v, hint));
@@ -722,7 +710,9 @@ Status DynamicRegular::seed(std::span<const Tri> tris) {
   };
   if (n < 3 || tris.empty()) return fail("fewer than 3 points or no triangles");
   // Counter-clockwise, in range, and the directed edges of each vertex (CSR).
-  std::vector<std::uint32_t> off(n + 1, 0);
+  // Scratch reused across calls on this thread (one chart after another).
+  thread_local std::vector<std::uint32_t> off, fill, bnext, bface, inf_of;
+  off.assign(n + 1, 0);
   for (std::size_t t = 0; t < tris.size(); ++t) {
     const Tri& T = tris[t];
     for (std::uint32_t v : T)
@@ -741,22 +731,24 @@ Status DynamicRegular::seed(std::span<const Tri> tris) {
     std::uint32_t to, face;
     int at;
   };
-  std::vector<Out> out(off[n]);
+  thread_local std::vector<Out> out;
+  out.resize(off[n]);
   {
-    std::vector<std::uint32_t> fill(off.begin(), off.end() - 1);
+    fill.assign(off.begin(), off.end() - 1);
     for (std::uint32_t t = 0; t < tris.size(); ++t)
       for (int i = 0; i < 3; ++i) out[fill[tris[t][std::size_t(i)]]++] = {tris[t][std::size_t(ccw(i))], t, i};
   }
   d.clear_faces();
   d.begin_rebuild();
   const std::uint32_t F = std::uint32_t(tris.size());
+  d.V.reserve(3 * (std::size_t(F) + n + 8)), d.N.reserve(3 * (std::size_t(F) + n + 8));  // + the infinite faces
   d.V.resize(3 * F);
   d.N.assign(3 * F, kNone);
   for (std::uint32_t t = 0; t < F; ++t)
     for (int i = 0; i < 3; ++i) d.V[3 * t + i] = tris[t][std::size_t(i)];
   d.finite = F;
   // Twins: the edge a -> b of face t (opposite index cw(i) of a = t[i]) meets b -> a.
-  std::vector<std::uint32_t> bnext(n, kNone), bface(n, kNone);  // boundary a -> b: next, its face
+  bnext.assign(n, kNone), bface.assign(n, kNone);  // boundary a -> b: next, its face
   std::size_t boundary = 0, interior_halves = 0;
   for (std::uint32_t a = 0; a < n; ++a)
     for (std::uint32_t k = off[a]; k < off[a + 1]; ++k) {
@@ -807,7 +799,7 @@ Status DynamicRegular::seed(std::span<const Tri> tris) {
   const std::size_t E = boundary + interior_halves / 2;
   if (std::size_t(n) + F != E + 1) return fail("not a disk (Euler characteristic " + std::to_string(long(n) - long(E) + long(F)) + ")");
   // Infinite faces along the boundary: a -> b gives (inf, b, a).
-  std::vector<std::uint32_t> inf_of(n, kNone);
+  inf_of.assign(n, kNone);
   for (std::uint32_t a = 0; a < n; ++a)
     if (bnext[a] != kNone) {
       const std::uint32_t b = bnext[a], t = bface[a];
@@ -824,20 +816,11 @@ Status DynamicRegular::seed(std::span<const Tri> tris) {
       d.N[3 * I + 2] = K;  // I = (inf, b, a): opposite a is (inf, b)
       d.N[3 * K + 1] = I;  // K: opposite c is (b, inf)
     }
-  d.fmark.assign(d.V.size() / 3, 0);
   for (std::uint32_t f = 0; f < d.V.size() / 3; ++f)
     for (int i = 0; i < 3; ++i) d.vface[d.V[3 * f + i]] = f;
   d.two_d = true;
   d.any_face = 0;
-  // Full-detail neighbours (insertion hints).
-  d.adj_off.assign(n + 1, 0);
-  for (std::uint32_t a = 0; a < n; ++a) d.adj_off[a + 1] = d.adj_off[a] + (off[a + 1] - off[a]);
-  d.adj.resize(d.adj_off[n]);
-  for (std::uint32_t a = 0; a < n; ++a)
-    for (std::uint32_t k = off[a]; k < off[a + 1]; ++k) d.adj[d.adj_off[a] + (k - off[a])] = out[k].to;
   d.has_dups = false, d.dups_known = true;  // a valid triangulation of all points: no two share a position
-  d.sV = d.V, d.sN = d.N, d.svface = d.vface;
-  d.s_finite = d.finite;
   d.seeded = true;
   for (std::uint32_t h : d.hidden_list) d.hidden_at[h] = kNone;
   d.hidden_list.clear();
@@ -891,18 +874,8 @@ std::size_t DynamicRegular::assign(std::span<const std::uint8_t> keep) {
     changes += k != (d.state[i] != 0);
   }
   if (changes == 0) return 0;
-  // Start afresh when most of it changes: from the seed when the target is
-  // most of the points (removals), else by insertion.
+  // Start afresh, by insertion in Hilbert order, when most of it changes.
   if (3 * changes > std::max(target, d.asked)) {
-    if (d.seeded && 2 * target >= d.n) {
-      d.reset_to_seed();
-      d.batch.clear();
-      for (std::uint32_t i = 0; i < d.n; ++i)
-        if (!keep[i]) d.batch.push_back(i);
-      std::vector<std::uint32_t> drops = d.batch;
-      d.apply(drops, {});
-      return changes;
-    }
     d.begin_rebuild();
     for (std::uint32_t h : d.hidden_list) d.hidden_at[h] = kNone;
     d.hidden_list.clear();

@@ -68,7 +68,8 @@ std::size_t assemble_indices(std::span<const std::vector<Tri>> per_chart, std::s
 
 void IndexPool::reset(std::size_t capacity) {
   capacity_ = capacity;
-  idx_.clear();  // grows with size(): only what is used is touched
+  idx_.clear();  // grows with size(): only the pages used are touched,
+  idx_.reserve(3 * capacity);  // and reserving (virtual memory) spares the copies of growth
   size_ = 0;
   journal_.clear();
   // Every copy is stale: it makes a full copy until the next publish(), so

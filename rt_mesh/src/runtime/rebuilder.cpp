@@ -43,7 +43,8 @@ struct ChartRebuilder::Chart {
   std::vector<std::uint32_t> rem, add;    // this update's changes (local)
   bool boundary_came = false;
   std::vector<std::uint32_t> fpos;        // kernel face -> pool position (kNone: not placed)
-  std::vector<Tri> seed_tris;             // the stored faces in local ids (seed() verifies them)
+  std::vector<Tri> seed_tris;             // the stored faces in local ids (seed() verifies them; then the hints)
+  bool hinted = false;                    // the kernel has its full-detail neighbours as insertion hints
   std::vector<std::uint32_t> order;       // local points, coarse to fine (the LOD keys), for fresh builds
   std::string seed_problem, problem;
   std::size_t changes = 0;
@@ -111,12 +112,10 @@ ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh
           charts_[where_pair_[k] >> 32].order.push_back(std::uint32_t(where_pair_[k]));
   // Each chart is built at its first update: seeded from its faces (verified)
   // when most of it is asked for, else by insertion (the faces only hint).
-  for (std::uint32_t c = 0; c < K; ++c) {
-    charts_[c].rt.set_hints(local[c]);
-    charts_[c].seed_tris = std::move(local[c]);
-  }
+  for (std::uint32_t c = 0; c < K; ++c) charts_[c].seed_tris = std::move(local[c]);
   pool_->reset(index_capacity(baked));
   owner_.clear();
+  owner_.reserve(pool_->capacity());
   last_rebuilt_ = 0;
 }
 
@@ -163,6 +162,7 @@ void ChartRebuilder::build_chart(Chart& ch, std::size_t c) {
   pts.clear();
   for (std::uint32_t i : ch.order)
     if (ch.want[i]) pts.push_back(i);
+  give_hints(ch);
   ch.rt.build(pts);
   ch.rem.clear(), ch.add.clear();
 }
@@ -290,12 +290,22 @@ void ChartRebuilder::refill_pool() {
   }
 }
 
+/// The stored faces become the kernel's insertion hints (once; a chart shown
+/// at full detail never needs them), then are released.
+void ChartRebuilder::give_hints(Chart& ch) {
+  if (ch.hinted) return;
+  ch.rt.set_hints(ch.seed_tris);
+  ch.hinted = true;
+  std::vector<Tri>().swap(ch.seed_tris);
+}
+
 void ChartRebuilder::update_chart(Chart& ch, std::size_t c) {
   DynamicRegular& rt = ch.rt;
   const BakedChart& bc = baked_.charts[c];
   ch.changes = 0;
   if (!ch.built) build_chart(ch, c);
   if (!ch.seed_problem.empty()) return;  // falls back; nothing to rebuild
+  if (!ch.add.empty() || !ch.rem.empty()) give_hints(ch);  // a seeded chart changing for the first time
   // Guard vertices no longer asked for go (the guard finds what is needed
   // again); peeled points no longer wanted are forgotten.
   for (std::uint32_t g : ch.guard)
@@ -454,68 +464,6 @@ const std::vector<std::vector<Tri>>& ChartRebuilder::chart_triangles() const {
   for (std::size_t c = 0; c < charts_.size(); ++c)
     charts_[c].rt.triangles(baked_.charts[c].vertices, per_chart_[c]);
   return per_chart_;
-}
-
-std::string check_chart_triangles(const BakedChart& chart, std::span<const std::uint8_t> keep,
-                                  std::span<const Tri> tris) {
-  const std::size_t n = chart.vertices.size();
-  auto str = [](std::size_t v) { return std::to_string(v); };
-  std::vector<std::uint8_t> on_boundary(n, 0);
-  for (std::uint32_t b : chart.boundary)
-    if (b < n) on_boundary[b] = 1;
-  auto kept = [&](std::uint32_t v) { return v < keep.size() ? keep[v] != 0 : true; };
-  std::vector<std::uint64_t> directed;
-  directed.reserve(3 * tris.size());
-  std::vector<std::uint8_t> used(n, 0);
-  for (const Tri& t : tris) {
-    for (std::uint32_t v : t) {
-      if (v >= n) return "triangle vertex " + str(v) + " out of range";
-      if (on_boundary[v] && !kept(v)) return "boundary vertex " + str(chart.vertices[v]) + " is used but not kept";
-      used[v] = 1;
-    }
-    const double ax = chart.uv[2 * t[0]], ay = chart.uv[2 * t[0] + 1];
-    const double bx = chart.uv[2 * t[1]], by = chart.uv[2 * t[1] + 1];
-    const double cx = chart.uv[2 * t[2]], cy = chart.uv[2 * t[2] + 1];
-    const double area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
-    if (!(area > 0))
-      return "triangle (" + str(chart.vertices[t[0]]) + "," + str(chart.vertices[t[1]]) + "," +
-             str(chart.vertices[t[2]]) + ") is not counter-clockwise in the chart's uv";
-    for (int k = 0; k < 3; ++k)
-      directed.push_back((std::uint64_t(t[std::size_t(k)]) << 32) | t[std::size_t((k + 1) % 3)]);
-  }
-  std::sort(directed.begin(), directed.end());
-  for (std::size_t i = 1; i < directed.size(); ++i)
-    if (directed[i] == directed[i - 1])
-      return "edge (" + str(chart.vertices[directed[i] >> 32]) + "," + str(chart.vertices[directed[i] & 0xffffffffu]) +
-             ") is in two triangles with one orientation";
-  // The open edges: exactly the chords between consecutive kept boundary vertices.
-  std::vector<std::uint32_t> loop;
-  for (std::uint32_t b : chart.boundary)
-    if (b < n && kept(b)) loop.push_back(b);
-  std::vector<std::uint64_t> chords;
-  if (loop.size() >= 3)
-    for (std::size_t i = 0; i < loop.size(); ++i)
-      chords.push_back((std::uint64_t(loop[i]) << 32) | loop[(i + 1) % loop.size()]);
-  std::sort(chords.begin(), chords.end());
-  std::size_t open = 0, undirected = 0;
-  for (std::uint64_t e : directed) {
-    const std::uint64_t rev = (e << 32) | (e >> 32);
-    const bool twin = std::binary_search(directed.begin(), directed.end(), rev);
-    undirected += twin ? (e < rev ? 1 : 0) : 1;
-    if (twin) continue;
-    ++open;
-    if (!std::binary_search(chords.begin(), chords.end(), e))
-      return "open edge (" + str(chart.vertices[e >> 32]) + "," + str(chart.vertices[e & 0xffffffffu]) +
-             ") is not a chord of the kept boundary (a crack)";
-  }
-  if (open != chords.size())
-    return str(open) + " open edges for " + str(chords.size()) + " chords of the kept boundary";
-  std::size_t v_used = 0;
-  for (std::uint8_t u : used) v_used += u;
-  if (!tris.empty() && (long long)v_used - (long long)undirected + (long long)tris.size() != 1)
-    return "not a disk (Euler characteristic " +
-           std::to_string((long long)v_used - (long long)undirected + (long long)tris.size()) + ")";
-  return {};
 }
 
 std::vector<Tri> chart_id_triangles(const AssetPrimitive& primitive) {

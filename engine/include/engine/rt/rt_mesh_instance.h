@@ -128,8 +128,9 @@ struct RebuildStats {
   std::size_t last_charts_rebuilt = 0;
   double last_seconds = 0;           ///< kept set + rebuild + write, last request (not the wait for a slot)
   double total_seconds = 0;
-  double last_rebuild_seconds = 0;   ///< of last_seconds: the kept set and the rebuild
+  double last_rebuild_seconds = 0;   ///< of last_seconds: the change list and the rebuild
   double last_write_seconds = 0;     ///< of last_seconds: writing the slot (the changed ranges only)
+  double total_rebuild_seconds = 0, total_write_seconds = 0;  ///< the same over all requests
   std::size_t last_vertices_changed = 0;  ///< kept flags that changed in the last request (LOD)
   std::size_t last_indices_written = 0;   ///< indices the last write copied into its slot
   std::uint64_t swaps = 0;           ///< publishes the render thread swapped in

@@ -62,7 +62,7 @@ bool regular_fill(std::span<const std::uint32_t> polygon, std::span<const Vec2> 
 ///  - seed(): the stored full-detail triangles, verified once to be the
 ///    regular triangulation of all points (every triangle counter-clockwise,
 ///    a disk with a strictly convex boundary, every interior edge locally
-///    regular): a full-detail build is then O(m) and copies the seed.
+///    regular): a full-detail build is O(m), with no point location.
 ///  - insert: located by a visibility walk from a hint (a full-detail
 ///    neighbour that is a vertex now), then the conflict region is replaced
 ///    by the star of the new point (Bowyer-Watson in the lift); vertices
@@ -91,16 +91,15 @@ class DynamicRegular {
   DynamicRegular& operator=(DynamicRegular&&) noexcept;
 
   /// Verifies that `triangles` (chart-local ids) is the regular triangulation
-  /// of all points and keeps it as the full-detail state; the triangulation
-  /// then holds every point. Fails with the first violation ("triangle 12 is
+  /// of all points and makes it the triangulation (every point asked). Fails with the first violation ("triangle 12 is
   /// not counter-clockwise", "edge (3,9) is not locally regular"), leaving the
   /// object empty and unseeded. O(m + triangles * degree).
   Status seed(std::span<const Tri> triangles);
   bool seeded() const;
 
   /// Full-detail neighbours as insertion hints, from triangles (chart-local
-  /// ids) that are not verified (a wrong hint only lengthens a walk); seed()
-  /// sets them too. Ids out of range are skipped. O(m + triangles).
+  /// ids) that are not verified (a wrong hint only lengthens a walk). Ids out
+  /// of range are skipped. O(m + triangles).
   void set_hints(std::span<const Tri> triangles);
   /// Makes the asked set exactly `points`, inserted afresh in that order
   /// (each located from a full-detail neighbour already in, else from the

@@ -131,6 +131,7 @@ class ChartRebuilder {
   struct Chart;
   void update_chart(Chart& ch, std::size_t c);
   void build_chart(Chart& ch, std::size_t c);
+  static void give_hints(Chart& ch);
   void patch_pool(std::size_t c);
   void place(std::size_t c, std::uint32_t face);
   void unplace(std::size_t c, std::uint32_t face);
@@ -167,16 +168,6 @@ class ChartRebuilder {
   std::size_t last_rebuilt_ = 0, last_changes_ = 0;
   bool all_built_ = false;
 };
-
-/// Whether `tris` (chart-local ids) is a valid rebuild of `chart` for the
-/// kept set `keep` (chart-local, the set as asked; interior vertices not in it
-/// may appear, the guard adds them): every triangle counter-clockwise with
-/// positive area in the stored uv, no directed edge twice, the open edges
-/// exactly the chords between consecutive kept boundary vertices, Euler
-/// characteristic 1. Empty when valid, else the first problem
-/// ("boundary edge (3,9) is not a chord of the kept boundary"). O(T log T).
-std::string check_chart_triangles(const BakedChart& chart, std::span<const std::uint8_t> keep,
-                                  std::span<const Tri> tris);
 
 /// The primitive's full-detail faces in the ids its charts use (the order of
 /// baked.face_chart): each attribute vertex as itself where a chart lists it,
