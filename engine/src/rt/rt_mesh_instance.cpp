@@ -190,7 +190,9 @@ void RtMeshInstance::step() {
     s.generation = built_->generation;
     s.buffer.flush();
     // The journal must reach back to the older of the two slots.
-    rebuilder_->trim(std::min(slots_[0].generation, slots_[1].generation));
+    std::uint64_t oldest = s.generation;
+    for (const Slot& other : slots_) oldest = std::min(oldest, other.generation);
+    rebuilder_->trim(oldest);
     s.selection = built_->request.selection;
     s.request = built_->request.id;
     std::size_t written = 0;

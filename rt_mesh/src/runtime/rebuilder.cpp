@@ -56,7 +56,6 @@ ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh
                                std::span<const std::uint32_t> weld, std::span<const std::uint32_t> vertex_chart,
                                IndexPool* pool, std::span<const std::uint32_t> insertion_order)
     : baked_(baked),
-      weld_(weld.begin(), weld.end()),
       vertex_chart_(vertex_chart.begin(), vertex_chart.end()),
       pool_(pool ? pool : &own_pool_) {
   const std::size_t K = baked.charts.size();
@@ -103,6 +102,26 @@ ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh
       if (b < m) ch.on_boundary[b] = 1, on_rim_[bc.vertices[b]] = 1;
     ch.want.assign(m, 1);
     ch.want_boundary = std::uint32_t(bc.boundary.size());
+  }
+  // The ids edge ends are counted under (chord_id_): welded positions,
+  // except where the stored faces hold a directed edge between rim positions
+  // more than once (not manifold there).
+  {
+    auto W = [&](std::uint32_t v) { return v < weld.size() ? weld[v] : v; };
+    chord_id_.resize(n);
+    for (std::uint32_t v = 0; v < n; ++v) chord_id_[v] = W(v);
+    if (from_mesh) {
+      EdgeCounts all;
+      std::vector<std::uint8_t> apart(n, 0);  // per welded position
+      for (const Tri& t : mesh_triangles)
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
+          if (a >= n || b >= n || !on_rim_[a] || !on_rim_[b]) continue;
+          if (all.add((std::uint64_t(W(a)) << 32) | W(b)) > 1) apart[W(a)] = apart[W(b)] = 1;
+        }
+      for (std::uint32_t v = 0; v < n; ++v)
+        if (W(v) < n && apart[W(v)]) chord_id_[v] = v;
+    }
   }
   // The coarse-to-fine order of fresh builds, per chart.
   if (!insertion_order.empty())
@@ -173,7 +192,7 @@ const std::string& ChartRebuilder::chart_problem(std::size_t chart) const { retu
 const DynamicRegular& ChartRebuilder::kernel(std::size_t chart) const { return charts_[chart].rt; }
 
 void ChartRebuilder::count_chords(const Tri& t, int delta, std::size_t c) {
-  auto W = [&](std::uint32_t v) { return v < weld_.size() ? weld_[v] : v; };
+  auto W = [&](std::uint32_t v) { return chord_id_[v]; };
   for (int k = 0; k < 3; ++k) {
     const std::uint32_t a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
     if (a >= on_rim_.size() || b >= on_rim_.size() || !on_rim_[a] || !on_rim_[b]) continue;

@@ -1,11 +1,11 @@
 // engine/rt_mesh_instance.h — an RT mesh on the GPU: static vertices and
 // connectivity that a job on the application's RebuildScheduler rebuilds for
 // the newest Selection,
-// double-buffered (docs/DESIGN.md "Runtime and threading"; paper §IV: the regular
+// in rotating index slots (docs/DESIGN.md "Runtime and threading"; paper §IV: the regular
 // triangulation of the kept weighted uv points, rebuilt on the fly).
 //
 // Buffers. One static vertex buffer (MeshVertex: position, morph target,
-// normal, target normal, chart id) and two host-visible index buffers, the
+// normal, target normal, chart id) and three host-visible index buffers, the
 // slots. The render thread draws the *front* slot. The rebuild job writes only a
 // *free* slot: one that is neither shown, nor published and waiting, nor read
 // by a frame still in flight. The rebuild is a job, never a thread of its
@@ -218,7 +218,12 @@ class RtMeshInstance {
     Selection selection;
     std::uint64_t id = 0;
   };
-  static constexpr int kSlots = 2;
+  // Three slots: the one shown, the one the frames still in flight read
+  // after a swap (kFramesInFlight = 2: it retires until the older frame
+  // completes), and one the rebuild job can write at once. With two, the job
+  // of a change posted just after a swap waits for that retirement, and the
+  // change shows a frame later (engine_bench: 3 frames instead of 2).
+  static constexpr int kSlots = 3;
 
   RtMeshInstance(Device& device, AssetPrimitive primitive, RebuildScheduler& scheduler);
   void step();  // the rebuild job (SerialTask)

@@ -143,7 +143,6 @@ class ChartRebuilder {
   std::vector<std::uint64_t> where_pair_;
   std::vector<std::uint8_t> want_;        // per mesh vertex: kept as asked
   std::vector<std::uint8_t> on_rim_;      // per mesh vertex: on some chart's boundary
-  std::vector<std::uint32_t> weld_;       // per mesh vertex (welded id), empty = identity
   std::vector<std::uint32_t> vertex_chart_;
   IndexPool own_pool_;
   IndexPool* pool_ = nullptr;
@@ -159,6 +158,11 @@ class ChartRebuilder {
     void clear() { key.clear(), count.clear(), size = 0; }
   };
   EdgeCounts chord_count_;
+  /// The id an edge end is counted under: its welded position (the sides of a
+  /// uv seam are one), except at positions where the stored faces are not
+  /// manifold (an input split by --repair: its sheets weld again by
+  /// position), whose copies count apart.
+  std::vector<std::uint32_t> chord_id_;
   std::string overlap_;
   std::vector<std::size_t> todo_;
   mutable std::vector<std::vector<Tri>> per_chart_;
