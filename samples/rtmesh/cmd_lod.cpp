@@ -33,7 +33,11 @@ int cmd_lod(const std::vector<std::string>& argv) {
                  "           [--key default|greedy|curvature|roi|subdiv] [--roi x,y,z ...] -o OUT.obj [--json]",
                  R"(Selects the kept vertices of a baked asset for a level of detail (per-vertex keys: kept iff
 key >= 1 - L; chart corners always kept), rebuilds each chart's regular triangulation from its
-stored uv and weights, and writes the mesh as OBJ with every vertex in asset order.
+stored uv and weights, and writes the mesh as OBJ with every vertex in asset order. An asset whose
+charts fail the runtime's checks (stored faces that are not the regular triangulation of the
+stored values, a chart hull other than its kept boundary, two charts building one edge: data
+altered after the bake) gives its stored full-detail triangles instead, with one line on stderr
+(json: fallbacks).
 
 With --eye and --pixel-error the selection is view-dependent instead: a vertex is kept while the
 geometric error at which the bake's greedy removed it (lod_error), projected at its distance from
@@ -104,6 +108,7 @@ exceeds P pixels.)");
   const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   rtm::Mesh all;
+  std::vector<std::string> fallbacks;
   std::size_t kept_total = 0, rebuilt = 0, charts = 0;
   double select_s = 0, setup_s = 0, rebuild_s = 0;
   rtm::ThreadPool pool;  // charts rebuild in parallel
@@ -157,23 +162,33 @@ exceeds P pixels.)");
     const auto kept = view ? rtm::kept_for_view(b, b.lod_error, p.source.mesh.positions, view_sel)
                            : rtm::kept_vertices(b, keys, level);
     const auto tk = std::chrono::steady_clock::now();
-    const std::vector<rtm::Tri> welded = rtm::chart_id_triangles(p);
-    rtm::ChartRebuilder rebuilder(b, welded);
+    // What an engine instance runs: the charts seeded from the stored faces
+    // (verified), and checked at every rebuild; an asset altered after the
+    // bake gives its stored full-detail triangles (and says so), never a
+    // broken surface.
+    rtm::PrimitiveRebuilder rebuilder(p, keys);
     const auto tr = std::chrono::steady_clock::now();
-    const std::vector<rtm::Tri>& tris = rebuilder.rebuild(kept, &pool);
+    rtm::Selection sel = view ? view_sel : rtm::Selection{level, 0.0f};
+    rebuilder.rebuild(sel, &pool);
+    std::vector<std::uint32_t> idx(rebuilder.index_count());
+    idx.resize(rebuilder.write_indices(idx));
     const auto te = std::chrono::steady_clock::now();
     select_s += std::chrono::duration<double>(tk - ts).count();
     setup_s += std::chrono::duration<double>(tr - tk).count();
     rebuild_s += std::chrono::duration<double>(te - tr).count();
-    kept_total += rtm::kept_count(b, kept);
+    if (!rebuilder.fallback().empty()) {
+      std::fprintf(stderr, "rtmesh lod: %s: %s: its connectivity data failed a check (%s): wrote its stored full-detail triangles\n",
+                   args.get("ASSET").c_str(), p.source.name.c_str(), rebuilder.fallback().c_str());
+      fallbacks.push_back(p.source.name + ": " + rebuilder.fallback());
+      kept_total += p.source.mesh.positions.size();
+    } else {
+      kept_total += rtm::kept_count(b, kept);
+    }
     rebuilt += rebuilder.last_rebuilt_charts();
     charts += b.charts.size();
     const auto offset = std::uint32_t(all.positions.size());
     all.positions.insert(all.positions.end(), p.source.mesh.positions.begin(), p.source.mesh.positions.end());
-    for (rtm::Tri t : tris) {
-      for (auto& v : t) v += offset;
-      all.triangles.push_back(t);
-    }
+    for (std::size_t i = 0; i + 2 < idx.size(); i += 3) all.triangles.push_back({idx[i] + offset, idx[i + 1] + offset, idx[i + 2] + offset});
   }
   if (auto s = rtm::save_obj(out, all); !s) throw cli::Failure{s.error().message};
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -182,7 +197,7 @@ exceeds P pixels.)");
                      {"charts_rebuilt", rebuilt}, {"level", view ? -1.0f : level_used},
                      {"key", view ? std::string("view") : key}, {"seconds", seconds},
                      {"stages", {{"load", load_s}, {"select", select_s}, {"setup", setup_s}, {"rebuild", rebuild_s}}},
-                     {"output", out.string()}});
+                     {"fallbacks", fallbacks}, {"output", out.string()}});
   } else if (view) {
     std::printf("%s: view-dependent (%.3g px at eye %g,%g,%g): %zu vertices kept, %zu triangles, %zu charts rebuilt "
                 "(%.3f s)\n",

@@ -1,8 +1,8 @@
 // The error-driven removal order (bake/lod_error.h): a greedy over the
 // charts' regular triangulations, each removal priced by retriangulating the
-// removed vertex's star with the regular triangulation of its link (ear
-// clipping with exact power tests: an ear whose power circle holds no other
-// link vertex is a triangle of that triangulation — Devillers, "On deletion
+// removed vertex's star with the regular triangulation of its link
+// (regular_fill, the runtime kernel's own removal: an ear whose power circle
+// holds no vertex of the link is a triangle of it — Devillers, "On deletion
 // in Delaunay triangulations", 2002, for the weighted case as well).
 #include "rt_mesh/bake/lod_error.h"
 
@@ -55,32 +55,8 @@ struct Plan {
   double sq_sum = 0;  // the sum of their squares
 };
 
-/// orientation() behind a static filter: chart uv lie in the unit disk, so
-/// the double determinant errs by less than 1e-14 and only near-zero ones
-/// need the exact predicate.
-int orient(const Vec2& a, const Vec2& b, const Vec2& c) {
-  const double d = area2(a, b, c);
-  if (d > 1e-12) return 1;
-  if (d < -1e-12) return -1;
-  return orientation(a, b, c);
-}
-
-/// power_test() behind a semi-static filter: the determinant in double and
-/// a bound on its rounding error from the magnitudes of its terms; only
-/// near-zero ones go to the exact predicate.
-int power(const Vec2& p0, double w0, const Vec2& p1, double w1, const Vec2& p2, double w2, const Vec2& q, double wq) {
-  const double x0 = p0.x - q.x, y0 = p0.y - q.y, x1 = p1.x - q.x, y1 = p1.y - q.y, x2 = p2.x - q.x, y2 = p2.y - q.y;
-  const double z0 = x0 * x0 + y0 * y0 - (w0 - wq), z1 = x1 * x1 + y1 * y1 - (w1 - wq), z2 = x2 * x2 + y2 * y2 - (w2 - wq);
-  const double det = x0 * (y1 * z2 - y2 * z1) - y0 * (x1 * z2 - x2 * z1) + z0 * (x1 * y2 - x2 * y1);
-  const double m0 = x0 * x0 + y0 * y0 + std::abs(w0) + std::abs(wq), m1 = x1 * x1 + y1 * y1 + std::abs(w1) + std::abs(wq),
-               m2 = x2 * x2 + y2 * y2 + std::abs(w2) + std::abs(wq);
-  const double ax0 = std::abs(x0), ay0 = std::abs(y0), ax1 = std::abs(x1), ay1 = std::abs(y1), ax2 = std::abs(x2),
-               ay2 = std::abs(y2);
-  const double bound = ax0 * (ay1 * m2 + ay2 * m1) + ay0 * (ax1 * m2 + ax2 * m1) + m0 * (ax1 * ay2 + ax2 * ay1);
-  if (det > 1e-12 * bound) return -1;  // q inside the orthocircle: conflict
-  if (det < -1e-12 * bound) return 1;
-  return power_test(p0, w0, p1, w1, p2, w2, q, wq);
-}
+/// The core's exact orientation (its filter is inline).
+int orient(const Vec2& a, const Vec2& b, const Vec2& c) { return orientation(a, b, c); }
 
 double point_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   return distance(p, closest_on_triangle(p, a, b, c));
@@ -97,7 +73,7 @@ class Greedy {
   /// Prices removing `local` from chart `c`; false when it may not be
   /// removed now (blockers collected when a kept interior vertex is in the way).
   bool plan(std::uint32_t c, std::uint32_t local, Plan& out, std::vector<std::uint32_t>& blockers);
-  bool ear_clip(const Chart& ch, const std::vector<std::uint32_t>& polygon, std::vector<Tri>& out) const;
+  bool fill(const Chart& ch, const std::vector<std::uint32_t>& polygon, std::vector<Tri>& out) const;
   bool linked(std::uint32_t a, std::uint32_t b, std::uint32_t chart) const;
   void commit(Plan& p);
   /// Prices the removal of mesh vertex v in all of its charts and queues it.
@@ -192,32 +168,12 @@ bool Greedy::linked(std::uint32_t a, std::uint32_t b, std::uint32_t chart) const
   return false;
 }
 
-bool Greedy::ear_clip(const Chart& ch, const std::vector<std::uint32_t>& polygon, std::vector<Tri>& out) const {
-  std::vector<std::uint32_t> p = polygon;
+bool Greedy::fill(const Chart& ch, const std::vector<std::uint32_t>& polygon, std::vector<Tri>& out) const {
+  // The same retriangulation as the runtime kernel's removals (core/regular.h
+  // regular_fill: exact, perturbed), so every level is a state the runtime builds.
   out.clear();
-  while (p.size() > 3) {
-    const std::size_t m = p.size();
-    std::size_t pick = SIZE_MAX;
-    for (int pass = 0; pass < 2 && pick == SIZE_MAX; ++pass)
-      for (std::size_t i = 0; i < m && pick == SIZE_MAX; ++i) {
-        const std::uint32_t a = p[(i + m - 1) % m], b = p[i], c = p[(i + 1) % m];
-        if (orient(ch.uv[a], ch.uv[b], ch.uv[c]) <= 0) continue;
-        bool empty = true;
-        for (std::size_t j = 0; j < m && empty; ++j) {
-          const std::uint32_t q = p[j];
-          if (q == a || q == b || q == c) continue;
-          const int s = power(ch.uv[a], ch.w[a], ch.uv[b], ch.w[b], ch.uv[c], ch.w[c], ch.uv[q], ch.w[q]);
-          empty = pass == 0 ? s > 0 : s >= 0;  // second pass: a degenerate (co-circular) ear will do
-        }
-        if (empty) pick = i;
-      }
-    if (pick == SIZE_MAX) return false;
-    out.push_back({p[(pick + m - 1) % m], p[pick], p[(pick + 1) % m]});
-    p.erase(p.begin() + std::ptrdiff_t(pick));
-  }
-  if (orient(ch.uv[p[0]], ch.uv[p[1]], ch.uv[p[2]]) <= 0) return false;
-  out.push_back({p[0], p[1], p[2]});
-  return true;
+  thread_local std::vector<std::uint32_t> scratch;
+  return regular_fill(polygon, std::span<const Vec2>(ch.uv), std::span<const double>(ch.w), out, scratch);
 }
 
 bool Greedy::plan(std::uint32_t c, std::uint32_t l, Plan& out, std::vector<std::uint32_t>& blockers) {
@@ -256,7 +212,7 @@ bool Greedy::plan(std::uint32_t c, std::uint32_t l, Plan& out, std::vector<std::
   // A boundary vertex whose star is one triangle: the triangle goes and its
   // third edge becomes the hull edge, if the chart keeps a polygon.
   if (out.polygon.size() < (out.boundary && ch.hull_size > 3 ? 2u : 3u)) return false;
-  if (out.polygon.size() >= 3 && !ear_clip(ch, out.polygon, out.fresh)) return false;
+  if (out.polygon.size() >= 3 && !fill(ch, out.polygon, out.fresh)) return false;
   const std::uint32_t a = out.polygon.back(), b = out.polygon.front();  // the chord a -> b (boundary)
   if (out.boundary) {
     if (ch.hull_prev[l] != a || ch.hull_next[l] != b) return false;

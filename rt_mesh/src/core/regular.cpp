@@ -155,6 +155,9 @@ struct DynamicRegular::Impl {
         log.created.push_back(f);
         log.touched.push_back(a), log.touched.push_back(b), log.touched.push_back(c);
       }
+    } else if (!log.rebuilt) {  // a new hull edge: its ends are hull vertices now
+      for (std::uint32_t v : {a, b, c})
+        if (v != n) log.hull.push_back(v);
     }
     any_face = f;
     return f;
@@ -174,7 +177,7 @@ struct DynamicRegular::Impl {
   }
   void begin_rebuild() {
     log.rebuilt = true;
-    log.created.clear(), log.destroyed.clear(), log.touched.clear();
+    log.created.clear(), log.destroyed.clear(), log.touched.clear(), log.hull.clear();
   }
   void hide(std::uint32_t p) {
     state[p] = 2;
@@ -1005,11 +1008,17 @@ Tri DynamicRegular::face(std::uint32_t f) const {
   return {a, b, c};
 }
 
+bool DynamicRegular::hull_side(std::uint32_t f, int j) const {
+  const Impl& d = *impl_;
+  // The edge (V[j], V[j+1]) is opposite V[j+2].
+  return d.inf_face(d.N[3 * f + ccw(ccw(j))]);
+}
+
 const DynamicRegular::Log& DynamicRegular::log() const { return impl_->log; }
 void DynamicRegular::clear_log() {
   Impl& d = *impl_;
   d.log.rebuilt = false;
-  d.log.created.clear(), d.log.destroyed.clear(), d.log.touched.clear();
+  d.log.created.clear(), d.log.destroyed.clear(), d.log.touched.clear(), d.log.hull.clear();
 }
 bool DynamicRegular::last_assign_incremental() const { return !impl_->log.rebuilt; }
 const std::vector<std::uint32_t>& DynamicRegular::touched() const { return impl_->log.touched; }

@@ -149,7 +149,7 @@ void DiagonalGuard::repair(std::uint32_t c, DynamicRegular& rt, std::vector<std:
   if (rt.size() == nv || rt.size() < 3) return;
   auto uv = [&](std::uint32_t i) { return Vec2{double(bc.uv[2 * i]), double(bc.uv[2 * i + 1])}; };
   thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> bad;
-  thread_local std::vector<std::uint32_t> around, second, seeds;
+  thread_local std::vector<std::uint32_t> around;
   bad.clear();
   // A diagonal is bad when it joins two boundary vertices that another chart
   // also holds, is not a hull edge (a kept chord), and is not an edge of the
@@ -164,25 +164,21 @@ void DiagonalGuard::repair(std::uint32_t c, DynamicRegular& rt, std::vector<std:
       bad.emplace_back(std::min(a, b), std::max(a, b));
     }
   };
-  // Only new edges can be bad diagonals (the state before was repaired):
-  // after an incremental change they all end at a touched point. A kept
-  // boundary point's insertion also turns the hull edge it splits into an
-  // inner edge: check its boundary neighbours too.
-  seeds.clear();
+  // Only new edges can be bad diagonals (the state before was repaired), and
+  // every new edge is an edge of a face the change created: after an
+  // incremental change those faces' edges are checked, else every kept
+  // boundary vertex's.
   if (rt.last_assign_incremental()) {
-    for (std::uint32_t a : rt.touched())
-      if (a < nv && ch.on_boundary[a]) seeds.push_back(a);
-    std::sort(seeds.begin(), seeds.end());
-    seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
-    const std::size_t direct = seeds.size();
-    for (std::size_t k = 0; k < direct; ++k) {
-      rt.neighbours(seeds[k], second);
-      for (std::uint32_t b : second)
-        if (ch.on_boundary[b]) seeds.push_back(b);
+    for (std::uint32_t f : rt.log().created) {
+      const Tri t = rt.face(f);
+      if (t[0] == DynamicRegular::kNone) continue;  // gone again
+      for (int j = 0; j < 3; ++j) {
+        const std::uint32_t a = t[std::size_t(j)], b = t[std::size_t((j + 1) % 3)];
+        if (!ch.has_links[a] || !ch.has_links[b] || rt.hull_side(f, j) || !linked(ch, a, b)) continue;
+        if (std::binary_search(ch.full_edges.begin(), ch.full_edges.end(), edge_key(a, b))) continue;
+        bad.emplace_back(std::min(a, b), std::max(a, b));  // an inner edge twice, from both faces: sorted out below
+      }
     }
-    std::sort(seeds.begin(), seeds.end());
-    seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
-    for (std::uint32_t a : seeds) check(a);
   } else {
     for (std::uint32_t a : ch.boundary) check(a);
   }

@@ -43,6 +43,8 @@ struct ChartRebuilder::Chart {
   std::vector<std::uint32_t> rem, add;    // this update's changes (local)
   bool boundary_came = false;
   std::vector<std::uint32_t> fpos;        // kernel face -> pool position (kNone: not placed)
+  std::vector<std::uint8_t> fchord;       // kernel face -> its edges counted across charts (bits, as placed)
+  std::vector<std::uint8_t> own;          // per local point: its vertex_chart is this chart (provoking vertex)
   std::vector<Tri> seed_tris;             // the stored faces in local ids (seed() verifies them; then the hints)
   bool hinted = false;                    // the kernel has its full-detail neighbours as insertion hints
   std::vector<std::uint32_t> order;       // local points, coarse to fine (the LOD keys), for fresh builds
@@ -102,6 +104,9 @@ ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh
       if (b < m) ch.on_boundary[b] = 1, on_rim_[bc.vertices[b]] = 1;
     ch.want.assign(m, 1);
     ch.want_boundary = std::uint32_t(bc.boundary.size());
+    ch.own.assign(m, 0);
+    for (std::uint32_t i = 0; i < m; ++i)
+      ch.own[i] = bc.vertices[i] < vertex_chart_.size() && vertex_chart_[bc.vertices[i]] == c;
   }
   // The ids edge ends are counted under (chord_id_): welded positions,
   // except where the stored faces hold a directed edge between rim positions
@@ -175,6 +180,24 @@ void ChartRebuilder::build_chart(Chart& ch, std::size_t c) {
       if (!ch.want[i]) ch.rem.push_back(i);
     return;  // update_chart removes ch.rem
   }
+  // Not seeded: the stored faces are still checked against the stored uv
+  // (every one counter-clockwise there, O(F) orientations), so chart vertices
+  // shuffled or offsets shifted after the bake are caught at once; weights
+  // altered so that full detail changes are caught by the seed only (the
+  // rebuilds' hull and overlap checks keep the surface closed either way).
+  for (std::size_t f = 0; f < ch.seed_tris.size(); ++f) {
+    const Tri& t = ch.seed_tris[f];
+    auto at = [&](std::uint32_t i) { return Vec2{double(bc.uv[2 * i]), double(bc.uv[2 * i + 1])}; };
+    if (t[0] >= m || t[1] >= m || t[2] >= m || orientation(at(t[0]), at(t[1]), at(t[2])) <= 0) {
+      ch.seed_problem = "its stored faces do not match its stored uv (face " + std::to_string(f) +
+                        (t[0] >= m || t[1] >= m || t[2] >= m ? " uses a vertex it does not hold)" : " is not counter-clockwise there)");
+      ch.problem = ch.seed_problem;
+      std::vector<std::uint8_t> all(m, 1);
+      ch.rt.assign(all);
+      ch.rem.clear(), ch.add.clear();
+      return;
+    }
+  }
   // Coarse to fine (a Z-order sort of rounds, BRIO, measured no faster:
   // the keys' own order is already spread evenly).
   thread_local std::vector<std::uint32_t> pts;
@@ -191,12 +214,11 @@ ChartRebuilder::~ChartRebuilder() = default;
 const std::string& ChartRebuilder::chart_problem(std::size_t chart) const { return charts_[chart].problem; }
 const DynamicRegular& ChartRebuilder::kernel(std::size_t chart) const { return charts_[chart].rt; }
 
-void ChartRebuilder::count_chords(const Tri& t, int delta, std::size_t c) {
-  auto W = [&](std::uint32_t v) { return chord_id_[v]; };
+void ChartRebuilder::count_chords(const Tri& t, unsigned mask, int delta, std::size_t c) {
   for (int k = 0; k < 3; ++k) {
+    if (!(mask & (1u << k))) continue;
     const std::uint32_t a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
-    if (a >= on_rim_.size() || b >= on_rim_.size() || !on_rim_[a] || !on_rim_[b]) continue;
-    const std::uint64_t e = (std::uint64_t(W(a)) << 32) | W(b);
+    const std::uint64_t e = (std::uint64_t(chord_id_[a]) << 32) | chord_id_[b];
     if (delta < 0) {
       chord_count_.sub(e);
     } else if (chord_count_.add(e) > 1 && overlap_.empty()) {
@@ -249,30 +271,34 @@ void ChartRebuilder::EdgeCounts::sub(std::uint64_t k) {
 
 void ChartRebuilder::place(std::size_t c, std::uint32_t face) {
   Chart& ch = charts_[c];
-  if (face >= ch.fpos.size()) ch.fpos.resize(ch.rt.face_capacity(), kNone);
+  if (face >= ch.fpos.size()) ch.fpos.resize(ch.rt.face_capacity(), kNone), ch.fchord.resize(ch.rt.face_capacity(), 0);
   if (ch.fpos[face] != kNone) return;
-  const Tri local = ch.rt.face(face);
-  if (local[0] == DynamicRegular::kNone) return;  // dead again, or infinite
-  const auto& ids = baked_.charts[c].vertices;
-  Tri t{ids[local[0]], ids[local[1]], ids[local[2]]};
+  Tri l = ch.rt.face(face);
+  if (l[0] == DynamicRegular::kNone) return;  // dead again, or infinite
   // The provoking vertex (flat chart colour): one of this chart's own.
   for (int i = 0; i < 3; ++i)
-    if (t[std::size_t(i)] < vertex_chart_.size() && vertex_chart_[t[std::size_t(i)]] == c) {
-      std::rotate(t.begin(), t.begin() + i, t.end());
+    if (ch.own[l[std::size_t(i)]]) {
+      std::rotate(l.begin(), l.begin() + i, l.end());
       break;
     }
-  count_chords(t, +1, c);
+  unsigned mask = 0;  // the edges between two chart-boundary vertices: counted across charts
+  for (int k = 0; k < 3; ++k)
+    if (ch.on_boundary[l[std::size_t(k)]] && ch.on_boundary[l[std::size_t((k + 1) % 3)]]) mask |= 1u << k;
+  const auto& ids = baked_.charts[c].vertices;
+  const Tri t{ids[l[0]], ids[l[1]], ids[l[2]]};
+  if (mask) count_chords(t, mask, +1, c);
   const std::uint32_t pos = pool_->add(t);
   if (owner_.size() <= pos) owner_.resize(std::size_t(pos) + 1);
   owner_[pos] = (std::uint64_t(c) << 32) | face;
   ch.fpos[face] = pos;
+  ch.fchord[face] = std::uint8_t(mask);
 }
 
 void ChartRebuilder::unplace(std::size_t c, std::uint32_t face) {
   Chart& ch = charts_[c];
   if (face >= ch.fpos.size() || ch.fpos[face] == kNone) return;
   const std::uint32_t pos = ch.fpos[face];
-  count_chords(pool_->at(pos), -1, c);
+  if (ch.fchord[face]) count_chords(pool_->at(pos), ch.fchord[face], -1, c);
   const std::uint32_t moved = pool_->remove(pos);
   ch.fpos[face] = kNone;
   if (moved != pos) {
@@ -287,7 +313,7 @@ void ChartRebuilder::patch_pool(std::size_t c) {
   const DynamicRegular::Log& log = ch.rt.log();
   if (log.rebuilt) {
     for (std::uint32_t f = 0; f < ch.fpos.size(); ++f) unplace(c, f);
-    ch.fpos.assign(ch.rt.face_capacity(), kNone);
+    ch.fpos.assign(ch.rt.face_capacity(), kNone), ch.fchord.assign(ch.rt.face_capacity(), 0);
     for (std::uint32_t f = 0; f < ch.rt.face_capacity(); ++f) place(c, f);
   } else {
     for (std::uint32_t f : log.destroyed) unplace(c, f);
@@ -303,7 +329,7 @@ void ChartRebuilder::refill_pool() {
   overlap_.clear();
   for (std::size_t c = 0; c < charts_.size(); ++c) {
     Chart& ch = charts_[c];
-    ch.fpos.assign(ch.rt.face_capacity(), kNone);
+    ch.fpos.assign(ch.rt.face_capacity(), kNone), ch.fchord.assign(ch.rt.face_capacity(), 0);
     for (std::uint32_t f = 0; f < ch.rt.face_capacity(); ++f) place(c, f);
     ch.rt.clear_log();
   }
@@ -359,7 +385,8 @@ void ChartRebuilder::update_chart(Chart& ch, std::size_t c) {
       for (std::uint32_t v : hull)
         if (!ch.on_boundary[v]) peel.push_back(v);
     } else {
-      for (std::uint32_t v : rt.log().touched)
+      // Only the ends of new hull edges can have joined the hull.
+      for (std::uint32_t v : rt.log().hull)
         if (!ch.on_boundary[v] && rt.has_vertex(v) && rt.hull_next(v) != DynamicRegular::kNone) peel.push_back(v);
     }
     std::sort(peel.begin(), peel.end());
@@ -454,10 +481,11 @@ void ChartRebuilder::update_changes(std::span<const std::uint32_t> came, std::sp
     Chart& ch = charts_[c];
     const DynamicRegular::Log& log = ch.rt.log();
     if (log.rebuilt) {
-      ch.fpos.assign(ch.rt.face_capacity(), kNone);
+      ch.fpos.assign(ch.rt.face_capacity(), kNone), ch.fchord.assign(ch.rt.face_capacity(), 0);
       for (std::uint32_t f = 0; f < ch.rt.face_capacity(); ++f) place(c, f);
     } else {
-      if (ch.fpos.size() < ch.rt.face_capacity()) ch.fpos.resize(ch.rt.face_capacity(), kNone);
+      if (ch.fpos.size() < ch.rt.face_capacity())
+        ch.fpos.resize(ch.rt.face_capacity(), kNone), ch.fchord.resize(ch.rt.face_capacity(), 0);
       for (std::uint32_t f : log.created) place(c, f);
     }
     ch.rt.clear_log();

@@ -12,7 +12,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <array>
 #include <filesystem>
+#include <iterator>
 #include <fstream>
 #include <map>
 #include <random>
@@ -24,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/asset/obj.h"
 #include "rt_mesh/bake/primitive.h"
 #include "rt_mesh/core/regular.h"
 #include "rt_mesh/core/topology.h"
@@ -57,6 +60,8 @@ bool wanted(const std::string& name) {
 struct Baked {
   fs::path file;
   rtm::Asset asset;
+  rtm::SourceScene scene;
+  std::vector<rtm::BakedMesh> baked;
 };
 
 Baked bake(const std::string& name) {
@@ -79,6 +84,8 @@ Baked bake(const std::string& name) {
   auto a = rtm::load_asset(out.file);
   EXPECT_TRUE(a.ok()) << a.error().message;
   if (a) out.asset = std::move(a).value();
+  out.scene = std::move(scene).value();
+  out.baked = std::move(baked);
   return out;
 }
 
@@ -301,6 +308,95 @@ TEST_P(TamperTest, RefusedValidOrFallbackNeverBroken) {
   }
   std::printf("%s\n%s", GetParam().c_str(), summary.str().c_str());
   fs::remove(b.file);
+}
+
+// The same through the CLI (`rtmesh lod`, what a pipeline tool runs): weight
+// bit flips that keep every chart a disk, written into the asset file; at
+// every level the OBJ written has no open edge the input lacks and no
+// doubled edge (welded by position), or the command says it fell back and
+// wrote the stored triangles.
+TEST(TamperCli, LodOfAlteredWeightsIsClosedOrFallsBack) {
+  const fs::path rtmesh = fs::path(RTMESH_BIN_DIR) / "rtmesh";
+  if (!fs::exists(rtmesh)) GTEST_SKIP() << "no " << rtmesh;
+  std::mt19937 rng(77);
+  std::map<std::string, int> outcome;
+  // hand_lowres and plane_holes: where the CLI of 2590b2f wrote open meshes
+  // for 6 and 23 of 30 such cases (it ignored the rebuild's checks).
+  for (const std::string name : {"spot.obj", "hand_lowres.obj", "plane_holes.obj", "armadillo.obj"}) {
+    if (!wanted(name)) continue;
+    Baked b = bake(name);
+    ASSERT_FALSE(b.baked.empty());
+    const rtm::SourcePrimitive& src = b.scene.primitives.front();
+    // Welded by position (seam sides are one vertex): the closed input must stay closed.
+    auto weld_of = [](const rtm::Mesh& m) {
+      std::vector<std::uint32_t> weld(m.positions.size());
+      std::map<std::array<double, 3>, std::uint32_t> at;
+      for (std::uint32_t v = 0; v < weld.size(); ++v)
+        weld[v] = at.emplace(std::array<double, 3>{m.positions[v].x, m.positions[v].y, m.positions[v].z}, v).first->second;
+      return weld;
+    };
+    int cases = 0;
+    for (int attempt = 0; attempt < 200 && cases < 6; ++attempt) {
+      std::vector<rtm::BakedMesh> baked = b.baked;
+      rtm::BakedMesh& bm = baked.front();
+      const std::size_t c = std::uniform_int_distribution<std::size_t>(0, bm.charts.size() - 1)(rng);
+      rtm::BakedChart& ch = bm.charts[c];
+      for (int f = 0; f < 6; ++f) {
+        const std::size_t i = std::uniform_int_distribution<std::size_t>(0, ch.weights.size() - 1)(rng);
+        std::uint32_t bits;
+        std::memcpy(&bits, &ch.weights[i], 4);
+        bits ^= 1u << std::uniform_int_distribution<int>(0, 30)(rng);
+        std::memcpy(&ch.weights[i], &bits, 4);
+      }
+      if (!std::all_of(ch.weights.begin(), ch.weights.end(), [](float w) { return std::isfinite(w); })) continue;
+      const rtm::RegularTriangulation rt = rtm::regular_triangulation(ch.uv, ch.weights);
+      if (rt.hidden != 0 || rt.triangles.size() + 2 != 2 * ch.vertices.size() - ch.boundary.size()) continue;
+      ++cases;
+      const fs::path dir = b.file.parent_path();
+      const fs::path asset = dir / (fs::path(name).stem().string() + "_w.gltf");
+      ASSERT_TRUE(rtm::write_asset(b.scene, baked, asset).ok());
+      for (const char* level : {"1", "0.4", "0.1"}) {
+        const fs::path obj = dir / "tampered.obj", err = dir / "tampered.err";
+        const std::string cmd = "'" + rtmesh.string() + "' lod '" + asset.string() + "' --level " + level + " -o '" +
+                                obj.string() + "' --force 2>'" + err.string() + "' >/dev/null";
+        ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+        std::ifstream e(err);
+        const std::string said((std::istreambuf_iterator<char>(e)), std::istreambuf_iterator<char>());
+        auto mesh = rtm::load_obj(obj);
+        ASSERT_TRUE(mesh.ok()) << mesh.error().message;
+        // The OBJ keeps the asset's vertex order: weld and rim by the input's ids
+        // (its text coordinates are rounded).
+        ASSERT_EQ(mesh->positions.size(), src.mesh.positions.size());
+        const std::vector<std::uint32_t> weld = weld_of(src.mesh);
+        std::set<std::pair<std::uint32_t, std::uint32_t>> directed;
+        bool ok = true;
+        for (const rtm::Tri& t : mesh->triangles)
+          for (int k = 0; k < 3; ++k)
+            ok = directed.insert({weld[t[std::size_t(k)]], weld[t[std::size_t((k + 1) % 3)]]}).second && ok;
+        // Open only where the input is (both ends on its boundary).
+        std::set<std::uint32_t> rim;
+        {
+          std::set<std::pair<std::uint32_t, std::uint32_t>> in;
+          for (const rtm::Tri& t : src.mesh.triangles)
+            for (int k = 0; k < 3; ++k) in.insert({weld[t[std::size_t(k)]], weld[t[std::size_t((k + 1) % 3)]]});
+          for (const auto& [x, y] : in)
+            if (!in.count({y, x})) rim.insert(x), rim.insert(y);
+        }
+        for (const auto& [x, y] : directed) ok = ok && (directed.count({y, x}) || (rim.count(x) && rim.count(y)));
+        const bool fell_back = said.find("failed a check") != std::string::npos;
+        EXPECT_TRUE(ok) << name << " chart " << c << " at level " << level << ": an open or doubled edge"
+                        << (fell_back ? " (after a fallback)" : "");
+        ++outcome[fell_back ? "fallback" : "closed"];
+        if (fell_back)  // the stored triangles: as many as the input
+          EXPECT_EQ(mesh->triangles.size(), src.mesh.triangles.size()) << said;
+      }
+      fs::remove(asset);
+    }
+    EXPECT_EQ(cases, 6) << name << ": found fewer disk-keeping weight flips than asked";
+  }
+  std::printf("rtmesh lod on altered weights (every chart a disk):");
+  for (const auto& [k, n] : outcome) std::printf(" %s %d", k.c_str(), n);
+  std::printf("\n");
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedAssets, TamperTest, ::testing::ValuesIn(assets()), [](const auto& info) {

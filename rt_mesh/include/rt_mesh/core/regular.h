@@ -152,15 +152,19 @@ class DynamicRegular {
   /// {kNone, kNone, kNone} for a dead or infinite one.
   std::size_t face_capacity() const;
   Tri face(std::uint32_t f) const;
+  /// Whether the edge (face(f)[j], face(f)[j+1 mod 3]) of a live finite face
+  /// is a hull edge (the face across it is infinite). O(1).
+  bool hull_side(std::uint32_t f, int j) const;
 
   /// What changed since clear_log(): the finite faces created and destroyed
   /// (a face id can be in both, and reused); `rebuilt` when the whole
   /// triangulation was replaced (then the lists are not kept: every live
   /// face is new). `touched` lists every vertex of a created face and every
-  /// removed point: the endpoints of every edge that is new or gone.
+  /// removed point: the endpoints of every edge that is new or gone; `hull`
+  /// the ends of every new hull edge (every vertex that may have joined the hull).
   struct Log {
     bool rebuilt = false;
-    std::vector<std::uint32_t> created, destroyed, touched;
+    std::vector<std::uint32_t> created, destroyed, touched, hull;
   };
   const Log& log() const;
   void clear_log();

@@ -135,7 +135,7 @@ class ChartRebuilder {
   void patch_pool(std::size_t c);
   void place(std::size_t c, std::uint32_t face);
   void unplace(std::size_t c, std::uint32_t face);
-  void count_chords(const Tri& t, int delta, std::size_t c);
+  void count_chords(const Tri& t, unsigned mask, int delta, std::size_t c);
   const BakedMesh& baked_;
   std::unique_ptr<DiagonalGuard> guard_;
   std::vector<Chart> charts_;
