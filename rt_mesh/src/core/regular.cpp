@@ -649,7 +649,9 @@ struct DynamicRegular::Impl {
     batch.clear();
     for (std::uint32_t v : added)
       if (v < n && state[v] == 0) batch.push_back(v);
-    if (batch.size() > 16) {
+    // Without full-detail hints, a spatial order keeps the walks short; with
+    // them each point starts next to itself.
+    if (batch.size() > 16 && adj_off.empty()) {
       ensure_order();
       std::sort(batch.begin(), batch.end(), [&](std::uint32_t a, std::uint32_t b) { return rank[a] < rank[b]; });
     }

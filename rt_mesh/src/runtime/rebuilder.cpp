@@ -116,16 +116,22 @@ ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh
     chord_id_.resize(n);
     for (std::uint32_t v = 0; v < n; ++v) chord_id_[v] = W(v);
     if (from_mesh) {
-      EdgeCounts all;
-      std::vector<std::uint8_t> apart(n, 0);  // per welded position
+      std::vector<std::uint64_t> rim_edges;  // sorted: a directed edge twice sits next to itself
       for (const Tri& t : mesh_triangles)
         for (int k = 0; k < 3; ++k) {
           const std::uint32_t a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
-          if (a >= n || b >= n || !on_rim_[a] || !on_rim_[b]) continue;
-          if (all.add((std::uint64_t(W(a)) << 32) | W(b)) > 1) apart[W(a)] = apart[W(b)] = 1;
+          if (a < n && b < n && on_rim_[a] && on_rim_[b]) rim_edges.push_back((std::uint64_t(W(a)) << 32) | W(b));
         }
-      for (std::uint32_t v = 0; v < n; ++v)
-        if (W(v) < n && apart[W(v)]) chord_id_[v] = v;
+      std::sort(rim_edges.begin(), rim_edges.end());
+      std::vector<std::uint8_t> apart;  // per welded position
+      for (std::size_t k = 1; k < rim_edges.size(); ++k)
+        if (rim_edges[k] == rim_edges[k - 1]) {
+          if (apart.empty()) apart.assign(n, 0);
+          apart[rim_edges[k] >> 32] = apart[rim_edges[k] & 0xffffffffu] = 1;
+        }
+      if (!apart.empty())
+        for (std::uint32_t v = 0; v < n; ++v)
+          if (W(v) < n && apart[W(v)]) chord_id_[v] = v;
     }
   }
   // The coarse-to-fine order of fresh builds, per chart.
