@@ -149,38 +149,27 @@ void DiagonalGuard::repair(std::uint32_t c, DynamicRegular& rt, std::vector<std:
   if (rt.size() == nv || rt.size() < 3) return;
   auto uv = [&](std::uint32_t i) { return Vec2{double(bc.uv[2 * i]), double(bc.uv[2 * i + 1])}; };
   thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> bad;
-  thread_local std::vector<std::uint32_t> around;
   bad.clear();
   // A diagonal is bad when it joins two boundary vertices that another chart
   // also holds, is not a hull edge (a kept chord), and is not an edge of the
-  // chart's full triangulation.
-  auto check = [&](std::uint32_t a) {
-    if (a >= nv || !ch.has_links[a] || !rt.has_vertex(a)) return;
-    rt.neighbours(a, around);
-    const std::uint32_t next = rt.hull_next(a);
-    for (std::uint32_t b : around) {
-      if (!ch.has_links[b] || b == next || rt.hull_next(b) == a || !linked(ch, a, b)) continue;
+  // chart's full triangulation. Only new edges can be bad diagonals (the
+  // state before was repaired), and every new edge is an edge of a face the
+  // change created: after an incremental change those faces' edges are
+  // checked, after a fresh build every face's.
+  auto check = [&](std::uint32_t f) {
+    const Tri t = rt.face(f);
+    if (t[0] == DynamicRegular::kNone) return;  // gone again, or infinite
+    for (int j = 0; j < 3; ++j) {
+      const std::uint32_t a = t[std::size_t(j)], b = t[std::size_t((j + 1) % 3)];
+      if (!ch.has_links[a] || !ch.has_links[b] || rt.hull_side(f, j) || !linked(ch, a, b)) continue;
       if (std::binary_search(ch.full_edges.begin(), ch.full_edges.end(), edge_key(a, b))) continue;
-      bad.emplace_back(std::min(a, b), std::max(a, b));
+      bad.emplace_back(std::min(a, b), std::max(a, b));  // an inner edge twice, from both faces: sorted out below
     }
   };
-  // Only new edges can be bad diagonals (the state before was repaired), and
-  // every new edge is an edge of a face the change created: after an
-  // incremental change those faces' edges are checked, else every kept
-  // boundary vertex's.
   if (rt.last_assign_incremental()) {
-    for (std::uint32_t f : rt.log().created) {
-      const Tri t = rt.face(f);
-      if (t[0] == DynamicRegular::kNone) continue;  // gone again
-      for (int j = 0; j < 3; ++j) {
-        const std::uint32_t a = t[std::size_t(j)], b = t[std::size_t((j + 1) % 3)];
-        if (!ch.has_links[a] || !ch.has_links[b] || rt.hull_side(f, j) || !linked(ch, a, b)) continue;
-        if (std::binary_search(ch.full_edges.begin(), ch.full_edges.end(), edge_key(a, b))) continue;
-        bad.emplace_back(std::min(a, b), std::max(a, b));  // an inner edge twice, from both faces: sorted out below
-      }
-    }
+    for (std::uint32_t f : rt.log().created) check(f);
   } else {
-    for (std::uint32_t a : ch.boundary) check(a);
+    for (std::uint32_t f = 0; f < rt.face_capacity(); ++f) check(f);
   }
   if (bad.empty()) return;
   // Rare from here on: the kept boundary polygon, and guard vertices inside it.
