@@ -148,8 +148,11 @@ Prints a table; --json the figures. Compare ratios, not milliseconds: machines a
     if (curve) {
       const rtm::LevelIndex li(p.baked, keys);
       const std::size_t top = std::max<std::size_t>(10, points / 10);
-      for (double k = 10; k <= double(top) * 1.0001; k *= std::sqrt(10.0)) {
-        const float to = level_with_changes(li, 0.5f, std::size_t(std::llround(k)));
+      std::vector<std::size_t> counts;
+      for (double k = 10; k < double(top) * 0.999; k *= std::sqrt(10.0)) counts.push_back(std::size_t(std::llround(k)));
+      counts.push_back(top);  // 10 % of the points
+      for (const std::size_t k : counts) {
+        const float to = level_with_changes(li, 0.5f, k);
         rtm::PrimitiveRebuilder r(p, keys);
         r.rebuild(rtm::Selection{0.5f, 0.0f}, &pool);
         bool f = false;

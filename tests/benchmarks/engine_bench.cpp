@@ -2,7 +2,7 @@
 // indexed draw, and the frames from a selection change until it is shown
 // (rebuild job on the scheduler + swap at a frame boundary), on the headless
 // device (lavapipe). Then, paced at 60 Hz (each frame starts on a 16.7 ms
-// tick, as with vsync): 1 % LOD steps (L walks 0.5 -> 0.4 -> 0.6 ... by 0.01,
+// tick, as with vsync): 1 % LOD steps (L walks 0.45 -> 0.55 -> 0.45 ... by 0.01,
 // one step posted after each shown one) and full level jumps (L = 1 <-> 0.1):
 // frames from the post to the first frame that shows it, inclusive, mean and
 // max, and milliseconds. Not run by ctest.
@@ -182,8 +182,17 @@ int main(int argc, char** argv) {
           fr.push_back(n);
           total_ms += ms_since(t0);
           changed += double(rt.stats().last_vertices_changed);
+          if (std::getenv("ENGINE_BENCH_FRAMES") && k < 4)
+            std::printf("step %d: %d frames, rebuild %.1f ms, write %.1f ms, %zu indices written\n", k, n,
+                        1e3 * rt.stats().last_rebuild_seconds, 1e3 * rt.stats().last_write_seconds,
+                        rt.stats().last_indices_written);
         }
         if (!device.wait_idle().ok()) die("wait_idle");
+        if (std::getenv("ENGINE_BENCH_FRAMES")) {  // every measurement's frames, in order
+          std::printf("frames:");
+          for (int f : fr) std::printf(" %d", f);
+          std::printf("\n");
+        }
         Paced out;
         for (int f : fr) out.frames += f;
         out.frames /= double(count);
@@ -197,9 +206,10 @@ int main(int argc, char** argv) {
         out.changed = changed / double(count);
         return out;
       };
-      if (!rt.wait_shown(rt.post({0.5f, 0.0f})).ok()) die("wait_shown");
+      // The steps walk 0.46, 0.47, ... 0.51, 0.50, ... from 0.45: every one is 1 %.
+      if (!rt.wait_shown(rt.post({0.45f, 0.0f})).ok()) die("wait_shown");
       const Paced step =
-          paced([](int k) { return 0.5f + 0.01f * float((k / 10) % 2 ? 10 - k % 10 : k % 10 + 1) - 0.05f; }, steps);
+          paced([](int k) { return 0.45f + 0.01f * float(k % 20 < 10 ? k % 20 + 1 : 19 - k % 20); }, steps);
       const Paced jump = paced([](int k) { return k % 2 ? 1.0f : 0.1f; }, std::max(4, changes / 2));
       for (const auto& [what, m] : {std::pair{"1% step", step}, std::pair{"jump L=1<->0.1", jump}})
         std::printf("%-16s 60 Hz, %s: %.2f frames to show (max %d), %.1f ms; rebuild %.2f ms + slot write %.2f ms "

@@ -115,15 +115,21 @@ void IndexPool::set(std::uint32_t pos, const Tri& t) {
 std::size_t IndexPool::copy_changes(std::uint64_t since, std::span<std::uint32_t> dst,
                                     std::vector<IndexRange>& ranges) const {
   const std::size_t n = 3 * size_;
-  if (since + 1 < base_ || since == 0) {
+  auto full = [&] {
     std::copy(idx_.begin(), idx_.begin() + std::ptrdiff_t(n), dst.begin());
     if (n) ranges.push_back({0, static_cast<std::uint32_t>(n)});
     return n;
-  }
+  };
+  if (since + 1 < base_ || since == 0) return full();
   thread_local std::vector<std::uint32_t> pos;
   pos.clear();
-  for (auto it = journal_.rbegin(); it != journal_.rend() && it->first > since; ++it)
+  // Replaying more writes than a quarter of the list costs more (a sort of
+  // them) than copying it all.
+  const std::size_t most = size_ / 4 + 64;
+  for (auto it = journal_.rbegin(); it != journal_.rend() && it->first > since; ++it) {
     if (it->second < size_) pos.push_back(it->second);
+    if (pos.size() > most) return full();
+  }
   std::sort(pos.begin(), pos.end());
   pos.erase(std::unique(pos.begin(), pos.end()), pos.end());
   for (std::size_t k = 0; k < pos.size();) {
@@ -138,10 +144,11 @@ std::size_t IndexPool::copy_changes(std::uint64_t since, std::span<std::uint32_t
 }
 
 void IndexPool::trim(std::uint64_t oldest) {
-  std::size_t k = 0;
-  while (k < journal_.size() && journal_[k].first <= oldest) ++k;
-  if (k == 0) return;
-  journal_.erase(journal_.begin(), journal_.begin() + std::ptrdiff_t(k));
+  // Generations only grow along the journal: the entries to drop are a prefix.
+  const auto end = std::partition_point(journal_.begin(), journal_.end(),
+                                        [&](const auto& e) { return e.first <= oldest; });
+  if (end == journal_.begin()) return;
+  journal_.erase(journal_.begin(), end);
   base_ = std::max(base_, oldest + 1);
 }
 
