@@ -44,6 +44,7 @@ struct ChartRebuilder::Chart {
   bool boundary_came = false;
   std::vector<std::uint32_t> fpos;        // kernel face -> pool position (kNone: not placed)
   std::vector<std::uint8_t> fchord;       // kernel face -> its edges counted across charts (bits, as placed)
+  std::vector<std::uint32_t> freed;       // pool positions its gone faces left in this update (its own to reuse)
   std::vector<std::uint8_t> own;          // per local point: its vertex_chart is this chart (provoking vertex)
   std::vector<Tri> seed_tris;             // the stored faces in local ids (seed() verifies them; then the hints)
   bool hinted = false;                    // the kernel has its full-detail neighbours as insertion hints
@@ -275,7 +276,7 @@ void ChartRebuilder::EdgeCounts::sub(std::uint64_t k) {
   }
 }
 
-void ChartRebuilder::place(std::size_t c, std::uint32_t face) {
+void ChartRebuilder::place(std::size_t c, std::uint32_t face, std::vector<std::uint32_t>* free_positions) {
   Chart& ch = charts_[c];
   if (face >= ch.fpos.size()) ch.fpos.resize(ch.rt.face_capacity(), kNone), ch.fchord.resize(ch.rt.face_capacity(), 0);
   if (ch.fpos[face] != kNone) return;
@@ -293,52 +294,40 @@ void ChartRebuilder::place(std::size_t c, std::uint32_t face) {
   const auto& ids = baked_.charts[c].vertices;
   const Tri t{ids[l[0]], ids[l[1]], ids[l[2]]};
   if (mask) count_chords(t, mask, +1, c);
-  const std::uint32_t pos = pool_->add(t);
+  std::uint32_t pos;
+  if (free_positions && !free_positions->empty()) {  // a place a gone face left
+    pos = free_positions->back();
+    free_positions->pop_back();
+    pool_->set(pos, t);
+  } else {
+    pos = pool_->add(t);
+  }
   if (owner_.size() <= pos) owner_.resize(std::size_t(pos) + 1);
   owner_[pos] = (std::uint64_t(c) << 32) | face;
   ch.fpos[face] = pos;
   ch.fchord[face] = std::uint8_t(mask);
 }
 
-void ChartRebuilder::unplace(std::size_t c, std::uint32_t face) {
-  Chart& ch = charts_[c];
-  if (face >= ch.fpos.size() || ch.fpos[face] == kNone) return;
-  const std::uint32_t pos = ch.fpos[face];
-  if (ch.fchord[face]) count_chords(pool_->at(pos), ch.fchord[face], -1, c);
-  const std::uint32_t moved = pool_->remove(pos);
-  ch.fpos[face] = kNone;
-  if (moved != pos) {
-    const std::uint64_t o = owner_[moved];
-    owner_[pos] = o;
-    charts_[o >> 32].fpos[o & 0xffffffffu] = pos;
+/// The pool's holes (positions no face holds any more) closed by moving the
+/// last triangles into them, smallest hole first.
+void ChartRebuilder::close_holes() {
+  if (holes_.empty()) return;
+  std::sort(holes_.begin(), holes_.end());
+  std::size_t i = 0, j = holes_.size();
+  while (i < j) {
+    const std::uint32_t last = std::uint32_t(pool_->size() - 1);
+    if (holes_[j - 1] == last) {  // the end is a hole itself: drop it
+      pool_->remove(last);
+      --j;
+      continue;
+    }
+    const std::uint32_t hole = holes_[i++];
+    pool_->remove(hole);  // the last triangle moves into the hole
+    const std::uint64_t o = owner_[last];
+    owner_[hole] = o;
+    charts_[o >> 32].fpos[o & 0xffffffffu] = hole;
   }
-}
-
-void ChartRebuilder::patch_pool(std::size_t c) {
-  Chart& ch = charts_[c];
-  const DynamicRegular::Log& log = ch.rt.log();
-  if (log.rebuilt) {
-    for (std::uint32_t f = 0; f < ch.fpos.size(); ++f) unplace(c, f);
-    ch.fpos.assign(ch.rt.face_capacity(), kNone), ch.fchord.assign(ch.rt.face_capacity(), 0);
-    for (std::uint32_t f = 0; f < ch.rt.face_capacity(); ++f) place(c, f);
-  } else {
-    for (std::uint32_t f : log.destroyed) unplace(c, f);
-    for (std::uint32_t f : log.created) place(c, f);
-  }
-  ch.rt.clear_log();
-}
-
-void ChartRebuilder::refill_pool() {
-  pool_->reset(index_capacity(baked_));
-  owner_.clear();
-  chord_count_.clear();
-  overlap_.clear();
-  for (std::size_t c = 0; c < charts_.size(); ++c) {
-    Chart& ch = charts_[c];
-    ch.fpos.assign(ch.rt.face_capacity(), kNone), ch.fchord.assign(ch.rt.face_capacity(), 0);
-    for (std::uint32_t f = 0; f < ch.rt.face_capacity(); ++f) place(c, f);
-    ch.rt.clear_log();
-  }
+  holes_.clear();
 }
 
 /// The stored faces become the kernel's insertion hints (once; a chart shown
@@ -471,35 +460,57 @@ void ChartRebuilder::update_changes(std::span<const std::uint32_t> came, std::sp
     return sa != sb ? sa > sb : a < b;
   });
   parallel_for(executor, todo_.size(), [&](std::size_t k) { update_chart(charts_[todo_[k]], todo_[k]); }, 1);
-  // The index list: removals everywhere first, then additions (serial; O(changed faces)).
+  // The index list (serial; O(changed faces)): a chart's new faces take the
+  // places its gone faces leave, in place; what is left over is matched
+  // across charts, and the holes that remain are closed by moving the last
+  // triangles into them.
   first_bad_ = SIZE_MAX;
   last_changes_ = 0;
+  holes_.clear(), waiting_.clear();
+  // Every chart lets go of its gone faces before any chart places new ones:
+  // the cross-chart chord counts never see an overlap that is only transient.
   for (std::size_t c : todo_) {
     Chart& ch = charts_[c];
     const DynamicRegular::Log& log = ch.rt.log();
+    ch.freed.clear();
+    auto release = [&](std::uint32_t f) {
+      if (f >= ch.fpos.size() || ch.fpos[f] == kNone) return;
+      const std::uint32_t pos = ch.fpos[f];
+      if (ch.fchord[f]) count_chords(pool_->at(pos), ch.fchord[f], -1, c);
+      ch.fpos[f] = kNone;
+      ch.freed.push_back(pos);
+    };
     if (log.rebuilt) {
-      for (std::uint32_t f = 0; f < ch.fpos.size(); ++f) unplace(c, f);
+      for (std::uint32_t f = 0; f < ch.fpos.size(); ++f) release(f);
     } else {
-      for (std::uint32_t f : log.destroyed) unplace(c, f);
+      for (std::uint32_t f : log.destroyed) release(f);
     }
   }
   for (std::size_t c : todo_) {
     Chart& ch = charts_[c];
     const DynamicRegular::Log& log = ch.rt.log();
+    auto put = [&](std::uint32_t f) {
+      if (!ch.freed.empty()) place(c, f, &ch.freed);
+      else waiting_.push_back((std::uint64_t(c) << 32) | f);
+    };
     if (log.rebuilt) {
       ch.fpos.assign(ch.rt.face_capacity(), kNone), ch.fchord.assign(ch.rt.face_capacity(), 0);
-      for (std::uint32_t f = 0; f < ch.rt.face_capacity(); ++f) place(c, f);
+      for (std::uint32_t f = 0; f < ch.rt.face_capacity(); ++f) put(f);
     } else {
       if (ch.fpos.size() < ch.rt.face_capacity())
         ch.fpos.resize(ch.rt.face_capacity(), kNone), ch.fchord.resize(ch.rt.face_capacity(), 0);
-      for (std::uint32_t f : log.created) place(c, f);
+      for (std::uint32_t f : log.created) put(f);
     }
+    holes_.insert(holes_.end(), ch.freed.begin(), ch.freed.end());
+    ch.freed.clear();
     ch.rt.clear_log();
     ch.rem.clear(), ch.add.clear();
     ch.boundary_came = false;
     ch.dirty = false;
     last_changes_ += ch.changes;
   }
+  for (std::uint64_t w : waiting_) place(w >> 32, std::uint32_t(w), holes_.empty() ? nullptr : &holes_);
+  close_holes();
   for (std::size_t c = 0; c < charts_.size() && first_bad_ == SIZE_MAX; ++c)
     if (!charts_[c].problem.empty()) first_bad_ = c;
   last_rebuilt_ = todo_.size();

@@ -102,8 +102,6 @@ class ChartRebuilder {
   /// The index list: every chart's triangles, each rotated so its first
   /// vertex is one of its chart's (vertex_chart), in no particular order.
   const IndexPool& pool() const { return *pool_; }
-  /// Writes the index list afresh into the pool (after someone else used it).
-  void refill_pool();
 
   /// Charts recomputed by the last update().
   std::size_t last_rebuilt_charts() const { return last_rebuilt_; }
@@ -132,9 +130,8 @@ class ChartRebuilder {
   void update_chart(Chart& ch, std::size_t c);
   void build_chart(Chart& ch, std::size_t c);
   static void give_hints(Chart& ch);
-  void patch_pool(std::size_t c);
-  void place(std::size_t c, std::uint32_t face);
-  void unplace(std::size_t c, std::uint32_t face);
+  void place(std::size_t c, std::uint32_t face, std::vector<std::uint32_t>* free_positions = nullptr);
+  void close_holes();
   void count_chords(const Tri& t, unsigned mask, int delta, std::size_t c);
   const BakedMesh& baked_;
   std::unique_ptr<DiagonalGuard> guard_;
@@ -168,6 +165,8 @@ class ChartRebuilder {
   mutable std::vector<std::vector<Tri>> per_chart_;
   std::vector<Tri> all_;
   std::vector<std::uint32_t> came_, went_;
+  std::vector<std::uint32_t> holes_;     // pool positions freed by the update and not taken again
+  std::vector<std::uint64_t> waiting_;   // (chart << 32 | face): new faces with no freed place of their chart
   std::size_t first_bad_ = SIZE_MAX;
   std::size_t last_rebuilt_ = 0, last_changes_ = 0;
   bool all_built_ = false;
