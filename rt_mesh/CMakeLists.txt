@@ -90,13 +90,13 @@ rtmesh_part(rtmesh_bake bake
   src/bake/lod_keys.cpp
   src/bake/lod_error.cpp
   src/bake/subdiv.cpp
-  src/bake/morph_bake.cpp
-  src/bake/morph_sides.cpp
-  src/bake/morph_align.cpp
-  src/bake/morph_layout.cpp
-  src/bake/morph_handles.cpp
-  src/bake/morph_genus.cpp
-  src/bake/morph_tracer.cpp
+  src/bake/morph/morph_bake.cpp
+  src/bake/morph/sides.cpp
+  src/bake/morph/align.cpp
+  src/bake/morph/layout.cpp
+  src/bake/morph/handles.cpp
+  src/bake/morph/genus.cpp
+  src/bake/morph/tracer.cpp
   src/bake/primitive.cpp)
 target_link_libraries(rtmesh_bake PUBLIC rtmesh_runtime rtmesh_asset rtmesh_weights rtmesh_core PRIVATE Eigen3::Eigen)
 

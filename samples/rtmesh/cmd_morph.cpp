@@ -14,7 +14,7 @@
 #include "rt_mesh/asset/file_io.h"
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/asset/obj.h"
-#include "rt_mesh/bake/morph_bake.h"
+#include "rt_mesh/bake/morph/morph_bake.h"
 #include "rt_mesh/runtime/morph_eval.h"
 
 namespace {

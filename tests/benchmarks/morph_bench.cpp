@@ -17,7 +17,7 @@
 
 #include "rt_mesh/cgal/regular_cgal.h"
 #include "rt_mesh/asset/obj.h"
-#include "rt_mesh/bake/morph_bake.h"
+#include "rt_mesh/bake/morph/morph_bake.h"
 #include "rt_mesh/core/mesh.h"
 #include "rt_mesh/core/regular.h"
 #include "rt_mesh/runtime/morph_eval.h"

@@ -24,7 +24,7 @@
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/asset/obj.h"
 #include "rt_mesh/bake/bake.h"
-#include "rt_mesh/bake/morph_bake.h"
+#include "rt_mesh/bake/morph/morph_bake.h"
 #include "rt_mesh/bake/primitive.h"
 #include "rt_mesh/core/mesh.h"
 #include "rt_mesh/core/triangulation.h"

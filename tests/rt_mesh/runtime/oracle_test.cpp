@@ -23,7 +23,7 @@
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/asset/json.h"
 #include "rt_mesh/asset/obj.h"
-#include "rt_mesh/bake/morph_bake.h"
+#include "rt_mesh/bake/morph/morph_bake.h"
 #include "rt_mesh/bake/primitive.h"
 #include "rt_mesh/cgal/regular_cgal.h"
 #include "rt_mesh/core/mesh.h"

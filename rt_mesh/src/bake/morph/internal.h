@@ -1,7 +1,7 @@
 // Internal to the bake part: the morph bake's two sides (source and
-// destination) of the common chart graph, shared by morph_sides.cpp (charts,
-// corners, the parameterization of each chart pair), morph_bake.cpp (vertex
-// correspondence, assembly, verification) and morph_align.cpp (the
+// destination) of the common chart graph, shared by morph/sides.cpp (charts,
+// corners, the parameterization of each chart pair), morph/morph_bake.cpp (vertex
+// correspondence, assembly, verification) and morph/align.cpp (the
 // mass-spring relaxation).
 #pragma once
 
@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "rt_mesh/bake/charts.h"
-#include "rt_mesh/bake/morph_bake.h"
+#include "rt_mesh/bake/morph/morph_bake.h"
 
 namespace rtm::morph_detail {
 
@@ -53,7 +53,7 @@ Status build_side(const Mesh& mesh, const std::vector<MorphPair>& pairs, bool so
 /// The same from a given charting (every chart a disk).
 Status build_side_from(const Mesh& mesh, const Charting& charting, bool source, Side& side);
 
-/// A consistent patch layout (morph_layout.cpp): the same triangulation of
+/// A consistent patch layout (morph/layout.cpp): the same triangulation of
 /// the K control points embedded in both meshes as vertex-disjoint edge
 /// paths; its 2K - 4 faces are the charts, with the same ids on both sides.
 struct TracedLayout {
@@ -97,12 +97,12 @@ Result<TracedLayout> trace_graph(Mesh& source, Mesh& destination, const std::vec
                                  const std::vector<std::vector<std::uint32_t>>* given_source = nullptr,
                                  const std::vector<std::vector<std::uint32_t>>* given_destination = nullptr,
                                  const std::vector<std::vector<std::uint32_t>>& split_faces = {});
-/// Genus 1 (morph_handles.cpp): the nu x nv torus grid with a diagonal per
+/// Genus 1 (morph/handles.cpp): the nu x nv torus grid with a diagonal per
 /// cell (nu, nv >= 3), and on a mesh the vertices of that grid in periodic
 /// coordinates from cutting it open along a meridian and a longitude.
 LayoutGraph torus_grid_graph(std::uint32_t nu, std::uint32_t nv);
 Result<std::vector<std::uint32_t>> torus_grid_points(const Mesh& mesh, std::uint32_t nu, std::uint32_t nv);
-/// Genus 2 and above (morph_genus.cpp): both meshes cut open into one disk
+/// Genus 2 and above (morph/genus.cpp): both meshes cut open into one disk
 /// along meridians, longitudes and connectors (the destination's handles
 /// matched to the source's in `pose`), and the layout graph of one template
 /// triangulation of that disk, glued; the control points on each mesh.

@@ -18,7 +18,7 @@
 #include <queue>
 #include <unordered_set>
 
-#include "morph_cuts.h"
+#include "cuts.h"
 #include "rt_mesh/bake/parameterize.h"
 #include "rt_mesh/core/topology.h"
 

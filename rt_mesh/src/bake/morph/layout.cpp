@@ -13,7 +13,7 @@
 #include <numeric>
 #include <optional>
 
-#include "morph_tracer.h"
+#include "tracer.h"
 
 namespace rtm::morph_detail {
 namespace {

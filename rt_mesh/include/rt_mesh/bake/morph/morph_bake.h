@@ -1,4 +1,4 @@
-// rt_mesh/bake/morph_bake.h — the bake of a morph between meshes of different
+// rt_mesh/bake/morph/morph_bake.h — the bake of a morph between meshes of different
 // connectivity (paper §V.A, docs/DESIGN.md "Morphing"). The data it makes is
 // asset/morph.h; its evaluation at t is runtime/morph_eval.h.
 //

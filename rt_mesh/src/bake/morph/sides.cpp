@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "morph_internal.h"
+#include "internal.h"
 #include "rt_mesh/bake/charts.h"
 #include "rt_mesh/core/regular.h"
 #include "rt_mesh/core/topology.h"

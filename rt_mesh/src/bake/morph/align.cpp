@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "morph_cuts.h"
+#include "cuts.h"
 
 namespace rtm {
 namespace morph_detail {

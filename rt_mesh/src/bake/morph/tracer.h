@@ -1,6 +1,6 @@
 // Internal to the bake part: the curve tracer behind the morph bake's
-// consistent layouts (morph_layout.cpp: genus 0, greedy with Steiner points;
-// morph_handles.cpp: genus 1, a prescribed graph). One Tracer per mesh holds
+// consistent layouts (morph/layout.cpp: genus 0, greedy with Steiner points;
+// morph/handles.cpp: genus 1, a prescribed graph). One Tracer per mesh holds
 // the curves traced on it so far: blocked vertices, per control point its
 // one-ring and the cyclic order of its curves, and the shortest admissible
 // path between two control points.
@@ -18,7 +18,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "morph_internal.h"
+#include "internal.h"
 #include "rt_mesh/core/topology.h"
 
 namespace rtm::morph_detail {
@@ -605,7 +605,7 @@ class Tracer {
   std::size_t zone_curves_ = 0;
 };
 
-/// Traces the curve from control point i to j on both meshes (morph_layout.cpp):
+/// Traces the curve from control point i to j on both meshes (morph/layout.cpp):
 /// the source's shortest admissible path first, the sectors it takes at i and
 /// j then required on the destination; entering j after curve *end_after when
 /// set. Pinched edges are split where there is no room (3 rounds; with

@@ -1,16 +1,16 @@
 // The morph bake (paper §V.A; bake/morph_bake.h).
 //
 // Bake: corresponding charts (region growing from control pairs, or curves
-// traced between them in the same order on both meshes: morph_layout.cpp), corners
+// traced between them in the same order on both meshes: morph/layout.cpp), corners
 // matched chart by chart, each chart pair laid onto the unit disk with corners
-// at common angles, weights per side (morph_sides.cpp), a mass-spring
+// at common angles, weights per side (morph/sides.cpp), a mass-spring
 // relaxation of the control points (a similarity applied to the destination,
-// morph_align.cpp); here: vertex correspondence (corners, boundary curves by
+// morph/align.cpp); here: vertex correspondence (corners, boundary curves by
 // arc-length fraction, interior by nearest uv), invalid mappings and fade-ins,
 // and the verification of both ends.
 // The runtime side (threshold insertion on w_min, interpolated uv and
 // weights, one regular triangulation per chart) is runtime/morph_eval.cpp.
-#include "rt_mesh/bake/morph_bake.h"
+#include "rt_mesh/bake/morph/morph_bake.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,7 +19,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "morph_tracer.h"
+#include "tracer.h"
 #include "rt_mesh/core/topology.h"
 #include "rt_mesh/core/triangulation.h"
 #include "rt_mesh/core/weights.h"
@@ -371,7 +371,7 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   if (auto s = check_morph_pair(source, destination); !s) return s.error();
   // Closed meshes with a handle: the control points and their layout come
   // from cutting both open along a meridian and a longitude
-  // (morph_handles.cpp), not from pairs.
+  // (morph/handles.cpp), not from pairs.
   const EdgeTable source_edges(source.triangles);
   const long long genus = (2 - euler_characteristic(source.triangles, source_edges)) / 2;
   const bool handles = genus > 0 && boundary_loops(source.triangles, source_edges).empty();
@@ -390,7 +390,7 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   Mesh src_refined, dst_refined;
   const Mesh* src_used = &source;
   const Mesh* dst_used = &destination;
-  // Genus 2 and above: the template variant tried (morph_genus.cpp).
+  // Genus 2 and above: the template variant tried (morph/genus.cpp).
   int variant = 0;
   const Similarity pose = handles && genus > 1 ? align_pose(source, destination) : Similarity{};
   // What a traced layout starts from, the same on every pass of the chart

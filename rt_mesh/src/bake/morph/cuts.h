@@ -1,13 +1,13 @@
 // Internal to the bake part: cutting closed meshes open along loops, shared
-// by the handle layouts (morph_handles.cpp: genus 1; morph_genus.cpp: genus 2
-// and above). Defined in morph_handles.cpp.
+// by the handle layouts (morph/handles.cpp: genus 1; morph/genus.cpp: genus 2
+// and above). Defined in morph/handles.cpp.
 #pragma once
 
 #include <cstdint>
 #include <unordered_set>
 #include <vector>
 
-#include "morph_tracer.h"
+#include "tracer.h"
 
 namespace rtm::morph_detail {
 

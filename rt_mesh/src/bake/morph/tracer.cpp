@@ -1,5 +1,5 @@
-// The curve tracer's mesh edits and the patch matching (morph_tracer.h).
-#include "morph_tracer.h"
+// The curve tracer's mesh edits and the patch matching (morph/tracer.h).
+#include "tracer.h"
 
 #include <algorithm>
 

@@ -29,7 +29,7 @@
 #include <numeric>
 #include <unordered_map>
 
-#include "morph_cuts.h"
+#include "cuts.h"
 #include "rt_mesh/bake/parameterize.h"
 #include "rt_mesh/core/topology.h"
 
