@@ -7,6 +7,8 @@
 #include "rt_mesh/runtime/executor.h"
 
 #include <algorithm>
+#include <array>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -21,6 +23,153 @@ constexpr double kTwoPi = 2 * std::numbers::pi;
 }  // namespace
 
 namespace {
+
+/// The lifting of one end's regular triangulation of a chart: the convex
+/// piecewise-linear function whose lower hull projects to that
+/// triangulation (height |p|^2 - w at each vertex, linear on each face),
+/// evaluated anywhere in the unit disk. Outside the triangulation's polygon
+/// (a circular segment beyond a hull edge) the plane of the face on that
+/// edge is extended.
+class EndLifting {
+ public:
+  /// The points of one chart end (uv, weight), rim points first in
+  /// counter-clockwise order (`rim` of them).
+  void build(std::span<const Vec2> p, std::span<const double> w, std::size_t rim) {
+    p_.assign(p.begin(), p.end());
+    h_.resize(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) h_[i] = p[i].x * p[i].x + p[i].y * p[i].y - w[i];
+    tris_ = p.size() >= 3 ? regular_triangulation(p, w).triangles : std::vector<Tri>{};
+    // Uniform grid over [-1, 1]^2 of face lists (CSR).
+    g_ = std::max<std::size_t>(1, std::size_t(std::sqrt(double(tris_.size()) / 2.0)));
+    std::vector<std::uint32_t> count(g_ * g_ + 1, 0);
+    auto cells = [&](const Tri& f, auto&& visit) {
+      double x0 = 2, y0 = 2, x1 = -2, y1 = -2;
+      for (std::uint32_t v : f) x0 = std::min(x0, p_[v].x), y0 = std::min(y0, p_[v].y), x1 = std::max(x1, p_[v].x), y1 = std::max(y1, p_[v].y);
+      const std::size_t i0 = cell(x0), i1 = cell(x1), j0 = cell(y0), j1 = cell(y1);
+      for (std::size_t j = j0; j <= j1; ++j)
+        for (std::size_t i = i0; i <= i1; ++i) visit(j * g_ + i);
+    };
+    for (const Tri& f : tris_) cells(f, [&](std::size_t c) { ++count[c + 1]; });
+    for (std::size_t c = 0; c < g_ * g_; ++c) count[c + 1] += count[c];
+    start_ = count;
+    list_.resize(count.back());
+    for (std::uint32_t k = 0; k < tris_.size(); ++k) cells(tris_[k], [&](std::size_t c) { list_[count[c]++] = k; });
+    // The face on each hull edge (rim point r to r + 1), for points beyond it.
+    rim_angle_.clear(), rim_face_.assign(rim, kNoFace);
+    for (std::size_t r = 0; r < rim; ++r) {
+      double a = std::atan2(p_[r].y, p_[r].x);
+      if (a < 0) a += kTwoPi;
+      rim_angle_.push_back(a);
+    }
+    for (std::uint32_t k = 0; k < tris_.size(); ++k)
+      for (int e = 0; e < 3; ++e) {
+        const std::uint32_t a = tris_[k][e], b = tris_[k][(e + 1) % 3];
+        if (a < rim && b < rim && (a + 1) % rim == b) rim_face_[a] = k;
+      }
+  }
+
+  double operator()(Vec2 x) const {
+    if (tris_.empty()) return x.x * x.x + x.y * x.y;
+    const std::size_t c = cell(x.y) * g_ + cell(x.x);
+    double best = -std::numeric_limits<double>::infinity();
+    std::uint32_t face = kNoFace;
+    std::array<double, 3> bary{};
+    for (std::uint32_t i = start_[c]; i < start_[c + 1]; ++i) {
+      const auto b = barycentric(tris_[list_[i]], x);
+      const double m = std::min({b[0], b[1], b[2]});
+      if (m > best) best = m, face = list_[i], bary = b;
+      if (m >= 0) break;
+    }
+    if (best < -1e-9 && !rim_angle_.empty()) {  // beyond a hull edge: that face's plane
+      double a = std::atan2(x.y, x.x);
+      if (a < 0) a += kTwoPi;
+      std::size_t r = std::size_t(std::upper_bound(rim_angle_.begin(), rim_angle_.end(), a) - rim_angle_.begin());
+      r = (r + rim_angle_.size() - 1) % rim_angle_.size();
+      if (rim_face_[r] != kNoFace) face = rim_face_[r], bary = barycentric(tris_[face], x);
+    }
+    if (face == kNoFace) return x.x * x.x + x.y * x.y;
+    const Tri& f = tris_[face];
+    return bary[0] * h_[f[0]] + bary[1] * h_[f[1]] + bary[2] * h_[f[2]];
+  }
+
+ private:
+  static constexpr std::uint32_t kNoFace = std::numeric_limits<std::uint32_t>::max();
+  std::size_t cell(double v) const {
+    const double c = std::floor((v + 1.0) * 0.5 * double(g_));
+    return std::size_t(std::clamp(c, 0.0, double(g_ - 1)));
+  }
+  std::array<double, 3> barycentric(const Tri& f, Vec2 x) const {
+    const Vec2 a = p_[f[0]], b = p_[f[1]], c = p_[f[2]];
+    const double d = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    const double l1 = ((x.x - a.x) * (c.y - a.y) - (x.y - a.y) * (c.x - a.x)) / d;
+    const double l2 = ((b.x - a.x) * (x.y - a.y) - (b.y - a.y) * (x.x - a.x)) / d;
+    return {1 - l1 - l2, l1, l2};
+  }
+  std::vector<Vec2> p_;
+  std::vector<double> h_;
+  std::vector<Tri> tris_;
+  std::size_t g_ = 1;
+  std::vector<std::uint32_t> start_, list_;
+  std::vector<double> rim_angle_;
+  std::vector<std::uint32_t> rim_face_;
+};
+
+double convexity_env() {
+  static const double v = [] {
+    const char* e = std::getenv("RTMESH_MORPH_CONVEXITY");
+    return e ? std::atof(e) : 0.1;
+  }();
+  return v;
+}
+
+/// One end's points of a chart (those inserted at that end), rim points
+/// first in counter-clockwise order; returns the rim count.
+std::size_t end_points(const MorphMesh& m, const MorphChart& ch, bool destination, std::vector<Vec2>& uv,
+                       std::vector<double>& w) {
+  uv.clear(), w.clear();
+  const auto& decide = destination ? m.decide1 : m.decide0;
+  const auto& cuv = destination ? ch.uv1 : ch.uv0;
+  const auto& cw = destination ? ch.weight1 : ch.weight0;
+  std::vector<std::uint8_t> on_circle(ch.vertices.size(), 0);
+  for (std::uint32_t b : ch.boundary) on_circle[b] = 1;
+  std::vector<std::pair<double, std::size_t>> rim;
+  for (std::uint32_t b : ch.boundary) {
+    if (!(double(decide[ch.vertices[b]]) >= double(m.threshold))) continue;
+    double a = std::atan2(double(cuv[2 * b + 1]), double(cuv[2 * b]));
+    if (a < 0) a += kTwoPi;
+    rim.emplace_back(a, b);
+  }
+  std::sort(rim.begin(), rim.end());
+  for (const auto& [a, i] : rim) uv.push_back({cuv[2 * i], cuv[2 * i + 1]}), w.push_back(cw[i]);
+  for (std::size_t i = 0; i < ch.vertices.size(); ++i)
+    if (!on_circle[i] && double(decide[ch.vertices[i]]) >= double(m.threshold))
+      uv.push_back({cuv[2 * i], cuv[2 * i + 1]}), w.push_back(cw[i]);
+  return rim.size();
+}
+
+/// Weights at 0 < t < 1 under which no inserted point is hidden: the
+/// points' heights are read off the blend (1 - t) L0 + t L1 + e(t) |x|^2 of
+/// the two ends' liftings (L0, L1: convex, piecewise linear) and a strictly
+/// convex bowl with e(t) = 4 k t (1 - t). Every point then lies on a
+/// strictly convex surface, so every one is a vertex of the lower hull: of
+/// the regular triangulation. At t -> 0 and 1 the heights tend to the ends'
+/// own (their triangulations exactly).
+void lift_weights(const MorphMesh& m, std::size_t chart, double t, std::span<const Vec2> uv, std::vector<double>& w) {
+  const MorphChart& ch = m.charts[chart];
+  thread_local std::vector<Vec2> eu;
+  thread_local std::vector<double> ew;
+  EndLifting l0, l1;
+  std::size_t rim = end_points(m, ch, false, eu, ew);
+  l0.build(eu, ew, rim);
+  rim = end_points(m, ch, true, eu, ew);
+  l1.build(eu, ew, rim);
+  const double e = 4 * convexity_env() * t * (1 - t);
+  for (std::size_t i = 0; i < uv.size(); ++i) {
+    const Vec2 x = uv[i];
+    const double r2 = x.x * x.x + x.y * x.y;
+    w[i] = (1 - e) * r2 - (1 - t) * l0(x) - t * l1(x);
+  }
+}
 
 /// morph_chart_points() with vertices to leave out; returns how many of the
 /// points (they come first) are on the circle.
@@ -88,6 +237,7 @@ std::size_t chart_points(const MorphMesh& m, std::size_t chart, double t, std::s
     weights.push_back((1 - t) * double(ch.weight0[i]) + t * double(ch.weight1[i]));
     ids.push_back(ch.vertices[i]);
   }
+  if (!at0 && !at1 && ids.size() >= 3) lift_weights(m, chart, t, uv, weights);
   if (stats) stats->inserted += ids.size();
   return rim.size();
 }

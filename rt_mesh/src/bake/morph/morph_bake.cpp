@@ -28,6 +28,60 @@
 namespace rtm {
 namespace {
 
+/// The fade schedule (MorphSchedule::geometric): the vertices that leave
+/// (present at t = 0 only) and those that arrive (t = 1 only) keep the order
+/// in which the paper's w_min interpolation would cross the threshold, but
+/// their crossing times are spread so that the number of inserted vertices
+/// follows N0^(1 - t) N1^t: detail is traded at the same rate at every t
+/// (2.9 % per 0.01 for 100k -> 5.6k vertices), never at once. The decision
+/// values are rewritten as threshold + (tau - t) (leaving) or + (t - tau)
+/// (arriving) in w_min's linear interpolation. O(V log V).
+void schedule_fades(MorphMesh& m) {
+  const double thr = m.threshold;
+  const std::size_t nu = m.decide0.size();
+  std::vector<std::pair<double, std::uint32_t>> leave, arrive;
+  std::size_t both = 0;
+  for (std::uint32_t u = 0; u < nu; ++u) {
+    const double d0 = m.decide0[u], d1 = m.decide1[u];
+    const bool at0 = d0 >= thr, at1 = d1 >= thr;
+    if (at0 && at1) ++both;
+    else if (at0) leave.emplace_back((d0 - thr) / (d0 - d1), u);   // the paper's crossing time
+    else if (at1) arrive.emplace_back((thr - d0) / (d1 - d0), u);
+  }
+  if (leave.empty() && arrive.empty()) return;
+  std::sort(leave.begin(), leave.end()), std::sort(arrive.begin(), arrive.end());
+  const double K = double(both), L = double(leave.size()), E = double(arrive.size());
+  const double n0 = std::max(1.0, K + L), n1 = std::max(1.0, K + E);
+  auto target = [&](double t) { return n0 * std::pow(n1 / n0, t); };
+  // Present leaving / arriving counts at t, both monotone, summing to target.
+  auto leaving = [&](double t) {
+    return n0 >= n1 ? std::clamp(target(t) - K - E * t, 0.0, L) : L * (1 - t);
+  };
+  auto arriving = [&](double t) {
+    return n0 >= n1 ? E * t : std::clamp(target(t) - K - L * (1 - t), 0.0, E);
+  };
+  // Invert by bisection: the k-th to leave goes when leaving(t) < L - k - 1/2.
+  auto invert = [](auto&& f, double y, bool decreasing) {
+    double lo = 0, hi = 1;
+    for (int it = 0; it < 50; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      if ((f(mid) > y) == decreasing) lo = mid;
+      else hi = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  for (std::size_t k = 0; k < leave.size(); ++k) {
+    const double tau = std::clamp(invert(leaving, L - double(k) - 0.5, true), 1e-6, 1 - 1e-6);
+    const std::uint32_t u = leave[k].second;
+    m.decide0[u] = float(thr + tau), m.decide1[u] = float(thr - (1 - tau));
+  }
+  for (std::size_t k = 0; k < arrive.size(); ++k) {
+    const double tau = std::clamp(invert(arriving, double(k) + 0.5, false), 1e-6, 1 - 1e-6);
+    const std::uint32_t u = arrive[k].second;
+    m.decide0[u] = float(thr - tau), m.decide1[u] = float(thr + (1 - tau));
+  }
+}
+
 using namespace morph_detail;
 
 constexpr double kTwoPi = 2 * std::numbers::pi;
@@ -277,6 +331,7 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
     if (m.decide0[u] == inf) m.decide0[u] = 0;  // in no chart (an unused vertex)
     if (m.decide1[u] == inf) m.decide1[u] = 0;
   }
+  if (options.schedule == MorphSchedule::geometric) schedule_fades(m);
   for (std::uint32_t v = 0; v < ns; ++v)
     if (S.corner[v]) m.corners.push_back(v);
 

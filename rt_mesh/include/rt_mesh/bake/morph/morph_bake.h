@@ -80,6 +80,17 @@ enum class MorphLayout {
   traced,
 };
 
+/// When the vertices that exist at one end only fade out or in.
+enum class MorphSchedule {
+  /// The paper's order (w_min interpolated towards the negative weight), with
+  /// the crossing times spread so that the inserted vertex count goes
+  /// geometrically from one end's to the other's.
+  geometric,
+  /// The paper's crossing times as they fall (invalid mappings leave during
+  /// the first half, fade-ins arrive during the second).
+  paper,
+};
+
 struct MorphOptions {
   /// Weight an invalid mapping (and a fading-in vertex at the other end)
   /// goes to, in units of its chart's weight range below the chart's
@@ -93,6 +104,7 @@ struct MorphOptions {
   bool align = true;
   EdgeWeighting parameterization = EdgeWeighting::uniform;
   MorphLayout layout = MorphLayout::automatic;
+  MorphSchedule schedule = MorphSchedule::geometric;
 };
 
 /// What the morph bake measured (not part of the asset).
