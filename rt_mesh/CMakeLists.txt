@@ -37,7 +37,8 @@ set_source_files_properties(src/core/predicates.cpp PROPERTIES COMPILE_OPTIONS "
 # the tests' oracle and the benchmarks' baseline. Linked by tests, benchmarks
 # and the CLI only; never by core, asset, runtime, bake or the engine.
 rtmesh_part(rtmesh_cgal cgal
-  src/cgal/regular_cgal.cpp)
+  src/cgal/regular_cgal.cpp
+  src/cgal/mesh_metrics.cpp)
 target_link_libraries(rtmesh_cgal PUBLIC rtmesh_core PRIVATE CGAL::CGAL)
 
 # core/weights: weights that make a triangulation regular — the paper's LP

@@ -47,7 +47,7 @@ void write_pairs(const std::filesystem::path& path, const std::vector<rtm::Morph
 
 int cmd_morph_bake(const std::vector<std::string>& argv) {
   cli::Args args("morph-bake", "rtmesh morph-bake SRC DST -o OUT.gltf [--pairs PAIRS.json | --auto-pairs N] [--layout L] [--write-pairs P.json] "
-                 "[--negative-weight W] [--threshold T] [--no-align] [--force] [--json]",
+                 "[--negative-weight W] [--threshold T] [--no-align] [--aligned-end] [--schedule S] [--force] [--json]",
                  R"(Bakes a morph between two meshes of equal genus with different vertex counts and connectivity
 (paper §V.A): the same chart graph on both meshes, grown from control-point pairs where that
 gives matching graphs, else cut along curves traced between the control points in the same order
@@ -73,6 +73,8 @@ chart whose weights fail gets a Steiner point and the layout is traced again (js
       .option("--negative-weight", "W", "w_min an invalid mapping goes to (chart weight-rank units)", "-1")
       .option("--threshold", "T", "insert a vertex while its interpolated w_min >= T (in (W, 0])", "0")
       .flag("--no-align", "do not move the destination by the mass-spring relaxation")
+      .flag("--aligned-end", "t = 1 is the destination in the source's pose and size (default: as given)")
+      .option("--schedule", "S", "geometric (vertex count N0^(1-t) N1^t) or paper (w_min crossing times)", "geometric")
       .flag("--force", "overwrite OUT if it exists")
       .flag("--json", "print one JSON object on stdout");
   if (!args.parse(argv)) return 0;
@@ -86,6 +88,10 @@ chart whose weights fail gets a Steiner point and the layout is traced again (js
   if (!(options.negative_weight < options.threshold) || !(options.threshold <= 0))
     throw cli::UsageError{"morph-bake: need --negative-weight < --threshold <= 0"};
   options.align = !args.flag_set("--no-align");
+  options.aligned_end = args.flag_set("--aligned-end");
+  if (const std::string sc = args.get("--schedule"); sc == "geometric") options.schedule = rtm::MorphSchedule::geometric;
+  else if (sc == "paper") options.schedule = rtm::MorphSchedule::paper;
+  else throw cli::UsageError{"morph-bake: --schedule must be geometric or paper"};
   if (const std::string l = args.get("--layout"); l == "auto") options.layout = rtm::MorphLayout::automatic;
   else if (l == "grown") options.layout = rtm::MorphLayout::grown;
   else if (l == "traced") options.layout = rtm::MorphLayout::traced;

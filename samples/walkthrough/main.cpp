@@ -314,7 +314,10 @@ AssetPrimitive placed(AssetPrimitive p, glm::dvec3 center, double scale, const O
   if (p.morph) {
     auto m = std::make_shared<MorphMesh>(*p.morph);
     for (Vec3& q : m->position0) xf(q);
-    for (Vec3& q : m->position1) xf(q);
+    // The node transform is not a similarity in general: the end pose goes
+    // into the destination end (exact ends, a linear blend between them).
+    for (Vec3& q : m->position1) q = m->end_pose.apply(q), xf(q);
+    m->end_pose = {};
     p.morph = std::move(m);
   }
   return p;

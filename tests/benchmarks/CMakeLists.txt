@@ -14,13 +14,13 @@ target_link_libraries(bake_bench PRIVATE rtmesh::rt_mesh rtmesh::cgal benchmark:
 target_compile_definitions(bake_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}")
 
 # lod_bench: LOD by rebuild (greedy and curvature keys) vs meshopt_simplify at
-# equal triangle counts: Hausdorff (CGAL PMP, mesh_distance.cpp only) and RMS
+# equal triangle counts: Hausdorff (CGAL PMP, rtmesh::cgal mesh_metrics) and RMS
 # distance to the input, worst ratios, bake cost; time per level.
 find_package(meshoptimizer QUIET)
 if(TARGET meshoptimizer::meshoptimizer)
-  add_executable(lod_bench lod_bench.cpp mesh_distance.cpp)
-  target_link_libraries(lod_bench PRIVATE rtmesh::rt_mesh benchmark::benchmark meshoptimizer::meshoptimizer
-                                          CGAL::CGAL rtmesh_warnings)
+  add_executable(lod_bench lod_bench.cpp)
+  target_link_libraries(lod_bench PRIVATE rtmesh::rt_mesh rtmesh::cgal benchmark::benchmark meshoptimizer::meshoptimizer
+                                          rtmesh_warnings)
   target_compile_definitions(lod_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}")
 else()
   message(STATUS "meshoptimizer not found: lod_bench not built")
@@ -45,3 +45,8 @@ target_compile_definitions(morph_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DI
 add_executable(rebuild_bench rebuild_bench.cpp)
 target_link_libraries(rebuild_bench PRIVATE rtmesh::rt_mesh rtmesh::cgal benchmark::benchmark rtmesh_warnings)
 target_compile_definitions(rebuild_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}")
+
+# morph_quality: per t triangles, hidden points, self-intersecting faces (CGAL
+# PMP via rtmesh::cgal), the ends against the inputs (issue 25). Outside CI.
+add_executable(morph_quality morph_quality.cpp)
+target_link_libraries(morph_quality PRIVATE rtmesh::rt_mesh rtmesh::cgal nlohmann_json::nlohmann_json rtmesh_warnings)

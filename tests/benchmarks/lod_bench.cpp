@@ -33,7 +33,7 @@
 #include <string>
 #include <vector>
 
-#include "mesh_distance.h"
+#include "rt_mesh/cgal/mesh_metrics.h"
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/bake/primitive.h"
 #include "rt_mesh/core/topology.h"
@@ -146,8 +146,8 @@ void table(const std::vector<double>& fractions) {
         const auto kept = rtm::kept_vertices(p.baked, keys, level);
         const std::vector<Tri> lod = rebuild_level(p, keys, level);
         const std::vector<Tri> mo = simplify(p, lod.size());
-        const bench::SurfaceDistance a = bench::surface_distance(p.mesh.positions, p.mesh.triangles, lod, bound);
-        const bench::SurfaceDistance b = bench::surface_distance(p.mesh.positions, p.mesh.triangles, mo, bound);
+        const rtm::cgal::SurfaceDistance a = rtm::cgal::surface_distance(p.mesh.positions, p.mesh.triangles, lod, bound);
+        const rtm::cgal::SurfaceDistance b = rtm::cgal::surface_distance(p.mesh.positions, p.mesh.triangles, mo, bound);
         const double hx = a.hausdorff / b.hausdorff, rx = a.rms / b.rms;
         auto& w = worst[{key, f}];
         w.first = std::max(w.first, hx), w.second = std::max(w.second, rx);

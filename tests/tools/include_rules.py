@@ -39,7 +39,7 @@ RULES = [
 
 # Third-party headers confined to the translation units that own them.
 CONFINED = [
-    ("CGAL/", ["rt_mesh/src/cgal/regular_cgal.cpp", "tests/benchmarks/mesh_distance.cpp"]),
+    ("CGAL/", ["rt_mesh/src/cgal/regular_cgal.cpp", "rt_mesh/src/cgal/mesh_metrics.cpp"]),
     ("coin/", ["rt_mesh/src/core/weights/lp_clp.cpp"]),
     ("opensubdiv/", ["rt_mesh/src/bake/subdiv.cpp"]),
     ("tiny_gltf", ["rt_mesh/src/asset/", "tests/fuzz/"]),

@@ -42,6 +42,17 @@ std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive) {
 
 // ---------------------------------------------------------------- instance
 
+glm::mat4 RtMeshInstance::shown_model() const {
+  if (!primitive_.morph || primitive_.morph->end_pose.identity()) return model_;
+  const Similarity s = similarity_at(primitive_.morph->end_pose, double(shown_.selection.morph_t));
+  glm::mat4 pose(1.0f);  // column-major: pose[column][row]
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) pose[c][r] = float(s.scale * s.rotation[std::size_t(3 * r + c)]);
+    pose[3][r] = float(s.translation[std::size_t(r)]);
+  }
+  return model_ * pose;
+}
+
 RtMeshInstance::RtMeshInstance(Device& device, AssetPrimitive primitive, RebuildScheduler& scheduler)
     : device_(device),
       primitive_(std::move(primitive)),

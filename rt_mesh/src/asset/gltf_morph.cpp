@@ -76,14 +76,18 @@ tinygltf::Value morph_extras(BulkWriter& w, const MorphMesh& mm, tinygltf::Model
   o["destination_vertex"] = tinygltf::Value(w.u32(mm.destination_vertex));
   o["destination_indices"] = tinygltf::Value(w.u32(dst_idx));
   if (!mm.corners.empty()) o["corners"] = tinygltf::Value(w.u32(mm.corners));
-  tinygltf::Value::Object al;
-  tinygltf::Value::Array rot, tr;
-  for (double r : mm.alignment.rotation) rot.emplace_back(r);
-  for (double t : mm.alignment.translation) tr.emplace_back(t);
-  al["scale"] = tinygltf::Value(mm.alignment.scale);
-  al["rotation"] = tinygltf::Value(std::move(rot));
-  al["translation"] = tinygltf::Value(std::move(tr));
-  o["alignment"] = tinygltf::Value(std::move(al));
+  auto similarity = [](const Similarity& s) {
+    tinygltf::Value::Object al;
+    tinygltf::Value::Array rot, tr;
+    for (double r : s.rotation) rot.emplace_back(r);
+    for (double t : s.translation) tr.emplace_back(t);
+    al["scale"] = tinygltf::Value(s.scale);
+    al["rotation"] = tinygltf::Value(std::move(rot));
+    al["translation"] = tinygltf::Value(std::move(tr));
+    return tinygltf::Value(std::move(al));
+  };
+  o["alignment"] = similarity(mm.alignment);
+  if (!mm.end_pose.identity()) o["end_pose"] = similarity(mm.end_pose);
   return tinygltf::Value(std::move(o));
 }
 
@@ -171,18 +175,40 @@ Result<std::shared_ptr<const MorphMesh>> read_morph(const tinygltf::Model& m, co
   if (!corners) return corners.error();
   mm->corners = std::move(corners.value());
   mm->source_triangles = sp.mesh.triangles;
-  if (const auto al = r.find("alignment"); al != r.end() && al->is_object()) {
+  auto similarity = [&](const char* name, Similarity& out, bool strict) -> Status {
+    const auto al = r.find(name);
+    if (al == r.end()) return {};
+    const std::string where = X + "." + name;
+    if (!al->is_object()) return make_error(where + ": not an object");
     const auto sc = al->find("scale");
     const auto rot = al->find("rotation");
     const auto tr = al->find("translation");
-    if (sc != al->end() && sc->is_number()) mm->alignment.scale = sc->get<double>();
+    if (sc != al->end() && sc->is_number()) out.scale = sc->get<double>();
     if (rot != al->end() && rot->is_array() && rot->size() == 9)
       for (std::size_t i = 0; i < 9; ++i)
-        if ((*rot)[i].is_number()) mm->alignment.rotation[i] = (*rot)[i].get<double>();
+        if ((*rot)[i].is_number()) out.rotation[i] = (*rot)[i].get<double>();
     if (tr != al->end() && tr->is_array() && tr->size() == 3)
       for (std::size_t i = 0; i < 3; ++i)
-        if ((*tr)[i].is_number()) mm->alignment.translation[i] = (*tr)[i].get<double>();
-  }
+        if ((*tr)[i].is_number()) out.translation[i] = (*tr)[i].get<double>();
+    bool ok = std::isfinite(out.scale) && out.scale > 0;
+    for (double v : out.rotation) ok = ok && std::isfinite(v);
+    for (double v : out.translation) ok = ok && std::isfinite(v);
+    // A rotation: orthonormal rows, determinant +1 (to float precision).
+    const auto& R = out.rotation;
+    for (int i = 0; i < 3 && ok; ++i)
+      for (int j = 0; j < 3 && ok; ++j) {
+        double d = 0;
+        for (int k = 0; k < 3; ++k) d += R[std::size_t(3 * i + k)] * R[std::size_t(3 * j + k)];
+        ok = std::abs(d - (i == j ? 1.0 : 0.0)) < 1e-4;
+      }
+    const double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
+                       R[2] * (R[3] * R[7] - R[4] * R[6]);
+    if (strict && (!ok || !(std::abs(det - 1) < 1e-4)))
+      return make_error(where + ": not a similarity (finite scale > 0, a rotation, a finite translation)");
+    return {};
+  };
+  if (auto s = similarity("alignment", mm->alignment, false); !s) return s.error();
+  if (auto s = similarity("end_pose", mm->end_pose, true); !s) return s.error();
   if (auto s = check_morph(*mm, X.substr(0, X.size() - std::string(": extras.rtmesh.morph").size())); !s)
     return s.error();
   return std::shared_ptr<const MorphMesh>(std::move(mm));

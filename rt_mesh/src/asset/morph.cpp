@@ -24,6 +24,59 @@ Vec3 Similarity::apply(Vec3 p) const {
           scale * (R[6] * p.x + R[7] * p.y + R[8] * p.z) + translation[2]};
 }
 
+Similarity Similarity::inverse() const {
+  Similarity s;
+  const auto& R = rotation;
+  s.scale = 1 / scale;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) s.rotation[std::size_t(3 * i + j)] = R[std::size_t(3 * j + i)];
+  for (int i = 0; i < 3; ++i) {
+    double v = 0;
+    for (int j = 0; j < 3; ++j) v += s.rotation[std::size_t(3 * i + j)] * translation[std::size_t(j)];
+    s.translation[std::size_t(i)] = -v / scale;
+  }
+  return s;
+}
+
+bool Similarity::identity() const {
+  return *this == Similarity{};
+}
+
+Similarity similarity_at(const Similarity& s, double t) {
+  if (t <= 0) return {};
+  if (t >= 1) return s;
+  // The rotation as a unit quaternion (w, x, y, z), then by t of its angle.
+  const auto& R = s.rotation;
+  double w, x, y, z;
+  const double tr = R[0] + R[4] + R[8];
+  if (tr > 0) {
+    const double k = 2 * std::sqrt(tr + 1);
+    w = k / 4, x = (R[7] - R[5]) / k, y = (R[2] - R[6]) / k, z = (R[3] - R[1]) / k;
+  } else if (R[0] > R[4] && R[0] > R[8]) {
+    const double k = 2 * std::sqrt(1 + R[0] - R[4] - R[8]);
+    w = (R[7] - R[5]) / k, x = k / 4, y = (R[1] + R[3]) / k, z = (R[2] + R[6]) / k;
+  } else if (R[4] > R[8]) {
+    const double k = 2 * std::sqrt(1 + R[4] - R[0] - R[8]);
+    w = (R[2] - R[6]) / k, x = (R[1] + R[3]) / k, y = k / 4, z = (R[5] + R[7]) / k;
+  } else {
+    const double k = 2 * std::sqrt(1 + R[8] - R[0] - R[4]);
+    w = (R[3] - R[1]) / k, x = (R[2] + R[6]) / k, y = (R[5] + R[7]) / k, z = k / 4;
+  }
+  if (w < 0) w = -w, x = -x, y = -y, z = -z;  // the shorter way round
+  const double half = std::acos(std::clamp(w, -1.0, 1.0)), sn = std::sin(half);
+  Similarity out;
+  if (sn > 1e-12) {
+    const double ax = x / sn, ay = y / sn, az = z / sn, h = half * t;
+    w = std::cos(h), x = ax * std::sin(h), y = ay * std::sin(h), z = az * std::sin(h);
+    out.rotation = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z),     2 * (x * z + w * y),
+                    2 * (x * y + w * z),     1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                    2 * (x * z - w * y),     2 * (y * z + w * x),     1 - 2 * (x * x + y * y)};
+  }
+  out.scale = std::pow(s.scale, t);
+  for (std::size_t i = 0; i < 3; ++i) out.translation[i] = t * s.translation[i];
+  return out;
+}
+
 std::vector<Vec3> morph_vertex_normals(const MorphMesh& m, bool destination_end) {
   const std::size_t nu = m.position0.size();
   const std::vector<Vec3>& pos = destination_end ? m.position1 : m.position0;
@@ -148,6 +201,10 @@ std::vector<Vec3> morph_positions(const MorphMesh& m, double t) {
   for (std::size_t i = 0; i < out.size(); ++i) {
     const Vec3 a = m.position0[i], b = m.position1[i];
     out[i] = {(1 - t) * a.x + t * b.x, (1 - t) * a.y + t * b.y, (1 - t) * a.z + t * b.z};
+  }
+  if (!m.end_pose.identity()) {
+    const Similarity s = similarity_at(m.end_pose, t);
+    for (Vec3& p : out) p = s.apply(p);
   }
   return out;
 }

@@ -117,7 +117,7 @@ class EndLifting {
 double convexity_env() {
   static const double v = [] {
     const char* e = std::getenv("RTMESH_MORPH_CONVEXITY");
-    return e ? std::atof(e) : 0.1;
+    return e ? std::atof(e) : 0.02;
   }();
   return v;
 }

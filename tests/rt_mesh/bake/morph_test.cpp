@@ -289,6 +289,42 @@ TEST(MorphAuto, RotatedScaledDestinationBakesWithoutPairs) {
   RecordProperty("summary", summary);
 }
 
+// Issue 25: the destination end is the destination as given (turned and
+// scaled here; the alignment only guides the correspondence), no inserted
+// point is hidden at any t, and the vertex count goes smoothly from one end
+// to the other: at every t 0.01 apart, at least 0.9x the coarser end's
+// triangles and no drop of more than 10 %.
+TEST(MorphAuto, EndsAsGivenNothingHiddenDetailTradedSmoothly) {
+  const rtm::Mesh src = closed_input("bunny.obj"), dst = rotated_scaled(closed_input("blub_lowres.obj"), 5);
+  auto m = rtm::morph_bake_auto(src, dst, 6);
+  ASSERT_TRUE(m) << m.error().message;
+  EXPECT_FALSE(m->end_pose.identity());
+  double size = 0;
+  for (const auto& p : dst.positions) size = std::max(size, rtm::distance(p, dst.positions[0]));
+  const std::vector<rtm::Vec3> p1 = rtm::morph_positions(*m, 1.0), p0 = rtm::morph_positions(*m, 0.0);
+  for (std::uint32_t d = 0; d < dst.positions.size(); ++d)
+    ASSERT_LT(rtm::distance(p1[m->destination_vertex[d]], dst.positions[d]), 1e-5 * size) << "destination vertex " << d;
+  for (std::uint32_t s = 0; s < src.positions.size(); ++s) ASSERT_EQ(p0[s], src.positions[s]) << "source vertex " << s;
+  std::vector<std::size_t> tris(101);
+  for (int k = 0; k <= 100; ++k) {
+    rtm::MorphFrameStats st;
+    const auto t = rtm::morph_triangles(*m, k / 100.0, &st);
+    tris[std::size_t(k)] = t.size();
+    EXPECT_EQ(st.hidden, 0u) << "t = " << k / 100.0 << ": " << st.hidden << " of " << st.inserted << " hidden";
+  }
+  const double coarser = double(std::min(tris[0], tris[100]));
+  for (int k = 1; k <= 100; ++k) {
+    EXPECT_GE(double(tris[std::size_t(k)]), 0.9 * coarser) << "t = " << k / 100.0;
+    EXPECT_GE(double(tris[std::size_t(k)]), 0.9 * double(tris[std::size_t(k - 1)])) << "t = " << k / 100.0;
+  }
+  // The aligned end on request: t = 1 in the source's frame, no end pose.
+  rtm::MorphOptions keep;
+  keep.aligned_end = true;
+  auto a = rtm::morph_bake_auto(src, dst, 6, keep);
+  ASSERT_TRUE(a) << a.error().message;
+  EXPECT_TRUE(a->end_pose.identity());
+}
+
 // Feature pairs (issue 16.2): the tips do not depend on pose or scale (a
 // turned, scaled copy gets the same vertices, matched onto themselves), and
 // two different animals get some tips matched (bunny ears, armadillo limbs).

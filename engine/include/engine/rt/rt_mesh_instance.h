@@ -170,13 +170,16 @@ class RtMeshInstance {
   /// Vertex and front index buffer for Renderer::draw. Render thread.
   /// morph_t is the shown selection's t. Render thread.
   MeshDraw draw_view() const {
-    return {vertices_.vk(), shown_.indices, shown_.index_count, shown_.selection.morph_t, model_, material_,
+    return {vertices_.vk(), shown_.indices, shown_.index_count, shown_.selection.morph_t, shown_model(), material_,
             flat_normals_};
   }
   /// What draw_view() draws with: the node's world matrix and the material
   /// (null: the engine's grey). Render thread; the material must outlive the
   /// frames that draw it.
   void set_model(const glm::mat4& model) { model_ = model; }
+  /// The model matrix at the shown t: the node's, times a morph's end pose
+  /// at t (asset/morph.h similarity_at; t = 1 is the destination as given).
+  glm::mat4 shown_model() const;
   void set_material(const Material* material) { material_ = material; }
   /// Blocks until a buffer answering `request` or a newer one is shown,
   /// waiting for frames in flight where a slot is still retiring. Fails on

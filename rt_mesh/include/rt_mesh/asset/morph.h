@@ -28,11 +28,19 @@ struct MorphChart {
 
 /// A similarity transform p -> scale * R p + translation (R row-major).
 struct Similarity {
+  bool operator==(const Similarity&) const = default;
   double scale = 1;
   std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};
   std::array<double, 3> translation{0, 0, 0};
   Vec3 apply(Vec3 p) const;
+  /// The inverse transform.
+  Similarity inverse() const;
+  bool identity() const;
 };
+
+/// `s` interpolated from the identity (t = 0) to `s` (t = 1): scale^t, the
+/// rotation by t times its angle about its axis, t * translation. O(1).
+Similarity similarity_at(const Similarity& s, double t);
 
 struct MorphMesh {
   /// Per union vertex: 3D position at t = 0 and t = 1 (the destination end
@@ -48,6 +56,12 @@ struct MorphMesh {
   std::vector<Tri> source_triangles;       ///< in source (= union) ids
   std::vector<Tri> destination_triangles;  ///< in destination ids
   Similarity alignment;                    ///< applied to the destination
+  /// Where t = 1 stands: the blend (1 - t) position0 + t position1 runs in
+  /// the aligned frame (so the mid-morph is not a linear blend of two poses),
+  /// and similarity_at(end_pose, t) moves it, so that t = 1 is the
+  /// destination as given (end_pose = alignment.inverse(); identity when the
+  /// bake kept the aligned end).
+  Similarity end_pose;
   std::vector<std::uint32_t> corners;      ///< chart corners (source vertex ids), kept at every t
 };
 
@@ -67,7 +81,8 @@ std::vector<Vec3> morph_vertex_normals(const MorphMesh& morph, bool destination_
 /// morph asset. Rebuilds every chart once (CGAL), O(n log n).
 BakedMesh morph_source_baked(const MorphMesh& morph);
 
-/// Positions of every union vertex at t: (1 - t) p0 + t p1. O(V).
+/// Positions of every union vertex at t: similarity_at(end_pose, t) applied
+/// to (1 - t) p0 + t p1. O(V).
 std::vector<Vec3> morph_positions(const MorphMesh& morph, double t);
 
 }  // namespace rtm

@@ -252,6 +252,7 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
   m.threshold = options.threshold;
   m.negative_weight = options.negative_weight;
   m.alignment = align;
+  if (!options.aligned_end) m.end_pose = align.inverse();
   m.source_vertices = std::uint32_t(ns);
   m.source_triangles = src.triangles;
   m.destination_triangles = dst.triangles;

@@ -102,6 +102,11 @@ struct MorphOptions {
   /// Mass-spring relaxation of the control points, giving a rigid motion
   /// plus uniform scale that is applied to the destination's positions.
   bool align = true;
+  /// Keep the destination end where the alignment put it (the source's pose
+  /// and size) instead of where it was given: t = 1 is then the aligned
+  /// destination. Off: the morph's end pose carries the blend back, t = 1 is
+  /// the destination exactly as given.
+  bool aligned_end = false;
   EdgeWeighting parameterization = EdgeWeighting::uniform;
   MorphLayout layout = MorphLayout::automatic;
   MorphSchedule schedule = MorphSchedule::geometric;

@@ -1,18 +1,22 @@
-// mesh_distance (mesh_distance.h): CGAL PMP distance and AABB tree queries.
-#include "mesh_distance.h"
+// rt_mesh/cgal/mesh_metrics.h: CGAL PMP distance, AABB tree queries, self-intersections.
+#include "rt_mesh/cgal/mesh_metrics.h"
 
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <utility>
+#include <vector>
 
-namespace bench {
+namespace rtm::cgal {
 namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
@@ -22,20 +26,22 @@ using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
-SurfaceMesh to_surface_mesh(const std::vector<rtm::Vec3>& positions, const std::vector<rtm::Tri>& tris) {
+SurfaceMesh to_surface_mesh(const std::vector<Vec3>& positions, const std::vector<Tri>& tris,
+                            std::size_t* refused = nullptr) {
   SurfaceMesh m;
   std::vector<SurfaceMesh::Vertex_index> id(positions.size(), SurfaceMesh::null_vertex());
-  for (const rtm::Tri& t : tris) {
+  for (const Tri& t : tris) {
     SurfaceMesh::Vertex_index v[3];
     for (int k = 0; k < 3; ++k) {
       auto& x = id[t[std::size_t(k)]];
       if (x == SurfaceMesh::null_vertex()) {
-        const rtm::Vec3& p = positions[t[std::size_t(k)]];
+        const Vec3& p = positions[t[std::size_t(k)]];
         x = m.add_vertex(Point(p.x, p.y, p.z));
       }
       v[k] = x;
     }
-    m.add_face(v[0], v[1], v[2]);  // a face the halfedge structure refuses is left out (none for closed 2-manifolds)
+    // A face the halfedge structure refuses is left out (none for closed 2-manifolds).
+    if (m.add_face(v[0], v[1], v[2]) == SurfaceMesh::null_face() && refused) ++*refused;
   }
   return m;
 }
@@ -55,8 +61,8 @@ double squared_sum(const SurfaceMesh& from, const Tree& to, std::size_t count) {
 
 }  // namespace
 
-SurfaceDistance surface_distance(const std::vector<rtm::Vec3>& positions, const std::vector<rtm::Tri>& a,
-                                 const std::vector<rtm::Tri>& b, double bound, std::size_t samples) {
+SurfaceDistance surface_distance(const std::vector<Vec3>& positions, const std::vector<Tri>& a,
+                                 const std::vector<Tri>& b, double bound, std::size_t samples) {
   SurfaceDistance d;
   const SurfaceMesh ma = to_surface_mesh(positions, a), mb = to_surface_mesh(positions, b);
   if (ma.number_of_faces() == 0 || mb.number_of_faces() == 0) {
@@ -72,4 +78,25 @@ SurfaceDistance surface_distance(const std::vector<rtm::Vec3>& positions, const 
   return d;
 }
 
-}  // namespace bench
+SurfaceDistance surface_distance(const std::vector<Vec3>& pa, const std::vector<Tri>& a, const std::vector<Vec3>& pb,
+                                 const std::vector<Tri>& b, double bound, std::size_t samples) {
+  std::vector<Vec3> p = pa;
+  p.insert(p.end(), pb.begin(), pb.end());
+  std::vector<Tri> tb = b;
+  for (Tri& t : tb)
+    for (auto& v : t) v += std::uint32_t(pa.size());
+  return surface_distance(p, a, tb, bound, samples);
+}
+
+std::size_t self_intersecting_faces(const std::vector<Vec3>& positions, const std::vector<Tri>& triangles) {
+  std::size_t refused = 0;
+  const SurfaceMesh m = to_surface_mesh(positions, triangles, &refused);
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+  PMP::self_intersections(m, std::back_inserter(pairs));
+  std::vector<SurfaceMesh::Face_index> faces;
+  for (const auto& [f, g] : pairs) faces.push_back(f), faces.push_back(g);
+  std::sort(faces.begin(), faces.end());
+  return std::size_t(std::unique(faces.begin(), faces.end()) - faces.begin()) + refused;
+}
+
+}  // namespace rtm::cgal

@@ -1,0 +1,39 @@
+// rt_mesh/cgal/mesh_metrics.h — measurements of meshes by CGAL's Polygon Mesh
+// Processing (GPL-3.0-or-later, like the rest of rtmesh::cgal): how far one
+// surface lies from another (lod_bench, issue 13's metric; the morph's ends
+// against their inputs) and which faces intersect others (a morph that
+// crumples). For tools, benchmarks and tests; nothing a game links.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "rt_mesh/core/math.h"
+
+namespace rtm::cgal {
+
+struct SurfaceDistance {
+  double hausdorff = 0;  ///< symmetric Hausdorff distance (model units)
+  double rms = 0;        ///< sqrt of the mean squared distance over samples of both surfaces
+};
+
+/// Distance between two triangle lists over the same positions: the
+/// symmetric Hausdorff distance by
+/// CGAL::Polygon_mesh_processing::bounded_error_symmetric_Hausdorff_distance
+/// (absolute error bound `bound`), and the RMS distance over `samples`
+/// points drawn uniformly by area on each surface (fixed seed), each measured
+/// to the other surface with an AABB tree. Unreferenced positions are ignored.
+SurfaceDistance surface_distance(const std::vector<Vec3>& positions, const std::vector<Tri>& a,
+                                 const std::vector<Tri>& b, double bound, std::size_t samples = 20000);
+
+/// The same between two meshes with their own positions.
+SurfaceDistance surface_distance(const std::vector<Vec3>& pa, const std::vector<Tri>& a, const std::vector<Vec3>& pb,
+                                 const std::vector<Tri>& b, double bound, std::size_t samples = 20000);
+
+/// Faces that intersect another face of the same mesh other than by a shared
+/// vertex or edge (CGAL::Polygon_mesh_processing::self_intersections), as a
+/// count of distinct faces. Faces the halfedge structure cannot hold
+/// (non-manifold) count as intersecting. O(F log F).
+std::size_t self_intersecting_faces(const std::vector<Vec3>& positions, const std::vector<Tri>& triangles);
+
+}  // namespace rtm::cgal

@@ -1,0 +1,189 @@
+// morph_quality: what a morph looks like between its ends (issue 25).
+//
+//   morph_quality SRC DST [--pairs P.json] [--no-align] [--schedule geometric|paper] [--json]
+//
+// Bakes SRC -> DST the way `rtmesh morph-bake` does (pairs from the file, or
+// none: morph_bake_auto), then evaluates the morph at every t = 0, 0.01, ...,
+// 1 and reports, per t of the table (0, 0.01, 0.25, 0.5, 0.75, 0.99, 1):
+// triangles, inserted and hidden points, edges that are not shared by
+// exactly two faces, and the faces that take part in a self-intersection
+// (CGAL PMP, rtmesh::cgal). Over every t in [0.01, 0.99]: the largest
+// hidden / inserted, the smallest triangles / the coarser end's, and the
+// largest drop in triangles between two t 0.01 apart. The ends against the
+// inputs as given: symmetric Hausdorff distance / bounding-box diagonal of
+// the input. Progress on stderr.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "rt_mesh/asset/obj.h"
+#include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/asset/json.h"
+#include "rt_mesh/asset/scene.h"
+#include "rt_mesh/bake/morph/morph_bake.h"
+#include "rt_mesh/cgal/mesh_metrics.h"
+#include "rt_mesh/core/mesh.h"
+#include "rt_mesh/runtime/executor.h"
+#include "rt_mesh/runtime/morph_eval.h"
+
+namespace {
+
+rtm::Mesh input(const std::string& path) {
+  auto scene = rtm::load_source(path);
+  if (!scene) throw std::runtime_error(scene.error().message);
+  if (scene->primitives.size() != 1) throw std::runtime_error(path + ": a morph takes one triangle primitive");
+  return rtm::drop_unused_vertices(rtm::welded_mesh(scene->primitives[0]));
+}
+
+double diagonal(const std::vector<rtm::Vec3>& p) {
+  rtm::Vec3 lo = p.front(), hi = p.front();
+  for (const rtm::Vec3& q : p) {
+    lo = {std::min(lo.x, q.x), std::min(lo.y, q.y), std::min(lo.z, q.z)};
+    hi = {std::max(hi.x, q.x), std::max(hi.y, q.y), std::max(hi.z, q.z)};
+  }
+  return std::sqrt((hi.x - lo.x) * (hi.x - lo.x) + (hi.y - lo.y) * (hi.y - lo.y) + (hi.z - lo.z) * (hi.z - lo.z));
+}
+
+std::size_t open_edges(const std::vector<rtm::Tri>& tris) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+  for (const rtm::Tri& f : tris)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = f[std::size_t(k)], b = f[std::size_t((k + 1) % 3)];
+      ++edges[{std::min(a, b), std::max(a, b)}];
+    }
+  std::size_t bad = 0;
+  for (const auto& [e, n] : edges) bad += n != 2;
+  return bad;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  std::string src, dst, pairs_path;
+  bool json = false;
+  rtm::MorphOptions options;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--json") json = true;
+    else if (args[i] == "--no-align") options.align = false;
+    else if (args[i] == "--pairs" && i + 1 < args.size()) pairs_path = args[++i];
+    else if (args[i] == "--schedule" && i + 1 < args.size()) {
+      const std::string s = args[++i];
+      options.schedule = s == "paper" ? rtm::MorphSchedule::paper : rtm::MorphSchedule::geometric;
+    } else if (src.empty()) src = args[i];
+    else if (dst.empty()) dst = args[i];
+    else {
+      std::fprintf(stderr, "morph_quality: unexpected argument %s\n", args[i].c_str());
+      return 2;
+    }
+  }
+  if (dst.empty()) {
+    std::fprintf(stderr, "usage: morph_quality SRC DST [--pairs P.json] [--no-align] [--schedule geometric|paper] [--json]\n");
+    return 2;
+  }
+  try {
+    const rtm::Mesh a = input(src), b = input(dst);
+    const auto t0 = std::chrono::steady_clock::now();
+    rtm::Result<rtm::MorphMesh> baked = rtm::make_error("not baked");
+    rtm::MorphBakeReport report;
+    if (!pairs_path.empty()) {
+      auto p = rtm::load_pairs(pairs_path);
+      if (!p) throw std::runtime_error(p.error().message);
+      baked = rtm::morph_bake(a, b, *p, options, &report);
+    } else {
+      baked = rtm::morph_bake_auto(a, b, 6, options, &report);
+    }
+    if (!baked) throw std::runtime_error(src + " -> " + dst + ": " + baked.error().message);
+    const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const rtm::MorphMesh& m = *baked;
+    rtm::ThreadPool pool(2);
+
+    struct Row {
+      double t;
+      std::size_t triangles, inserted, hidden, open, self;
+    };
+    std::vector<Row> rows;
+    const double table[] = {0, 0.01, 0.25, 0.5, 0.75, 0.99, 1};
+    std::vector<std::size_t> tris_at(101);
+    double max_hidden = 0, min_ratio = 1e9, max_drop = 0, worst_hidden_t = 0, worst_ratio_t = 0, worst_drop_t = 0;
+    std::vector<rtm::Tri> end0, end1;
+    for (int k = 0; k <= 100; ++k) {
+      const double t = k / 100.0;
+      rtm::MorphFrameStats st;
+      std::vector<rtm::Tri> tris;
+      for (auto& c : rtm::morph_chart_triangles(m, t, &st, &pool)) tris.insert(tris.end(), c.begin(), c.end());
+      tris_at[std::size_t(k)] = tris.size();
+      if (k == 0) end0 = tris;
+      if (k == 100) end1 = tris;
+      if (k >= 1 && k <= 99) {
+        const double h = double(st.hidden) / double(std::max<std::size_t>(st.inserted, 1));
+        if (h > max_hidden) max_hidden = h, worst_hidden_t = t;
+      }
+      const bool in_table = std::find_if(std::begin(table), std::end(table), [&](double x) {
+                              return std::abs(x - t) < 1e-9;
+                            }) != std::end(table);
+      if (in_table) {
+        const std::size_t self = rtm::cgal::self_intersecting_faces(rtm::morph_positions(m, t), tris);
+        rows.push_back({t, tris.size(), st.inserted, st.hidden, open_edges(tris), self});
+        std::fprintf(stderr, "\r%s -> %s: t = %.2f", src.c_str(), dst.c_str(), t);
+      }
+    }
+    const double coarser = double(std::min(tris_at[0], tris_at[100]));
+    for (int k = 1; k <= 99; ++k) {
+      const double r = double(tris_at[std::size_t(k)]) / coarser;
+      if (r < min_ratio) min_ratio = r, worst_ratio_t = k / 100.0;
+    }
+    for (int k = 1; k <= 100; ++k) {
+      const double prev = double(tris_at[std::size_t(k - 1)]), now = double(tris_at[std::size_t(k)]);
+      const double drop = prev > 0 ? (prev - now) / prev : 0;
+      if (drop > max_drop) max_drop = drop, worst_drop_t = k / 100.0;
+    }
+    // The ends against the inputs as given.
+    const double da = diagonal(a.positions), db = diagonal(b.positions);
+    const auto h0 = rtm::cgal::surface_distance(rtm::morph_positions(m, 0), end0, a.positions, a.triangles, 1e-4 * da, 2000);
+    const auto h1 = rtm::cgal::surface_distance(rtm::morph_positions(m, 1), end1, b.positions, b.triangles, 1e-4 * db, 2000);
+    const std::size_t self_a = rtm::cgal::self_intersecting_faces(a.positions, a.triangles);
+    const std::size_t self_b = rtm::cgal::self_intersecting_faces(b.positions, b.triangles);
+    std::fprintf(stderr, "\r%*s\r", 60, "");
+    if (json) {
+      nlohmann::json j;
+      j["source"] = src, j["destination"] = dst, j["bake_seconds"] = bake_s;
+      j["source_faces"] = a.triangles.size(), j["destination_faces"] = b.triangles.size();
+      j["union_vertices"] = m.position0.size();
+      j["input_self_intersecting_faces"] = {self_a, self_b};
+      j["max_hidden_over_inserted"] = max_hidden, j["max_hidden_t"] = worst_hidden_t;
+      j["min_triangles_over_coarser_end"] = min_ratio, j["min_triangles_t"] = worst_ratio_t;
+      j["max_drop"] = max_drop, j["max_drop_t"] = worst_drop_t;
+      j["end_hausdorff"] = {h0.hausdorff / da, h1.hausdorff / db};
+      j["end_faces"] = {end0.size(), end1.size()};
+      for (const Row& r : rows)
+        j["rows"].push_back({{"t", r.t}, {"triangles", r.triangles}, {"inserted", r.inserted}, {"hidden", r.hidden},
+                             {"open_edges", r.open}, {"self_intersecting_faces", r.self},
+                             {"self_intersecting_fraction", double(r.self) / double(std::max<std::size_t>(r.triangles, 1))}});
+      std::printf("%s\n", j.dump().c_str());
+    } else {
+      std::printf("%s -> %s: bake %.2f s, %zu union vertices; inputs %zu / %zu faces (%zu / %zu self-intersecting)\n",
+                  src.c_str(), dst.c_str(), bake_s, m.position0.size(), a.triangles.size(), b.triangles.size(), self_a,
+                  self_b);
+      std::printf("%6s %9s %9s %7s %6s %12s\n", "t", "triangles", "inserted", "hidden", "open", "self-isect");
+      for (const Row& r : rows)
+        std::printf("%6.2f %9zu %9zu %7zu %6zu %6zu (%.2f%%)\n", r.t, r.triangles, r.inserted, r.hidden, r.open, r.self,
+                    100.0 * double(r.self) / double(std::max<std::size_t>(r.triangles, 1)));
+      std::printf("over t in [0.01, 0.99]: hidden/inserted max %.4f (t %.2f); triangles/coarser end min %.3f (t %.2f); "
+                  "largest drop per 0.01 %.3f (t %.2f)\n",
+                  max_hidden, worst_hidden_t, min_ratio, worst_ratio_t, max_drop, worst_drop_t);
+      std::printf("ends vs inputs: Hausdorff / diagonal %.2e at t = 0 (%zu faces, input %zu), %.2e at t = 1 (%zu faces, input %zu)\n",
+                  h0.hausdorff / da, end0.size(), a.triangles.size(), h1.hausdorff / db, end1.size(), b.triangles.size());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "morph_quality: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
