@@ -1,6 +1,11 @@
 // morph_quality: what a morph looks like between its ends (issue 25).
 //
-//   morph_quality SRC DST [--pairs P.json] [--no-align] [--schedule geometric|paper] [--json]
+//   morph_quality SRC DST [--pairs P.json] [--no-align] [--schedule geometric|paper]
+//                 [--subdiv-source N] [--subdiv-destination N] [--json]
+//
+// --subdiv-*: the input refined by N levels of Loop subdivision first (a
+// large pair made here: armadillo x1 onto bunny x2 is about 100k union
+// vertices).
 //
 // Bakes SRC -> DST the way `rtmesh morph-bake` does (pairs from the file, or
 // none: morph_bake_auto), then evaluates the morph at every t = 0, 0.01, ...,
@@ -27,6 +32,7 @@
 #include "rt_mesh/asset/json.h"
 #include "rt_mesh/asset/scene.h"
 #include "rt_mesh/bake/morph/morph_bake.h"
+#include "rt_mesh/bake/subdiv.h"
 #include "rt_mesh/cgal/mesh_metrics.h"
 #include "rt_mesh/core/mesh.h"
 #include "rt_mesh/runtime/executor.h"
@@ -68,11 +74,15 @@ int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   std::string src, dst, pairs_path;
   bool json = false;
+  int subdiv_a = 0, subdiv_b = 0;
   rtm::MorphOptions options;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--json") json = true;
     else if (args[i] == "--no-align") options.align = false;
+    else if (args[i] == "--cotan") options.parameterization = rtm::EdgeWeighting::cotan_clamped;
     else if (args[i] == "--pairs" && i + 1 < args.size()) pairs_path = args[++i];
+    else if (args[i] == "--subdiv-source" && i + 1 < args.size()) subdiv_a = std::stoi(args[++i]);
+    else if (args[i] == "--subdiv-destination" && i + 1 < args.size()) subdiv_b = std::stoi(args[++i]);
     else if (args[i] == "--schedule" && i + 1 < args.size()) {
       const std::string s = args[++i];
       options.schedule = s == "paper" ? rtm::MorphSchedule::paper : rtm::MorphSchedule::geometric;
@@ -88,7 +98,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const rtm::Mesh a = input(src), b = input(dst);
+    auto refined = [](rtm::Mesh m, int levels) {
+      if (levels <= 0) return m;
+      auto r = rtm::loop_subdivide(m, levels);
+      if (!r) throw std::runtime_error(r.error().message);
+      return std::move(r->mesh);
+    };
+    const rtm::Mesh a = refined(input(src), subdiv_a), b = refined(input(dst), subdiv_b);
     const auto t0 = std::chrono::steady_clock::now();
     rtm::Result<rtm::MorphMesh> baked = rtm::make_error("not baked");
     rtm::MorphBakeReport report;
@@ -103,6 +119,7 @@ int main(int argc, char** argv) {
     const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const rtm::MorphMesh& m = *baked;
     rtm::ThreadPool pool(2);
+    const rtm::MorphEnds ends(m, &pool);
 
     struct Row {
       double t;
@@ -113,11 +130,15 @@ int main(int argc, char** argv) {
     std::vector<std::size_t> tris_at(101);
     double max_hidden = 0, min_ratio = 1e9, max_drop = 0, worst_hidden_t = 0, worst_ratio_t = 0, worst_drop_t = 0;
     std::vector<rtm::Tri> end0, end1;
+    double eval_s = 0;  // morph_chart_triangles over the 101 t, 2 threads
     for (int k = 0; k <= 100; ++k) {
       const double t = k / 100.0;
       rtm::MorphFrameStats st;
       std::vector<rtm::Tri> tris;
-      for (auto& c : rtm::morph_chart_triangles(m, t, &st, &pool)) tris.insert(tris.end(), c.begin(), c.end());
+      const auto e0 = std::chrono::steady_clock::now();
+      auto per = rtm::morph_chart_triangles(m, t, &st, &pool, &ends);
+      eval_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - e0).count();
+      for (auto& c : per) tris.insert(tris.end(), c.begin(), c.end());
       tris_at[std::size_t(k)] = tris.size();
       if (k == 0) end0 = tris;
       if (k == 100) end1 = tris;
@@ -162,6 +183,7 @@ int main(int argc, char** argv) {
       j["max_drop"] = max_drop, j["max_drop_t"] = worst_drop_t;
       j["end_hausdorff"] = {h0.hausdorff / da, h1.hausdorff / db};
       j["end_faces"] = {end0.size(), end1.size()};
+      j["eval_ms_mean"] = eval_s / 101 * 1e3;
       for (const Row& r : rows)
         j["rows"].push_back({{"t", r.t}, {"triangles", r.triangles}, {"inserted", r.inserted}, {"hidden", r.hidden},
                              {"open_edges", r.open}, {"self_intersecting_faces", r.self},
@@ -178,6 +200,7 @@ int main(int argc, char** argv) {
       std::printf("over t in [0.01, 0.99]: hidden/inserted max %.4f (t %.2f); triangles/coarser end min %.3f (t %.2f); "
                   "largest drop per 0.01 %.3f (t %.2f)\n",
                   max_hidden, worst_hidden_t, min_ratio, worst_ratio_t, max_drop, worst_drop_t);
+      std::printf("evaluation: %.2f ms per t (mean of 101, 2 threads)\n", eval_s / 101 * 1e3);
       std::printf("ends vs inputs: Hausdorff / diagonal %.2e at t = 0 (%zu faces, input %zu), %.2e at t = 1 (%zu faces, input %zu)\n",
                   h0.hausdorff / da, end0.size(), a.triangles.size(), h1.hausdorff / db, end1.size(), b.triangles.size());
     }

@@ -66,6 +66,21 @@ class EndLifting {
         const std::uint32_t a = tris_[k][e], b = tris_[k][(e + 1) % 3];
         if (a < rim && b < rim && (a + 1) % rim == b) rim_face_[a] = k;
       }
+    // Per face: its barycentric coordinates and its plane as affine functions.
+    face_.resize(tris_.size());
+    for (std::size_t k = 0; k < tris_.size(); ++k) {
+      const Tri& f = tris_[k];
+      const Vec2 a = p_[f[0]], b = p_[f[1]], c = p_[f[2]];
+      const double d = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+      Face& F = face_[k];
+      // l1 = ((x - a) x (c - a)) / d, l2 = ((b - a) x (x - a)) / d, l0 = 1 - l1 - l2.
+      F.l[1] = {(c.y - a.y) / d, -(c.x - a.x) / d, (-a.x * (c.y - a.y) + a.y * (c.x - a.x)) / d};
+      F.l[2] = {-(b.y - a.y) / d, (b.x - a.x) / d, (a.x * (b.y - a.y) - a.y * (b.x - a.x)) / d};
+      F.l[0] = {-F.l[1][0] - F.l[2][0], -F.l[1][1] - F.l[2][1], 1 - F.l[1][2] - F.l[2][2]};
+      for (int i = 0; i < 3; ++i)
+        F.plane[std::size_t(i)] = F.l[0][std::size_t(i)] * h_[f[0]] + F.l[1][std::size_t(i)] * h_[f[1]] +
+                                  F.l[2][std::size_t(i)] * h_[f[2]];
+    }
   }
 
   double operator()(Vec2 x) const {
@@ -73,11 +88,11 @@ class EndLifting {
     const std::size_t c = cell(x.y) * g_ + cell(x.x);
     double best = -std::numeric_limits<double>::infinity();
     std::uint32_t face = kNoFace;
-    std::array<double, 3> bary{};
     for (std::uint32_t i = start_[c]; i < start_[c + 1]; ++i) {
-      const auto b = barycentric(tris_[list_[i]], x);
-      const double m = std::min({b[0], b[1], b[2]});
-      if (m > best) best = m, face = list_[i], bary = b;
+      const Face& F = face_[list_[i]];
+      double m = std::numeric_limits<double>::infinity();
+      for (const auto& l : F.l) m = std::min(m, l[0] * x.x + l[1] * x.y + l[2]);
+      if (m > best) best = m, face = list_[i];
       if (m >= 0) break;
     }
     if (best < -1e-9 && !rim_angle_.empty()) {  // beyond a hull edge: that face's plane
@@ -85,11 +100,11 @@ class EndLifting {
       if (a < 0) a += kTwoPi;
       std::size_t r = std::size_t(std::upper_bound(rim_angle_.begin(), rim_angle_.end(), a) - rim_angle_.begin());
       r = (r + rim_angle_.size() - 1) % rim_angle_.size();
-      if (rim_face_[r] != kNoFace) face = rim_face_[r], bary = barycentric(tris_[face], x);
+      if (rim_face_[r] != kNoFace) face = rim_face_[r];
     }
     if (face == kNoFace) return x.x * x.x + x.y * x.y;
-    const Tri& f = tris_[face];
-    return bary[0] * h_[f[0]] + bary[1] * h_[f[1]] + bary[2] * h_[f[2]];
+    const auto& P = face_[face].plane;
+    return P[0] * x.x + P[1] * x.y + P[2];
   }
 
  private:
@@ -98,13 +113,11 @@ class EndLifting {
     const double c = std::floor((v + 1.0) * 0.5 * double(g_));
     return std::size_t(std::clamp(c, 0.0, double(g_ - 1)));
   }
-  std::array<double, 3> barycentric(const Tri& f, Vec2 x) const {
-    const Vec2 a = p_[f[0]], b = p_[f[1]], c = p_[f[2]];
-    const double d = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-    const double l1 = ((x.x - a.x) * (c.y - a.y) - (x.y - a.y) * (c.x - a.x)) / d;
-    const double l2 = ((b.x - a.x) * (x.y - a.y) - (b.y - a.y) * (x.x - a.x)) / d;
-    return {1 - l1 - l2, l1, l2};
-  }
+  struct Face {
+    std::array<std::array<double, 3>, 3> l;  // barycentric coordinate i = l[i] . (x, y, 1)
+    std::array<double, 3> plane;             // the lifting on this face = plane . (x, y, 1)
+  };
+  std::vector<Face> face_;
   std::vector<Vec2> p_;
   std::vector<double> h_;
   std::vector<Tri> tris_;
@@ -121,6 +134,14 @@ double convexity_env() {
   }();
   return v;
 }
+
+}  // namespace
+
+struct MorphEnds::Chart {
+  EndLifting end[2];
+};
+
+namespace {
 
 /// One end's points of a chart (those inserted at that end), rim points
 /// first in counter-clockwise order; returns the rim count.
@@ -147,6 +168,17 @@ std::size_t end_points(const MorphMesh& m, const MorphChart& ch, bool destinatio
   return rim.size();
 }
 
+MorphEnds::Chart make_ends(const MorphMesh& m, std::size_t chart) {
+  std::vector<Vec2> eu;
+  std::vector<double> ew;
+  MorphEnds::Chart out;
+  for (int e = 0; e < 2; ++e) {
+    const std::size_t rim = end_points(m, m.charts[chart], e == 1, eu, ew);
+    out.end[e].build(eu, ew, rim);
+  }
+  return out;
+}
+
 /// Weights at 0 < t < 1 under which no inserted point is hidden: the
 /// points' heights are read off the blend (1 - t) L0 + t L1 + e(t) |x|^2 of
 /// the two ends' liftings (L0, L1: convex, piecewise linear) and a strictly
@@ -154,15 +186,8 @@ std::size_t end_points(const MorphMesh& m, const MorphChart& ch, bool destinatio
 /// strictly convex surface, so every one is a vertex of the lower hull: of
 /// the regular triangulation. At t -> 0 and 1 the heights tend to the ends'
 /// own (their triangulations exactly).
-void lift_weights(const MorphMesh& m, std::size_t chart, double t, std::span<const Vec2> uv, std::vector<double>& w) {
-  const MorphChart& ch = m.charts[chart];
-  thread_local std::vector<Vec2> eu;
-  thread_local std::vector<double> ew;
-  EndLifting l0, l1;
-  std::size_t rim = end_points(m, ch, false, eu, ew);
-  l0.build(eu, ew, rim);
-  rim = end_points(m, ch, true, eu, ew);
-  l1.build(eu, ew, rim);
+void lift_weights(const MorphEnds::Chart& ends, double t, std::span<const Vec2> uv, std::vector<double>& w) {
+  const EndLifting &l0 = ends.end[0], &l1 = ends.end[1];
   const double e = 4 * convexity_env() * t * (1 - t);
   for (std::size_t i = 0; i < uv.size(); ++i) {
     const Vec2 x = uv[i];
@@ -175,7 +200,7 @@ void lift_weights(const MorphMesh& m, std::size_t chart, double t, std::span<con
 /// points (they come first) are on the circle.
 std::size_t chart_points(const MorphMesh& m, std::size_t chart, double t, std::span<const std::uint8_t> excluded,
                          std::vector<Vec2>& uv, std::vector<double>& weights, std::vector<std::uint32_t>& ids,
-                         MorphFrameStats* stats) {
+                         MorphFrameStats* stats, const MorphEnds* ends) {
   uv.clear(), weights.clear(), ids.clear();
   const MorphChart& ch = m.charts[chart];
   const std::size_t n = ch.vertices.size();
@@ -237,7 +262,10 @@ std::size_t chart_points(const MorphMesh& m, std::size_t chart, double t, std::s
     weights.push_back((1 - t) * double(ch.weight0[i]) + t * double(ch.weight1[i]));
     ids.push_back(ch.vertices[i]);
   }
-  if (!at0 && !at1 && ids.size() >= 3) lift_weights(m, chart, t, uv, weights);
+  if (!at0 && !at1 && ids.size() >= 3) {
+    if (ends) lift_weights(ends->chart(chart), t, uv, weights);
+    else lift_weights(make_ends(m, chart), t, uv, weights);
+  }
   if (stats) stats->inserted += ids.size();
   return rim.size();
 }
@@ -246,11 +274,18 @@ std::size_t chart_points(const MorphMesh& m, std::size_t chart, double t, std::s
 
 void morph_chart_points(const MorphMesh& m, std::size_t chart, double t, std::vector<Vec2>& uv,
                         std::vector<double>& weights, std::vector<std::uint32_t>& ids, MorphFrameStats* stats) {
-  chart_points(m, chart, t, {}, uv, weights, ids, stats);
+  chart_points(m, chart, t, {}, uv, weights, ids, stats, nullptr);
 }
 
+MorphEnds::MorphEnds(const MorphMesh& m, Executor* executor) : charts_(m.charts.size()) {
+  parallel_for(executor, charts_.size(), [&](std::size_t c) { charts_[c] = std::make_unique<Chart>(make_ends(m, c)); }, 1);
+}
+MorphEnds::~MorphEnds() = default;
+MorphEnds::MorphEnds(MorphEnds&&) noexcept = default;
+
 std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t, MorphFrameStats* stats,
-                                                    Executor* executor) {
+                                                    Executor* executor, const MorphEnds* ends) {
+  if (ends && ends->charts() != m.charts.size()) ends = nullptr;  // not this morph's
   const std::size_t K = m.charts.size();
   std::vector<std::vector<Tri>> per(K);
   std::vector<std::vector<std::uint32_t>> rim_ids(K), rim_order(K);  // sorted / counter-clockwise
@@ -262,7 +297,7 @@ std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t
     std::vector<double> w;
     std::vector<std::uint32_t> ids;
     chart_stats[c] = {};
-    const std::size_t nrim = chart_points(m, c, t, excluded, uv, w, ids, &chart_stats[c]);
+    const std::size_t nrim = chart_points(m, c, t, excluded, uv, w, ids, &chart_stats[c], ends);
     rim_order[c].assign(ids.begin(), ids.begin() + std::ptrdiff_t(nrim));
     rim_ids[c] = rim_order[c];
     std::sort(rim_ids[c].begin(), rim_ids[c].end());

@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "rt_mesh/asset/morph.h"
@@ -23,6 +24,26 @@ struct MorphFrameStats {
   std::size_t inserted = 0;  ///< chart vertices inserted (a boundary vertex counts in each chart)
   std::size_t hidden = 0;    ///< inserted but not a vertex of the regular triangulation
   std::size_t dropped = 0;   ///< interior vertices outside the chart's inserted boundary polygon
+};
+
+/// What 0 < t < 1 reads its weights from, per chart: the two ends' liftings
+/// (the convex piecewise-linear functions whose lower hulls are the ends'
+/// triangulations) with a point-location grid each. Built once per morph
+/// (one regular triangulation per chart and end; charts in parallel on
+/// `executor`) and shared by every t; morph_chart_triangles() without it
+/// builds each chart's on the fly. Read-only after construction: safe to
+/// share between threads. Only valid for the morph it was built from.
+class MorphEnds {
+ public:
+  explicit MorphEnds(const MorphMesh& morph, Executor* executor = nullptr);
+  ~MorphEnds();
+  MorphEnds(MorphEnds&&) noexcept;
+  struct Chart;
+  const Chart& chart(std::size_t c) const { return *charts_[c]; }
+  std::size_t charts() const { return charts_.size(); }
+
+ private:
+  std::vector<std::unique_ptr<Chart>> charts_;
 };
 
 /// The points one chart triangulates at t: interpolated uv and weight of
@@ -40,7 +61,8 @@ void morph_chart_points(const MorphMesh& morph, std::size_t chart, double t, std
 /// call from several threads at once. O(n log n); charts in parallel on
 /// `executor` (null: this thread).
 std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& morph, double t,
-                                                    MorphFrameStats* stats = nullptr, Executor* executor = nullptr);
+                                                    MorphFrameStats* stats = nullptr, Executor* executor = nullptr,
+                                                    const MorphEnds* ends = nullptr);
 
 /// The same, concatenated: the whole mesh at t.
 std::vector<Tri> morph_triangles(const MorphMesh& morph, double t, MorphFrameStats* stats = nullptr);

@@ -15,6 +15,7 @@
 #include "rt_mesh/asset/baked.h"
 #include "rt_mesh/asset/scene.h"
 #include "rt_mesh/core/regular.h"
+#include "rt_mesh/runtime/morph_eval.h"
 #include "rt_mesh/runtime/indices.h"
 #include "rt_mesh/runtime/selection.h"
 
@@ -268,6 +269,7 @@ class PrimitiveRebuilder {
   void fill_pool(const std::vector<std::vector<Tri>>& per_chart);
   std::string fallback_;
   bool morph_ = false;
+  std::unique_ptr<MorphEnds> morph_ends_;  // built at the first morph rebuild
 };
 
 /// The index list for a selection, rebuilt from scratch by a fresh

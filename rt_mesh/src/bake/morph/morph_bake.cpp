@@ -13,6 +13,8 @@
 #include "rt_mesh/bake/morph/morph_bake.h"
 
 #include <algorithm>
+#include <array>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -36,6 +38,80 @@ namespace {
 /// (2.9 % per 0.01 for 100k -> 5.6k vertices), never at once. The decision
 /// values are rewritten as threshold + (tau - t) (leaving) or + (t - tau)
 /// (arriving) in w_min's linear interpolation. O(V log V).
+/// A side's chart as a surface over its disk: the point of the mesh whose
+/// chart uv is x (the face containing x, barycentric), found by a uniform grid
+/// over the faces' boxes; beyond every face (outside the polygon of its
+/// boundary, near the circle) the nearest face's closest point. O(F) to build.
+using morph_detail::uv_of;
+
+class ChartSurface {
+  static constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+ public:
+  explicit ChartSurface(const morph_detail::SideChart& sc) : sc_(sc) {
+    const auto& tris = sc.mesh.triangles;
+    g_ = std::max<std::size_t>(1, std::size_t(std::sqrt(double(tris.size()) / 2.0)));
+    start_.assign(g_ * g_ + 1, 0);
+    auto cells = [&](const Tri& f, auto&& visit) {
+      double x0 = 2, y0 = 2, x1 = -2, y1 = -2;
+      for (std::uint32_t v : f) {
+        const Vec2 q = uv_of(sc_, v);
+        x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x), y1 = std::max(y1, q.y);
+      }
+      for (std::size_t j = cell(y0); j <= cell(y1); ++j)
+        for (std::size_t i = cell(x0); i <= cell(x1); ++i) visit(j * g_ + i);
+    };
+    for (const Tri& f : tris) cells(f, [&](std::size_t c) { ++start_[c + 1]; });
+    for (std::size_t c = 0; c < g_ * g_; ++c) start_[c + 1] += start_[c];
+    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+    list_.resize(start_.back());
+    for (std::uint32_t k = 0; k < tris.size(); ++k) cells(tris[k], [&](std::size_t c) { list_[fill[c]++] = k; });
+  }
+
+  Vec3 at(Vec2 x) const {
+    const auto& tris = sc_.mesh.triangles;
+    const std::size_t c = cell(x.y) * g_ + cell(x.x);
+    double best = -std::numeric_limits<double>::infinity();
+    std::uint32_t face = kNone;
+    std::array<double, 3> bary{};
+    auto test = [&](std::uint32_t k) {
+      const Tri& f = tris[k];
+      const Vec2 a = uv_of(sc_, f[0]), b = uv_of(sc_, f[1]), cc = uv_of(sc_, f[2]);
+      const double d = (b.x - a.x) * (cc.y - a.y) - (b.y - a.y) * (cc.x - a.x);
+      if (!(std::abs(d) > 0)) return false;
+      const double l1 = ((x.x - a.x) * (cc.y - a.y) - (x.y - a.y) * (cc.x - a.x)) / d;
+      const double l2 = ((b.x - a.x) * (x.y - a.y) - (b.y - a.y) * (x.x - a.x)) / d;
+      const double m = std::min({1 - l1 - l2, l1, l2});
+      if (m > best) best = m, face = k, bary = {1 - l1 - l2, l1, l2};
+      return m >= 0;
+    };
+    bool inside = false;
+    for (std::uint32_t i = start_[c]; i < start_[c + 1] && !inside; ++i) inside = test(list_[i]);
+    if (!inside)
+      for (std::uint32_t k = 0; k < tris.size() && !inside; ++k) inside = test(k);  // rare: near the circle
+    if (face == kNone) return {};
+    if (!inside) {  // clamp onto the face: barycentrics below 0 to 0, renormalised
+      double s = 0;
+      for (double& l : bary) s += (l = std::max(l, 0.0));
+      for (double& l : bary) l /= s;
+    }
+    const Tri& f = tris[face];
+    const auto& P = sc_.mesh.positions;
+    return {bary[0] * P[f[0]].x + bary[1] * P[f[1]].x + bary[2] * P[f[2]].x,
+            bary[0] * P[f[0]].y + bary[1] * P[f[1]].y + bary[2] * P[f[2]].y,
+            bary[0] * P[f[0]].z + bary[1] * P[f[1]].z + bary[2] * P[f[2]].z};
+  }
+
+ private:
+  std::size_t cell(double v) const {
+    const double c = std::floor((v + 1.0) * 0.5 * double(g_));
+    return std::size_t(std::clamp(c, 0.0, double(g_ - 1)));
+  }
+  const morph_detail::SideChart& sc_;
+  std::size_t g_ = 1;
+  std::vector<std::uint32_t> start_, list_;
+};
+
 void schedule_fades(MorphMesh& m) {
   const double thr = m.threshold;
   const std::size_t nu = m.decide0.size();
@@ -277,6 +353,10 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
   m.decide0.assign(nu, inf);
   m.decide1.assign(nu, inf);
   const double neg = options.negative_weight;
+  const bool follow_map = [] {
+    const char* e = std::getenv("RTMESH_MORPH_FOLLOW_MAP");
+    return !e || std::string(e) != "0";
+  }();
   for (std::uint32_t c = 0; c < S.charts.size(); ++c) {
     const SideChart &a = S.charts[c], &b = D.charts[c];
     // Decision values (the paper's w_min, per chart, the minimum over the
@@ -306,15 +386,22 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
       m.decide0[u] = std::min(m.decide0[u], float(n0));
       m.decide1[u] = std::min(m.decide1[u], float(n1));
     };
-    // A vertex moves to its partner's uv and weight, valid or not; an
-    // invalid one leaves by threshold insertion before it gets there.
+    // A valid vertex moves to its partner's uv and position. An interior
+    // invalid one (it leaves before t = 1) and an interior fade-in (it is not
+    // there at t = 0) stay at their own uv and move between the two surfaces'
+    // points there (follow_map): they follow the map instead of crowding
+    // onto a partner that a valid vertex already stands for.
+    const ChartSurface over_a(a), over_b(b);
     for (std::uint32_t l = 0; l < a.global.size(); ++l) {
       const std::uint32_t s = a.global[l], d = mp.src_partner[s];
       const auto it = d == kNone ? b.local.end() : b.local.find(d);
       if (it == b.local.end())
         return make_error("chart " + str(c) + ": source vertex " + str(s) + " has no partner in the chart");
       const std::uint32_t bl = it->second;
-      push(s, uv_of(a, l), a.w[l], uv_of(b, bl), b.w[bl], a.on_loop[l], qa[l], mp.src_valid[s] ? qb[bl] : neg);
+      const bool follow = follow_map && !mp.src_valid[s] && !a.on_loop[l];
+      if (follow) m.position1[s] = align.apply(over_b.at(uv_of(a, l)));
+      push(s, uv_of(a, l), a.w[l], follow ? uv_of(a, l) : uv_of(b, bl), b.w[bl], a.on_loop[l], qa[l],
+           mp.src_valid[s] ? qb[bl] : neg);
     }
     for (std::uint32_t l = 0; l < b.global.size(); ++l) {
       const std::uint32_t d = b.global[l];
@@ -323,8 +410,10 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
       const auto it = p == kNone ? a.local.end() : a.local.find(p);
       if (it == a.local.end())
         return make_error("chart " + str(c) + ": destination vertex " + str(d) + " has no partner in the chart");
-      push(m.destination_vertex[d], uv_of(a, it->second), a.w[it->second], uv_of(b, l), b.w[l], b.on_loop[l], neg,
-           qb[l]);
+      const bool follow = follow_map && !b.on_loop[l];
+      if (follow) m.position0[m.destination_vertex[d]] = over_a.at(uv_of(b, l));
+      push(m.destination_vertex[d], follow ? uv_of(b, l) : uv_of(a, it->second), a.w[it->second], uv_of(b, l), b.w[l],
+           b.on_loop[l], neg, qb[l]);
     }
     m.charts.push_back(std::move(mc));
   }
