@@ -77,7 +77,11 @@ int morph_strip(const std::vector<std::string>& argv) {
   for (const auto& p : asset->primitives)
     if (p.morph) prim = &p;
   if (!prim) throw cli::Failure{asset_path + ": not a morph asset"};
-  const MorphMesh& m = *prim->morph;
+  // Drawn in the source's frame (the blend without the end pose, which moves
+  // and scales it to the destination as given): one camera shows the shape.
+  MorphMesh aligned = *prim->morph;
+  aligned.end_pose = {};
+  const MorphMesh& m = aligned;
 
   // Camera: the bounding box of both ends.
   glm::vec3 lo(1e30f), hi(-1e30f);
