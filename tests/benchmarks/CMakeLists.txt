@@ -50,3 +50,8 @@ target_compile_definitions(rebuild_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_
 # PMP via rtmesh::cgal), the ends against the inputs (issue 25). Outside CI.
 add_executable(morph_quality morph_quality.cpp)
 target_link_libraries(morph_quality PRIVATE rtmesh::rt_mesh rtmesh::cgal nlohmann_json::nlohmann_json rtmesh_warnings)
+
+# morph_truth: the morph's correspondence against a ground truth (a mesh onto
+# its own deformed isotropic remesh; issue 25). Outside CI.
+add_executable(morph_truth morph_truth.cpp)
+target_link_libraries(morph_truth PRIVATE rtmesh::rt_mesh rtmesh::cgal nlohmann_json::nlohmann_json rtmesh_warnings)

@@ -6,6 +6,7 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
+#include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
 
@@ -97,6 +98,24 @@ std::size_t self_intersecting_faces(const std::vector<Vec3>& positions, const st
   for (const auto& [f, g] : pairs) faces.push_back(f), faces.push_back(g);
   std::sort(faces.begin(), faces.end());
   return std::size_t(std::unique(faces.begin(), faces.end()) - faces.begin()) + refused;
+}
+
+void isotropic_remesh(const std::vector<Vec3>& positions, const std::vector<Tri>& triangles, double target_edge,
+                      unsigned iterations, std::vector<Vec3>& out_positions, std::vector<Tri>& out_triangles) {
+  SurfaceMesh m = to_surface_mesh(positions, triangles);
+  PMP::isotropic_remeshing(faces(m), target_edge, m, CGAL::parameters::number_of_iterations(iterations));
+  m.collect_garbage();
+  out_positions.clear(), out_triangles.clear();
+  for (auto v : m.vertices()) {
+    const Point& p = m.point(v);
+    out_positions.push_back({p.x(), p.y(), p.z()});
+  }
+  for (auto f : m.faces()) {
+    Tri t{};
+    std::size_t k = 0;
+    for (auto v : vertices_around_face(m.halfedge(f), m)) t[k++] = std::uint32_t(v.idx());
+    out_triangles.push_back(t);
+  }
 }
 
 }  // namespace rtm::cgal

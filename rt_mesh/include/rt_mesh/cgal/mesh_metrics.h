@@ -36,4 +36,11 @@ SurfaceDistance surface_distance(const std::vector<Vec3>& pa, const std::vector<
 /// (non-manifold) count as intersecting. O(F log F).
 std::size_t self_intersecting_faces(const std::vector<Vec3>& positions, const std::vector<Tri>& triangles);
 
+/// The mesh remeshed to other connectivity by
+/// CGAL::Polygon_mesh_processing::isotropic_remeshing (target edge length,
+/// iterations; the vertices stay on the input surface). Positions and
+/// triangles only; unreferenced input vertices are ignored.
+void isotropic_remesh(const std::vector<Vec3>& positions, const std::vector<Tri>& triangles, double target_edge,
+                      unsigned iterations, std::vector<Vec3>& out_positions, std::vector<Tri>& out_triangles);
+
 }  // namespace rtm::cgal

@@ -66,6 +66,31 @@ class ChartSurface {
     std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
     list_.resize(start_.back());
     for (std::uint32_t k = 0; k < tris.size(); ++k) cells(tris[k], [&](std::size_t c) { list_[fill[c]++] = k; });
+    for (std::uint32_t l : sc.loop) {
+      const Vec2 q = uv_of(sc, l);
+      double a = std::atan2(q.y, q.x);
+      if (a < 0) a += 2 * std::numbers::pi;
+      rim_.emplace_back(a, l);
+    }
+    std::sort(rim_.begin(), rim_.end());
+  }
+
+  /// The point of the chart's boundary loop at this angle on the unit circle:
+  /// between the two loop vertices around it, by angle.
+  Vec3 on_loop(Vec2 x) const {
+    const auto& P = sc_.mesh.positions;
+    if (rim_.empty()) return {};
+    const double two_pi = 2 * std::numbers::pi;
+    double a = std::atan2(x.y, x.x);
+    if (a < 0) a += two_pi;
+    std::size_t hi = std::size_t(std::lower_bound(rim_.begin(), rim_.end(), std::pair(a, 0u)) - rim_.begin());
+    const std::size_t lo = (hi + rim_.size() - 1) % rim_.size();
+    hi %= rim_.size();
+    double span = rim_[hi].first - rim_[lo].first, off = a - rim_[lo].first;
+    if (span <= 0) span += two_pi;
+    if (off < 0) off += two_pi;
+    const double f = span > 0 ? std::clamp(off / span, 0.0, 1.0) : 0.0;
+    return lerp(P[rim_[lo].second], P[rim_[hi].second], f);
   }
 
   Vec3 at(Vec2 x) const {
@@ -108,6 +133,7 @@ class ChartSurface {
     return std::size_t(std::clamp(c, 0.0, double(g_ - 1)));
   }
   const morph_detail::SideChart& sc_;
+  std::vector<std::pair<double, std::uint32_t>> rim_;  // loop vertices by angle
   std::size_t g_ = 1;
   std::vector<std::uint32_t> start_, list_;
 };
@@ -386,11 +412,12 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
       m.decide0[u] = std::min(m.decide0[u], float(n0));
       m.decide1[u] = std::min(m.decide1[u], float(n1));
     };
-    // A valid vertex moves to its partner's uv and position. An interior
-    // invalid one (it leaves before t = 1) and an interior fade-in (it is not
-    // there at t = 0) stay at their own uv and move between the two surfaces'
-    // points there (follow_map): they follow the map instead of crowding
-    // onto a partner that a valid vertex already stands for.
+    // A valid vertex moves to its partner's uv and position. An invalid one
+    // (it leaves before t = 1) and a fade-in (it is not there at t = 0) stay
+    // at their own uv and move between the two surfaces' points there — on a
+    // boundary curve, the other side's curve point at the same angle
+    // (follow_map): they follow the map instead of crowding onto a partner
+    // that a valid vertex already stands for.
     const ChartSurface over_a(a), over_b(b);
     for (std::uint32_t l = 0; l < a.global.size(); ++l) {
       const std::uint32_t s = a.global[l], d = mp.src_partner[s];
@@ -398,8 +425,8 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
       if (it == b.local.end())
         return make_error("chart " + str(c) + ": source vertex " + str(s) + " has no partner in the chart");
       const std::uint32_t bl = it->second;
-      const bool follow = follow_map && !mp.src_valid[s] && !a.on_loop[l];
-      if (follow) m.position1[s] = align.apply(over_b.at(uv_of(a, l)));
+      const bool follow = follow_map && !mp.src_valid[s];
+      if (follow) m.position1[s] = align.apply(a.on_loop[l] ? over_b.on_loop(uv_of(a, l)) : over_b.at(uv_of(a, l)));
       push(s, uv_of(a, l), a.w[l], follow ? uv_of(a, l) : uv_of(b, bl), b.w[bl], a.on_loop[l], qa[l],
            mp.src_valid[s] ? qb[bl] : neg);
     }
@@ -410,8 +437,8 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
       const auto it = p == kNone ? a.local.end() : a.local.find(p);
       if (it == a.local.end())
         return make_error("chart " + str(c) + ": destination vertex " + str(d) + " has no partner in the chart");
-      const bool follow = follow_map && !b.on_loop[l];
-      if (follow) m.position0[m.destination_vertex[d]] = over_a.at(uv_of(b, l));
+      const bool follow = follow_map;
+      if (follow) m.position0[m.destination_vertex[d]] = b.on_loop[l] ? over_a.on_loop(uv_of(b, l)) : over_a.at(uv_of(b, l));
       push(m.destination_vertex[d], follow ? uv_of(b, l) : uv_of(a, it->second), a.w[it->second], uv_of(b, l), b.w[l],
            b.on_loop[l], neg, qb[l]);
     }
