@@ -83,6 +83,9 @@ class EndLifting {
     }
   }
 
+  std::size_t cells() const { return g_ * g_; }
+  std::size_t cell_of(Vec2 x) const { return cell(x.y) * g_ + cell(x.x); }
+
   double operator()(Vec2 x) const {
     if (tris_.empty()) return x.x * x.x + x.y * x.y;
     const std::size_t c = cell(x.y) * g_ + cell(x.x);
@@ -189,7 +192,16 @@ MorphEnds::Chart make_ends(const MorphMesh& m, std::size_t chart) {
 void lift_weights(const MorphEnds::Chart& ends, double t, std::span<const Vec2> uv, std::vector<double>& w) {
   const EndLifting &l0 = ends.end[0], &l1 = ends.end[1];
   const double e = 4 * convexity_env() * t * (1 - t);
-  for (std::size_t i = 0; i < uv.size(); ++i) {
+  // Evaluated in grid-cell order (a counting sort), so that neighbouring
+  // queries read neighbouring faces.
+  thread_local std::vector<std::uint32_t> order, start;
+  const std::size_t cells = l0.cells();
+  start.assign(cells + 1, 0);
+  for (const Vec2& x : uv) ++start[l0.cell_of(x) + 1];
+  for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
+  order.resize(uv.size());
+  for (std::uint32_t i = 0; i < uv.size(); ++i) order[start[l0.cell_of(uv[i])]++] = i;
+  for (const std::uint32_t i : order) {
     const Vec2 x = uv[i];
     const double r2 = x.x * x.x + x.y * x.y;
     w[i] = (1 - e) * r2 - (1 - t) * l0(x) - t * l1(x);
@@ -315,8 +327,13 @@ std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t
   // curve vertices strictly inside such a stretch are left out of both
   // charts (a decision per vertex, so the two charts stay consistent), and
   // the chord becomes their shared boundary edge.
+  // On some chart's rim at all (a flag per union vertex): most triangle
+  // corners are interior, and the per-chart search is only for the others.
+  std::vector<std::uint8_t> any_rim(m.position0.size(), 0);
+  for (const auto& r : rim_ids)
+    for (std::uint32_t v : r) any_rim[v] = 1;
   auto on_rim = [&](std::size_t c, std::uint32_t v) {
-    return std::binary_search(rim_ids[c].begin(), rim_ids[c].end(), v);
+    return any_rim[v] && std::binary_search(rim_ids[c].begin(), rim_ids[c].end(), v);
   };
   std::vector<std::vector<EdgeKey>> rim_edges(K);
   std::vector<std::pair<EdgeKey, int>> count;
