@@ -48,12 +48,13 @@ const rtm::MorphMesh& morph(const Pair& p) {
 
 void BM_MorphRebuild(benchmark::State& state, const Pair* pair) {
   const rtm::MorphMesh& m = morph(*pair);
+  const rtm::MorphEnds ends(m);  // what a rebuilder keeps per morph
   const double t = double(state.range(0)) / 100.0;
   rtm::MorphFrameStats stats;
   std::size_t tris = 0;
   for (auto _ : state) {
     stats = {};
-    const auto per = rtm::morph_chart_triangles(m, t, &stats);
+    const auto per = rtm::morph_chart_triangles(m, t, &stats, nullptr, &ends);
     tris = 0;
     for (const auto& c : per) tris += c.size();
     benchmark::DoNotOptimize(tris);
