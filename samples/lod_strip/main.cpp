@@ -57,20 +57,59 @@ std::vector<uint32_t> ramp_ids(int steps) {
   return ids;
 }
 
-/// meshopt_simplify of the mesh to at most `triangles` triangles.
+/// meshopt_simplify of the welded mesh to at most `triangles` triangles, in
+/// the mesh's own vertex ids. meshopt gets only the referenced positions: the
+/// unreferenced seam copies a welded glTF/OBJ mesh keeps (same position,
+/// other id) would make it read every seam vertex as a seam with a missing
+/// side, lock it, and collapse the rest the wrong way (spot at 10 %: a
+/// crumpled shape stuck at 560 triangles for a 402 target).
 std::vector<uint32_t> meshopt(const Mesh& mesh, std::size_t triangles) {
 #ifdef RTMESH_HAVE_MESHOPTIMIZER
+  std::vector<uint32_t> compact(mesh.positions.size(), UINT32_MAX), original;
   std::vector<float> xyz;
-  for (const Vec3& p : mesh.positions) xyz.insert(xyz.end(), {float(p.x), float(p.y), float(p.z)});
   std::vector<unsigned> in, out(3 * mesh.triangles.size());
-  for (const Tri& t : mesh.triangles) in.insert(in.end(), {t[0], t[1], t[2]});
-  out.resize(meshopt_simplify(out.data(), in.data(), in.size(), xyz.data(), mesh.positions.size(), 12, 3 * triangles,
-                              1.0f, 0, nullptr));
+  for (const Tri& t : mesh.triangles)
+    for (uint32_t v : t) {
+      if (compact[v] == UINT32_MAX) {
+        compact[v] = uint32_t(original.size());
+        original.push_back(v);
+        const Vec3& p = mesh.positions[v];
+        xyz.insert(xyz.end(), {float(p.x), float(p.y), float(p.z)});
+      }
+      in.push_back(compact[v]);
+    }
+  out.resize(meshopt_simplify(out.data(), in.data(), in.size(), xyz.data(), original.size(), 12, 3 * triangles, 1.0f,
+                              0, nullptr));
+  for (unsigned& v : out) v = original[v];
   return {out.begin(), out.end()};
 #else
   (void)mesh, (void)triangles;
   throw cli::Failure{"lod_strip: built without meshoptimizer (--meshopt)"};
 #endif
+}
+
+/// The level that keeps `target` welded positions (seam copies of one
+/// position count once): the smallest level keeping at least that many.
+float level_for_position_count(const BakedMesh& baked, std::span<const float> keys, std::span<const uint32_t> weld,
+                               std::size_t target) {
+  auto positions = [&](float level) {
+    const auto kept = kept_vertices(baked, keys, level);
+    std::vector<uint8_t> seen(kept.size(), 0);
+    std::size_t n = 0;
+    for (std::size_t v = 0; v < kept.size(); ++v) {
+      if (!kept[v]) continue;
+      const std::size_t r = v < weld.size() ? weld[v] : v;
+      if (r < seen.size() && !seen[r]) seen[r] = 1, ++n;
+    }
+    return n;
+  };
+  float lo = 0, hi = 1;
+  for (int it = 0; it < 30; ++it) {
+    const float mid = 0.5f * (lo + hi);
+    if (positions(mid) >= target) hi = mid;
+    else lo = mid;
+  }
+  return hi;
 }
 
 std::vector<uint32_t> flat(std::span<const Tri> tris) {
@@ -163,11 +202,12 @@ With --meshopt: each level, then meshopt_simplify at the same triangle count.)")
   }
   p.chart_colors = false, p.wireframe = true;
   for (double l : levels) {
-    const float level =
-        by_fraction ? level_for_vertex_count(*baked, keys, std::size_t(std::llround(l * double(used)))) : float(l);
+    const float level = by_fraction ? level_for_position_count(*baked, keys, prim.weld, std::size_t(std::llround(l * double(used))))
+                                    : float(l);
     const auto kept = kept_vertices(*baked, keys, level);
     const auto& tris = rebuilder.rebuild(kept);
-    std::printf("  L = %.3g: %zu vertices, %zu triangles\n", double(level), kept_count(*baked, kept), tris.size());
+    std::printf("  L = %.3g: %zu vertices (%zu with seam copies), %zu triangles\n", double(level),
+                std::size_t(std::llround(l * double(used))), kept_count(*baked, kept), tris.size());
     draw(panel++, flat(tris));
     if (compare) {
       const std::vector<uint32_t> mo = meshopt(mesh, tris.size());

@@ -51,7 +51,12 @@ struct Prepared {
   rtm::BakedMesh baked;
   std::vector<float> positions;  // float xyz for meshoptimizer
   std::vector<unsigned> indices;
-  std::size_t vertices = 0;      // referenced vertices
+  std::size_t vertices = 0;      // referenced vertices (welded positions)
+  // meshoptimizer's input: the referenced positions only, and back to mesh ids.
+  std::vector<float> compact_positions;
+  std::vector<unsigned> compact_indices;
+  std::vector<std::uint32_t> compact_original;
+  std::vector<std::uint32_t> weld;  // attribute vertex -> welded representative
   double diagonal = 1, bake_seconds = 0, greedy_seconds = 0;
 };
 
@@ -94,7 +99,40 @@ Prepared prepare(const std::string& arg) {
   }
   p.diagonal = rtm::distance(hi, lo);
   for (const Tri& t : p.mesh.triangles) p.indices.insert(p.indices.end(), {t[0], t[1], t[2]});
+  std::vector<std::uint32_t> compact(p.mesh.positions.size(), UINT32_MAX);
+  for (const unsigned v : p.indices) {
+    if (compact[v] == UINT32_MAX) {
+      compact[v] = std::uint32_t(p.compact_original.size());
+      p.compact_original.push_back(v);
+      p.compact_positions.insert(p.compact_positions.end(), {p.positions[3 * v], p.positions[3 * v + 1], p.positions[3 * v + 2]});
+    }
+    p.compact_indices.push_back(compact[v]);
+  }
+  p.weld = prim.weld;
   return p;
+}
+
+/// The smallest level that keeps `target` welded positions (a vertex split at
+/// uv seams counts once, as meshopt sees it).
+float level_for_positions(const Prepared& p, const rtm::LodKeys& keys, std::size_t target) {
+  auto positions = [&](float level) {
+    const auto kept = rtm::kept_vertices(p.baked, keys, level);
+    std::vector<std::uint8_t> seen(kept.size(), 0);
+    std::size_t n = 0;
+    for (std::size_t v = 0; v < kept.size(); ++v) {
+      if (!kept[v]) continue;
+      const std::size_t r = v < p.weld.size() ? p.weld[v] : v;
+      if (r < seen.size() && !seen[r]) seen[r] = 1, ++n;
+    }
+    return n;
+  };
+  float lo = 0, hi = 1;
+  for (int it = 0; it < 30; ++it) {
+    const float mid = 0.5f * (lo + hi);
+    if (positions(mid) >= target) hi = mid;
+    else lo = mid;
+  }
+  return hi;
 }
 
 const rtm::LodKeys& keys_of(const Prepared& p, const std::string& key) {
@@ -106,12 +144,20 @@ std::vector<Tri> rebuild_level(const Prepared& p, const rtm::LodKeys& keys, floa
   return r.rebuild(rtm::kept_vertices(p.baked, keys, level));
 }
 
+/// meshopt_simplify of the welded input, in its vertex ids. meshopt is given
+/// only the referenced positions (p.compact_*): the unreferenced seam copies
+/// a welded mesh keeps (same position, another id) made it take every seam
+/// vertex for a seam with a missing side, and on spot at 10 % it stopped at
+/// 560 triangles for 402 asked, crumpled (14 % Hausdorff; the table's ratio
+/// 0.15x was meshopt's handicap, not RT's quality).
 std::vector<Tri> simplify(const Prepared& p, std::size_t triangles) {
-  std::vector<unsigned> out(p.indices.size());
-  const std::size_t n = meshopt_simplify(out.data(), p.indices.data(), p.indices.size(), p.positions.data(),
-                                         p.mesh.positions.size(), 12, triangles * 3, 1.0f, 0, nullptr);
+  std::vector<unsigned> out(p.compact_indices.size());
+  const std::size_t n = meshopt_simplify(out.data(), p.compact_indices.data(), p.compact_indices.size(),
+                                         p.compact_positions.data(), p.compact_original.size(), 12, triangles * 3, 1.0f,
+                                         0, nullptr);
   std::vector<Tri> t;
-  for (std::size_t i = 0; i + 2 < n; i += 3) t.push_back({out[i], out[i + 1], out[i + 2]});
+  for (std::size_t i = 0; i + 2 < n; i += 3)
+    t.push_back({p.compact_original[out[i]], p.compact_original[out[i + 1]], p.compact_original[out[i + 2]]});
   return t;
 }
 
@@ -142,7 +188,7 @@ void table(const std::vector<double>& fractions) {
         const rtm::LodKeys& keys = keys_of(p, key);
         if (keys.size() != p.mesh.positions.size()) continue;
         const std::size_t target = std::size_t(std::llround(f * double(p.vertices)));
-        const float level = rtm::level_for_vertex_count(p.baked, keys, target);
+        const float level = level_for_positions(p, keys, target);
         const auto kept = rtm::kept_vertices(p.baked, keys, level);
         const std::vector<Tri> lod = rebuild_level(p, keys, level);
         const std::vector<Tri> mo = simplify(p, lod.size());
@@ -175,7 +221,7 @@ void table(const std::vector<double>& fractions) {
 void BM_Rebuild(benchmark::State& state, std::size_t mesh, double fraction) {
   const Prepared& p = (*g_prepared)[mesh];
   const auto& keys = p.baked.lod_greedy;
-  const float level = rtm::level_for_vertex_count(p.baked, keys, std::size_t(fraction * double(p.vertices)));
+  const float level = level_for_positions(p, keys, std::size_t(fraction * double(p.vertices)));
   std::size_t tris = 0;
   for (auto _ : state) tris = rebuild_level(p, keys, level).size();
   state.counters["triangles"] = double(tris);
@@ -183,7 +229,7 @@ void BM_Rebuild(benchmark::State& state, std::size_t mesh, double fraction) {
 void BM_MeshoptSimplify(benchmark::State& state, std::size_t mesh, double fraction) {
   const Prepared& p = (*g_prepared)[mesh];
   const auto& keys = p.baked.lod_greedy;
-  const float level = rtm::level_for_vertex_count(p.baked, keys, std::size_t(fraction * double(p.vertices)));
+  const float level = level_for_positions(p, keys, std::size_t(fraction * double(p.vertices)));
   const std::size_t target = rebuild_level(p, keys, level).size();
   std::size_t tris = 0;
   for (auto _ : state) tris = simplify(p, target).size();
