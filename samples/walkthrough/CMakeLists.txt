@@ -1,6 +1,6 @@
 # walkthrough: a scene of baked assets along a camera path (LOD by distance,
 # morphing), headless PNGs + timing summary, or a GLFW window when a display exists.
-add_executable(walkthrough main.cpp)
+add_executable(walkthrough main.cpp scene.cpp camera.cpp placement.cpp stats.cpp)
 target_link_libraries(walkthrough PRIVATE rtmesh::engine rtmesh::rt_mesh nlohmann_json::nlohmann_json rtmesh_warnings)
 
 # The assets of scene.json, baked with this build's rtmesh (not part of ALL):

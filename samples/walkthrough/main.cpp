@@ -41,6 +41,10 @@
 // COLOR_0). The node matrices and the object's placement are applied to the
 // primitive's positions before the instance is created (the charts' uv and
 // weights are unaffected; removal errors scale with the placement).
+//
+// Files: scene.h (the scene file), placement.h (node and object placement),
+// camera.h (camera path, distance LOD), stats.h (measurements); this file:
+// the command line and the frame loop.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -73,151 +77,17 @@
 #include "engine/present/window.h"
 #include "rt_mesh/asset/gltf.h"
 
+#include "camera.h"
+#include "placement.h"
+#include "scene.h"
+#include "stats.h"
+
 namespace fs = std::filesystem;
 using namespace rtm;
 using namespace rtm::engine;
+using namespace walkthrough;
 
 namespace {
-
-struct Failure {
-  std::string message;
-};
-
-[[noreturn]] void fail(const std::string& m) { throw Failure{m}; }
-
-std::string one_line(std::string s) {
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  return s;
-}
-
-// ---------------------------------------------------------------- scene
-
-struct ObjectSpec {
-  fs::path asset;
-  glm::vec3 position{0.0f};
-  float radius = 1.0f;   // world radius of the asset's bounding sphere
-  float yaw_degrees = 0.0f;
-  float squash_y = 1.0f;  // vertical scale after placement (a mountain flattened into a ground)
-  std::string lod = "screen";    // screen | distance | fixed
-  float level = 1.0f;            // for lod = fixed
-  std::string morph = "pingpong";  // pingpong | fixed (morph assets only)
-  float t = 0.0f;                  // fixed t, or the phase offset of the ping-pong in [0, 1)
-  float period = 0.0f;             // ping-pong period in frames; 0 = the whole run
-};
-
-struct SceneSpec {
-  std::vector<ObjectSpec> objects;
-  std::vector<glm::vec3> eye, look;  // camera keyframes (Catmull-Rom); empty = generated
-  float fov_degrees = 45.0f;
-  float pixel_error = 1.0f;  // screen-space tolerance, pixels
-};
-
-glm::vec3 vec3_of(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_array() || j.size() != 3) fail(where + ": must be an array of 3 numbers");
-  glm::vec3 v;
-  for (int i = 0; i < 3; ++i) {
-    if (!j[i].is_number()) fail(where + "[" + std::to_string(i) + "]: not a number");
-    v[i] = j[i].get<float>();
-    if (!std::isfinite(v[i])) fail(where + "[" + std::to_string(i) + "]: not finite");
-  }
-  return v;
-}
-
-float number_of(const nlohmann::json& o, const char* key, float def, const std::string& where) {
-  if (!o.contains(key)) return def;
-  if (!o[key].is_number()) fail(where + "." + key + ": not a number");
-  const float v = o[key].get<float>();
-  if (!std::isfinite(v)) fail(where + "." + key + ": not finite");
-  return v;
-}
-
-std::string string_of(const nlohmann::json& o, const char* key, const std::string& def, const std::string& where) {
-  if (!o.contains(key)) return def;
-  if (!o[key].is_string()) fail(where + "." + key + ": not a string");
-  return o[key].get<std::string>();
-}
-
-SceneSpec load_scene(const fs::path& path, const fs::path& asset_dir) {
-  std::ifstream in(path);
-  if (!in) fail(path.string() + ": cannot open");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    fail(path.string() + ": " + one_line(e.what()));
-  }
-  const std::string file = path.string();
-  if (!j.is_object()) fail(file + ": the scene must be a JSON object");
-  SceneSpec s;
-  if (!j.contains("objects") || !j["objects"].is_array() || j["objects"].empty())
-    fail(file + ": objects: must be a non-empty array");
-  const fs::path base = asset_dir.empty() ? path.parent_path() : asset_dir;
-  for (std::size_t i = 0; i < j["objects"].size(); ++i) {
-    const auto& o = j["objects"][i];
-    const std::string where = file + ": objects[" + std::to_string(i) + "]";
-    if (!o.is_object()) fail(where + ": must be an object");
-    ObjectSpec spec;
-    const std::string asset = string_of(o, "asset", "", where);
-    if (asset.empty()) fail(where + ".asset: missing");
-    spec.asset = fs::path(asset).is_absolute() ? fs::path(asset) : base / asset;
-    if (o.contains("position")) spec.position = vec3_of(o["position"], where + ".position");
-    spec.radius = number_of(o, "radius", 1.0f, where);
-    if (!(spec.radius > 0)) fail(where + ".radius: must be > 0");
-    spec.yaw_degrees = number_of(o, "yaw_degrees", 0.0f, where);
-    spec.squash_y = number_of(o, "squash_y", 1.0f, where);
-    if (!(spec.squash_y > 0.0f && spec.squash_y <= 1.0f)) fail(where + ".squash_y: must be in (0, 1]");
-    spec.lod = string_of(o, "lod", "screen", where);
-    if (spec.lod != "screen" && spec.lod != "distance" && spec.lod != "fixed")
-      fail(where + ".lod: must be \"screen\", \"distance\" or \"fixed\"");
-    spec.level = number_of(o, "level", 1.0f, where);
-    if (!(spec.level >= 0 && spec.level <= 1)) fail(where + ".level: must be in [0, 1]");
-    spec.morph = string_of(o, "morph", "pingpong", where);
-    if (spec.morph != "pingpong" && spec.morph != "fixed") fail(where + ".morph: must be \"pingpong\" or \"fixed\"");
-    spec.t = number_of(o, "t", 0.0f, where);
-    if (!(spec.t >= 0 && spec.t <= 1)) fail(where + ".t: must be in [0, 1]");
-    spec.period = number_of(o, "period_frames", 0.0f, where);
-    if (spec.period < 0) fail(where + ".period_frames: must be >= 0");
-    s.objects.push_back(spec);
-  }
-  if (j.contains("camera")) {
-    const auto& c = j["camera"];
-    const std::string where = file + ": camera";
-    if (!c.is_object()) fail(where + ": must be an object");
-    s.fov_degrees = number_of(c, "fov_degrees", 45.0f, where);
-    if (!(s.fov_degrees > 5 && s.fov_degrees < 170)) fail(where + ".fov_degrees: must be in (5, 170)");
-    s.pixel_error = number_of(c, "pixel_error", 1.0f, where);
-    if (!(s.pixel_error > 0 && s.pixel_error <= 1000)) fail(where + ".pixel_error: must be in (0, 1000]");
-    if (c.contains("path")) {
-      const auto& p = c["path"];
-      if (!p.is_array() || p.size() < 2) fail(where + ".path: must be an array of at least 2 keyframes");
-      for (std::size_t k = 0; k < p.size(); ++k) {
-        const std::string kw = where + ".path[" + std::to_string(k) + "]";
-        if (!p[k].is_object() || !p[k].contains("eye") || !p[k].contains("look"))
-          fail(kw + ": must be {\"eye\": [x,y,z], \"look\": [x,y,z]}");
-        s.eye.push_back(vec3_of(p[k]["eye"], kw + ".eye"));
-        s.look.push_back(vec3_of(p[k]["look"], kw + ".look"));
-        if (glm::length(s.eye.back() - s.look.back()) < 1e-6f) fail(kw + ": eye and look coincide");
-      }
-    }
-  }
-  return s;
-}
-
-// Catmull-Rom through keyframes, u in [0, 1], uniform time per segment.
-glm::vec3 spline(const std::vector<glm::vec3>& k, float u) {
-  const int n = static_cast<int>(k.size());
-  const float x = std::clamp(u, 0.0f, 1.0f) * static_cast<float>(n - 1);
-  const int i = std::min(static_cast<int>(x), n - 2);
-  const float t = x - static_cast<float>(i);
-  auto at = [&](int j) { return k[static_cast<std::size_t>(std::clamp(j, 0, n - 1))]; };
-  const glm::vec3 p0 = at(i - 1), p1 = at(i), p2 = at(i + 1), p3 = at(i + 2);
-  const float t2 = t * t, t3 = t2 * t;
-  return 0.5f * ((2.0f * p1) + (-p0 + p2) * t + (2.0f * p0 - 5.0f * p1 + 4.0f * p2 - p3) * t2 +
-                 (-p0 + 3.0f * p1 - 3.0f * p2 + p3) * t3);
-}
-
-// ---------------------------------------------------------------- objects
 
 struct Object {
   ObjectSpec spec;
@@ -234,155 +104,12 @@ struct Object {
   bool level_init = false;
 };
 
-glm::dvec3 dv(Vec3 p) { return {p.x, p.y, p.z}; }
-
-// A primitive as the asset's default scene places it: its index and the
-// node's world matrix (a primitive no node places: once, untransformed).
-struct NodePlacement {
-  std::size_t primitive;
-  glm::dmat4 world;
-};
-
-std::vector<NodePlacement> node_placements(const Asset& a) {
-  std::vector<NodePlacement> out;
-  std::vector<std::uint8_t> seen(a.primitives.size(), 0);
-  for (const MeshInstance& node : a.graph.instances)
-    for (std::size_t i = 0; i < a.primitives.size(); ++i)
-      if (a.primitives[i].source.gltf_mesh == node.mesh) {
-        glm::dmat4 w;
-        for (int c = 0; c < 4; ++c)
-          for (int r = 0; r < 4; ++r) w[c][r] = double(node.world[c * 4 + r]);
-        out.push_back({i, w}), seen[i] = 1;
-      }
-  for (std::size_t i = 0; i < a.primitives.size(); ++i)
-    if (!seen[i]) out.push_back({i, glm::dmat4(1.0)});
-  return out;
-}
-
-glm::dvec3 node_point(const glm::dmat4& w, Vec3 q) { return glm::dvec3(w * glm::dvec4(dv(q), 1.0)); }
-
-// Bounding sphere (box center) of every position an asset can show, as its nodes place them.
-void asset_bounds(const Asset& a, glm::dvec3& center, double& radius) {
-  glm::dvec3 lo(INFINITY), hi(-INFINITY);
-  const std::vector<NodePlacement> nodes = node_placements(a);
-  auto each = [&](auto&& f) {
-    for (const NodePlacement& n : nodes) {
-      const AssetPrimitive& p = a.primitives[n.primitive];
-      for (Vec3 q : p.source.mesh.positions) f(node_point(n.world, q));
-      if (p.morph)
-        for (Vec3 q : p.morph->position1) f(node_point(n.world, q));
-    }
-  };
-  each([&](glm::dvec3 q) { lo = glm::min(lo, q), hi = glm::max(hi, q); });
-  center = (lo + hi) * 0.5;
-  radius = 0;
-  each([&](glm::dvec3 q) { radius = std::max(radius, glm::length(q - center)); });
-}
-
-// Places a primitive in the world: through its node's matrix, recentred,
-// scaled to the object's radius, turned about +y by yaw, moved to its
-// position (positions and morph ends).
-AssetPrimitive placed(AssetPrimitive p, glm::dvec3 center, double scale, const ObjectSpec& s,
-                      const glm::dmat4& node = glm::dmat4(1.0)) {
-  const double yaw = glm::radians(double(s.yaw_degrees)), c = std::cos(yaw), sn = std::sin(yaw);
-  // Lengths scale by the node's largest axis scale times the object's.
-  const double node_scale = std::max({glm::length(glm::dvec3(node[0])), glm::length(glm::dvec3(node[1])),
-                                      glm::length(glm::dvec3(node[2]))});
-  auto xf = [&](Vec3& q) {
-    glm::dvec3 v = (node_point(node, q) - center) * scale;
-    v.y *= double(s.squash_y);
-    q.x = c * v.x + sn * v.z + s.position.x;
-    q.y = v.y + s.position.y;
-    q.z = -sn * v.x + c * v.z + s.position.z;
-  };
-  for (Vec3& q : p.source.mesh.positions) xf(q);
-  // The asset's own normals go through the inverse transpose of the linear part.
-  if (p.source.normals.size() == 3 * p.source.mesh.positions.size()) {
-    const glm::dmat3 yaw_m(c, 0, -sn, 0, 1, 0, sn, 0, c);  // columns
-    const glm::dmat3 squash(1, 0, 0, 0, double(s.squash_y), 0, 0, 0, 1);
-    const glm::dmat3 nm = glm::transpose(glm::inverse(yaw_m * squash * glm::dmat3(node)));
-    for (std::size_t v = 0; v < p.source.mesh.positions.size(); ++v) {
-      float* n = &p.source.normals[3 * v];
-      const glm::dvec3 t = nm * glm::dvec3(n[0], n[1], n[2]);
-      const double len = glm::length(t);
-      if (len > 1e-12) n[0] = float(t.x / len), n[1] = float(t.y / len), n[2] = float(t.z / len);
-    }
-  }
-  // Removal errors are lengths: they scale with the object (the largest float stays "never removed").
-  for (float& e : p.baked.lod_error)
-    if (e < std::numeric_limits<float>::max()) e = float(double(e) * scale * node_scale);
-  if (p.morph) {
-    auto m = std::make_shared<MorphMesh>(*p.morph);
-    for (Vec3& q : m->position0) xf(q);
-    // The node transform is not a similarity in general: the end pose goes
-    // into the destination end (exact ends, a linear blend between them).
-    for (Vec3& q : m->position1) q = m->end_pose.apply(q), xf(q);
-    m->end_pose = {};
-    p.morph = std::move(m);
-  }
-  return p;
-}
-
-constexpr float kMinLog2Level = -6.0f;  // level 1/64
-constexpr float kLevelStep = 0.25f;     // quarter octaves
-
-// The LOD level of an object for this camera (see the header comment).
-float distance_level(Object& o, glm::vec3 eye, float fovy, uint32_t height, float bias) {
-  const float d = std::max(glm::length(eye - o.center), o.radius * 1.01f);
-  const float half_h = 0.5f * static_cast<float>(height);
-  const float r_px = std::tan(std::asin(o.radius / d)) / std::tan(fovy / 2) * half_h;
-  const float r_full = 0.3f * static_cast<float>(height);
-  float raw = 2.0f * std::log2(std::max(r_px, 1e-6f) / r_full) + bias;
-  raw = std::clamp(raw, kMinLog2Level, 0.0f);
-  const float q = std::round(raw / kLevelStep) * kLevelStep;
-  if (!o.level_init || std::abs(raw - o.log_level) > 0.75f * kLevelStep) {
-    o.log_level = q;
-    o.level_init = true;
-  }
-  return std::exp2(o.log_level);
-}
-
-// ---------------------------------------------------------------- stats
-
 struct PendingChange {
   std::size_t object;
   std::uint64_t request;  // of the object's first primitive (all get the same selection)
   std::uint64_t frame;
   std::chrono::steady_clock::time_point when;
 };
-
-// Resident memory of this process (/proc/self/statm), MiB; 0 where unknown.
-double resident_mb() {
-  std::FILE* f = std::fopen("/proc/self/statm", "r");
-  if (!f) return 0.0;
-  unsigned long long size = 0, resident = 0;
-  const int n = std::fscanf(f, "%llu %llu", &size, &resident);
-  std::fclose(f);
-  if (n != 2) return 0.0;
-  return double(resident) * double(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
-}
-
-struct Summary {
-  std::vector<std::pair<int, double>> rss;  // (frame, MiB) every --rss-every frames
-  std::vector<double> frame_ms;
-  std::vector<double> latency_frames, latency_ms;
-  std::uint64_t changes = 0, pending_at_end = 0;
-  double png_seconds = 0;
-};
-
-double mean(const std::vector<double>& v) {
-  if (v.empty()) return 0;
-  double s = 0;
-  for (double x : v) s += x;
-  return s / double(v.size());
-}
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const std::size_t i = static_cast<std::size_t>(std::ceil(p * double(v.size()))) - 1;
-  return v[std::min(i, v.size() - 1)];
-}
-double max_of(const std::vector<double>& v) { return v.empty() ? 0 : *std::max_element(v.begin(), v.end()); }
 
 void parse_size(const std::string& s, uint32_t& w, uint32_t& h) {
   unsigned a = 0, b = 0;
@@ -696,7 +423,7 @@ int run(int argc, char** argv) {
               o.eye_posted = true;
             }
           } else if (o.spec.lod != "fixed") {
-            s.level = distance_level(o, eye, fovy, image_h, bias);
+            s.level = distance_level(o.center, o.radius, o.log_level, o.level_init, eye, fovy, image_h, bias);
           }
           if (s == o.posted) continue;
           o.posted = s;
