@@ -15,6 +15,8 @@
 #include <cstdlib>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <random>
 #include <set>
@@ -317,6 +319,41 @@ TEST(MorphAuto, EndsAsGivenNothingHiddenDetailTradedSmoothly) {
     EXPECT_GE(double(tris[std::size_t(k)]), 0.9 * coarser) << "t = " << k / 100.0;
     EXPECT_GE(double(tris[std::size_t(k)]), 0.9 * double(tris[std::size_t(k - 1)])) << "t = " << k / 100.0;
   }
+  // The end pose survives the asset, and a tampered one is refused at load,
+  // naming it.
+  const auto dir = std::filesystem::temp_directory_path() / ("rtmesh_endpose_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "m.gltf";
+  ASSERT_TRUE(rtm::write_morph_asset(*m, path));
+  {
+    auto asset = rtm::load_asset(path);
+    ASSERT_TRUE(asset) << asset.error().message;
+    const rtm::MorphMesh& l = *asset->primitives[0].morph;
+    EXPECT_FALSE(l.end_pose.identity());
+    const std::vector<rtm::Vec3> q1 = rtm::morph_positions(l, 1.0);
+    for (std::uint32_t d = 0; d < dst.positions.size(); ++d)
+      ASSERT_LT(rtm::distance(q1[l.destination_vertex[d]], dst.positions[d]), 1e-4 * size) << "loaded, vertex " << d;
+  }
+  std::string text;
+  {
+    std::ifstream in(path);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::size_t at = text.find("\"end_pose\"");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t sc = text.find("\"scale\"", at);
+  ASSERT_NE(sc, std::string::npos);
+  const std::size_t colon = text.find(':', sc), end = text.find_first_of(",}", colon);
+  text.replace(colon + 1, end - colon - 1, "-2");
+  {
+    std::ofstream out(path);
+    out << text;
+  }
+  auto bad = rtm::load_asset(path);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("end_pose: not a similarity"), std::string::npos) << bad.error().message;
+  std::filesystem::remove_all(dir);
+
   // The aligned end on request: t = 1 in the source's frame, no end pose.
   rtm::MorphOptions keep;
   keep.aligned_end = true;
