@@ -4,8 +4,11 @@
 // At t, every union vertex whose interpolated decision weight (w_min over its
 // charts) reaches the threshold is inserted into its charts' regular
 // triangulations at its interpolated uv (boundary vertices: their angle on
-// the unit circle) and weight. At t = 0 this is exactly the source's
-// triangulation, at t = 1 exactly the destination's.
+// the unit circle). Its weight at 0 < t < 1 comes from the blend of the two
+// ends' liftings plus a strictly convex bowl (MorphEnds; docs/DESIGN.md
+// "Weights over t"), so no inserted point is hidden; at t = 0 and 1 the
+// stored weights make it exactly the source's, and the destination's,
+// triangulation.
 #pragma once
 
 #include <cstddef>

@@ -14,8 +14,12 @@
 // same way, mirrored. The union of both vertex sets is what the runtime
 // triangulates: at t, every vertex whose interpolated decision weight (w_min
 // over its charts) reaches the threshold is inserted into its charts' regular
-// triangulations at its interpolated uv and weight. At t = 0 this is exactly
-// the source's triangulation, at t = 1 exactly the destination's.
+// triangulations at its interpolated uv (weights at 0 < t < 1: runtime/
+// morph_eval.h). At t = 0 this is exactly the source's triangulation, at
+// t = 1 exactly the destination's (in its own pose: MorphMesh::end_pose).
+// The vertices present at one end only are re-timed so that the inserted
+// count goes geometrically between the ends (MorphSchedule), and follow the
+// map between the two surfaces instead of converging on a partner.
 #pragma once
 
 #include <cstddef>
