@@ -28,7 +28,9 @@ rtmesh_part(rtmesh_core core
   src/core/topology.cpp
   src/core/triangulation.cpp
   src/core/predicates.cpp
-  src/core/regular.cpp)
+  src/core/regular.cpp
+  src/core/regular_check.cpp
+  src/core/regular_fill.cpp)
 target_link_libraries(rtmesh_core PUBLIC Threads::Threads)
 # Expansion arithmetic needs every rounding as written: no fused multiply-adds.
 set_source_files_properties(src/core/predicates.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
@@ -92,6 +94,7 @@ rtmesh_part(rtmesh_bake bake
   src/bake/lod_error.cpp
   src/bake/subdiv.cpp
   src/bake/morph/morph_bake.cpp
+  src/bake/morph/fades.cpp
   src/bake/morph/sides.cpp
   src/bake/morph/align.cpp
   src/bake/morph/layout.cpp

@@ -176,4 +176,27 @@ std::size_t kept_count(const BakedMesh& baked, std::span<const std::uint8_t> kep
   return n;
 }
 
+float level_for_position_count(const BakedMesh& baked, std::span<const float> keys,
+                               std::span<const std::uint32_t> weld, std::size_t target) {
+  std::vector<std::uint8_t> seen;
+  auto positions = [&](float level) {
+    const auto kept = kept_vertices(baked, keys, level);
+    seen.assign(kept.size(), 0);
+    std::size_t n = 0;
+    for (std::size_t v = 0; v < kept.size(); ++v) {
+      if (!kept[v]) continue;
+      const std::size_t r = v < weld.size() ? weld[v] : v;
+      if (r < seen.size() && !seen[r]) seen[r] = 1, ++n;
+    }
+    return n;
+  };
+  float lo = 0, hi = 1;
+  for (int it = 0; it < 30; ++it) {
+    const float mid = 0.5f * (lo + hi);
+    if (positions(mid) >= target) hi = mid;
+    else lo = mid;
+  }
+  return hi;
+}
+
 }  // namespace rtm

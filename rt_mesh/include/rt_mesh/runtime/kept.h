@@ -88,4 +88,11 @@ std::size_t kept_count(const BakedMesh& baked, std::span<const std::uint8_t> kep
 /// together (equal keys).
 float level_for_vertex_count(const BakedMesh& baked, std::span<const float> keys, std::size_t target);
 
+/// The same counting welded positions: vertices split at uv seams (`weld`:
+/// attribute vertex -> its representative, SourcePrimitive::weld; empty =
+/// every vertex its own) count once, as a simplifier that welds sees them.
+/// A bisection on the level, O(V log(1/eps)).
+float level_for_position_count(const BakedMesh& baked, std::span<const float> keys,
+                               std::span<const std::uint32_t> weld, std::size_t target);
+
 }  // namespace rtm
