@@ -88,30 +88,6 @@ std::vector<uint32_t> meshopt(const Mesh& mesh, std::size_t triangles) {
 #endif
 }
 
-/// The level that keeps `target` welded positions (seam copies of one
-/// position count once): the smallest level keeping at least that many.
-float level_for_position_count(const BakedMesh& baked, std::span<const float> keys, std::span<const uint32_t> weld,
-                               std::size_t target) {
-  auto positions = [&](float level) {
-    const auto kept = kept_vertices(baked, keys, level);
-    std::vector<uint8_t> seen(kept.size(), 0);
-    std::size_t n = 0;
-    for (std::size_t v = 0; v < kept.size(); ++v) {
-      if (!kept[v]) continue;
-      const std::size_t r = v < weld.size() ? weld[v] : v;
-      if (r < seen.size() && !seen[r]) seen[r] = 1, ++n;
-    }
-    return n;
-  };
-  float lo = 0, hi = 1;
-  for (int it = 0; it < 30; ++it) {
-    const float mid = 0.5f * (lo + hi);
-    if (positions(mid) >= target) hi = mid;
-    else lo = mid;
-  }
-  return hi;
-}
-
 std::vector<uint32_t> flat(std::span<const Tri> tris) {
   std::vector<uint32_t> idx;
   for (const Tri& t : tris) idx.insert(idx.end(), {t[0], t[1], t[2]});

@@ -112,29 +112,6 @@ Prepared prepare(const std::string& arg) {
   return p;
 }
 
-/// The smallest level that keeps `target` welded positions (a vertex split at
-/// uv seams counts once, as meshopt sees it).
-float level_for_positions(const Prepared& p, const rtm::LodKeys& keys, std::size_t target) {
-  auto positions = [&](float level) {
-    const auto kept = rtm::kept_vertices(p.baked, keys, level);
-    std::vector<std::uint8_t> seen(kept.size(), 0);
-    std::size_t n = 0;
-    for (std::size_t v = 0; v < kept.size(); ++v) {
-      if (!kept[v]) continue;
-      const std::size_t r = v < p.weld.size() ? p.weld[v] : v;
-      if (r < seen.size() && !seen[r]) seen[r] = 1, ++n;
-    }
-    return n;
-  };
-  float lo = 0, hi = 1;
-  for (int it = 0; it < 30; ++it) {
-    const float mid = 0.5f * (lo + hi);
-    if (positions(mid) >= target) hi = mid;
-    else lo = mid;
-  }
-  return hi;
-}
-
 const rtm::LodKeys& keys_of(const Prepared& p, const std::string& key) {
   return key == "greedy" ? p.baked.lod_greedy : p.baked.lod_curvature;
 }
@@ -188,7 +165,7 @@ void table(const std::vector<double>& fractions) {
         const rtm::LodKeys& keys = keys_of(p, key);
         if (keys.size() != p.mesh.positions.size()) continue;
         const std::size_t target = std::size_t(std::llround(f * double(p.vertices)));
-        const float level = level_for_positions(p, keys, target);
+        const float level = rtm::level_for_position_count(p.baked, keys, p.weld, target);
         const auto kept = rtm::kept_vertices(p.baked, keys, level);
         const std::vector<Tri> lod = rebuild_level(p, keys, level);
         const std::vector<Tri> mo = simplify(p, lod.size());
@@ -221,7 +198,7 @@ void table(const std::vector<double>& fractions) {
 void BM_Rebuild(benchmark::State& state, std::size_t mesh, double fraction) {
   const Prepared& p = (*g_prepared)[mesh];
   const auto& keys = p.baked.lod_greedy;
-  const float level = level_for_positions(p, keys, std::size_t(fraction * double(p.vertices)));
+  const float level = rtm::level_for_position_count(p.baked, keys, p.weld, std::size_t(fraction * double(p.vertices)));
   std::size_t tris = 0;
   for (auto _ : state) tris = rebuild_level(p, keys, level).size();
   state.counters["triangles"] = double(tris);
@@ -229,7 +206,7 @@ void BM_Rebuild(benchmark::State& state, std::size_t mesh, double fraction) {
 void BM_MeshoptSimplify(benchmark::State& state, std::size_t mesh, double fraction) {
   const Prepared& p = (*g_prepared)[mesh];
   const auto& keys = p.baked.lod_greedy;
-  const float level = level_for_positions(p, keys, std::size_t(fraction * double(p.vertices)));
+  const float level = rtm::level_for_position_count(p.baked, keys, p.weld, std::size_t(fraction * double(p.vertices)));
   const std::size_t target = rebuild_level(p, keys, level).size();
   std::size_t tris = 0;
   for (auto _ : state) tris = simplify(p, target).size();

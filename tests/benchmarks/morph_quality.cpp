@@ -33,6 +33,7 @@
 #include "rt_mesh/asset/scene.h"
 #include "rt_mesh/bake/morph/morph_bake.h"
 #include "rt_mesh/bake/subdiv.h"
+#include "bench_mesh.h"
 #include "rt_mesh/cgal/mesh_metrics.h"
 #include "rt_mesh/core/mesh.h"
 #include "rt_mesh/runtime/executor.h"
@@ -47,14 +48,6 @@ rtm::Mesh input(const std::string& path) {
   return rtm::drop_unused_vertices(rtm::welded_mesh(scene->primitives[0]));
 }
 
-double diagonal(const std::vector<rtm::Vec3>& p) {
-  rtm::Vec3 lo = p.front(), hi = p.front();
-  for (const rtm::Vec3& q : p) {
-    lo = {std::min(lo.x, q.x), std::min(lo.y, q.y), std::min(lo.z, q.z)};
-    hi = {std::max(hi.x, q.x), std::max(hi.y, q.y), std::max(hi.z, q.z)};
-  }
-  return std::sqrt((hi.x - lo.x) * (hi.x - lo.x) + (hi.y - lo.y) * (hi.y - lo.y) + (hi.z - lo.z) * (hi.z - lo.z));
-}
 
 std::size_t open_edges(const std::vector<rtm::Tri>& tris) {
   std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
@@ -166,7 +159,7 @@ int main(int argc, char** argv) {
       if (drop > max_drop) max_drop = drop, worst_drop_t = k / 100.0;
     }
     // The ends against the inputs as given.
-    const double da = diagonal(a.positions), db = diagonal(b.positions);
+    const double da = bench::bounding_diagonal(a.positions), db = bench::bounding_diagonal(b.positions);
     const auto h0 = rtm::cgal::surface_distance(rtm::morph_positions(m, 0), end0, a.positions, a.triangles, 1e-4 * da, 2000);
     const auto h1 = rtm::cgal::surface_distance(rtm::morph_positions(m, 1), end1, b.positions, b.triangles, 1e-4 * db, 2000);
     const std::size_t self_a = rtm::cgal::self_intersecting_faces(a.positions, a.triangles);

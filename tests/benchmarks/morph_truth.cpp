@@ -26,6 +26,7 @@
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/asset/scene.h"
 #include "rt_mesh/bake/morph/morph_bake.h"
+#include "bench_mesh.h"
 #include "rt_mesh/cgal/mesh_metrics.h"
 #include "rt_mesh/core/mesh.h"
 
@@ -40,14 +41,6 @@ Vec3 sub(Vec3 a, Vec3 b) { return a - b; }
 Vec3 add(Vec3 a, Vec3 b) { return a + b; }
 Vec3 mul(Vec3 a, double s) { return a * s; }
 
-double diagonal(const std::vector<Vec3>& p) {
-  Vec3 lo = p.front(), hi = p.front();
-  for (const Vec3& q : p) {
-    lo = {std::min(lo.x, q.x), std::min(lo.y, q.y), std::min(lo.z, q.z)};
-    hi = {std::max(hi.x, q.x), std::max(hi.y, q.y), std::max(hi.z, q.z)};
-  }
-  return norm(sub(hi, lo));
-}
 
 /// Principal axes of the vertex cloud (power iteration on the covariance),
 /// longest first, and the centre.
@@ -176,7 +169,7 @@ int main(int argc, char** argv) {
     rtm::cgal::isotropic_remesh(a.positions, a.triangles, edge * mean_edge, 3, b.positions, b.triangles);
     Deformation D;
     D.f = principal_frame(a.positions);
-    D.twist = twist * M_PI / 180.0, D.bend = bend * M_PI / 180.0, D.shift = 0.5 * diagonal(a.positions);
+    D.twist = twist * M_PI / 180.0, D.bend = bend * M_PI / 180.0, D.shift = 0.5 * bench::bounding_diagonal(a.positions);
     for (Vec3& p : b.positions) p = D.apply(p);
     const auto t0 = std::chrono::steady_clock::now();
     rtm::MorphBakeReport report;
@@ -184,7 +177,7 @@ int main(int argc, char** argv) {
     if (!m) throw std::runtime_error(path + " -> its deformed remesh: " + m.error().message);
     const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const std::vector<Vec3> p1 = rtm::morph_positions(*m, 1.0);
-    const double diag = diagonal(b.positions);
+    const double diag = bench::bounding_diagonal(b.positions);
     std::vector<double> err(a.positions.size());
     for (std::size_t v = 0; v < a.positions.size(); ++v) err[v] = norm(sub(p1[v], D.apply(a.positions[v]))) / diag;
     std::vector<double> sorted = err;
