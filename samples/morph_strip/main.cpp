@@ -102,10 +102,11 @@ int morph_strip(const std::vector<std::string>& argv) {
   std::printf("%s: %zu charts, %zu vertices (%u source)\n", asset_path.c_str(), m.charts.size(), m.position0.size(),
               m.source_vertices);
   sample::PanelStrip strip(px, px, uint32_t(steps));
+  const MorphEnds ends(m);  // the liftings every 0 < t < 1 reads, built once
   for (int k = 0; k < steps; ++k) {
     const double t = double(k) / double(steps - 1);
     MorphFrameStats stats;
-    const std::vector<Tri> tris = morph_triangles(m, t, &stats);
+    const std::vector<Tri> tris = morph_triangles(m, t, &stats, &ends);
     std::vector<uint32_t> idx;
     for (const Tri& f : tris) idx.insert(idx.end(), {f[0], f[1], f[2]});
     const auto verts = sample::smooth_vertices(morph_positions(m, t), tris, chart_of);

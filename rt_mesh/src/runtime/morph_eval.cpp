@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -130,13 +129,11 @@ class EndLifting {
   std::vector<std::uint32_t> rim_face_;
 };
 
-double convexity_env() {
-  static const double v = [] {
-    const char* e = std::getenv("RTMESH_MORPH_CONVEXITY");
-    return e ? std::atof(e) : 0.02;
-  }();
-  return v;
-}
+/// k of the bowl 4 k t (1 - t) |x|^2 (lift_weights). Measured on armadillo ->
+/// bunny: 0.01 / 0.02 / 0.1 / 0.5 / 2 gave 2.0-3.0 / 2.0-3.1 / 2.0-3.1 /
+/// 2.3-4.2 / 3.2-5.8 % self-intersecting faces mid-morph; smaller is
+/// flatter but nearer float rounding at the ends.
+constexpr double kBowl = 0.02;
 
 }  // namespace
 
@@ -191,7 +188,7 @@ MorphEnds::Chart make_ends(const MorphMesh& m, std::size_t chart) {
 /// own (their triangulations exactly).
 void lift_weights(const MorphEnds::Chart& ends, double t, std::span<const Vec2> uv, std::vector<double>& w) {
   const EndLifting &l0 = ends.end[0], &l1 = ends.end[1];
-  const double e = 4 * convexity_env() * t * (1 - t);
+  const double e = 4 * kBowl * t * (1 - t);
   // Evaluated in grid-cell order (a counting sort), so that neighbouring
   // queries read neighbouring faces.
   thread_local std::vector<std::uint32_t> order, start;
@@ -405,9 +402,9 @@ std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t
   return per;
 }
 
-std::vector<Tri> morph_triangles(const MorphMesh& m, double t, MorphFrameStats* stats) {
+std::vector<Tri> morph_triangles(const MorphMesh& m, double t, MorphFrameStats* stats, const MorphEnds* ends) {
   std::vector<Tri> out;
-  for (const auto& tris : morph_chart_triangles(m, t, stats)) out.insert(out.end(), tris.begin(), tris.end());
+  for (const auto& tris : morph_chart_triangles(m, t, stats, nullptr, ends)) out.insert(out.end(), tris.begin(), tris.end());
   return out;
 }
 

@@ -68,6 +68,7 @@ std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& morph, doub
                                                     const MorphEnds* ends = nullptr);
 
 /// The same, concatenated: the whole mesh at t.
-std::vector<Tri> morph_triangles(const MorphMesh& morph, double t, MorphFrameStats* stats = nullptr);
+std::vector<Tri> morph_triangles(const MorphMesh& morph, double t, MorphFrameStats* stats = nullptr,
+                                 const MorphEnds* ends = nullptr);
 
 }  // namespace rtm

@@ -13,8 +13,6 @@
 #include "rt_mesh/bake/morph/morph_bake.h"
 
 #include <algorithm>
-#include <array>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -226,10 +224,6 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
   m.decide0.assign(nu, inf);
   m.decide1.assign(nu, inf);
   const double neg = options.negative_weight;
-  const bool follow_map = [] {
-    const char* e = std::getenv("RTMESH_MORPH_FOLLOW_MAP");
-    return !e || std::string(e) != "0";
-  }();
   for (std::uint32_t c = 0; c < S.charts.size(); ++c) {
     const SideChart &a = S.charts[c], &b = D.charts[c];
     // Decision values (the paper's w_min, per chart, the minimum over the
@@ -261,10 +255,10 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
     };
     // A valid vertex moves to its partner's uv and position. An invalid one
     // (it leaves before t = 1) and a fade-in (it is not there at t = 0) stay
-    // at their own uv and move between the two surfaces' points there — on a
-    // boundary curve, the other side's curve point at the same angle
-    // (follow_map): they follow the map instead of crowding onto a partner
-    // that a valid vertex already stands for.
+    // at their own uv and move between the two surfaces' points there (on a
+    // boundary curve, the other side's curve point at the same angle): they
+    // follow the map instead of crowding onto a partner that a valid vertex
+    // already stands for.
     const ChartSurface over_a(a), over_b(b);
     for (std::uint32_t l = 0; l < a.global.size(); ++l) {
       const std::uint32_t s = a.global[l], d = mp.src_partner[s];
@@ -272,7 +266,7 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
       if (it == b.local.end())
         return make_error("chart " + str(c) + ": source vertex " + str(s) + " has no partner in the chart");
       const std::uint32_t bl = it->second;
-      const bool follow = follow_map && !mp.src_valid[s];
+      const bool follow = !mp.src_valid[s];
       if (follow) m.position1[s] = align.apply(a.on_loop[l] ? over_b.on_loop(uv_of(a, l)) : over_b.at(uv_of(a, l)));
       push(s, uv_of(a, l), a.w[l], follow ? uv_of(a, l) : uv_of(b, bl), b.w[bl], a.on_loop[l], qa[l],
            mp.src_valid[s] ? qb[bl] : neg);
@@ -284,10 +278,8 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
       const auto it = p == kNone ? a.local.end() : a.local.find(p);
       if (it == a.local.end())
         return make_error("chart " + str(c) + ": destination vertex " + str(d) + " has no partner in the chart");
-      const bool follow = follow_map;
-      if (follow) m.position0[m.destination_vertex[d]] = b.on_loop[l] ? over_a.on_loop(uv_of(b, l)) : over_a.at(uv_of(b, l));
-      push(m.destination_vertex[d], follow ? uv_of(b, l) : uv_of(a, it->second), a.w[it->second], uv_of(b, l), b.w[l],
-           b.on_loop[l], neg, qb[l]);
+      m.position0[m.destination_vertex[d]] = b.on_loop[l] ? over_a.on_loop(uv_of(b, l)) : over_a.at(uv_of(b, l));
+      push(m.destination_vertex[d], uv_of(b, l), a.w[it->second], uv_of(b, l), b.w[l], b.on_loop[l], neg, qb[l]);
     }
     m.charts.push_back(std::move(mc));
   }
