@@ -14,7 +14,8 @@
 // exactly two faces, and the faces that take part in a self-intersection
 // (CGAL PMP, rtmesh::cgal). Over every t in [0.01, 0.99]: the largest
 // hidden / inserted, the smallest triangles / the coarser end's, and the
-// largest drop in triangles between two t 0.01 apart. The ends against the
+// largest drop in triangles between two t 0.01 apart (the ends counted by
+// their regular triangulations, the refined inputs). The ends against the
 // inputs as given: symmetric Hausdorff distance / bounding-box diagonal of
 // the input. Progress on stderr.
 #include <algorithm>
@@ -148,6 +149,12 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "\r%s -> %s: t = %.2f", src.c_str(), dst.c_str(), t);
       }
     }
+    // Ratios and drops against the ends' regular triangulations (the refined
+    // inputs, the same surfaces with the traced layout's extra vertices): the
+    // switch to the inputs' own triangles at t = 0 and 1 moves no point.
+    const std::size_t reg0 = rtm::morph_triangles(m, 0, nullptr, &ends, rtm::MorphEndTriangles::regular).size();
+    const std::size_t reg1 = rtm::morph_triangles(m, 1, nullptr, &ends, rtm::MorphEndTriangles::regular).size();
+    tris_at[0] = reg0, tris_at[100] = reg1;
     const double coarser = double(std::min(tris_at[0], tris_at[100]));
     for (int k = 1; k <= 99; ++k) {
       const double r = double(tris_at[std::size_t(k)]) / coarser;
@@ -176,6 +183,7 @@ int main(int argc, char** argv) {
       j["max_drop"] = max_drop, j["max_drop_t"] = worst_drop_t;
       j["end_hausdorff"] = {h0.hausdorff / da, h1.hausdorff / db};
       j["end_faces"] = {end0.size(), end1.size()};
+      j["regular_end_faces"] = {reg0, reg1};
       j["eval_ms_mean"] = eval_s / 101 * 1e3;
       for (const Row& r : rows)
         j["rows"].push_back({{"t", r.t}, {"triangles", r.triangles}, {"inserted", r.inserted}, {"hidden", r.hidden},
@@ -196,6 +204,7 @@ int main(int argc, char** argv) {
       std::printf("evaluation: %.2f ms per t (mean of 101, 2 threads)\n", eval_s / 101 * 1e3);
       std::printf("ends vs inputs: Hausdorff / diagonal %.2e at t = 0 (%zu faces, input %zu), %.2e at t = 1 (%zu faces, input %zu)\n",
                   h0.hausdorff / da, end0.size(), a.triangles.size(), h1.hausdorff / db, end1.size(), b.triangles.size());
+      std::printf("refined ends (regular triangulations, what 0 < t < 1 grows from): %zu / %zu faces\n", reg0, reg1);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "morph_quality: %s\n", e.what());

@@ -75,6 +75,13 @@ tinygltf::Value morph_extras(BulkWriter& w, const MorphMesh& mm, tinygltf::Model
   if (!bnd.empty()) o["boundary"] = tinygltf::Value(w.u32(bnd));
   o["destination_vertex"] = tinygltf::Value(w.u32(mm.destination_vertex));
   o["destination_indices"] = tinygltf::Value(w.u32(dst_idx));
+  for (const auto& [key, tris] : {std::pair{"source_input_indices", &mm.source_input_triangles},
+                                  std::pair{"destination_input_indices", &mm.destination_input_triangles}}) {
+    if (tris->empty()) continue;
+    std::vector<std::uint32_t> idx;
+    for (const Tri& t : *tris) idx.insert(idx.end(), t.begin(), t.end());
+    o[key] = tinygltf::Value(w.u32(idx));
+  }
   if (!mm.corners.empty()) o["corners"] = tinygltf::Value(w.u32(mm.corners));
   auto similarity = [](const Similarity& s) {
     tinygltf::Value::Object al;
@@ -171,6 +178,13 @@ Result<std::shared_ptr<const MorphMesh>> read_morph(const tinygltf::Model& m, co
   if (di->size() % 3 != 0) return make_error(X + ".destination_indices: count not a multiple of 3");
   mm->destination_vertex = std::move(dv.value());
   for (std::size_t i = 0; i < di->size(); i += 3) mm->destination_triangles.push_back({(*di)[i], (*di)[i + 1], (*di)[i + 2]});
+  for (const auto& [key, tris] : {std::pair{"source_input_indices", &mm->source_input_triangles},
+                                  std::pair{"destination_input_indices", &mm->destination_input_triangles}}) {
+    auto idx = u32s(key, false);
+    if (!idx) return idx.error();
+    if (idx->size() % 3 != 0) return make_error(X + "." + key + ": count not a multiple of 3");
+    for (std::size_t i = 0; i < idx->size(); i += 3) tris->push_back({(*idx)[i], (*idx)[i + 1], (*idx)[i + 2]});
+  }
   auto corners = u32s("corners", false);
   if (!corners) return corners.error();
   mm->corners = std::move(corners.value());

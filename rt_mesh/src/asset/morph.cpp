@@ -191,6 +191,14 @@ Status check_morph(const MorphMesh& m, const std::string& where) {
       if (v >= m.destination_vertex.size())
         return bad("destination triangle vertex " + str(v) + " out of range (" + str(m.destination_vertex.size()) +
                    " destination vertices)");
+  for (const Tri& t : m.source_input_triangles)
+    for (std::uint32_t v : t)
+      if (v >= m.source_vertices) return bad("source input triangle vertex " + str(v) + " out of range");
+  for (const Tri& t : m.destination_input_triangles)
+    for (std::uint32_t v : t)
+      if (v >= m.destination_vertex.size())
+        return bad("destination input triangle vertex " + str(v) + " out of range (" +
+                   str(m.destination_vertex.size()) + " destination vertices)");
   for (std::uint32_t v : m.corners)
     if (v >= nu) return bad("corner " + str(v) + " out of range");
   return {};

@@ -292,8 +292,60 @@ MorphEnds::MorphEnds(const MorphMesh& m, Executor* executor) : charts_(m.charts.
 MorphEnds::~MorphEnds() = default;
 MorphEnds::MorphEnds(MorphEnds&&) noexcept = default;
 
+namespace {
+
+/// An input's own triangles (union ids), each in a chart it has a vertex in:
+/// the chart of a vertex inside one, else the first chart holding all three,
+/// else the first chart of its first vertex.
+std::vector<std::vector<Tri>> input_chart_triangles(const MorphMesh& m, bool destination, MorphFrameStats* stats) {
+  const std::size_t K = m.charts.size(), nu = m.position0.size();
+  std::vector<std::vector<Tri>> per(std::max<std::size_t>(K, 1));
+  constexpr std::uint32_t kFree = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> inside(nu, kFree), first(nu, kFree);
+  std::vector<std::vector<std::uint32_t>> charts_of(nu);  // only for rim vertices
+  for (std::uint32_t c = 0; c < K; ++c) {
+    const MorphChart& ch = m.charts[c];
+    std::vector<std::uint8_t> rim(ch.vertices.size(), 0);
+    for (std::uint32_t b : ch.boundary) rim[b] = 1;
+    for (std::size_t i = 0; i < ch.vertices.size(); ++i) {
+      const std::uint32_t v = ch.vertices[i];
+      if (first[v] == kFree) first[v] = c;
+      if (rim[i]) charts_of[v].push_back(c);
+      else inside[v] = c;
+    }
+  }
+  std::vector<std::uint8_t> used(nu, 0);
+  for (Tri t : destination ? m.destination_input_triangles : m.source_input_triangles) {
+    if (destination)
+      for (auto& v : t) v = m.destination_vertex[v];
+    std::uint32_t c = kFree;
+    for (std::uint32_t v : t)
+      if (c == kFree && inside[v] != kFree) c = inside[v];
+    for (std::size_t k = 0; c == kFree && k < charts_of[t[0]].size(); ++k) {
+      const std::uint32_t x = charts_of[t[0]][k];
+      auto has = [&](std::uint32_t v) {
+        return std::find(charts_of[v].begin(), charts_of[v].end(), x) != charts_of[v].end();
+      };
+      if (has(t[1]) && has(t[2])) c = x;
+    }
+    if (c == kFree) c = first[t[0]] == kFree ? 0 : first[t[0]];
+    per[c].push_back(t);
+    for (std::uint32_t v : t) used[v] = 1;
+  }
+  if (stats)
+    for (std::uint8_t u : used) stats->inserted += u;
+  per.resize(K);
+  return per;
+}
+
+}  // namespace
+
 std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t, MorphFrameStats* stats,
-                                                    Executor* executor, const MorphEnds* ends) {
+                                                    Executor* executor, const MorphEnds* ends, MorphEndTriangles end) {
+  if (end == MorphEndTriangles::inputs) {
+    if (t <= 0 && !m.source_input_triangles.empty()) return input_chart_triangles(m, false, stats);
+    if (t >= 1 && !m.destination_input_triangles.empty()) return input_chart_triangles(m, true, stats);
+  }
   if (ends && ends->charts() != m.charts.size()) ends = nullptr;  // not this morph's
   const std::size_t K = m.charts.size();
   std::vector<std::vector<Tri>> per(K);
@@ -402,9 +454,10 @@ std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t
   return per;
 }
 
-std::vector<Tri> morph_triangles(const MorphMesh& m, double t, MorphFrameStats* stats, const MorphEnds* ends) {
+std::vector<Tri> morph_triangles(const MorphMesh& m, double t, MorphFrameStats* stats, const MorphEnds* ends,
+                                 MorphEndTriangles end) {
   std::vector<Tri> out;
-  for (const auto& tris : morph_chart_triangles(m, t, stats, nullptr, ends)) out.insert(out.end(), tris.begin(), tris.end());
+  for (const auto& tris : morph_chart_triangles(m, t, stats, nullptr, ends, end)) out.insert(out.end(), tris.begin(), tris.end());
   return out;
 }
 

@@ -83,6 +83,26 @@ rtm::Mesh compact(const rtm::Mesh& in) { return rtm::drop_unused_vertices(in); }
   return ::testing::AssertionSuccess();
 }
 
+/// t = 0 draws the source's own triangles and t = 1 the destination's (through
+/// destination_vertex), exactly as given, whatever the bake refined.
+::testing::AssertionResult ends_are_inputs(const rtm::MorphMesh& m, const rtm::Mesh& src, const rtm::Mesh& dst) {
+  if (const auto c = rtm::compare_triangles(src.triangles, rtm::morph_triangles(m, 0.0)); !c.exact())
+    return ::testing::AssertionFailure() << "t = 0: " << c.missing << " missing, " << c.extra << " extra triangles";
+  std::vector<rtm::Tri> dref;
+  for (rtm::Tri t : dst.triangles) {
+    for (auto& v : t) v = m.destination_vertex[v];
+    dref.push_back(t);
+  }
+  if (const auto c = rtm::compare_triangles(dref, rtm::morph_triangles(m, 1.0)); !c.exact())
+    return ::testing::AssertionFailure() << "t = 1: " << c.missing << " missing, " << c.extra << " extra triangles";
+  return ::testing::AssertionSuccess();
+}
+
+/// Triangles of the end's regular triangulation (the refined input).
+std::size_t regular_end_triangles(const rtm::MorphMesh& m, double t) {
+  return rtm::morph_triangles(m, t, nullptr, nullptr, rtm::MorphEndTriangles::regular).size();
+}
+
 class MorphPairs : public ::testing::TestWithParam<MorphCase> {};
 
 TEST_P(MorphPairs, ExactEndsManifoldEverywhereNoInversion) {
@@ -226,10 +246,13 @@ TEST(MorphTraced, SpreadPairsGiveOneGraphAndExactEnds) {
     EXPECT_EQ(m.position0[v].z, src.positions[v].z);
   }
   EXPECT_TRUE(holds_at_every_t(m, 2));
-  // The ends: the (refined) source at t = 0, the (refined) destination at t = 1.
-  EXPECT_EQ(rtm::morph_triangles(m, 0.0).size(), 2 * m.source_vertices - 4);
-  EXPECT_EQ(rtm::morph_triangles(m, 1.0).size(), 2 * m.destination_vertex.size() - 4)
+  // The ends' regular triangulations: the refined source and destination;
+  // what t = 0 and t = 1 draw: the inputs as given.
+  EXPECT_GT(report.refined_vertices, 0u);
+  EXPECT_EQ(regular_end_triangles(m, 0.0), 2 * m.source_vertices - 4);
+  EXPECT_EQ(regular_end_triangles(m, 1.0), 2 * m.destination_vertex.size() - 4)
       << "t = 1 uses the (refined) destination's vertices only";
+  EXPECT_TRUE(ends_are_inputs(m, src, dst));
 }
 
 /// `m` turned by a random rotation and scaled by a random factor in [0.5, 2].
@@ -314,6 +337,11 @@ TEST(MorphAuto, EndsAsGivenNothingHiddenDetailTradedSmoothly) {
     tris[std::size_t(k)] = t.size();
     EXPECT_EQ(st.hidden, 0u) << "t = " << k / 100.0 << ": " << st.hidden << " of " << st.inserted << " hidden";
   }
+  // The ends are the inputs, triangles included; between them the regular
+  // triangulations of the refined inputs (the same surfaces), which the
+  // smoothness goal is about: t = 0.01 ... 0.99 against the refined ends.
+  EXPECT_TRUE(ends_are_inputs(*m, src, dst));
+  tris[0] = regular_end_triangles(*m, 0.0), tris[100] = regular_end_triangles(*m, 1.0);
   const double coarser = double(std::min(tris[0], tris[100]));
   for (int k = 1; k <= 100; ++k) {
     EXPECT_GE(double(tris[std::size_t(k)]), 0.9 * coarser) << "t = " << k / 100.0;
@@ -333,6 +361,8 @@ TEST(MorphAuto, EndsAsGivenNothingHiddenDetailTradedSmoothly) {
     const std::vector<rtm::Vec3> q1 = rtm::morph_positions(l, 1.0);
     for (std::uint32_t d = 0; d < dst.positions.size(); ++d)
       ASSERT_LT(rtm::distance(q1[l.destination_vertex[d]], dst.positions[d]), 1e-4 * size) << "loaded, vertex " << d;
+    EXPECT_FALSE(l.source_input_triangles.empty() && l.destination_input_triangles.empty()) << "nothing refined?";
+    EXPECT_TRUE(ends_are_inputs(l, src, dst)) << "loaded";
   }
   std::string text;
   {
@@ -511,9 +541,11 @@ TEST(MorphHandles, TorusKnotToTorus) {
       ASSERT_EQ(m.position0[v].y, src.positions[v].y) << v;
     }
     EXPECT_TRUE(holds_at_every_t(m, 0)) << "a torus";
-    // The ends: the (refined) source at t = 0, the (refined) destination at t = 1.
-    EXPECT_EQ(rtm::morph_triangles(m, 0.0).size(), 2 * m.source_vertices);
-    EXPECT_EQ(rtm::morph_triangles(m, 1.0).size(), 2 * m.destination_vertex.size());
+    // The ends: the refined source and destination by their regular
+    // triangulations, drawn as the inputs.
+    EXPECT_EQ(regular_end_triangles(m, 0.0), 2 * m.source_vertices);
+    EXPECT_EQ(regular_end_triangles(m, 1.0), 2 * m.destination_vertex.size());
+    EXPECT_TRUE(ends_are_inputs(m, src, dst));
   }
   // Pairs are not taken for genus 1 (the handle loops place the points).
   auto p = rtm::morph_bake(knot, torus, rtm::spread_pairs(knot, torus, 6));
@@ -620,8 +652,9 @@ TEST(MorphHandles, ChainsOfToriOfEqualGenus) {
         << "the template's triangles, each Steiner point splitting one into three";
     for (std::size_t v = 0; v < src.positions.size(); ++v) ASSERT_EQ(m.position0[v].x, src.positions[v].x) << v;
     EXPECT_TRUE(holds_at_every_t(m, 2 - 2 * genus));
-    EXPECT_EQ(rtm::morph_triangles(m, 0.0).size(), 2 * (m.source_vertices + 2 * genus - 2));
-    EXPECT_EQ(rtm::morph_triangles(m, 1.0).size(), 2 * (m.destination_vertex.size() + 2 * genus - 2));
+    EXPECT_EQ(regular_end_triangles(m, 0.0), 2 * (m.source_vertices + 2 * genus - 2));
+    EXPECT_EQ(regular_end_triangles(m, 1.0), 2 * (m.destination_vertex.size() + 2 * genus - 2));
+    EXPECT_TRUE(ends_are_inputs(m, src, dst));
   }
 }
 
@@ -637,8 +670,9 @@ TEST(MorphHandles, ChainOfToriOntoTheSkull) {
   const rtm::MorphMesh& m = *morph;
   EXPECT_EQ(m.charts.size(), 90 + 2 * report.steiner_points) << "the template's triangles, each Steiner point splitting one into three";
   EXPECT_TRUE(holds_at_every_t(m, -2));
-  EXPECT_EQ(rtm::morph_triangles(m, 0.0).size(), 2 * (m.source_vertices + 2));
-  EXPECT_EQ(rtm::morph_triangles(m, 1.0).size(), 2 * (m.destination_vertex.size() + 2));
+  EXPECT_EQ(regular_end_triangles(m, 0.0), 2 * (m.source_vertices + 2));
+  EXPECT_EQ(regular_end_triangles(m, 1.0), 2 * (m.destination_vertex.size() + 2));
+  EXPECT_TRUE(ends_are_inputs(m, two, skull));
   RecordProperty("steiner_points", std::to_string(report.steiner_points));
   RecordProperty("union_vertices", std::to_string(m.position0.size()));
 }

@@ -55,6 +55,16 @@ struct MorphMesh {
   std::vector<std::uint32_t> destination_vertex;
   std::vector<Tri> source_triangles;       ///< in source (= union) ids
   std::vector<Tri> destination_triangles;  ///< in destination ids
+  /// The inputs' own triangles where the bake refined them (a traced layout
+  /// splits edges at their midpoints and faces at inner points, so the
+  /// added vertices lie on the input's surface and take ids after the
+  /// input's own). t = 0 and t = 1 draw these, exactly as given;
+  /// source_triangles / destination_triangles above are the refined ones,
+  /// which the ends' regular triangulations reproduce and 0 < t < 1 grows
+  /// from (the switch at the ends moves no point of the surface). Empty:
+  /// nothing was refined on that side.
+  std::vector<Tri> source_input_triangles;       ///< in source (= union) ids
+  std::vector<Tri> destination_input_triangles;  ///< in destination ids
   Similarity alignment;                    ///< applied to the destination
   /// Where t = 1 stands: the blend (1 - t) position0 + t position1 runs in
   /// the aligned frame (so the mid-morph is not a linear blend of two poses),

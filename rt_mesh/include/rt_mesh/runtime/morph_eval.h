@@ -58,17 +58,27 @@ void morph_chart_points(const MorphMesh& morph, std::size_t chart, double t, std
                         std::vector<double>& weights, std::vector<std::uint32_t>& ids,
                         MorphFrameStats* stats = nullptr);
 
+/// What t = 0 and t = 1 give for a morph whose bake refined an input
+/// (MorphMesh::source_input_triangles / destination_input_triangles).
+enum class MorphEndTriangles {
+  inputs,   ///< the input's own triangles, exactly as given (the default)
+  regular,  ///< the end's regular triangulations (the refined triangles; what the bake verifies)
+};
+
 /// Triangles (union ids) of every chart at t in [0, 1], counter-clockwise in
 /// the chart's domain. A curve stretch that two charts both close with
 /// boundary-only triangles has its inner vertices left out of both. Safe to
 /// call from several threads at once. O(n log n); charts in parallel on
-/// `executor` (null: this thread).
+/// `executor` (null: this thread). At t <= 0 or >= 1 with an input the bake
+/// refined, `end` inputs gives that input's triangles, each in the chart of
+/// one of its vertices (stats: inserted = the vertices they use).
 std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& morph, double t,
                                                     MorphFrameStats* stats = nullptr, Executor* executor = nullptr,
-                                                    const MorphEnds* ends = nullptr);
+                                                    const MorphEnds* ends = nullptr,
+                                                    MorphEndTriangles end = MorphEndTriangles::inputs);
 
 /// The same, concatenated: the whole mesh at t.
 std::vector<Tri> morph_triangles(const MorphMesh& morph, double t, MorphFrameStats* stats = nullptr,
-                                 const MorphEnds* ends = nullptr);
+                                 const MorphEnds* ends = nullptr, MorphEndTriangles end = MorphEndTriangles::inputs);
 
 }  // namespace rtm

@@ -293,7 +293,7 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
 
   // Verification from the stored values: t = 0 is the source, t = 1 the
   // destination through destination_vertex.
-  const TriangleComparison c0 = compare_triangles(m.source_triangles, morph_triangles(m, 0.0));
+  const TriangleComparison c0 = compare_triangles(m.source_triangles, morph_triangles(m, 0.0, nullptr, nullptr, MorphEndTriangles::regular));
   if (!c0.exact())
     return make_error("morph does not reproduce the source at t = 0: " + str(c0.missing) + " missing, " +
                       str(c0.extra) + " extra triangles");
@@ -302,7 +302,7 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
     for (auto& v : t) v = m.destination_vertex[v];
     dref.push_back(t);
   }
-  const TriangleComparison c1 = compare_triangles(dref, morph_triangles(m, 1.0));
+  const TriangleComparison c1 = compare_triangles(dref, morph_triangles(m, 1.0, nullptr, nullptr, MorphEndTriangles::regular));
   if (!c1.exact())
     return make_error("morph does not reproduce the destination at t = 1: " + str(c1.missing) + " missing, " +
                       str(c1.extra) + " extra triangles");
@@ -546,6 +546,10 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   }
   auto m = assemble(S, D, *src_used, *dst_used, align, options, rep);
   if (!m) return m.error();
+  // The ends draw the inputs as given; the refined copies' extra vertices
+  // (ids after the input's) exist only for 0 < t < 1.
+  if (src_used->positions.size() != source.positions.size()) m->source_input_triangles = source.triangles;
+  if (dst_used->positions.size() != destination.positions.size()) m->destination_input_triangles = destination.triangles;
   rep.relaxation_residual = residual;
   return m;
 }
