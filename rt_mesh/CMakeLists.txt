@@ -30,7 +30,8 @@ rtmesh_part(rtmesh_core core
   src/core/predicates.cpp
   src/core/regular.cpp
   src/core/regular_check.cpp
-  src/core/regular_fill.cpp)
+  src/core/regular_fill.cpp
+  src/core/face_grid.cpp)
 target_link_libraries(rtmesh_core PUBLIC Threads::Threads)
 # Expansion arithmetic needs every rounding as written: no fused multiply-adds.
 set_source_files_properties(src/core/predicates.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -26,12 +26,9 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 /// The input mesh for a morph: one triangle primitive, welded, without
 /// unreferenced vertices.
 rtm::Mesh morph_input(const std::string& path) {
-  auto scene = rtm::load_source(path);
-  if (!scene) throw cli::Failure{scene.error().message};
-  if (scene->primitives.size() != 1)
-    throw cli::Failure{path + ": " + std::to_string(scene->primitives.size()) +
-                       " triangle primitives; a morph takes a mesh with exactly one"};
-  return rtm::drop_unused_vertices(rtm::welded_mesh(scene->primitives[0]));
+  auto mesh = rtm::load_single_mesh(path);
+  if (!mesh) throw cli::Failure{mesh.error().message + " (a morph takes a mesh with exactly one)"};
+  return std::move(mesh.value());
 }
 
 void write_pairs(const std::filesystem::path& path, const std::vector<rtm::MorphPair>& pairs) {

@@ -43,10 +43,9 @@
 namespace {
 
 rtm::Mesh input(const std::string& path) {
-  auto scene = rtm::load_source(path);
-  if (!scene) throw std::runtime_error(scene.error().message);
-  if (scene->primitives.size() != 1) throw std::runtime_error(path + ": a morph takes one triangle primitive");
-  return rtm::drop_unused_vertices(rtm::welded_mesh(scene->primitives[0]));
+  auto mesh = rtm::load_single_mesh(path);
+  if (!mesh) throw std::runtime_error(mesh.error().message);
+  return std::move(mesh.value());
 }
 
 

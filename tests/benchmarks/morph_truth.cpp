@@ -157,10 +157,9 @@ int main(int argc, char** argv) {
   }
   if (bend != 0 && !twist_set) twist = 0;
   try {
-    auto scene = rtm::load_source(path);
-    if (!scene) throw std::runtime_error(scene.error().message);
-    if (scene->primitives.size() != 1) throw std::runtime_error(path + ": one triangle primitive expected");
-    const rtm::Mesh a = rtm::drop_unused_vertices(rtm::welded_mesh(scene->primitives[0]));
+    auto loaded = rtm::load_single_mesh(path);
+    if (!loaded) throw std::runtime_error(loaded.error().message);
+    const rtm::Mesh a = std::move(loaded.value());
     double mean_edge = 0;
     for (const rtm::Tri& t : a.triangles)
       for (int k = 0; k < 3; ++k) mean_edge += rtm::distance(a.positions[t[std::size_t(k)]], a.positions[t[std::size_t((k + 1) % 3)]]);

@@ -3,6 +3,7 @@
 #include "gltf_internal.h"
 
 #include "rt_mesh/asset/obj.h"
+#include "rt_mesh/core/mesh.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -316,6 +317,15 @@ Result<Asset> load_asset(const std::filesystem::path& path, const LoadLimits& li
   if (!graph) return graph.error();
   asset.graph = std::move(graph.value());
   return asset;
+}
+
+Result<Mesh> load_single_mesh(const std::filesystem::path& path, const LoadLimits& limits) {
+  auto scene = load_source(path, limits);
+  if (!scene) return scene.error();
+  if (scene->primitives.size() != 1)
+    return make_error(path.string() + ": " + std::to_string(scene->primitives.size()) +
+                      " triangle primitives; one is expected");
+  return drop_unused_vertices(welded_mesh(scene->primitives[0]));
 }
 
 }  // namespace rtm

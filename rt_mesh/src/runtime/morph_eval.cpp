@@ -13,6 +13,7 @@
 #include <numbers>
 #include <unordered_map>
 
+#include "rt_mesh/core/face_grid.h"
 #include "rt_mesh/core/predicates.h"
 #include "rt_mesh/core/regular.h"
 
@@ -26,7 +27,7 @@ namespace {
 /// The lifting of one end's regular triangulation of a chart: the convex
 /// piecewise-linear function whose lower hull projects to that
 /// triangulation (height |p|^2 - w at each vertex, linear on each face),
-/// evaluated anywhere in the unit disk. Outside the triangulation's polygon
+/// evaluated anywhere in the unit disk (located by a FaceGrid). Outside the triangulation's polygon
 /// (a circular segment beyond a hull edge) the plane of the face on that
 /// edge is extended.
 class EndLifting {
@@ -38,21 +39,7 @@ class EndLifting {
     h_.resize(p.size());
     for (std::size_t i = 0; i < p.size(); ++i) h_[i] = p[i].x * p[i].x + p[i].y * p[i].y - w[i];
     tris_ = p.size() >= 3 ? regular_triangulation(p, w).triangles : std::vector<Tri>{};
-    // Uniform grid over [-1, 1]^2 of face lists (CSR).
-    g_ = std::max<std::size_t>(1, std::size_t(std::sqrt(double(tris_.size()) / 2.0)));
-    std::vector<std::uint32_t> count(g_ * g_ + 1, 0);
-    auto cells = [&](const Tri& f, auto&& visit) {
-      double x0 = 2, y0 = 2, x1 = -2, y1 = -2;
-      for (std::uint32_t v : f) x0 = std::min(x0, p_[v].x), y0 = std::min(y0, p_[v].y), x1 = std::max(x1, p_[v].x), y1 = std::max(y1, p_[v].y);
-      const std::size_t i0 = cell(x0), i1 = cell(x1), j0 = cell(y0), j1 = cell(y1);
-      for (std::size_t j = j0; j <= j1; ++j)
-        for (std::size_t i = i0; i <= i1; ++i) visit(j * g_ + i);
-    };
-    for (const Tri& f : tris_) cells(f, [&](std::size_t c) { ++count[c + 1]; });
-    for (std::size_t c = 0; c < g_ * g_; ++c) count[c + 1] += count[c];
-    start_ = count;
-    list_.resize(count.back());
-    for (std::uint32_t k = 0; k < tris_.size(); ++k) cells(tris_[k], [&](std::size_t c) { list_[count[c]++] = k; });
+    grid_.build(p_, tris_);
     // The face on each hull edge (rim point r to r + 1), for points beyond it.
     rim_angle_.clear(), rim_face_.assign(rim, kNoFace);
     for (std::size_t r = 0; r < rim; ++r) {
@@ -82,19 +69,18 @@ class EndLifting {
     }
   }
 
-  std::size_t cells() const { return g_ * g_; }
-  std::size_t cell_of(Vec2 x) const { return cell(x.y) * g_ + cell(x.x); }
+  std::size_t cells() const { return grid_.cells(); }
+  std::size_t cell_of(Vec2 x) const { return grid_.cell_of(x); }
 
   double operator()(Vec2 x) const {
     if (tris_.empty()) return x.x * x.x + x.y * x.y;
-    const std::size_t c = cell(x.y) * g_ + cell(x.x);
     double best = -std::numeric_limits<double>::infinity();
     std::uint32_t face = kNoFace;
-    for (std::uint32_t i = start_[c]; i < start_[c + 1]; ++i) {
-      const Face& F = face_[list_[i]];
+    for (const std::uint32_t k : grid_.candidates(x)) {
+      const Face& F = face_[k];
       double m = std::numeric_limits<double>::infinity();
       for (const auto& l : F.l) m = std::min(m, l[0] * x.x + l[1] * x.y + l[2]);
-      if (m > best) best = m, face = list_[i];
+      if (m > best) best = m, face = k;
       if (m >= 0) break;
     }
     if (best < -1e-9 && !rim_angle_.empty()) {  // beyond a hull edge: that face's plane
@@ -111,10 +97,6 @@ class EndLifting {
 
  private:
   static constexpr std::uint32_t kNoFace = std::numeric_limits<std::uint32_t>::max();
-  std::size_t cell(double v) const {
-    const double c = std::floor((v + 1.0) * 0.5 * double(g_));
-    return std::size_t(std::clamp(c, 0.0, double(g_ - 1)));
-  }
   struct Face {
     std::array<std::array<double, 3>, 3> l;  // barycentric coordinate i = l[i] . (x, y, 1)
     std::array<double, 3> plane;             // the lifting on this face = plane . (x, y, 1)
@@ -123,8 +105,7 @@ class EndLifting {
   std::vector<Vec2> p_;
   std::vector<double> h_;
   std::vector<Tri> tris_;
-  std::size_t g_ = 1;
-  std::vector<std::uint32_t> start_, list_;
+  FaceGrid grid_;
   std::vector<double> rim_angle_;
   std::vector<std::uint32_t> rim_face_;
 };

@@ -299,10 +299,9 @@ rtm::Mesh rotated_scaled(const rtm::Mesh& m, unsigned seed) {
 }
 
 rtm::Mesh closed_input(const std::string& name) {
-  auto scene = rtm::load_source(kData / name);
-  EXPECT_TRUE(scene) << (scene ? "" : scene.error().message);
-  if (!scene || scene->primitives.empty()) return {};
-  return rtm::drop_unused_vertices(rtm::welded_mesh(scene->primitives[0]));
+  auto mesh = rtm::load_single_mesh(kData / name);
+  EXPECT_TRUE(mesh) << (mesh ? "" : mesh.error().message);
+  return mesh ? std::move(mesh.value()) : rtm::Mesh{};
 }
 
 // The CI-sized version of the campaign below: one pair, the destination

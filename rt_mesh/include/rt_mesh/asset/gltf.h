@@ -37,6 +37,12 @@ struct LoadLimits {
 /// O(file size).
 Result<SourceScene> load_source(const std::filesystem::path& path, const LoadLimits& limits = {});
 
+/// The one triangle primitive of a file as a position-only mesh: load_source,
+/// welded by position (welded_mesh), unused vertices dropped — what a morph
+/// takes. A file with no or several triangle primitives is an error naming
+/// the file and the count. O(file size).
+Result<Mesh> load_single_mesh(const std::filesystem::path& path, const LoadLimits& limits = {});
+
 /// Writes the baked asset: the input's glTF document (or a new one for OBJ)
 /// with full-detail indices, POSITION/NORMAL (computed if absent) and
 /// TEXCOORD_0 kept, and primitive.extras.rtmesh with all bulk data in

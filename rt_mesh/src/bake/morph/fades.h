@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "internal.h"
+#include "rt_mesh/core/face_grid.h"
 #include "rt_mesh/asset/morph.h"
 
 namespace rtm::morph_detail {
@@ -36,23 +37,9 @@ class ChartSurface {
 
  public:
   explicit ChartSurface(const SideChart& sc) : sc_(sc) {
-    const auto& tris = sc.mesh.triangles;
-    g_ = std::max<std::size_t>(1, std::size_t(std::sqrt(double(tris.size()) / 2.0)));
-    start_.assign(g_ * g_ + 1, 0);
-    auto cells = [&](const Tri& f, auto&& visit) {
-      double x0 = 2, y0 = 2, x1 = -2, y1 = -2;
-      for (std::uint32_t v : f) {
-        const Vec2 q = uv_of(sc_, v);
-        x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x), y1 = std::max(y1, q.y);
-      }
-      for (std::size_t j = cell(y0); j <= cell(y1); ++j)
-        for (std::size_t i = cell(x0); i <= cell(x1); ++i) visit(j * g_ + i);
-    };
-    for (const Tri& f : tris) cells(f, [&](std::size_t c) { ++start_[c + 1]; });
-    for (std::size_t c = 0; c < g_ * g_; ++c) start_[c + 1] += start_[c];
-    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-    list_.resize(start_.back());
-    for (std::uint32_t k = 0; k < tris.size(); ++k) cells(tris[k], [&](std::size_t c) { list_[fill[c]++] = k; });
+    std::vector<Vec2> uv(sc.mesh.positions.size());
+    for (std::uint32_t v = 0; v < uv.size(); ++v) uv[v] = uv_of(sc, v);
+    grid_.build(uv, sc.mesh.triangles);
     for (std::uint32_t l : sc.loop) {
       const Vec2 q = uv_of(sc, l);
       double a = std::atan2(q.y, q.x);
@@ -82,7 +69,6 @@ class ChartSurface {
 
   Vec3 at(Vec2 x) const {
     const auto& tris = sc_.mesh.triangles;
-    const std::size_t c = cell(x.y) * g_ + cell(x.x);
     double best = -std::numeric_limits<double>::infinity();
     std::uint32_t face = kNone;
     std::array<double, 3> bary{};
@@ -98,7 +84,8 @@ class ChartSurface {
       return m >= 0;
     };
     bool inside = false;
-    for (std::uint32_t i = start_[c]; i < start_[c + 1] && !inside; ++i) inside = test(list_[i]);
+    for (const std::uint32_t k : grid_.candidates(x))
+      if ((inside = test(k))) break;
     if (!inside)
       for (std::uint32_t k = 0; k < tris.size() && !inside; ++k) inside = test(k);  // rare: near the circle
     if (face == kNone) return {};
@@ -115,14 +102,9 @@ class ChartSurface {
   }
 
  private:
-  std::size_t cell(double v) const {
-    const double c = std::floor((v + 1.0) * 0.5 * double(g_));
-    return std::size_t(std::clamp(c, 0.0, double(g_ - 1)));
-  }
   const SideChart& sc_;
   std::vector<std::pair<double, std::uint32_t>> rim_;  // loop vertices by angle
-  std::size_t g_ = 1;
-  std::vector<std::uint32_t> start_, list_;
+  FaceGrid grid_;
 };
 
 }  // namespace rtm::morph_detail
