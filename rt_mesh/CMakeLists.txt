@@ -31,6 +31,7 @@ rtmesh_part(rtmesh_core core
   src/core/regular.cpp
   src/core/regular_check.cpp
   src/core/regular_fill.cpp
+  src/core/regular_move.cpp
   src/core/face_grid.cpp)
 target_link_libraries(rtmesh_core PUBLIC Threads::Threads)
 # Expansion arithmetic needs every rounding as written: no fused multiply-adds.

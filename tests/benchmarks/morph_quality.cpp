@@ -112,7 +112,8 @@ int main(int argc, char** argv) {
     const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const rtm::MorphMesh& m = *baked;
     rtm::ThreadPool pool(2);
-    const rtm::MorphEnds ends(m, &pool);
+    rtm::MorphEvaluator evaluator(m, &pool);
+    const rtm::MorphEnds& ends = evaluator.ends();
 
     struct Row {
       double t;
@@ -123,13 +124,13 @@ int main(int argc, char** argv) {
     std::vector<std::size_t> tris_at(101);
     double max_hidden = 0, min_ratio = 1e9, max_drop = 0, worst_hidden_t = 0, worst_ratio_t = 0, worst_drop_t = 0;
     std::vector<rtm::Tri> end0, end1;
-    double eval_s = 0;  // morph_chart_triangles over the 101 t, 2 threads
+    double eval_s = 0;  // MorphEvaluator over the 101 t in order, 2 threads
     for (int k = 0; k <= 100; ++k) {
       const double t = k / 100.0;
       rtm::MorphFrameStats st;
       std::vector<rtm::Tri> tris;
       const auto e0 = std::chrono::steady_clock::now();
-      auto per = rtm::morph_chart_triangles(m, t, &st, &pool, &ends);
+      auto per = evaluator.chart_triangles(t, &st, &pool);
       eval_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - e0).count();
       for (auto& c : per) tris.insert(tris.end(), c.begin(), c.end());
       tris_at[std::size_t(k)] = tris.size();
@@ -155,6 +156,13 @@ int main(int argc, char** argv) {
     const std::size_t reg1 = rtm::morph_triangles(m, 1, nullptr, &ends, rtm::MorphEndTriangles::regular).size();
     tris_at[0] = reg0, tris_at[100] = reg1;
     const double coarser = double(std::min(tris_at[0], tris_at[100]));
+    // The same 101 t one-shot (every chart triangulated afresh at each t).
+    double oneshot_s = 0;
+    for (int k = 0; k <= 100; ++k) {
+      const auto e0 = std::chrono::steady_clock::now();
+      const auto per = rtm::morph_chart_triangles(m, k / 100.0, nullptr, &pool, &ends);
+      oneshot_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - e0).count();
+    }
     for (int k = 1; k <= 99; ++k) {
       const double r = double(tris_at[std::size_t(k)]) / coarser;
       if (r < min_ratio) min_ratio = r, worst_ratio_t = k / 100.0;
@@ -184,6 +192,8 @@ int main(int argc, char** argv) {
       j["end_faces"] = {end0.size(), end1.size()};
       j["regular_end_faces"] = {reg0, reg1};
       j["eval_ms_mean"] = eval_s / 101 * 1e3;
+      j["eval_oneshot_ms_mean"] = oneshot_s / 101 * 1e3;
+      j["eval_charts_kept"] = evaluator.counts().kept, j["eval_charts_rebuilt"] = evaluator.counts().rebuilt;
       for (const Row& r : rows)
         j["rows"].push_back({{"t", r.t}, {"triangles", r.triangles}, {"inserted", r.inserted}, {"hidden", r.hidden},
                              {"open_edges", r.open}, {"self_intersecting_faces", r.self},
@@ -200,7 +210,9 @@ int main(int argc, char** argv) {
       std::printf("over t in [0.01, 0.99]: hidden/inserted max %.4f (t %.2f); triangles/coarser end min %.3f (t %.2f); "
                   "largest drop per 0.01 %.3f (t %.2f)\n",
                   max_hidden, worst_hidden_t, min_ratio, worst_ratio_t, max_drop, worst_drop_t);
-      std::printf("evaluation: %.2f ms per t (mean of 101, 2 threads)\n", eval_s / 101 * 1e3);
+      std::printf("evaluation: %.2f ms per t (mean of 101 in order, 2 threads, MorphEvaluator: %zu chart steps moved and "
+                  "flipped, %zu rebuilt); one-shot %.2f ms per t\n",
+                  eval_s / 101 * 1e3, evaluator.counts().kept, evaluator.counts().rebuilt, oneshot_s / 101 * 1e3);
       std::printf("ends vs inputs: Hausdorff / diagonal %.2e at t = 0 (%zu faces, input %zu), %.2e at t = 1 (%zu faces, input %zu)\n",
                   h0.hausdorff / da, end0.size(), a.triangles.size(), h1.hausdorff / db, end1.size(), b.triangles.size());
       std::printf("refined ends (regular triangulations, what 0 < t < 1 grows from): %zu / %zu faces\n", reg0, reg1);

@@ -6,11 +6,6 @@
 
 namespace rtm {
 
-std::size_t FaceGrid::cell(double v) const {
-  const double c = std::floor((v + 1.0) * 0.5 * double(g_));
-  return std::size_t(std::clamp(c, 0.0, double(g_ - 1)));
-}
-
 void FaceGrid::build(std::span<const Vec2> p, std::span<const Tri> faces) {
   g_ = std::max<std::size_t>(1, std::size_t(std::sqrt(double(faces.size()) / 2.0)));
   start_.assign(g_ * g_ + 1, 0);

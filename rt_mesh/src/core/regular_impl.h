@@ -1,6 +1,6 @@
 // Private to the kernel's translation units (regular.cpp: the public API,
-// regular_check.cpp: seeding and validation): DynamicRegular::Impl, the
-// triangulation itself.
+// regular_check.cpp: seeding and validation, regular_move.cpp: moving
+// points): DynamicRegular::Impl, the triangulation itself.
 //
 // The runtime's regular-triangulation kernel (core/regular.h; docs/DESIGN.md
 // "The runtime kernel"). Written here; permissive. Layout in the style of
@@ -17,6 +17,7 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -594,6 +595,13 @@ struct DynamicRegular::Impl {
       rebuild_from_asked();
     }
   }
+
+  // ---------------------------------------------------------- moving points
+  /// New coordinates and weights for every point (regular_move.cpp): the
+  /// triangulation is kept and repaired by edge flips if it stays a valid
+  /// one; else rebuilt from the asked points. Returns whether it was kept.
+  bool move_to(std::span<const Vec2> p, std::span<const double> w);
+  bool flip_to_regular();
 
   // ---------------------------------------------------------- changes
   std::size_t apply(std::span<const std::uint32_t> removed, std::span<const std::uint32_t> added) {

@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <unordered_map>
 
@@ -167,7 +168,11 @@ MorphEnds::Chart make_ends(const MorphMesh& m, std::size_t chart) {
 /// strictly convex surface, so every one is a vertex of the lower hull: of
 /// the regular triangulation. At t -> 0 and 1 the heights tend to the ends'
 /// own (their triangulations exactly).
-void lift_weights(const MorphEnds::Chart& ends, double t, std::span<const Vec2> uv, std::vector<double>& w) {
+/// own0 / own1: per point its own height at that end when the point is a
+/// vertex there and stands at its uv of that end (the lifting's value there,
+/// no lookup), else NaN.
+void lift_weights(const MorphEnds::Chart& ends, double t, std::span<const Vec2> uv, std::vector<double>& w,
+                  std::span<const double> own0, std::span<const double> own1) {
   const EndLifting &l0 = ends.end[0], &l1 = ends.end[1];
   const double e = 4 * kBowl * t * (1 - t);
   // Evaluated in grid-cell order (a counting sort), so that neighbouring
@@ -182,7 +187,8 @@ void lift_weights(const MorphEnds::Chart& ends, double t, std::span<const Vec2> 
   for (const std::uint32_t i : order) {
     const Vec2 x = uv[i];
     const double r2 = x.x * x.x + x.y * x.y;
-    w[i] = (1 - e) * r2 - (1 - t) * l0(x) - t * l1(x);
+    const double h0 = std::isnan(own0[i]) ? l0(x) : own0[i], h1 = std::isnan(own1[i]) ? l1(x) : own1[i];
+    w[i] = (1 - e) * r2 - (1 - t) * h0 - t * h1;
   }
 }
 
@@ -190,8 +196,11 @@ void lift_weights(const MorphEnds::Chart& ends, double t, std::span<const Vec2> 
 /// points (they come first) are on the circle.
 std::size_t chart_points(const MorphMesh& m, std::size_t chart, double t, std::span<const std::uint8_t> excluded,
                          std::vector<Vec2>& uv, std::vector<double>& weights, std::vector<std::uint32_t>& ids,
-                         MorphFrameStats* stats, const MorphEnds* ends) {
+                         MorphFrameStats* stats, const MorphEnds* ends, std::vector<std::uint32_t>* local = nullptr) {
   uv.clear(), weights.clear(), ids.clear();
+  thread_local std::vector<std::uint32_t> slot_scratch;
+  std::vector<std::uint32_t>& slot = local ? *local : slot_scratch;
+  slot.clear();
   const MorphChart& ch = m.charts[chart];
   const std::size_t n = ch.vertices.size();
   const bool at0 = t <= 0, at1 = t >= 1;
@@ -210,7 +219,7 @@ std::size_t chart_points(const MorphMesh& m, std::size_t chart, double t, std::s
   std::vector<Rim> rim;
   auto point = [&](std::size_t i) -> Vec2 {
     const Vec2 a{ch.uv0[2 * i], ch.uv0[2 * i + 1]}, b{ch.uv1[2 * i], ch.uv1[2 * i + 1]};
-    if (at0) return a;
+    if (at0 || a == b) return a;
     if (at1) return b;
     if (on_circle[i]) {
       const double a0 = std::atan2(a.y, a.x), a1 = std::atan2(b.y, b.x);
@@ -237,6 +246,7 @@ std::size_t chart_points(const MorphMesh& m, std::size_t chart, double t, std::s
     uv.push_back(r.p);
     weights.push_back((1 - t) * double(ch.weight0[r.i]) + t * double(ch.weight1[r.i]));
     ids.push_back(ch.vertices[r.i]);
+    slot.push_back(std::uint32_t(r.i));
   }
   // Interior points strictly inside the polygon of the inserted rim points.
   const std::size_t nr = rim.size();
@@ -251,10 +261,27 @@ std::size_t chart_points(const MorphMesh& m, std::size_t chart, double t, std::s
     uv.push_back(p);
     weights.push_back((1 - t) * double(ch.weight0[i]) + t * double(ch.weight1[i]));
     ids.push_back(ch.vertices[i]);
+    slot.push_back(std::uint32_t(i));
   }
   if (!at0 && !at1 && ids.size() >= 3) {
-    if (ends) lift_weights(ends->chart(chart), t, uv, weights);
-    else lift_weights(make_ends(m, chart), t, uv, weights);
+    // A point that is a vertex of an end's triangulation and stands at its
+    // uv of that end (followers, fade-ins: their uv does not move) has its
+    // own height there: |uv|^2 - weight.
+    thread_local std::vector<double> own0, own1;
+    own0.resize(ids.size()), own1.resize(ids.size());
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double thr = double(m.threshold);
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      own0[k] = own1[k] = nan;
+      const std::size_t i = slot[k];
+      const Vec2 a{ch.uv0[2 * i], ch.uv0[2 * i + 1]}, b{ch.uv1[2 * i], ch.uv1[2 * i + 1]};
+      if (!(a == b) || !(uv[k] == a)) continue;
+      const double r2 = a.x * a.x + a.y * a.y;
+      if (double(m.decide0[ids[k]]) >= thr) own0[k] = r2 - double(ch.weight0[i]);
+      if (double(m.decide1[ids[k]]) >= thr) own1[k] = r2 - double(ch.weight1[i]);
+    }
+    if (ends) lift_weights(ends->chart(chart), t, uv, weights, own0, own1);
+    else lift_weights(make_ends(m, chart), t, uv, weights, own0, own1);
   }
   if (stats) stats->inserted += ids.size();
   return rim.size();
@@ -319,10 +346,67 @@ std::vector<std::vector<Tri>> input_chart_triangles(const MorphMesh& m, bool des
   return per;
 }
 
-}  // namespace
+/// One chart's triangulation kept from the last t (MorphEvaluator): a
+/// DynamicRegular over all of the chart's vertices (chart-local ids), the
+/// values it was last given, and the t they were for.
+struct ChartState {
+  std::unique_ptr<DynamicRegular> rt;
+  std::vector<Vec2> p;
+  std::vector<double> w;
+  std::vector<std::uint8_t> wanted;
+  std::vector<std::uint32_t> removed, added;
+  double t = -1;
+};
 
-std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t, MorphFrameStats* stats,
-                                                    Executor* executor, const MorphEnds* ends, MorphEndTriangles end) {
+/// The triangles of chart c at t from its points (uv, w, union ids, chart-
+/// local ids): afresh (no state), or by updating the chart's kept
+/// triangulation — the points that left go at the old values, every point
+/// moves to its value at t (flips when the faces stay valid), the points that
+/// came are inserted. The same regular triangulation either way.
+void triangulate_chart(const MorphChart& ch, double t, std::span<const Vec2> uv, std::span<const double> w,
+                       std::span<const std::uint32_t> ids, std::span<const std::uint32_t> local, ChartState* state,
+                       std::vector<Tri>& out, MorphFrameStats& stats, MorphEvalCounts* counts) {
+  out.clear();
+  if (!state) {
+    if (ids.size() < 3) return;
+    const RegularTriangulation rt = regular_triangulation(uv, w, ids);
+    stats.hidden = rt.hidden;
+    out = rt.triangles;
+    return;
+  }
+  ChartState& S = *state;
+  const std::size_t n = ch.vertices.size();
+  if (!S.rt) {
+    S.p.resize(n), S.w.assign(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) S.p[i] = {ch.uv0[2 * i], ch.uv0[2 * i + 1]};
+    for (std::size_t k = 0; k < local.size(); ++k) S.p[local[k]] = uv[k], S.w[local[k]] = w[k];
+    S.rt = std::make_unique<DynamicRegular>(S.p, S.w);
+    S.wanted.assign(n, 0);
+    for (std::uint32_t i : local) S.wanted[i] = 1;
+    S.rt->assign(S.wanted);
+    if (counts) ++counts->rebuilt;
+  } else {
+    S.wanted.assign(n, 0);
+    for (std::uint32_t i : local) S.wanted[i] = 1;
+    S.removed.clear(), S.added.clear();
+    for (std::uint32_t i = 0; i < n; ++i)
+      if (S.rt->asked(i) != bool(S.wanted[i])) (S.wanted[i] ? S.added : S.removed).push_back(i);
+    S.rt->apply(S.removed, {});
+    if (t != S.t) {
+      for (std::size_t k = 0; k < local.size(); ++k) S.p[local[k]] = uv[k], S.w[local[k]] = w[k];
+      const bool kept = S.rt->move(S.p, S.w);
+      if (counts) ++(kept ? counts->kept : counts->rebuilt);
+    }
+    S.rt->apply({}, S.added);
+  }
+  S.t = t;
+  stats.hidden = S.rt->hidden();
+  if (S.rt->triangle_count() > 0) S.rt->triangles(ch.vertices, out);
+}
+
+std::vector<std::vector<Tri>> evaluate(const MorphMesh& m, double t, MorphFrameStats* stats, Executor* executor,
+                                       const MorphEnds* ends, MorphEndTriangles end,
+                                       std::vector<ChartState>* states, MorphEvalCounts* counts) {
   if (end == MorphEndTriangles::inputs) {
     if (t <= 0 && !m.source_input_triangles.empty()) return input_chart_triangles(m, false, stats);
     if (t >= 1 && !m.destination_input_triangles.empty()) return input_chart_triangles(m, true, stats);
@@ -332,22 +416,20 @@ std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t
   std::vector<std::vector<Tri>> per(K);
   std::vector<std::vector<std::uint32_t>> rim_ids(K), rim_order(K);  // sorted / counter-clockwise
   std::vector<MorphFrameStats> chart_stats(K);
+  std::vector<MorphEvalCounts> chart_counts(K);
   std::vector<std::uint8_t> excluded;
   // One chart from its excluded flags; scratch per call, so charts may run on several threads.
   auto build = [&](std::size_t c) {
     std::vector<Vec2> uv;
     std::vector<double> w;
-    std::vector<std::uint32_t> ids;
+    std::vector<std::uint32_t> ids, local;
     chart_stats[c] = {};
-    const std::size_t nrim = chart_points(m, c, t, excluded, uv, w, ids, &chart_stats[c], ends);
+    const std::size_t nrim = chart_points(m, c, t, excluded, uv, w, ids, &chart_stats[c], ends, &local);
     rim_order[c].assign(ids.begin(), ids.begin() + std::ptrdiff_t(nrim));
     rim_ids[c] = rim_order[c];
     std::sort(rim_ids[c].begin(), rim_ids[c].end());
-    per[c].clear();
-    if (ids.size() < 3) return;
-    const RegularTriangulation rt = regular_triangulation(uv, w, ids);
-    chart_stats[c].hidden = rt.hidden;
-    per[c] = rt.triangles;
+    triangulate_chart(m.charts[c], t, uv, w, ids, local, states ? &(*states)[c] : nullptr, per[c], chart_stats[c],
+                      &chart_counts[c]);
   };
   parallel_for(executor, K, build, 1);
   // Two charts sharing a curve can both close a stretch of it with
@@ -432,7 +514,32 @@ std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t
     stats->hidden += chart_stats[c].hidden;
     stats->dropped += chart_stats[c].dropped;
   }
+  for (std::size_t c = 0; c < K && counts; ++c)
+    counts->kept += chart_counts[c].kept, counts->rebuilt += chart_counts[c].rebuilt;
   return per;
+}
+
+}  // namespace
+
+std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t, MorphFrameStats* stats,
+                                                    Executor* executor, const MorphEnds* ends, MorphEndTriangles end) {
+  return evaluate(m, t, stats, executor, ends, end, nullptr, nullptr);
+}
+
+struct MorphEvaluator::State {
+  std::vector<ChartState> charts;
+};
+
+MorphEvaluator::MorphEvaluator(const MorphMesh& morph, Executor* executor)
+    : morph_(morph), ends_(morph, executor), state_(std::make_unique<State>()) {
+  state_->charts.resize(morph.charts.size());
+}
+MorphEvaluator::~MorphEvaluator() = default;
+
+std::vector<std::vector<Tri>> MorphEvaluator::chart_triangles(double t, MorphFrameStats* stats, Executor* executor,
+                                                              MorphEndTriangles end) {
+  t = std::clamp(t, 0.0, 1.0);
+  return evaluate(morph_, t, stats, executor, &ends_, end, &state_->charts, &counts_);
 }
 
 std::vector<Tri> morph_triangles(const MorphMesh& m, double t, MorphFrameStats* stats, const MorphEnds* ends,

@@ -593,9 +593,8 @@ void PrimitiveRebuilder::rebuild(const Selection& selection, Executor* executor)
   if (!fallback_.empty()) return;  // the stored triangles do not change
   if (morph_) {
     // Every chart moves with t.
-    if (!morph_ends_) morph_ends_ = std::make_unique<MorphEnds>(*primitive_.morph, executor);
-    const auto per = morph_chart_triangles(*primitive_.morph, std::clamp(double(selection.morph_t), 0.0, 1.0), nullptr,
-                                           executor, morph_ends_.get());
+    if (!morph_eval_) morph_eval_ = std::make_unique<MorphEvaluator>(*primitive_.morph, executor);
+    const auto per = morph_eval_->chart_triangles(std::clamp(double(selection.morph_t), 0.0, 1.0), nullptr, executor);
     fill_pool(per);
     last_rebuilt_ = per.size();
     return;

@@ -267,6 +267,50 @@ TEST(Kernel, RandomInsertionsAndRemovalsMatchCgal) {
     }
 }
 
+// move(): every point to new coordinates and weights (small steps keep the
+// faces and flip; large ones and degenerate sets rebuild), mixed with
+// insertions and removals, against CGAL after every step.
+TEST(Kernel, MovedPointsMatchCgalWhetherFlippedOrRebuilt) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::size_t kept = 0, rebuilt = 0;
+  for (int kind = 0; kind < 6; ++kind)
+    for (std::size_t n : {6u, 80u, 700u}) {
+      PointSet s = make_set(kind, n, rng);
+      const std::size_t m = s.p.size();
+      rtm::DynamicRegular rt(s.p, s.w);
+      std::vector<std::uint8_t> keep(m, 1);
+      rt.assign(keep);
+      for (int step = 0; step < 40; ++step) {
+        // Step sizes from 1e-6 to 0.1 of the set's extent; weights likewise.
+        const double size = std::ldexp(1.0, -int(rng() % 20)) * (kind == 4 ? 1e-3 : 0.1);
+        for (std::size_t i = 0; i < m; ++i) {
+          if (kind == 2 && i < m / 2) continue;  // some points stay put (followers)
+          s.p[i] = {double(f32(s.p[i].x + size * u(rng))), double(f32(s.p[i].y + size * u(rng)))};
+          s.w[i] = double(f32(s.w[i] + 0.05 * size * u(rng)));
+        }
+        if (kind == 5 && step % 7 == 3) s.p[rng() % m] = s.p[rng() % m];  // a duplicate position
+        (rt.move(s.p, s.w) ? kept : rebuilt) += 1;
+        const std::string what = "kind " + std::to_string(kind) + " n " + std::to_string(n) + " step " + std::to_string(step);
+        ASSERT_TRUE(rt.validate()) << rt.validate().error().message << " " << what;
+        expect_same(s, keep, rt, what + " (moved)");
+        if (step % 4 == 1) {  // a few points leave and come, as a morph's fades do
+          for (std::size_t k = 0; k < 1 + m / 30; ++k) {
+            const std::size_t i = rng() % m;
+            keep[i] = !keep[i];
+          }
+          rt.assign(keep);
+          ASSERT_TRUE(rt.validate()) << rt.validate().error().message << " " << what;
+          expect_same(s, keep, rt, what + " (fades)");
+        }
+      }
+    }
+  EXPECT_GT(kept, 100u) << "small moves should keep the faces";
+  EXPECT_GT(rebuilt, 10u) << "large moves and duplicates should rebuild";
+  RecordProperty("kept", int(kept));
+  RecordProperty("rebuilt", int(rebuilt));
+}
+
 TEST(Kernel, SeedFromATriangulationAndRemoveEveryPointInTurn) {
   std::mt19937_64 rng(3);
   for (int kind : {0, 3}) {

@@ -217,3 +217,53 @@ TEST(Oracle, RandomMorphTMatchCgal) {
   std::printf("%d values of t, %zu charts compared with CGAL: identical (%zu hidden points among them)\n", n, compared,
               hidden);
 }
+
+// The incremental evaluator (kept triangulations moved from t to t, flips,
+// fades inserted and removed) against fresh one-shot triangulations (which
+// the test above holds against CGAL), chart by chart, along a walk of t with
+// small steps, jumps, the ends and repeats; on two threads, the pocket rule
+// included. Also a traced pair (armadillo -> bunny: large charts).
+TEST(Oracle, MorphEvaluatorMatchesFreshTriangulations) {
+  const fs::path data = RTMESH_DATA_DIR;
+  std::vector<rtm::MorphMesh> morphs;
+  {
+    auto a = rtm::load_obj(data / "blub_lowres.obj");
+    auto b = rtm::load_obj(data / "spot.obj");
+    auto pairs = rtm::load_pairs(fs::path(RTMESH_TEST_DATA_DIR) / "morph" / "blub_lowres_spot.pairs.json");
+    ASSERT_TRUE(a && b && pairs);
+    auto m = rtm::morph_bake(rtm::drop_unused_vertices(*a), rtm::drop_unused_vertices(*b), *pairs);
+    ASSERT_TRUE(m.ok()) << m.error().message;
+    morphs.push_back(std::move(*m));
+    auto c = rtm::load_single_mesh(data / "armadillo.obj");
+    auto d = rtm::load_single_mesh(data / "bunny.obj");
+    ASSERT_TRUE(c && d);
+    auto traced = rtm::morph_bake_auto(*c, *d, 6);
+    ASSERT_TRUE(traced.ok()) << traced.error().message;
+    morphs.push_back(std::move(*traced));
+  }
+  rtm::ThreadPool pool(2);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (std::size_t k = 0; k < morphs.size(); ++k) {
+    const rtm::MorphMesh& mm = morphs[k];
+    rtm::MorphEvaluator ev(mm, &pool);
+    double t = 0;
+    const int n = k == 0 ? steps() / 5 : steps() / 50;
+    for (int step = 0; step < n; ++step) {
+      const double r = u(rng);
+      t = r < 0.05 ? u(rng) : r < 0.07 ? double(rng() % 2) : r < 0.1 ? t : std::clamp(t + 0.02 * (u(rng) - 0.5), 0.0, 1.0);
+      rtm::MorphFrameStats a, b;
+      const auto mine = ev.chart_triangles(t, &a, &pool);
+      const auto ref = rtm::morph_chart_triangles(mm, t, &b, &pool, &ev.ends());
+      ASSERT_EQ(mine.size(), ref.size());
+      for (std::size_t c = 0; c < ref.size(); ++c)
+        ASSERT_EQ(rtm::canonical_triangles(mine[c]), rtm::canonical_triangles(ref[c]))
+            << "morph " << k << " step " << step << " t = " << t << " chart " << c;
+      ASSERT_EQ(a.hidden, b.hidden) << "t = " << t;
+      ASSERT_EQ(a.inserted, b.inserted) << "t = " << t;
+    }
+    std::printf("morph %zu: %d values of t, %zu chart steps kept and flipped, %zu rebuilt: identical\n", k, n,
+                ev.counts().kept, ev.counts().rebuilt);
+    EXPECT_GT(ev.counts().kept, ev.counts().rebuilt) << "small steps should mostly keep the faces";
+  }
+}

@@ -28,7 +28,10 @@ class FaceGrid {
   std::size_t cell_of(Vec2 x) const { return cell(x.y) * g_ + cell(x.x); }
 
  private:
-  std::size_t cell(double v) const;
+  std::size_t cell(double v) const {
+    const double c = (v + 1.0) * 0.5 * double(g_);  // clamped below: floor of a non-negative value
+    return c <= 0 ? 0 : (c >= double(g_ - 1) ? g_ - 1 : std::size_t(c));
+  }
   std::size_t g_ = 1;
   std::vector<std::uint32_t> start_{0, 0}, list_;
 };

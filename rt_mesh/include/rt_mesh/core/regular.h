@@ -116,6 +116,15 @@ class DynamicRegular {
   /// points come (entries already in the wanted state are ignored).
   /// O(changes) plus their retriangulation.
   std::size_t apply(std::span<const std::uint32_t> removed, std::span<const std::uint32_t> added);
+  /// New coordinates and weights for every point (the same count; the asked
+  /// set stays). The faces are kept and repaired by edge flips (Lawson) when
+  /// they remain a valid triangulation of the asked points at the new
+  /// positions with none of them hidden; otherwise the triangulation is
+  /// rebuilt afresh. Either way it is then exactly the regular triangulation
+  /// at the new values. Returns whether the faces were kept (false also for
+  /// a size mismatch, which changes nothing). Logged as a rebuild.
+  /// O(n + flips) when kept.
+  bool move(std::span<const Vec2> points, std::span<const double> weights);
   /// Adds one point (no-op if asked already).
   void insert(std::uint32_t point);
   /// Removes one point (no-op if not asked).

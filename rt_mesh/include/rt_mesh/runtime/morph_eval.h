@@ -77,6 +77,43 @@ std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& morph, doub
                                                     const MorphEnds* ends = nullptr,
                                                     MorphEndTriangles end = MorphEndTriangles::inputs);
 
+/// What a MorphEvaluator did with its charts' kept triangulations.
+struct MorphEvalCounts {
+  std::size_t kept = 0;     ///< chart steps whose faces were moved to the new t and flipped
+  std::size_t rebuilt = 0;  ///< chart steps built afresh (the first t, or faces that stopped being valid)
+};
+
+/// The morph evaluated at a sequence of t (an animation, a slider): each
+/// chart keeps its regular triangulation from the last call, and at the next
+/// t the points that fade out leave, every point moves to its value at t
+/// (edge flips restore regularity while the faces stay valid, else the
+/// chart is rebuilt; DynamicRegular::move) and the points that fade in are
+/// inserted. The triangles are those of morph_chart_triangles() at every t
+/// (as sets per chart; their order may differ); the gain is for steps
+/// small enough that few edges flip. One call at a time per object (its
+/// charts run in parallel on `executor`); one object per consumer. Holds a
+/// reference to `morph`, which must outlive it.
+class MorphEvaluator {
+ public:
+  explicit MorphEvaluator(const MorphMesh& morph, Executor* executor = nullptr);
+  ~MorphEvaluator();
+  MorphEvaluator(const MorphEvaluator&) = delete;
+  MorphEvaluator& operator=(const MorphEvaluator&) = delete;
+  /// Triangles (union ids) of every chart at t (clamped to [0, 1]).
+  std::vector<std::vector<Tri>> chart_triangles(double t, MorphFrameStats* stats = nullptr,
+                                                Executor* executor = nullptr,
+                                                MorphEndTriangles end = MorphEndTriangles::inputs);
+  const MorphEnds& ends() const { return ends_; }
+  const MorphEvalCounts& counts() const { return counts_; }
+
+ private:
+  struct State;
+  const MorphMesh& morph_;
+  MorphEnds ends_;
+  std::unique_ptr<State> state_;
+  MorphEvalCounts counts_;
+};
+
 /// The same, concatenated: the whole mesh at t.
 std::vector<Tri> morph_triangles(const MorphMesh& morph, double t, MorphFrameStats* stats = nullptr,
                                  const MorphEnds* ends = nullptr, MorphEndTriangles end = MorphEndTriangles::inputs);

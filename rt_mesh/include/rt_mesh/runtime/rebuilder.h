@@ -269,7 +269,7 @@ class PrimitiveRebuilder {
   void fill_pool(const std::vector<std::vector<Tri>>& per_chart);
   std::string fallback_;
   bool morph_ = false;
-  std::unique_ptr<MorphEnds> morph_ends_;  // built at the first morph rebuild
+  std::unique_ptr<MorphEvaluator> morph_eval_;  // built at the first morph rebuild; keeps the charts from t to t
 };
 
 /// The index list for a selection, rebuilt from scratch by a fresh
