@@ -180,15 +180,22 @@ void walk(const rtm::AssetPrimitive& p, Mode mode, std::uint32_t seed) {
 TEST(Oracle, RandomLodStepsMatchCgal) { walk(single("spot.obj"), Mode::lod, 1); }
 TEST(Oracle, RandomViewStepsMatchCgal) { walk(single("spot.obj"), Mode::view, 2); }
 
-TEST(Oracle, RandomMorphTMatchCgal) {
-  // blub -> spot with its committed pairs: each chart's weighted points at t
-  // (hidden ones and fade-ins included), ours against CGAL.
+namespace {
+/// blub -> spot with its committed pairs (region-grown charts).
+rtm::Result<rtm::MorphMesh> blub_spot_morph() {
   const fs::path data = RTMESH_DATA_DIR;
   auto a = rtm::load_obj(data / "blub_lowres.obj");
   auto b = rtm::load_obj(data / "spot.obj");
   auto pairs = rtm::load_pairs(fs::path(RTMESH_TEST_DATA_DIR) / "morph" / "blub_lowres_spot.pairs.json");
-  ASSERT_TRUE(a && b && pairs);
-  auto m = rtm::morph_bake(rtm::drop_unused_vertices(*a), rtm::drop_unused_vertices(*b), *pairs);
+  if (!a || !b || !pairs) return rtm::make_error("blub_lowres / spot / their pairs did not load");
+  return rtm::morph_bake(rtm::drop_unused_vertices(*a), rtm::drop_unused_vertices(*b), *pairs);
+}
+}  // namespace
+
+TEST(Oracle, RandomMorphTMatchCgal) {
+  // blub -> spot with its committed pairs: each chart's weighted points at t
+  // (hidden ones and fade-ins included), ours against CGAL.
+  auto m = blub_spot_morph();
   ASSERT_TRUE(m.ok()) << m.error().message;
   const rtm::MorphMesh& mm = *m;
   std::mt19937 rng(3);
@@ -227,11 +234,7 @@ TEST(Oracle, MorphEvaluatorMatchesFreshTriangulations) {
   const fs::path data = RTMESH_DATA_DIR;
   std::vector<rtm::MorphMesh> morphs;
   {
-    auto a = rtm::load_obj(data / "blub_lowres.obj");
-    auto b = rtm::load_obj(data / "spot.obj");
-    auto pairs = rtm::load_pairs(fs::path(RTMESH_TEST_DATA_DIR) / "morph" / "blub_lowres_spot.pairs.json");
-    ASSERT_TRUE(a && b && pairs);
-    auto m = rtm::morph_bake(rtm::drop_unused_vertices(*a), rtm::drop_unused_vertices(*b), *pairs);
+    auto m = blub_spot_morph();
     ASSERT_TRUE(m.ok()) << m.error().message;
     morphs.push_back(std::move(*m));
     auto c = rtm::load_single_mesh(data / "armadillo.obj");
