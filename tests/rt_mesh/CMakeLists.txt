@@ -11,5 +11,6 @@ rtmesh_test(tamper_test runtime/tamper_test.cpp LIBS nlohmann_json::nlohmann_jso
 rtmesh_test(bake_test bake/bake_test.cpp)
 rtmesh_test(bake_asset_test bake/bake_asset_test.cpp)
 rtmesh_test(morph_test bake/morph_test.cpp)
+rtmesh_test(morph_handles_test bake/morph_handles_test.cpp)
 rtmesh_test(lod_error_test bake/lod_error_test.cpp)
 rtmesh_test(seam_test bake/seam_test.cpp)
