@@ -376,24 +376,26 @@ void triangulate_chart(const MorphChart& ch, double t, std::span<const Vec2> uv,
   }
   ChartState& S = *state;
   const std::size_t n = ch.vertices.size();
+  S.wanted.assign(n, 0);
+  for (std::uint32_t i : local) S.wanted[i] = 1;
+  // The inserted points' values at t (the others keep their last ones: unused until inserted).
+  auto take_values = [&] {
+    for (std::size_t k = 0; k < local.size(); ++k) S.p[local[k]] = uv[k], S.w[local[k]] = w[k];
+  };
   if (!S.rt) {
     S.p.resize(n), S.w.assign(n, 0.0);
     for (std::size_t i = 0; i < n; ++i) S.p[i] = {ch.uv0[2 * i], ch.uv0[2 * i + 1]};
-    for (std::size_t k = 0; k < local.size(); ++k) S.p[local[k]] = uv[k], S.w[local[k]] = w[k];
+    take_values();
     S.rt = std::make_unique<DynamicRegular>(S.p, S.w);
-    S.wanted.assign(n, 0);
-    for (std::uint32_t i : local) S.wanted[i] = 1;
     S.rt->assign(S.wanted);
     if (counts) ++counts->rebuilt;
   } else {
-    S.wanted.assign(n, 0);
-    for (std::uint32_t i : local) S.wanted[i] = 1;
     S.removed.clear(), S.added.clear();
     for (std::uint32_t i = 0; i < n; ++i)
       if (S.rt->asked(i) != bool(S.wanted[i])) (S.wanted[i] ? S.added : S.removed).push_back(i);
-    S.rt->apply(S.removed, {});
-    if (t != S.t) {
-      for (std::size_t k = 0; k < local.size(); ++k) S.p[local[k]] = uv[k], S.w[local[k]] = w[k];
+    S.rt->apply(S.removed, {});  // at the old values
+    if (t != S.t) {              // (the pocket rule's second pass at the same t moves nothing)
+      take_values();
       const bool kept = S.rt->move(S.p, S.w);
       if (counts) ++(kept ? counts->kept : counts->rebuilt);
     }
