@@ -2,6 +2,7 @@
 // The only translation unit that includes OpenSubdiv.
 #include "rt_mesh/bake/subdiv.h"
 
+#include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/keys.h"
 
 #include <algorithm>
@@ -10,8 +11,9 @@
 #include <string>
 
 #ifdef RTMESH_HAVE_OPENSUBDIV
+#include <opensubdiv/far/patchMap.h>
+#include <opensubdiv/far/patchTableFactory.h>
 #include <opensubdiv/far/primvarRefiner.h>
-#include <opensubdiv/far/stencilTableFactory.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/far/topologyRefinerFactory.h>
 #endif
@@ -20,7 +22,7 @@ namespace rtm {
 
 #ifndef RTMESH_HAVE_OPENSUBDIV
 bool subdiv_available() { return false; }
-Result<SubdivResult> loop_subdivide(const Mesh&, int) {
+Result<SubdivResult> loop_subdivide(const Mesh&, int, Executor*) {
   return make_error("subdiv: this build has no OpenSubdiv (install libosd-dev and reconfigure)");
 }
 #else
@@ -54,7 +56,7 @@ std::unique_ptr<Far::TopologyRefiner> make_refiner(int nv, const std::vector<int
 
 bool subdiv_available() { return true; }
 
-Result<SubdivResult> loop_subdivide(const Mesh& cage, int levels) {
+Result<SubdivResult> loop_subdivide(const Mesh& cage, int levels, Executor* executor) {
   if (levels < 0 || levels > 6) return make_error("subdiv: levels must be in [0, 6], got " + std::to_string(levels));
   if (cage.triangles.empty()) return make_error("subdiv: the cage has no triangles");
   // Compact: only referenced vertices.
@@ -78,8 +80,15 @@ Result<SubdivResult> loop_subdivide(const Mesh& cage, int levels) {
   Far::TopologyRefiner::UniformOptions uo(levels);
   uo.fullTopologyInLastLevel = true;
   if (levels > 0) uniform->RefineUniform(uo);
-  Far::TopologyRefiner::AdaptiveOptions ao(4);
-  adaptive->RefineAdaptive(ao);
+  // Patches isolated to level 4 (the refinement matches the patch options).
+  Far::PatchTableFactory::Options popt(4);
+  popt.SetEndCapType(Far::PatchTableFactory::Options::ENDCAP_GREGORY_BASIS);
+  // Single-precision patch stencils: with SetPatchPrecision<double>() the
+  // Gregory triangles' local points came out as garbage (OpenSubdiv 3.5.0,
+  // ComputeLocalPointValues); the basis is evaluated in double either way
+  // and limit_check stays below 1e-6 (lod_test).
+  popt.generateVaryingTables = false;
+  adaptive->RefineAdaptive(popt.GetRefineAdaptiveOptions());
 
   // Parametric location (base face, s, t) of every face corner, level by level.
   struct Corners {
@@ -140,41 +149,52 @@ Result<SubdivResult> loop_subdivide(const Mesh& cage, int levels) {
       vbase[v] = faces[std::size_t(f)].base, vs[v] = faces[std::size_t(f)].s[k], vt[v] = faces[std::size_t(f)].t[k];
     }
   }
-  // Locations grouped by base face (Loop: one ptex face per triangle).
-  std::vector<std::uint32_t> order(nv);
-  for (std::size_t v = 0; v < nv; ++v) order[v] = std::uint32_t(v);
-  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return vbase[a] < vbase[b]; });
-  std::vector<double> s(nv), t(nv);
-  for (std::size_t i = 0; i < nv; ++i) s[i] = vs[order[i]], t[i] = vt[order[i]];
-  using Factory = Far::LimitStencilTableFactoryReal<double>;
-  Factory::LocationArrayVec locs;
-  for (std::size_t i = 0; i < nv;) {
-    std::size_t j = i;
-    while (j < nv && vbase[order[j]] == vbase[order[i]]) ++j;
-    if (vbase[order[i]] < 0) return make_error("subdiv: refined vertex without a face");
-    Factory::LocationArray a;
-    a.ptexIdx = vbase[order[i]];
-    a.numLocations = int(j - i);
-    a.s = s.data() + i, a.t = t.data() + i;
-    locs.push_back(a);
-    i = j;
+  // The limit surface at every refined vertex, from the adaptive refiner's
+  // patches (Loop: one ptex face per base triangle): the refined and local
+  // points once, then each location's patch basis — in parallel, and without
+  // a stencil per location (a limit stencil table with second derivatives
+  // for 933k locations took ~10 s and most of the subdivision's memory).
+  std::unique_ptr<const Far::PatchTable> patches(Far::PatchTableFactory::Create(*adaptive, popt));
+  if (!patches) return make_error("subdiv: OpenSubdiv could not build the limit patches");
+  const int refined = adaptive->GetNumVerticesTotal();
+  std::vector<P3> points(std::size_t(refined + patches->GetNumLocalPoints()));
+  std::copy(cv.begin(), cv.end(), points.begin());
+  {
+    Far::PrimvarRefinerReal<double> pr(*adaptive);
+    P3* src = points.data();
+    for (int l = 1; l <= adaptive->GetMaxLevel(); ++l) {
+      P3* dst = src + adaptive->GetLevel(l - 1).GetNumVertices();
+      pr.Interpolate(l, src, dst);
+      src = dst;
+    }
+    if (patches->GetNumLocalPoints() > 0) patches->ComputeLocalPointValues(points.data(), points.data() + refined);
   }
-  Factory::Options fo;
-  fo.generate1stDerivatives = true;
-  fo.generate2ndDerivatives = true;
-  std::unique_ptr<const Far::LimitStencilTableReal<double>> table(Factory::Create(*adaptive, locs, nullptr, nullptr, fo));
-  if (!table || std::size_t(table->GetNumStencils()) != nv)
-    return make_error("subdiv: limit stencils could not be built for every refined vertex");
+  const Far::PatchMap patch_map(*patches);
   std::vector<P3> pos(nv), du(nv), dv(nv), duu(nv), duv(nv), dvv(nv);
-  table->UpdateValues(cv, pos);
-  table->UpdateDerivs(cv, du, dv);
-  table->Update2ndDerivs(cv, duu, duv, dvv);
+  std::vector<std::uint8_t> missing(nv, 0);
+  parallel_for(executor, nv, [&](std::size_t v) {
+    const Far::PatchTable::PatchHandle* h = vbase[v] < 0 ? nullptr : patch_map.FindPatch(vbase[v], vs[v], vt[v]);
+    if (!h) {
+      missing[v] = 1;
+      return;
+    }
+    constexpr int kMax = 20;  // control points of the largest patch (Gregory)
+    double w[6][kMax];
+    patches->EvaluateBasis(*h, vs[v], vt[v], w[0], w[1], w[2], w[3], w[4], w[5]);
+    const Far::ConstIndexArray cvs = patches->GetPatchVertices(*h);
+    P3* out[6] = {&pos[v], &du[v], &dv[v], &duu[v], &duv[v], &dvv[v]};
+    for (int k = 0; k < cvs.size() && k < kMax; ++k)
+      for (int d = 0; d < 6; ++d) out[d]->AddWithWeight(points[std::size_t(cvs[k])], w[d][k]);
+  });
+  if (std::find(missing.begin(), missing.end(), 1) != missing.end())
+    return make_error("subdiv: a refined vertex has no limit patch (vertex " +
+                      std::to_string(std::find(missing.begin(), missing.end(), 1) - missing.begin()) + ")");
 
   SubdivResult out;
   out.mesh.positions.resize(nv);
   out.curvature.assign(nv, 0.0);
-  for (std::size_t i = 0; i < nv; ++i) {
-    const std::size_t v = order[i];
+  for (std::size_t v = 0; v < nv; ++v) {
+    const std::size_t i = v;
     out.mesh.positions[v] = {pos[i].x, pos[i].y, pos[i].z};
     const P3 n0 = cross(du[i], dv[i]);
     const double nn = std::sqrt(dot(n0, n0));

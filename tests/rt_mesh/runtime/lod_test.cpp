@@ -26,6 +26,7 @@
 #include "rt_mesh/bake/subdiv.h"
 #include "rt_mesh/core/predicates.h"
 #include "rt_mesh/runtime/kept.h"
+#include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/keys.h"
 #include "rt_mesh/runtime/rebuilder.h"
 
@@ -317,7 +318,14 @@ TEST(LodSubdiv, LoopRefinementReachesBeyondTheCage) {
   auto r = rtm::loop_subdivide(cage, 1);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->mesh.triangles.size(), 4 * cage.triangles.size());
-  EXPECT_LT(r->limit_check, 1e-6) << "stencil limit positions disagree with PrimvarRefiner::Limit";
+  EXPECT_LT(r->limit_check, 1e-6) << "patch limit positions disagree with PrimvarRefiner::Limit";
+  {  // the limit evaluation in parallel gives the same result
+    rtm::ThreadPool pool(2);
+    auto rp = rtm::loop_subdivide(cage, 1, &pool);
+    ASSERT_TRUE(rp.ok()) << rp.error().message;
+    EXPECT_EQ(rp->mesh.positions, r->mesh.positions);
+    EXPECT_EQ(rp->curvature, r->curvature);
+  }
   const Topology t = topology(r->mesh.triangles);
   EXPECT_TRUE(t.edge_manifold) << t.problem;
   EXPECT_EQ(t.boundary_edges, 0u);
