@@ -5,6 +5,7 @@
 
 #include "rt_mesh/core/topology.h"
 #include "rt_mesh/core/triangulation.h"
+#include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/verify.h"
 
 #include <algorithm>
@@ -12,7 +13,6 @@
 #include <map>
 #include <chrono>
 #include <cmath>
-#include <deque>
 #include <numbers>
 
 namespace rtm {
@@ -166,7 +166,7 @@ std::vector<std::uint32_t> find_corners(const Mesh& mesh, const std::vector<std:
 
 }  // namespace
 
-Result<BakedMesh> bake_mesh(const Mesh& input, const BakeOptions& options, BakeReport* report) {
+Result<BakedMesh> bake_mesh(const Mesh& input, const BakeOptions& options, BakeReport* report, Executor* executor) {
   BakeReport local;
   BakeReport& rep = report ? *report : local;
   rep = {};
@@ -179,59 +179,102 @@ Result<BakedMesh> bake_mesh(const Mesh& input, const BakeOptions& options, BakeR
   Charting charting = std::move(grown).value();
   rep.timings.charts = since(t0);
 
-  std::deque<std::uint32_t> work;
+  // Charts are parameterized and weighted in waves, in parallel: a wave is
+  // every chart waiting; a chart that must be split (serially, in wave
+  // order) goes with its new pieces into the next wave, so the charts, their
+  // ids and the errors are those of taking the charts one at a time.
+  std::vector<std::uint32_t> work;
   for (std::uint32_t c = 0; c < charting.count; ++c) work.push_back(c);
   std::vector<BakedChart> charts(charting.count);
   std::size_t done = 0;
+  struct Outcome {
+    std::string error, split;  // a hard error; or why the chart is split
+    std::uint32_t first_face = 0;
+    std::size_t faces = 0;
+    double margin = 0, param_seconds = 0, weight_seconds = 0;
+  };
   while (!work.empty()) {
-    const std::uint32_t c = work.front();
-    work.pop_front();
-    auto tp = Clock::now();
-    ChartMesh cm = extract_chart(input, charting, c);
-    auto map = tutte_disk(cm.mesh, options.parameterization);
-    if (!map) return make_error("chart " + std::to_string(c) + ": " + map.error().message);
-    rep.timings.parameterization += since(tp);
-    auto split = [&](const std::string& why) -> Status {
-      if (cm.faces.size() < 2)
-        return make_error("chart " + std::to_string(c) + " (face " + std::to_string(cm.faces[0]) + "): " + why +
-                          ", and it cannot be split further");
-      auto fresh = split_chart(input, charting, c);
-      if (!fresh) return make_error("chart " + std::to_string(c) + ": " + why + "; " + fresh.error().message);
-      charts.resize(charting.count);
-      work.push_back(c);
-      for (std::uint32_t f : *fresh) work.push_back(f);
-      rep.splits += fresh->size();
-      return {};
-    };
-    if (crowding(*map, cm.mesh) < options.crowding_limit && cm.faces.size() > 1) {
-      if (auto s = split("crowded parameterization"); !s) return s.error();
-      continue;
+    const std::vector<std::uint32_t> wave = std::move(work);
+    work.clear();
+    // The faces of every chart of the wave, in one pass over the mesh.
+    std::vector<std::uint32_t> slot(charting.count, UINT32_MAX);
+    for (std::uint32_t i = 0; i < wave.size(); ++i) slot[wave[i]] = i;
+    std::vector<std::vector<std::uint32_t>> faces(wave.size());
+    for (std::uint32_t f = 0; f < input.triangles.size(); ++f)
+      if (const std::uint32_t i = slot[charting.face_chart[f]]; i != UINT32_MAX) faces[i].push_back(f);
+    std::vector<Outcome> outcome(wave.size());
+    const auto t_wave = Clock::now();
+    parallel_for(executor, wave.size(), [&](std::size_t i) {
+      const std::uint32_t c = wave[i];
+      Outcome& o = outcome[i];
+      auto tp = Clock::now();
+      ChartMesh cm = extract_faces(input, faces[i]);
+      o.faces = cm.faces.size();
+      o.first_face = cm.faces.empty() ? 0 : cm.faces[0];
+      auto map = tutte_disk(cm.mesh, options.parameterization);
+      o.param_seconds = since(tp);
+      if (!map) {
+        o.error = "chart " + std::to_string(c) + ": " + map.error().message;
+        return;
+      }
+      if (crowding(*map, cm.mesh) < options.crowding_limit && cm.faces.size() > 1) {
+        o.split = "crowded parameterization";
+        return;
+      }
+      auto tw = Clock::now();
+      Triangulation2 t{map->uv, cm.mesh.triangles};
+      WeightOptions wo;
+      wo.method = options.weights;
+      wo.objective = options.objective;
+      auto info = analyze_triangulation(t);
+      if (!info) {
+        o.error = "chart " + std::to_string(c) + ": parameterization is not an embedding: " + info.error().message;
+        return;
+      }
+      wo.edge_stress = edge_stress(*map, *info);
+      auto f32 = float32_weights(t, wo);
+      o.weight_seconds = since(tw);
+      if (!f32 || !f32->exact) {
+        o.split = f32 ? "float32 weights do not verify" : f32.error().message;
+        return;
+      }
+      BakedChart& bc = charts[c];
+      bc.vertices = cm.global;
+      bc.uv = std::move(f32->uv);
+      bc.weights = std::move(f32->weights);
+      bc.boundary = map->boundary;
+      bc.method = f32->method;
+      o.margin = f32->min_margin_over_float_resolution;
+    }, 1);
+    // The wave's wall time, shared between the two stages by their thread time.
+    const double wall = since(t_wave);
+    double param = 0, weight = 0;
+    for (const Outcome& o : outcome) param += o.param_seconds, weight += o.weight_seconds;
+    const double share = param + weight > 0 ? param / (param + weight) : 1.0;
+    rep.timings.parameterization += wall * share;
+    rep.timings.weights += wall * (1 - share);
+    for (std::size_t i = 0; i < wave.size(); ++i) {
+      const std::uint32_t c = wave[i];
+      const Outcome& o = outcome[i];
+      if (!o.error.empty()) return make_error(o.error);
+      if (!o.split.empty()) {
+        if (o.faces < 2)
+          return make_error("chart " + std::to_string(c) + " (face " + std::to_string(o.first_face) + "): " + o.split +
+                            ", and it cannot be split further");
+        auto fresh = split_chart(input, charting, c);
+        if (!fresh) return make_error("chart " + std::to_string(c) + ": " + o.split + "; " + fresh.error().message);
+        charts.resize(charting.count);
+        charts[c] = {};
+        work.push_back(c);
+        for (std::uint32_t f : *fresh) work.push_back(f);
+        rep.splits += fresh->size();
+        continue;
+      }
+      if (rep.margin_over_float.size() < charts.size()) rep.margin_over_float.resize(charts.size(), 0.0);
+      rep.margin_over_float[c] = o.margin;
+      ++done;
+      if (options.progress) options.progress({"charts", done, done + work.size() + (wave.size() - i - 1)});
     }
-    auto tw = Clock::now();
-    Triangulation2 t{map->uv, cm.mesh.triangles};
-    WeightOptions wo;
-    wo.method = options.weights;
-    wo.objective = options.objective;
-    auto info = analyze_triangulation(t);
-    if (!info) return make_error("chart " + std::to_string(c) + ": parameterization is not an embedding: " +
-                                 info.error().message);
-    wo.edge_stress = edge_stress(*map, *info);
-    auto f32 = float32_weights(t, wo);
-    rep.timings.weights += since(tw);
-    if (!f32 || !f32->exact) {
-      if (auto s = split(f32 ? "float32 weights do not verify" : f32.error().message); !s) return s.error();
-      continue;
-    }
-    BakedChart& bc = charts[c];
-    bc.vertices = cm.global;
-    bc.uv = std::move(f32->uv);
-    bc.weights = std::move(f32->weights);
-    bc.boundary = map->boundary;
-    bc.method = f32->method;
-    if (rep.margin_over_float.size() < charts.size()) rep.margin_over_float.resize(charts.size(), 0.0);
-    rep.margin_over_float[c] = f32->min_margin_over_float_resolution;
-    ++done;
-    if (options.progress) options.progress({"charts", done, done + work.size()});
   }
   out.face_chart = std::move(charting.face_chart);
   out.charts = std::move(charts);

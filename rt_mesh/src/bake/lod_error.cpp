@@ -16,6 +16,7 @@
 
 #include "rt_mesh/core/predicates.h"
 #include "rt_mesh/core/regular.h"
+#include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/keys.h"
 
 namespace rtm {
@@ -41,6 +42,19 @@ struct Chart {
   std::size_t hull_size = 0;  // kept boundary vertices
   std::vector<std::vector<std::uint32_t>> chord_owned;  // per boundary vertex a: removed points on hull edge a -> next
   std::vector<EdgeKey> full_edges;                       // sorted: the chart's full triangulation
+
+  // The chart's own greedy (vertices in this chart only), run on one thread
+  // at a time: its queue, the vertices in two charts it touched (priced
+  // later, serially), and its removals of the current sub-round.
+  using Item = std::tuple<double, std::uint32_t, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  std::vector<std::uint32_t> deferred, blockers;
+  struct Removal {
+    double key, error;
+    std::uint32_t v;
+  };
+  std::vector<Removal> log;
+  std::size_t evaluations = 0;
 };
 
 /// A priced removal of one vertex from one chart.
@@ -66,18 +80,33 @@ class Greedy {
  public:
   Greedy(const Mesh& mesh, const BakedMesh& baked) : mesh_(mesh), baked_(baked) {}
 
-  Result<RemovalOrder> run();
+  Result<RemovalOrder> run(Executor* executor);
 
  private:
-  bool build();
+  bool build(Executor* executor);
+  void build_chart(std::uint32_t c);
   /// Prices removing `local` from chart `c`; false when it may not be
   /// removed now (blockers collected when a kept interior vertex is in the way).
   bool plan(std::uint32_t c, std::uint32_t local, Plan& out, std::vector<std::uint32_t>& blockers);
   bool fill(const Chart& ch, const std::vector<std::uint32_t>& polygon, std::vector<Tri>& out) const;
   bool linked(std::uint32_t a, std::uint32_t b, std::uint32_t chart) const;
   void commit(Plan& p);
-  /// Prices the removal of mesh vertex v in all of its charts and queues it.
-  void evaluate(std::uint32_t v);
+  /// Prices the removal of mesh vertex v in all of its charts and queues it
+  /// (a vertex of one chart in that chart's queue, one of two charts in the
+  /// shared queue). From a chart's own greedy (`own` = that chart), a vertex
+  /// of two charts is only noted for the serial pass.
+  void evaluate(std::uint32_t v, Chart* own = nullptr);
+  /// Prices removing v from all of its charts (false: blocked, blockers
+  /// filled); changes nothing but the dead triangles in v's own stars.
+  bool price(std::uint32_t v, std::vector<std::uint32_t>& blockers, double& sq);
+  /// Marks v's queued price stale and queues it for pricing in the next
+  /// sub-round (its chart's greedy, or the shared pass).
+  void reprice_later(std::uint32_t v);
+  /// Chart c's greedy: re-prices what it was given, then removes its own
+  /// vertices priced at most `bound`, in order.
+  void run_chart(std::uint32_t c, double bound);
+  /// Prices the chart-boundary vertices in shared_ (in parallel) and queues them.
+  void price_shared(Executor* executor);
 
   const Mesh& mesh_;
   const BakedMesh& baked_;
@@ -90,13 +119,34 @@ class Greedy {
   std::priority_queue<Item, std::vector<Item>, std::greater<>> queue_;
   std::size_t evaluations_ = 0;
   std::vector<std::uint32_t> blockers_;
+  std::vector<std::uint32_t> shared_;  // chart-boundary vertices to price
 };
 
-bool Greedy::build() {
+bool Greedy::build(Executor* executor) {
   const std::size_t n = mesh_.positions.size();
   where_.assign(n, {});
   charts_.resize(baked_.charts.size());
   for (std::uint32_t c = 0; c < baked_.charts.size(); ++c) {
+    const BakedChart& bc = baked_.charts[c];
+    for (std::size_t i = 0; i < bc.vertices.size(); ++i) {
+      if (bc.vertices[i] >= n) return false;
+      where_[bc.vertices[i]].push_back({c, std::uint32_t(i)});
+    }
+  }
+  parallel_for(executor, charts_.size(), [&](std::size_t c) { build_chart(std::uint32_t(c)); }, 1);
+  // What every level keeps (corners, three vertices of an uncornered rim
+  // loop) is never removed.
+  fixed_ = always_kept(baked_, n);
+  for (std::uint32_t v = 0; v < n; ++v)
+    if (where_[v].size() > 2) fixed_[v] = 1;  // in three or more charts: a corner
+  removed_.assign(n, 0);
+  stamp_.assign(n, 0);
+  waiting_.assign(n, {});
+  return true;
+}
+
+void Greedy::build_chart(std::uint32_t c) {
+  {
     const BakedChart& bc = baked_.charts[c];
     Chart& ch = charts_[c];
     const std::size_t m = bc.vertices.size();
@@ -106,8 +156,6 @@ bool Greedy::build() {
     for (std::size_t i = 0; i < m; ++i) {
       ch.uv[i] = {double(bc.uv[2 * i]), double(bc.uv[2 * i + 1])};
       ch.w[i] = double(bc.weights[i]);
-      if (bc.vertices[i] >= n) return false;
-      where_[bc.vertices[i]].push_back({c, std::uint32_t(i)});
     }
     ch.on_circle.assign(m, 0);
     for (std::uint32_t b : bc.boundary) ch.on_circle[b] = 1;
@@ -148,15 +196,6 @@ bool Greedy::build() {
         (hull ? ch.chord_owned[x] : ch.owned[t]).push_back(id);
       }
   }
-  // What every level keeps (corners, three vertices of an uncornered rim
-  // loop) is never removed.
-  fixed_ = always_kept(baked_, n);
-  for (std::uint32_t v = 0; v < n; ++v)
-    if (where_[v].size() > 2) fixed_[v] = 1;  // in three or more charts: a corner
-  removed_.assign(n, 0);
-  stamp_.assign(n, 0);
-  waiting_.assign(n, {});
-  return true;
 }
 
 bool Greedy::linked(std::uint32_t a, std::uint32_t b, std::uint32_t chart) const {
@@ -316,70 +355,217 @@ void Greedy::commit(Plan& p) {
   ch.vtris[p.local].clear();
 }
 
-void Greedy::evaluate(std::uint32_t v) {
+bool Greedy::price(std::uint32_t v, std::vector<std::uint32_t>& blockers, double& sq) {
+  sq = 0;
+  Plan p;
+  for (const auto& [c, l] : where_[v]) {
+    blockers.clear();
+    if (!plan(c, l, p, blockers)) return false;
+    sq += p.sq_sum;
+  }
+  return true;
+}
+
+void Greedy::evaluate(std::uint32_t v, Chart* own) {
+  const bool single = where_[v].size() == 1;
+  if (own && !single) {
+    own->deferred.push_back(v);
+    return;
+  }
   ++stamp_[v];
   if (fixed_[v] || removed_[v] || where_[v].empty()) return;
-  ++evaluations_;
+  Chart* home = single ? &charts_[where_[v][0].first] : nullptr;
+  std::vector<std::uint32_t>& blockers = home ? home->blockers : blockers_;
+  ++(home ? home->evaluations : evaluations_);
   double sq = 0;
-  for (const auto& [c, l] : where_[v]) {
-    Plan p;
-    blockers_.clear();
-    if (!plan(c, l, p, blockers_)) {
-      for (std::uint32_t u : blockers_) waiting_[u].push_back(v);
-      return;
-    }
-    sq += p.sq_sum;
+  if (!price(v, blockers, sq)) {
+    for (std::uint32_t u : blockers) waiting_[u].push_back(v);
+    return;
   }
   // The order follows the integrated error (the root of the summed squared
   // distances, ~ RMS times area: what meshopt's quadrics measure); the
   // recorded error is the largest distance (lod_bench: this order beats
   // ordering by the largest distance, 1.4x vs 2.3x meshopt's Hausdorff at 10 %).
-  queue_.push({std::sqrt(sq), v, stamp_[v]});
+  (home ? home->queue : queue_).push({std::sqrt(sq), v, stamp_[v]});
 }
 
-Result<RemovalOrder> Greedy::run() {
+void Greedy::reprice_later(std::uint32_t v) {
+  ++stamp_[v];  // its queued price is stale from now on
+  if (where_[v].size() == 1) charts_[where_[v][0].first].deferred.push_back(v);
+  else shared_.push_back(v);
+}
+
+void Greedy::run_chart(std::uint32_t c, double bound) {
+  Chart& ch = charts_[c];
+  // Re-price what the shared pass touched in this chart (deferred holds only
+  // this chart's own vertices here).
+  std::sort(ch.deferred.begin(), ch.deferred.end());
+  ch.deferred.erase(std::unique(ch.deferred.begin(), ch.deferred.end()), ch.deferred.end());
+  std::vector<std::uint32_t> todo = std::move(ch.deferred);
+  ch.deferred.clear();
+  for (std::uint32_t u : todo) evaluate(u, &ch);
+  Plan p;
+  std::vector<std::uint32_t> touched;
+  while (!ch.queue.empty() && std::get<0>(ch.queue.top()) <= bound) {
+    const auto [cost, v, s] = ch.queue.top();
+    ch.queue.pop();
+    if (s != stamp_[v] || removed_[v]) continue;
+    ch.blockers.clear();
+    if (!plan(c, where_[v][0].second, p, ch.blockers)) {
+      evaluate(v, &ch);
+      continue;
+    }
+    touched.clear();
+    for (std::uint32_t x : p.polygon) touched.push_back(ch.global[x]);
+    commit(p);
+    removed_[v] = 1;
+    ch.log.push_back({cost, p.cost, v});
+    for (std::uint32_t u : touched) evaluate(u, &ch);
+    std::vector<std::uint32_t> woken = std::move(waiting_[v]);
+    waiting_[v].clear();
+    for (std::uint32_t u : woken) evaluate(u, &ch);
+  }
+}
+
+void Greedy::price_shared(Executor* executor) {
+  std::sort(shared_.begin(), shared_.end());
+  shared_.erase(std::unique(shared_.begin(), shared_.end()), shared_.end());
+  struct Priced {
+    double sq = 0;
+    bool ok = false, skip = false;
+    std::vector<std::uint32_t> blockers;
+  };
+  std::vector<Priced> out(shared_.size());
+  // In parallel: plans only read the charts (each vertex drops the dead
+  // triangles of its own stars).
+  parallel_for(executor, shared_.size(), [&](std::size_t i) {
+    const std::uint32_t v = shared_[i];
+    Priced& r = out[i];
+    r.skip = fixed_[v] || removed_[v] || where_[v].empty();
+    if (!r.skip) r.ok = price(v, r.blockers, r.sq);
+  });
+  for (std::size_t i = 0; i < shared_.size(); ++i) {
+    const std::uint32_t v = shared_[i];
+    ++stamp_[v];
+    if (out[i].skip) continue;
+    ++evaluations_;
+    if (!out[i].ok) {
+      for (std::uint32_t u : out[i].blockers) waiting_[u].push_back(v);
+      continue;
+    }
+    queue_.push({std::sqrt(out[i].sq), v, stamp_[v]});
+  }
+  shared_.clear();
+}
+
+// The greedy in rounds, so that charts run in parallel. A vertex of one
+// chart changes only that chart: each chart pops its own queue while the
+// price is at most the round's bound, on any thread; then the vertices of
+// two charts (chart boundaries) that changed are priced (in parallel) and
+// the shared queue is popped up to the same bound (serially; what those
+// removals touch is re-priced in the next sub-round); a round repeats until
+// nothing is left under its bound, and the next bound is kRoundFactor x the
+// smallest price left. The global order is each sub-round's chart removals
+// merged by price, then its boundary removals: restricted to one chart it
+// is exactly the order that chart removed its vertices in, so every level is
+// a state the greedy measured. The result does not depend on the number of
+// threads. lod_bench against one global queue (the order before): the same
+// Hausdorff ratios to meshopt on all 21 rows but one (spot 10 %: 0.82 ->
+// 0.84x) at 1.02; 1.1 moved hammer 10 % from 0.62 to 0.85x.
+constexpr double kRoundFactor = 1.02;
+
+Result<RemovalOrder> Greedy::run(Executor* executor) {
   const std::size_t n = mesh_.positions.size();
-  if (!build()) return make_error("removal order: a chart vertex is out of range of the mesh");
-  for (std::uint32_t v = 0; v < n; ++v) evaluate(v);
+  if (!build(executor)) return make_error("removal order: a chart vertex is out of range of the mesh");
+  const std::uint32_t nc = std::uint32_t(charts_.size());
+  parallel_for(executor, nc, [&](std::size_t c) {
+    Chart& ch = charts_[c];
+    for (std::uint32_t g : ch.global)
+      if (where_[g].size() == 1) evaluate(g, &ch);
+    ch.deferred.clear();
+  }, 1);
+  for (std::uint32_t v = 0; v < n; ++v)
+    if (where_[v].size() > 1) shared_.push_back(v);
+  price_shared(executor);
   RemovalOrder out;
   out.error.assign(n, 0.0f);
   std::vector<double> step(n, -1.0);  // removal step; -1: never
   double running = 0;
   std::size_t k = 0;
-  std::vector<Plan> plans;
-  std::vector<std::uint32_t> touched;
-  while (!queue_.empty()) {
-    const auto [cost, v, s] = queue_.top();
-    queue_.pop();
-    if (s != stamp_[v] || removed_[v]) continue;
-    // The state of v's stars has not changed since it was priced (any change
-    // re-prices it): plan again to commit exactly that removal.
-    plans.assign(where_[v].size(), Plan{});
-    bool ok = true;
-    for (std::size_t i = 0; i < where_[v].size() && ok; ++i) {
-      blockers_.clear();
-      ok = plan(where_[v][i].first, where_[v][i].second, plans[i], blockers_);
-    }
-    if (!ok) {
-      evaluate(v);
-      continue;
-    }
-    touched.clear();
-    for (Plan& p : plans) {
-      for (std::uint32_t x : p.polygon) touched.push_back(charts_[p.chart].global[x]);
-      commit(p);
-    }
-    removed_[v] = 1;
-    double removal_error = 0;
-    for (const Plan& p : plans) removal_error = std::max(removal_error, p.cost);
-    running = std::max(running, removal_error);
+  auto record = [&](std::uint32_t v, double error) {
+    running = std::max(running, error);
     out.error[v] = float(running);
     step[v] = double(k++);
-    for (std::uint32_t u : touched) evaluate(u);
-    std::vector<std::uint32_t> woken = std::move(waiting_[v]);
-    waiting_[v].clear();
-    for (std::uint32_t u : woken) evaluate(u);
+  };
+  std::vector<Plan> plans;
+  std::vector<std::uint32_t> touched;
+  using Head = std::pair<double, std::uint32_t>;  // (price, chart)
+  std::priority_queue<Head, std::vector<Head>, std::greater<>> heads;
+  std::vector<std::size_t> next(nc, 0);
+  for (;;) {
+    double low = std::numeric_limits<double>::infinity();
+    for (const Chart& ch : charts_)
+      if (!ch.queue.empty()) low = std::min(low, std::get<0>(ch.queue.top()));
+    if (!queue_.empty()) low = std::min(low, std::get<0>(queue_.top()));
+    if (!std::isfinite(low)) break;
+    const double bound = low * kRoundFactor;
+    for (bool busy = true; busy;) {
+      parallel_for(executor, nc, [&](std::size_t c) { run_chart(std::uint32_t(c), bound); }, 1);
+      // The charts' removals, merged by price (each chart's in its order).
+      for (std::uint32_t c = 0; c < nc; ++c) {
+        next[c] = 0;
+        if (!charts_[c].log.empty()) heads.push({charts_[c].log[0].key, c});
+      }
+      while (!heads.empty()) {
+        const std::uint32_t c = heads.top().second;
+        heads.pop();
+        const Chart::Removal& r = charts_[c].log[next[c]++];
+        record(r.v, r.error);
+        if (next[c] < charts_[c].log.size()) heads.push({charts_[c].log[next[c]].key, c});
+      }
+      for (Chart& ch : charts_) {
+        ch.log.clear();
+        shared_.insert(shared_.end(), ch.deferred.begin(), ch.deferred.end());
+        ch.deferred.clear();
+      }
+      price_shared(executor);
+      busy = false;
+      while (!queue_.empty() && std::get<0>(queue_.top()) <= bound) {
+        const auto [cost, v, s] = queue_.top();
+        queue_.pop();
+        if (s != stamp_[v] || removed_[v]) continue;
+        // The state of v's stars has not changed since it was priced (any
+        // change re-prices it): plan again to commit exactly that removal.
+        plans.assign(where_[v].size(), Plan{});
+        bool ok = true;
+        for (std::size_t i = 0; i < where_[v].size() && ok; ++i) {
+          blockers_.clear();
+          ok = plan(where_[v][i].first, where_[v][i].second, plans[i], blockers_);
+        }
+        if (!ok) {
+          evaluate(v);
+          continue;
+        }
+        touched.clear();
+        for (Plan& p : plans) {
+          for (std::uint32_t x : p.polygon) touched.push_back(charts_[p.chart].global[x]);
+          commit(p);
+        }
+        removed_[v] = 1;
+        double removal_error = 0;
+        for (const Plan& p : plans) removal_error = std::max(removal_error, p.cost);
+        record(v, removal_error);
+        for (std::uint32_t u : touched) reprice_later(u);
+        std::vector<std::uint32_t> woken = std::move(waiting_[v]);
+        waiting_[v].clear();
+        for (std::uint32_t u : woken) reprice_later(u);
+        busy = true;
+      }
+      busy = busy || !shared_.empty();
+      for (const Chart& ch : charts_) busy = busy || !ch.deferred.empty();
+    }
   }
+  for (const Chart& ch : charts_) evaluations_ += ch.evaluations;
   std::vector<std::uint8_t> used(n, 0);
   for (std::uint32_t v = 0; v < n; ++v) used[v] = !where_[v].empty();
   for (std::uint32_t v = 0; v < n; ++v) {
@@ -402,9 +588,9 @@ Result<RemovalOrder> Greedy::run() {
 
 }  // namespace
 
-Result<RemovalOrder> removal_order(const Mesh& mesh, const BakedMesh& baked) {
+Result<RemovalOrder> removal_order(const Mesh& mesh, const BakedMesh& baked, Executor* executor) {
   Greedy g(mesh, baked);
-  return g.run();
+  return g.run(executor);
 }
 
 }  // namespace rtm

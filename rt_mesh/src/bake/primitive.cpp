@@ -141,6 +141,7 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   auto stage = [&](const char* name) {
     if (options.bake.progress) options.bake.progress({name, 0, 0});
   };
+  ThreadPool pool;  // subdivision, charts, keys and the removal order in parallel
   stage("weld");
   const auto t_weld = Clock::now();
   Mesh mesh = welded_mesh(primitive);
@@ -179,7 +180,7 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
     if (primitive.gltf_mesh >= 0) return make_error("--subdiv is supported for .obj input only (it adds vertices)");
     stage("subdivision");
     const auto t = Clock::now();
-    auto r = loop_subdivide(mesh, options.subdiv);
+    auto r = loop_subdivide(mesh, options.subdiv, &pool);
     if (!r) return r.error();
     // The refined limit mesh replaces the primitive (new attribute vertices).
     primitive.mesh = r->mesh;
@@ -193,10 +194,9 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
     if (options.subdiv > 0) aw.clear();
     else bake_options.charts.cut_sides = seam_sides(primitive, aw, mesh);
   }
-  auto b = bake_mesh(mesh, bake_options, &rep.bake);
+  auto b = bake_mesh(mesh, bake_options, &rep.bake, &pool);
   if (!b) return b.error();
   // LOD keys, made crack-free for this bake's charts (charts in parallel).
-  ThreadPool pool;
   stage("lod keys");
   auto tk = Clock::now();
   auto protect = [&](LodKeys& keys) {
@@ -223,7 +223,7 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   // The error-driven removal order and its per-vertex errors.
   stage("removal order");
   const auto tg = Clock::now();
-  auto order = removal_order(mesh, *b);
+  auto order = removal_order(mesh, *b, &pool);
   if (!order) return order.error();
   b->lod_greedy = std::move(order->keys);
   b->lod_error = std::move(order->error);

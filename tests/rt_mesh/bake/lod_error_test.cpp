@@ -24,6 +24,7 @@
 #include "rt_mesh/bake/lod_error.h"
 #include "rt_mesh/core/predicates.h"
 #include "rt_mesh/core/topology.h"
+#include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/kept.h"
 #include "rt_mesh/runtime/keys.h"
 #include "rt_mesh/runtime/rebuilder.h"
@@ -130,6 +131,31 @@ TEST_P(RemovalOrderMesh, LevelsAreGreedyStatesAndErrorsGrow) {
       measured = std::max(measured, d);
     }
     EXPECT_LE(measured, recorded * (1 + 1e-5) + 1e-12) << "a removed vertex is farther than the recorded error";
+  }
+}
+
+// The bake's charts and the removal order run chart by chart in parallel
+// (rounds of per-chart greedies, chart-boundary vertices between them): the
+// result is the same on the calling thread alone and on pools of 2 and 3.
+TEST_P(RemovalOrderMesh, SameResultOnAnyNumberOfThreads) {
+  const Baked b = bake(GetParam());
+  ASSERT_FALSE(b.baked.charts.empty());
+  for (std::size_t threads : {2u, 3u}) {
+    rtm::ThreadPool pool(threads);
+    auto baked = rtm::bake_mesh(b.mesh, {}, nullptr, &pool);
+    ASSERT_TRUE(baked.ok()) << baked.error().message;
+    ASSERT_EQ(baked->charts.size(), b.baked.charts.size());
+    for (std::size_t c = 0; c < baked->charts.size(); ++c) {
+      EXPECT_EQ(baked->charts[c].vertices, b.baked.charts[c].vertices) << "chart " << c;
+      EXPECT_EQ(baked->charts[c].uv, b.baked.charts[c].uv) << "chart " << c;
+      EXPECT_EQ(baked->charts[c].weights, b.baked.charts[c].weights) << "chart " << c;
+    }
+    EXPECT_EQ(baked->face_chart, b.baked.face_chart);
+    auto o = rtm::removal_order(b.mesh, *baked, &pool);
+    ASSERT_TRUE(o.ok()) << o.error().message;
+    EXPECT_EQ(o->keys, b.order.keys) << threads << " threads";
+    EXPECT_EQ(o->error, b.order.error) << threads << " threads";
+    EXPECT_EQ(o->removed, b.order.removed);
   }
 }
 

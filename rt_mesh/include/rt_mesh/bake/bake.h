@@ -20,6 +20,8 @@
 
 namespace rtm {
 
+class Executor;
+
 /// A progress report: `stage` ("weld", "repair", "subdivision", "charts",
 /// "lod keys", "key protection", "removal order"), and `done` of `total`
 /// items where the stage counts them (total 0: it does not).
@@ -58,7 +60,11 @@ struct BakeReport {
 /// consistently oriented; pinched vertices become chart corners. Errors name
 /// the chart or face. The result has no LOD keys (bake_primitive() adds
 /// them). O(F log F) charting plus one Tutte solve and one weights solve
-/// (milliseconds to a second) per chart of about 1k vertices.
-Result<BakedMesh> bake_mesh(const Mesh& mesh, const BakeOptions& options, BakeReport* report = nullptr);
+/// (milliseconds to a second) per chart of about 1k vertices; charts in
+/// parallel on `executor` (null: the calling thread), with the same charts
+/// and result for any number of threads. The LP weights solve runs one chart
+/// at a time (CLP; the closed-form lift in parallel).
+Result<BakedMesh> bake_mesh(const Mesh& mesh, const BakeOptions& options, BakeReport* report = nullptr,
+                            Executor* executor = nullptr);
 
 }  // namespace rtm

@@ -33,6 +33,8 @@
 
 namespace rtm {
 
+class Executor;
+
 struct RemovalOrder {
   /// Rank keys (runtime/keys.h): the k-th of n removed vertices gets about
   /// k/n; vertices never removed (corners, and the few every removal of which
@@ -53,7 +55,10 @@ struct RemovalOrder {
 /// Cost: about 7 priced removals per vertex, each a small ear clipping
 /// (exact power tests) and the re-placement of the region's samples, plus a
 /// scan of the chart's kept vertices for a boundary vertex; 5-6 s per 100k
-/// vertices (lod_bench). Any thread (no shared state).
-Result<RemovalOrder> removal_order(const Mesh& mesh, const BakedMesh& baked);
+/// vertices (lod_bench) on one thread. The charts' own vertices are removed
+/// chart by chart in parallel on `executor` (null: the calling thread),
+/// chart-boundary vertices serially between rounds; the order is the same
+/// for any number of threads. Any thread (no shared state).
+Result<RemovalOrder> removal_order(const Mesh& mesh, const BakedMesh& baked, Executor* executor = nullptr);
 
 }  // namespace rtm

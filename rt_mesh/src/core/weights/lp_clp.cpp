@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <mutex>
 
 #include "rows.h"
 #include "rt_mesh/core/weights.h"
@@ -261,6 +262,10 @@ Outcome solve_from(const Lp& lp, const std::vector<double>& start, double max_se
 
 Result<WeightResult> lp_weights(const Triangulation2& t, const TriangulationInfo& info,
                                 const WeightOptions& options) {
+  // One CLP solve at a time: CLP does not document separate models as safe
+  // to solve concurrently, and the bake weights charts in parallel.
+  static std::mutex clp_mutex;
+  const std::lock_guard<std::mutex> lock(clp_mutex);
   const detail::UnitFrame frame = detail::unit_frame(t.points);
   const std::vector<Vec2> q = detail::to_unit(t.points, frame);
   const std::vector<detail::Row> rows = detail::convexity_rows(q, info);
