@@ -328,22 +328,39 @@ bool Greedy::plan(std::uint32_t c, std::uint32_t l, Plan& out, std::vector<std::
 
 void Greedy::commit(Plan& p) {
   Chart& ch = charts_[p.chart];
-  for (std::uint32_t t : p.star) ch.alive[t] = 0;
-  const std::uint32_t first = std::uint32_t(ch.tris.size());
-  for (const Tri& t : p.fresh) {
-    const std::uint32_t id = std::uint32_t(ch.tris.size());
-    ch.tris.push_back(t);
-    ch.alive.push_back(1);
-    ch.owned.emplace_back();
-    for (std::uint32_t v : t) ch.vtris[v].push_back(id);
+  // The star's triangles go (from their vertices' lists too), and the fresh
+  // ones take their places: a removal makes one or two triangles fewer, so
+  // the chart's triangle arrays never grow.
+  for (std::uint32_t t : p.star) {
+    ch.alive[t] = 0;
+    ch.owned[t].clear();
+    for (std::uint32_t u : ch.tris[t]) {
+      if (u == p.local) continue;
+      auto& vt = ch.vtris[u];
+      if (const auto it = std::find(vt.begin(), vt.end(), t); it != vt.end()) vt.erase(it);  // order kept: the same plans
+    }
+  }
+  thread_local std::vector<std::uint32_t> slot;
+  slot.resize(p.fresh.size());
+  for (std::size_t f = 0; f < p.fresh.size(); ++f) {
+    std::uint32_t id;
+    if (f < p.star.size()) {
+      id = p.star[f];
+    } else {  // not reached (fresh < star), kept for safety
+      id = std::uint32_t(ch.tris.size());
+      ch.tris.emplace_back(), ch.alive.push_back(0), ch.owned.emplace_back();
+    }
+    ch.tris[id] = p.fresh[f];
+    ch.alive[id] = 1;
+    for (std::uint32_t v : p.fresh[f]) ch.vtris[v].push_back(id);
+    slot[f] = id;
   }
   const std::uint32_t a = p.polygon.back(), b = p.polygon.front();
   std::vector<std::uint32_t> chord;
   for (const auto& [q, at] : p.placed) {
     if (at == kNone) chord.push_back(q);
-    else ch.owned[first + at].push_back(q);
+    else ch.owned[slot[at]].push_back(q);
   }
-  for (std::uint32_t t : p.star) ch.owned[t].clear();
   if (p.boundary) {
     ch.chord_owned[a] = std::move(chord);
     ch.chord_owned[p.local].clear();
