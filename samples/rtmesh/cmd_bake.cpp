@@ -1,5 +1,8 @@
 // rtmesh bake / verify / info — the offline pipeline and its checks.
 #include <unistd.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include <array>
 #include <chrono>
@@ -178,6 +181,12 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
   }
   // Material boundaries inside a mesh stay closed at every level.
   const std::size_t shared_corners = rtm::keep_shared_positions(scene->primitives, baked);
+#ifdef __GLIBC__
+  // The bake's working memory (the removal order's, ~500 MB at 1M vertices)
+  // is free but still mapped: give it back before the writer makes its
+  // copies of the buffers, so the peak is the larger of the two, not their sum.
+  malloc_trim(0);
+#endif
   const auto tw = std::chrono::steady_clock::now();
   if (auto s = rtm::write_asset(*scene, baked, out); !s) throw cli::Failure{s.error().message};
   const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tw).count();
