@@ -98,7 +98,7 @@ class Greedy {
   void evaluate(std::uint32_t v, Chart* own = nullptr);
   /// Prices removing v from all of its charts (false: blocked, blockers
   /// filled); changes nothing but the dead triangles in v's own stars.
-  bool price(std::uint32_t v, std::vector<std::uint32_t>& blockers, double& sq);
+  bool price(std::uint32_t v, std::vector<std::uint32_t>& blockers, double& key);
   /// Marks v's queued price stale and queues it for pricing in the next
   /// sub-round (its chart's greedy, or the shared pass).
   void reprice_later(std::uint32_t v);
@@ -372,14 +372,28 @@ void Greedy::commit(Plan& p) {
   ch.vtris[p.local].clear();
 }
 
-bool Greedy::price(std::uint32_t v, std::vector<std::uint32_t>& blockers, double& sq) {
-  sq = 0;
+// The price: the integrated error (the root of the summed squared distances,
+// ~ RMS times area: what meshopt's quadrics measure) plus kLargestWeight x
+// the largest distance. lod_bench, worst RT / meshopt ratio over the 6
+// meshes other than the torus knot at 10 / 25 / 50 %, Hausdorff; RMS:
+//   weight 0: 1.42 / 1.93 / 2.19; 1.50 / 1.25 / 1.22
+//   weight 1: 1.81 / 1.65 / 1.60; 1.59 / 1.36 / 1.23
+//   weight 2: 1.30 / 1.65 / 1.41; 1.73 / 1.42 / 1.27  (the default: the
+//             smallest worst case over both measures)
+//   weight 4: 1.42 / 1.34 / 1.41; 1.83 / 1.49 / 1.24
+// (ordering by the largest distance alone was worse still at 10 %: 2.29x).
+constexpr double kLargestWeight = 2.0;
+
+bool Greedy::price(std::uint32_t v, std::vector<std::uint32_t>& blockers, double& key) {
+  double sq = 0, mx = 0;
   Plan p;
   for (const auto& [c, l] : where_[v]) {
     blockers.clear();
     if (!plan(c, l, p, blockers)) return false;
     sq += p.sq_sum;
+    mx = std::max(mx, p.cost);
   }
+  key = std::sqrt(sq) + kLargestWeight * mx;
   return true;
 }
 
@@ -394,16 +408,13 @@ void Greedy::evaluate(std::uint32_t v, Chart* own) {
   Chart* home = single ? &charts_[where_[v][0].first] : nullptr;
   std::vector<std::uint32_t>& blockers = home ? home->blockers : blockers_;
   ++(home ? home->evaluations : evaluations_);
-  double sq = 0;
-  if (!price(v, blockers, sq)) {
+  double key = 0;
+  if (!price(v, blockers, key)) {
     for (std::uint32_t u : blockers) waiting_[u].push_back(v);
     return;
   }
-  // The order follows the integrated error (the root of the summed squared
-  // distances, ~ RMS times area: what meshopt's quadrics measure); the
-  // recorded error is the largest distance (lod_bench: this order beats
-  // ordering by the largest distance, 1.4x vs 2.3x meshopt's Hausdorff at 10 %).
-  (home ? home->queue : queue_).push({std::sqrt(sq), v, stamp_[v]});
+  // The recorded error is the largest distance (run()).
+  (home ? home->queue : queue_).push({key, v, stamp_[v]});
 }
 
 void Greedy::reprice_later(std::uint32_t v) {
@@ -448,7 +459,7 @@ void Greedy::price_shared(Executor* executor) {
   std::sort(shared_.begin(), shared_.end());
   shared_.erase(std::unique(shared_.begin(), shared_.end()), shared_.end());
   struct Priced {
-    double sq = 0;
+    double key = 0;
     bool ok = false, skip = false;
     std::vector<std::uint32_t> blockers;
   };
@@ -459,7 +470,7 @@ void Greedy::price_shared(Executor* executor) {
     const std::uint32_t v = shared_[i];
     Priced& r = out[i];
     r.skip = fixed_[v] || removed_[v] || where_[v].empty();
-    if (!r.skip) r.ok = price(v, r.blockers, r.sq);
+    if (!r.skip) r.ok = price(v, r.blockers, r.key);
   });
   for (std::size_t i = 0; i < shared_.size(); ++i) {
     const std::uint32_t v = shared_[i];
@@ -470,7 +481,7 @@ void Greedy::price_shared(Executor* executor) {
       for (std::uint32_t u : out[i].blockers) waiting_[u].push_back(v);
       continue;
     }
-    queue_.push({std::sqrt(out[i].sq), v, stamp_[v]});
+    queue_.push({out[i].key, v, stamp_[v]});
   }
   shared_.clear();
 }

@@ -9,8 +9,9 @@
 // original surface, sampled at its vertices and edge midpoints: every sample
 // of the affected region is measured to the new surface over it (the 3D
 // triangle whose uv triangle holds its uv, or the 3D chord of a boundary
-// run). The greedy takes the removal with the least integrated error (root of
-// the summed squared distances) first and records its largest distance.
+// run). The greedy takes the removal with the least price first — the
+// integrated error (root of the summed squared distances) plus twice the
+// largest distance — and records its largest distance.
 //
 // The key is the order in which the triangulation loses vertices, so every
 // level — every threshold on the key — is exactly a state the greedy
