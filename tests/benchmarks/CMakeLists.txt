@@ -21,7 +21,8 @@ if(TARGET meshoptimizer::meshoptimizer)
   add_executable(lod_bench lod_bench.cpp)
   target_link_libraries(lod_bench PRIVATE rtmesh::rt_mesh rtmesh::cgal benchmark::benchmark meshoptimizer::meshoptimizer
                                           rtmesh_warnings)
-  target_compile_definitions(lod_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}")
+  target_compile_definitions(lod_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}"
+                                              RTMESH_MESHOPT_JS="${CMAKE_CURRENT_SOURCE_DIR}/meshopt_js/simplify.mjs")
 else()
   message(STATUS "meshoptimizer not found: lod_bench not built")
 endif()

@@ -13,7 +13,13 @@
 // summary gives each key's worst ratio per fraction. Then Google-benchmark
 // timings of a level rebuild and of meshopt_simplify (--table-only skips them).
 //
-// usage: lod_bench [--table-only] [--repair] [--chart-faces F] [--cotan] [--fractions 0.1,0.25,0.5] [MESH...]
+// With --meshopt-js DIR (meshoptimizer 1.3.0 from npm, WASM under node,
+// installed into DIR by tests/benchmarks/meshopt_js/install.sh), each level is
+// also simplified by 1.3.0 and the anchor is the better of the two meshopt
+// results per mesh, level and measure: the last two columns and the summary
+// give RT / that anchor.
+//
+// usage: lod_bench [--table-only] [--repair] [--chart-faces F] [--cotan] [--meshopt-js DIR] [--fractions 0.1,0.25,0.5] [MESH...]
 //   --repair: bake with rtmesh bake --repair (non-manifold input, OBJ only)
 //   --chart-faces F, --cotan: bake options (rtmesh bake --chart-faces, --param cotan)
 //   MESH: a path, or a file name in the test data folder; default: the
@@ -32,6 +38,8 @@
 #include <map>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include "rt_mesh/cgal/mesh_metrics.h"
 #include "rt_mesh/asset/gltf.h"
@@ -63,6 +71,7 @@ struct Prepared {
 bool g_repair = false;
 std::uint32_t g_chart_faces = 0;  // 0: the bake's default
 bool g_cotan = false;
+std::string g_meshopt_js;  // install.sh's DIR; empty: 0.18 only
 
 Prepared prepare(const std::string& arg) {
   Prepared p;
@@ -138,6 +147,51 @@ std::vector<Tri> simplify(const Prepared& p, std::size_t triangles) {
   return t;
 }
 
+/// meshopt_simplify of meshoptimizer 1.3.0 (meshopt_js/simplify.mjs under
+/// node) for every triangle count in `targets`, in one run; the same input
+/// and options as simplify().
+std::vector<std::vector<Tri>> simplify_js(const Prepared& p, const std::vector<std::size_t>& targets) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("lod_bench_js_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path in = dir / "in.bin", out = dir / "out.bin";
+  {
+    std::FILE* f = std::fopen(in.c_str(), "wb");
+    if (!f) std::fprintf(stderr, "lod_bench: cannot write %s\n", in.c_str()), std::exit(1);
+    const std::uint32_t head[3] = {std::uint32_t(p.compact_original.size()), std::uint32_t(p.compact_indices.size()),
+                                   std::uint32_t(targets.size())};
+    std::fwrite(head, 4, 3, f);
+    std::fwrite(p.compact_positions.data(), 4, p.compact_positions.size(), f);
+    std::fwrite(p.compact_indices.data(), 4, p.compact_indices.size(), f);
+    for (std::size_t t : targets) {
+      const std::uint32_t n = std::uint32_t(3 * t);
+      std::fwrite(&n, 4, 1, f);
+    }
+    std::fclose(f);
+  }
+  const std::string cmd = "node '" + std::string(RTMESH_MESHOPT_JS) + "' '" + g_meshopt_js + "' '" + in.string() + "' '" +
+                          out.string() + "'";
+  if (std::system(cmd.c_str()) != 0) {
+    std::fprintf(stderr, "lod_bench: meshoptimizer 1.3.0 failed (%s); install it with tests/benchmarks/meshopt_js/install.sh %s\n",
+                 cmd.c_str(), g_meshopt_js.c_str());
+    std::exit(1);
+  }
+  std::vector<std::vector<Tri>> result;
+  std::FILE* f = std::fopen(out.c_str(), "rb");
+  for (std::size_t r = 0; f && r < targets.size(); ++r) {
+    std::uint32_t n = 0;
+    if (std::fread(&n, 4, 1, f) != 1) break;
+    std::vector<std::uint32_t> idx(n);
+    if (std::fread(idx.data(), 4, n, f) != n) break;
+    std::vector<Tri>& t = result.emplace_back();
+    for (std::size_t i = 0; i + 2 < n; i += 3)
+      t.push_back({p.compact_original[idx[i]], p.compact_original[idx[i + 1]], p.compact_original[idx[i + 2]]});
+  }
+  if (f) std::fclose(f);
+  std::filesystem::remove_all(dir);
+  if (result.size() != targets.size()) std::fprintf(stderr, "lod_bench: short output from %s\n", cmd.c_str()), std::exit(1);
+  return result;
+}
+
 std::vector<double> parse_list(const char* s) {
   std::vector<double> out;
   for (const char* c = s; *c;) {
@@ -155,36 +209,68 @@ const std::vector<std::string> kKeys = {"greedy", "curvature"};
 std::vector<Prepared>* g_prepared = nullptr;
 
 void table(const std::vector<double>& fractions) {
-  std::printf("%-16s %5s %-9s %7s %7s %9s %9s | %7s %9s %9s | %7s %7s\n", "mesh", "frac", "key", "verts", "tris",
+  const bool js = !g_meshopt_js.empty();
+  std::printf("%-16s %5s %-9s %7s %7s %9s %9s | %7s %9s %9s | %7s %7s", "mesh", "frac", "key", "verts", "tris",
               "haus%", "rms%", "mo_tris", "mo_haus%", "mo_rms%", "haus_x", "rms_x");
-  std::map<std::pair<std::string, double>, std::pair<double, double>> worst;  // (key, fraction) -> ratios
+  if (js) std::printf(" | %7s %9s %9s | %7s %7s", "m13_tri", "m13_haus%", "m13_rms%", "best_hx", "best_rx");
+  std::printf("\n");
+  // (key, fraction) -> ratios to 0.18; to the better of 0.18 and 1.3.0
+  std::map<std::pair<std::string, double>, std::pair<double, double>> worst, worst_best;
   for (const Prepared& p : *g_prepared) {
     const double bound = 1e-4 * p.diagonal;
-    for (double f : fractions) {
+    struct Row {
+      double f;
+      std::string key;
+      std::size_t kept;
+      std::vector<Tri> lod;
+    };
+    std::vector<Row> rows;
+    for (double f : fractions)
       for (const std::string& key : kKeys) {
         const rtm::LodKeys& keys = keys_of(p, key);
         if (keys.size() != p.mesh.positions.size()) continue;
         const std::size_t target = std::size_t(std::llround(f * double(p.vertices)));
         const float level = rtm::level_for_position_count(p.baked, keys, p.weld, target);
-        const auto kept = rtm::kept_vertices(p.baked, keys, level);
-        const std::vector<Tri> lod = rebuild_level(p, keys, level);
-        const std::vector<Tri> mo = simplify(p, lod.size());
-        const rtm::cgal::SurfaceDistance a = rtm::cgal::surface_distance(p.mesh.positions, p.mesh.triangles, lod, bound);
-        const rtm::cgal::SurfaceDistance b = rtm::cgal::surface_distance(p.mesh.positions, p.mesh.triangles, mo, bound);
-        const double hx = a.hausdorff / b.hausdorff, rx = a.rms / b.rms;
-        auto& w = worst[{key, f}];
-        w.first = std::max(w.first, hx), w.second = std::max(w.second, rx);
-        std::printf("%-16s %5.2f %-9s %7zu %7zu %9.4f %9.4f | %7zu %9.4f %9.4f | %7.2f %7.2f\n", p.name.c_str(), f,
-                    key.c_str(), rtm::kept_count(p.baked, kept), lod.size(), 100 * a.hausdorff / p.diagonal,
-                    100 * a.rms / p.diagonal, mo.size(), 100 * b.hausdorff / p.diagonal, 100 * b.rms / p.diagonal, hx,
-                    rx);
-        std::fflush(stdout);
+        rows.push_back({f, key, rtm::kept_count(p.baked, rtm::kept_vertices(p.baked, keys, level)), rebuild_level(p, keys, level)});
       }
+    std::vector<std::vector<Tri>> mo13;
+    if (js) {
+      std::vector<std::size_t> targets;
+      for (const Row& r : rows) targets.push_back(r.lod.size());
+      mo13 = simplify_js(p, targets);
+    }
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const Row& r = rows[i];
+      const std::vector<Tri> mo = simplify(p, r.lod.size());
+      const rtm::cgal::SurfaceDistance a = rtm::cgal::surface_distance(p.mesh.positions, p.mesh.triangles, r.lod, bound);
+      const rtm::cgal::SurfaceDistance b = rtm::cgal::surface_distance(p.mesh.positions, p.mesh.triangles, mo, bound);
+      const double hx = a.hausdorff / b.hausdorff, rx = a.rms / b.rms;
+      auto& w = worst[{r.key, r.f}];
+      w.first = std::max(w.first, hx), w.second = std::max(w.second, rx);
+      std::printf("%-16s %5.2f %-9s %7zu %7zu %9.4f %9.4f | %7zu %9.4f %9.4f | %7.2f %7.2f", p.name.c_str(), r.f,
+                  r.key.c_str(), r.kept, r.lod.size(), 100 * a.hausdorff / p.diagonal, 100 * a.rms / p.diagonal,
+                  mo.size(), 100 * b.hausdorff / p.diagonal, 100 * b.rms / p.diagonal, hx, rx);
+      if (js) {
+        const rtm::cgal::SurfaceDistance c =
+            rtm::cgal::surface_distance(p.mesh.positions, p.mesh.triangles, mo13[i], bound);
+        const double bhx = a.hausdorff / std::min(b.hausdorff, c.hausdorff), brx = a.rms / std::min(b.rms, c.rms);
+        auto& wb = worst_best[{r.key, r.f}];
+        wb.first = std::max(wb.first, bhx), wb.second = std::max(wb.second, brx);
+        std::printf(" | %7zu %9.4f %9.4f | %7.2f %7.2f", mo13[i].size(), 100 * c.hausdorff / p.diagonal,
+                    100 * c.rms / p.diagonal, bhx, brx);
+      }
+      std::printf("\n");
+      std::fflush(stdout);
     }
   }
   std::printf("\nworst RT/meshopt ratio over the meshes (Hausdorff, RMS):\n");
   for (const auto& [kf, r] : worst)
     std::printf("  %-9s %5.2f  %6.2fx  %6.2fx\n", kf.first.c_str(), kf.second, r.first, r.second);
+  if (js) {
+    std::printf("\nworst RT/(better of meshopt 0.18 and 1.3.0) ratio over the meshes (Hausdorff, RMS):\n");
+    for (const auto& [kf, r] : worst_best)
+      std::printf("  %-9s %5.2f  %6.2fx  %6.2fx\n", kf.first.c_str(), kf.second, r.first, r.second);
+  }
   std::printf("\nbake time (bake_primitive, everything) and the greedy removal order's share, per 100k vertices:\n");
   for (const Prepared& p : *g_prepared) {
     const double per = 1e5 / double(std::max<std::size_t>(p.vertices, 1));
@@ -224,6 +310,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--table-only") == 0) table_only = true;
     else if (std::strcmp(argv[i], "--repair") == 0) g_repair = true;
     else if (std::strcmp(argv[i], "--cotan") == 0) g_cotan = true;
+    else if (std::strcmp(argv[i], "--meshopt-js") == 0 && i + 1 < argc) g_meshopt_js = std::filesystem::absolute(argv[++i]).string();
     else if (std::strcmp(argv[i], "--chart-faces") == 0 && i + 1 < argc) g_chart_faces = std::uint32_t(std::atoi(argv[++i]));
     else if (std::strcmp(argv[i], "--fractions") == 0 && i + 1 < argc) fractions = parse_list(argv[++i]);
     else if (std::strncmp(argv[i], "--benchmark", 11) == 0) args.push_back(argv[i]);
