@@ -19,7 +19,7 @@
 // results per mesh, level and measure: the last two columns and the summary
 // give RT / that anchor.
 //
-// usage: lod_bench [--table-only] [--repair] [--chart-faces F] [--cotan] [--meshopt-js DIR] [--fractions 0.1,0.25,0.5] [MESH...]
+// usage: lod_bench [--table-only] [--repair] [--chart-faces F] [--cotan] [--crease DEG] [--meshopt-js DIR] [--fractions 0.1,0.25,0.5] [MESH...]
 //   --repair: bake with rtmesh bake --repair (non-manifold input, OBJ only)
 //   --chart-faces F, --cotan: bake options (rtmesh bake --chart-faces, --param cotan)
 //   MESH: a path, or a file name in the test data folder; default: the
@@ -71,6 +71,7 @@ struct Prepared {
 bool g_repair = false;
 std::uint32_t g_chart_faces = 0;  // 0: the bake's default
 bool g_cotan = false;
+double g_crease = 0;  // --crease DEG
 std::string g_meshopt_js;  // install.sh's DIR; empty: 0.18 only
 
 Prepared prepare(const std::string& arg) {
@@ -89,6 +90,7 @@ Prepared prepare(const std::string& arg) {
   options.repair = g_repair;
   if (g_chart_faces) options.bake.charts.target_faces = g_chart_faces;
   if (g_cotan) options.bake.parameterization = rtm::EdgeWeighting::cotan_clamped;
+  options.crease_degrees = g_crease;
   rtm::PrimitiveBakeReport report;
   auto b = rtm::bake_primitive(prim, options, &report);
   p.greedy_seconds = report.lod_greedy_seconds;
@@ -310,6 +312,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--table-only") == 0) table_only = true;
     else if (std::strcmp(argv[i], "--repair") == 0) g_repair = true;
     else if (std::strcmp(argv[i], "--cotan") == 0) g_cotan = true;
+    else if (std::strcmp(argv[i], "--crease") == 0 && i + 1 < argc) g_crease = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--meshopt-js") == 0 && i + 1 < argc) g_meshopt_js = std::filesystem::absolute(argv[++i]).string();
     else if (std::strcmp(argv[i], "--chart-faces") == 0 && i + 1 < argc) g_chart_faces = std::uint32_t(std::atoi(argv[++i]));
     else if (std::strcmp(argv[i], "--fractions") == 0 && i + 1 < argc) fractions = parse_list(argv[++i]);

@@ -2,6 +2,8 @@
 #include "rt_mesh/bake/primitive.h"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <chrono>
 #include <unordered_map>
 #include <span>
@@ -38,6 +40,33 @@ std::vector<std::uint8_t> seam_sides(const SourcePrimitive& p, std::span<const s
       if (g == EdgeTable::npos) continue;
       const std::uint32_t a = welded.triangles[f][k], b = welded.triangles[f][(k + 1) % 3];
       cut[3 * f + k] = attr_at(f, a) != attr_at(g, a) || attr_at(f, b) != attr_at(g, b);
+    }
+  }
+  return cut;
+}
+
+/// Face sides on an edge whose dihedral angle (between the two faces'
+/// normals) exceeds `degrees`: creases, cut like seams so that chart borders
+/// follow them and no coarse triangle cuts across one. O(F).
+std::vector<std::uint8_t> crease_sides(const Mesh& mesh, double degrees) {
+  const std::size_t F = mesh.triangles.size();
+  std::vector<std::uint8_t> cut(3 * F, 0);
+  std::vector<Vec3> normal(F);
+  for (std::size_t f = 0; f < F; ++f) {
+    const Tri& t = mesh.triangles[f];
+    const Vec3 n = cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
+    const double len = std::sqrt(dot(n, n));
+    normal[f] = len > 0 ? n * (1.0 / len) : Vec3{0, 0, 0};
+  }
+  const double limit = std::cos(degrees * std::numbers::pi / 180.0);
+  const EdgeTable edges(mesh.triangles);
+  for (std::uint32_t f = 0; f < F; ++f) {
+    const auto nb = edges.face_neighbours(f);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::uint32_t g = nb[k];
+      if (g == EdgeTable::npos) continue;
+      const double c = dot(normal[f], normal[g]);
+      cut[3 * f + k] = c < limit;  // a degenerate face (zero normal) counts as a crease
     }
   }
   return cut;
@@ -194,6 +223,16 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
     if (options.subdiv > 0) aw.clear();
     else bake_options.charts.cut_sides = seam_sides(primitive, aw, mesh);
   }
+  for (std::uint8_t c : bake_options.charts.cut_sides) rep.seam_sides += c;
+  if (options.crease_degrees > 0) {
+    const std::vector<std::uint8_t> crease = crease_sides(mesh, options.crease_degrees);
+    auto& cut = bake_options.charts.cut_sides;
+    if (cut.empty()) cut.assign(crease.size(), 0);
+    for (std::size_t i = 0; i < crease.size(); ++i) {
+      rep.crease_sides += crease[i] && !cut[i];
+      cut[i] = cut[i] || crease[i];
+    }
+  }
   auto b = bake_mesh(mesh, bake_options, &rep.bake, &pool);
   if (!b) return b.error();
   // LOD keys, made crack-free for this bake's charts (charts in parallel).
@@ -230,7 +269,6 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   rep.greedy_removed = order->removed, rep.greedy_kept = order->kept;
   rep.lod_greedy_seconds = since(tg);
   if (!aw.empty()) {
-    for (std::uint8_t c : bake_options.charts.cut_sides) rep.seam_sides += c;
     if (Status s = split_seams(primitive, aw, *b); !s) return s.error();
   }
   const std::vector<std::uint8_t> used = used_vertices(mesh);

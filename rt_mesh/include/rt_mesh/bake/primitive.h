@@ -27,6 +27,10 @@ struct PrimitiveBakeOptions {
   int subdiv = 0;
   /// Also store region-of-interest keys (lod_roi) for these points.
   std::vector<Vec3> roi;
+  /// Edges whose dihedral angle exceeds this many degrees are creases: charts
+  /// are cut along them like along seams, so chart borders (simplified as
+  /// chords between kept vertices) follow them. 0: off.
+  double crease_degrees = 0;
 };
 
 struct PrimitiveBakeReport {
@@ -34,6 +38,7 @@ struct PrimitiveBakeReport {
   bool repaired = false;  ///< repair_manifold() ran
   std::size_t split_vertices = 0, dropped_faces = 0, flipped_faces = 0;
   std::size_t seam_sides = 0;  ///< face sides on a seam (charts cut there; 2 per seam edge)
+  std::size_t crease_sides = 0;  ///< further face sides on a crease (crease_degrees)
   std::size_t vertices = 0;   ///< topological vertices the triangles use
   std::size_t triangles = 0;
   double weld_seconds = 0, repair_seconds = 0, subdiv_seconds = 0;
