@@ -530,6 +530,11 @@ std::vector<std::vector<Tri>> morph_chart_triangles(const MorphMesh& m, double t
 
 struct MorphEvaluator::State {
   std::vector<ChartState> charts;
+  // The inputs' own triangles per chart (t = 0 / 1: the engine's rest
+  // states), assigned to charts once.
+  std::vector<std::vector<Tri>> input[2];
+  std::size_t input_inserted[2] = {0, 0};
+  bool have_input[2] = {false, false};
 };
 
 MorphEvaluator::MorphEvaluator(const MorphMesh& morph, Executor* executor)
@@ -541,6 +546,19 @@ MorphEvaluator::~MorphEvaluator() = default;
 std::vector<std::vector<Tri>> MorphEvaluator::chart_triangles(double t, MorphFrameStats* stats, Executor* executor,
                                                               MorphEndTriangles end) {
   t = std::clamp(t, 0.0, 1.0);
+  if (end == MorphEndTriangles::inputs && (t <= 0 || t >= 1)) {
+    const int e = t >= 1 ? 1 : 0;
+    if (!(e ? morph_.destination_input_triangles : morph_.source_input_triangles).empty()) {
+      State& S = *state_;
+      if (!S.have_input[e]) {
+        MorphFrameStats s;
+        S.input[e] = input_chart_triangles(morph_, e == 1, &s);
+        S.input_inserted[e] = s.inserted, S.have_input[e] = true;
+      }
+      if (stats) stats->inserted += S.input_inserted[e];
+      return S.input[e];
+    }
+  }
   return evaluate(morph_, t, stats, executor, &ends_, end, &state_->charts, &counts_);
 }
 

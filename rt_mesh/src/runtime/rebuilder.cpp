@@ -648,11 +648,18 @@ void PrimitiveRebuilder::force_fallback(const std::string& why) {
   if (!fallback_.empty()) return;
   fallback_ = why.empty() ? std::string("fallback requested") : why;
   // The asset's own indices (the full-detail faces as stored), grouped by the
-  // chart of each face.
+  // chart of each face; a morph's, the source input's own triangles (what it
+  // draws at t = 0), grouped by the chart of their first vertex.
   const BakedMesh& b = primitive_.baked;
   const auto& tris = primitive_.source.mesh.triangles;
   const std::size_t K = std::max<std::size_t>(1, primitive_.morph ? primitive_.morph->charts.size() : b.charts.size());
   std::vector<std::vector<Tri>> stored(K);
+  if (primitive_.morph && !primitive_.morph->source_input_triangles.empty()) {
+    for (const Tri& t : primitive_.morph->source_input_triangles)
+      stored[t[0] < vertex_chart_.size() && vertex_chart_[t[0]] < K ? vertex_chart_[t[0]] : 0].push_back(t);
+    fill_pool(stored);
+    return;
+  }
   for (std::size_t f = 0; f < tris.size(); ++f) {
     const std::size_t c = f < b.face_chart.size() && b.face_chart[f] < K ? b.face_chart[f] : 0;
     stored[c].push_back(tris[f]);

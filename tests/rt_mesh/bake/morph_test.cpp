@@ -29,6 +29,7 @@
 #include "rt_mesh/core/predicates.h"
 #include "rt_mesh/core/regular.h"
 #include "rt_mesh/runtime/morph_eval.h"
+#include "rt_mesh/runtime/rebuilder.h"
 #include "rt_mesh/runtime/verify.h"
 #include "morph_checks.h"
 
@@ -277,6 +278,15 @@ TEST(MorphAuto, EndsAsGivenNothingHiddenDetailTradedSmoothly) {
       ASSERT_LT(rtm::distance(q1[l.destination_vertex[d]], dst.positions[d]), 1e-4 * size) << "loaded, vertex " << d;
     EXPECT_FALSE(l.source_input_triangles.empty() && l.destination_input_triangles.empty()) << "nothing refined?";
     EXPECT_TRUE(ends_are_inputs(l, src, dst)) << "loaded";
+    // The fallback (a rebuild that cannot be trusted) draws the source
+    // input's own triangles, as t = 0 does.
+    rtm::PrimitiveRebuilder r(asset->primitives[0], {});
+    r.force_fallback("test");
+    std::vector<std::uint32_t> idx(r.index_count());
+    idx.resize(r.write_indices(idx));
+    std::vector<rtm::Tri> drawn;
+    for (std::size_t i = 0; i + 2 < idx.size(); i += 3) drawn.push_back({idx[i], idx[i + 1], idx[i + 2]});
+    EXPECT_TRUE(rtm::compare_triangles(l.source_input_triangles, drawn).exact()) << "fallback";
   }
   std::string text;
   {
