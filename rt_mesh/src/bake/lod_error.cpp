@@ -36,7 +36,7 @@ struct Chart {
   std::vector<std::uint8_t> on_circle, kept;
   std::vector<Tri> tris;  // local ids, counter-clockwise
   std::vector<std::uint8_t> alive;
-  std::vector<std::vector<std::uint32_t>> vtris;  // per local vertex: its triangles (dead ones dropped lazily)
+  std::vector<std::vector<std::uint32_t>> vtris;  // per local vertex: its live triangles, in creation order
   std::vector<std::vector<std::uint32_t>> owned;  // per triangle: removed local vertices whose uv it holds
   std::vector<std::uint32_t> hull_next, hull_prev;
   std::size_t hull_size = 0;  // kept boundary vertices
@@ -49,6 +49,9 @@ struct Chart {
   using Item = std::tuple<double, std::uint32_t, std::uint32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
   std::vector<std::uint32_t> deferred, blockers;
+  // (blocker, blocked) pairs whose blocker is in two charts (a pinched
+  // vertex interior to both): its wait list is shared, written serially.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> waits;
   struct Removal {
     double key, error;
     std::uint32_t v;
@@ -105,6 +108,8 @@ class Greedy {
   /// Chart c's greedy: re-prices what it was given, then removes its own
   /// vertices priced at most `bound`, in order.
   void run_chart(std::uint32_t c, double bound);
+  /// The charts' waits on blockers in two charts, into waiting_ (serially).
+  void flush_waits();
   /// Prices the chart-boundary vertices in shared_ (in parallel) and queues them.
   void price_shared(Executor* executor);
 
@@ -394,6 +399,9 @@ bool Greedy::price(std::uint32_t v, std::vector<std::uint32_t>& blockers, double
     mx = std::max(mx, p.cost);
   }
   key = std::sqrt(sq) + kLargestWeight * mx;
+  // A degenerate region (zero-area faces) can price NaN or infinity: such
+  // removals go last, at the largest finite price, so every queue drains.
+  if (!(key <= std::numeric_limits<double>::max())) key = std::numeric_limits<double>::max();
   return true;
 }
 
@@ -410,11 +418,21 @@ void Greedy::evaluate(std::uint32_t v, Chart* own) {
   ++(home ? home->evaluations : evaluations_);
   double key = 0;
   if (!price(v, blockers, key)) {
-    for (std::uint32_t u : blockers) waiting_[u].push_back(v);
+    for (std::uint32_t u : blockers) {
+      if (own && where_[u].size() != 1) own->waits.push_back({u, v});
+      else waiting_[u].push_back(v);  // a blocker of own's chart only: its thread's
+    }
     return;
   }
   // The recorded error is the largest distance (run()).
   (home ? home->queue : queue_).push({key, v, stamp_[v]});
+}
+
+void Greedy::flush_waits() {
+  for (Chart& ch : charts_) {
+    for (const auto& [u, v] : ch.waits) waiting_[u].push_back(v);
+    ch.waits.clear();
+  }
 }
 
 void Greedy::reprice_later(std::uint32_t v) {
@@ -512,6 +530,7 @@ Result<RemovalOrder> Greedy::run(Executor* executor) {
       if (where_[g].size() == 1) evaluate(g, &ch);
     ch.deferred.clear();
   }, 1);
+  flush_waits();
   for (std::uint32_t v = 0; v < n; ++v)
     if (where_[v].size() > 1) shared_.push_back(v);
   price_shared(executor);
@@ -532,11 +551,12 @@ Result<RemovalOrder> Greedy::run(Executor* executor) {
   std::vector<std::size_t> next(nc, 0);
   for (;;) {
     double low = std::numeric_limits<double>::infinity();
+    bool left = !queue_.empty();
     for (const Chart& ch : charts_)
-      if (!ch.queue.empty()) low = std::min(low, std::get<0>(ch.queue.top()));
+      if (!ch.queue.empty()) low = std::min(low, std::get<0>(ch.queue.top())), left = true;
     if (!queue_.empty()) low = std::min(low, std::get<0>(queue_.top()));
-    if (!std::isfinite(low)) break;
-    const double bound = low * kRoundFactor;
+    if (!left) break;
+    const double bound = low * kRoundFactor;  // the largest finite price (degenerate ones): infinity, all at once
     for (bool busy = true; busy;) {
       parallel_for(executor, nc, [&](std::size_t c) { run_chart(std::uint32_t(c), bound); }, 1);
       // The charts' removals, merged by price (each chart's in its order).
@@ -551,6 +571,7 @@ Result<RemovalOrder> Greedy::run(Executor* executor) {
         record(r.v, r.error);
         if (next[c] < charts_[c].log.size()) heads.push({charts_[c].log[next[c]].key, c});
       }
+      flush_waits();
       for (Chart& ch : charts_) {
         ch.log.clear();
         shared_.insert(shared_.end(), ch.deferred.begin(), ch.deferred.end());

@@ -159,6 +159,57 @@ TEST_P(RemovalOrderMesh, SameResultOnAnyNumberOfThreads) {
   }
 }
 
+// Two open grids that share their middle vertex (a pinched vertex, interior
+// to a chart of each, so in two charts without being on a chart border):
+// the same order on 1, 2 and 3 threads. (A rim vertex blocked by such a
+// vertex waits on it from two charts' greedies at once, so those waits are
+// written serially; this mesh does not happen to produce one — measured —
+// so the test holds determinism on the shape, not that path.)
+TEST(RemovalOrderThreads, PinchedVertexSharedByTwoCharts) {
+  // Long narrow grids (3 rows), so the rims' chords soon pass the middle row.
+  rtm::Mesh m;
+  constexpr int nx = 15, ny = 3, cx = nx / 2, cy = ny / 2;
+  std::vector<std::uint32_t> a(nx * ny), b(nx * ny);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const double x = (i - cx) * 0.1, y = (j - cy) * 0.1, bump = 0.02 * std::sin(3.0 * i + 2.0 * j);
+      a[std::size_t(j * nx + i)] = std::uint32_t(m.positions.size());
+      m.positions.push_back({x, y, bump});
+    }
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      if (i == cx && j == cy) {
+        b[std::size_t(j * nx + i)] = a[std::size_t(cy * nx + cx)];
+        continue;
+      }
+      const double y = (i - cx) * 0.1, z = (j - cy) * 0.1, bump = 0.02 * std::cos(2.0 * i + 3.0 * j);
+      b[std::size_t(j * nx + i)] = std::uint32_t(m.positions.size());
+      m.positions.push_back({bump + 0.001, y, z});
+    }
+  for (const auto* g : {&a, &b})
+    for (int j = 0; j + 1 < ny; ++j)
+      for (int i = 0; i + 1 < nx; ++i) {
+        const std::uint32_t v00 = (*g)[std::size_t(j * nx + i)], v10 = (*g)[std::size_t(j * nx + i + 1)];
+        const std::uint32_t v01 = (*g)[std::size_t((j + 1) * nx + i)], v11 = (*g)[std::size_t((j + 1) * nx + i + 1)];
+        m.triangles.push_back({v00, v10, v11});
+        m.triangles.push_back({v00, v11, v01});
+      }
+  auto baked = rtm::bake_mesh(m, {});
+  ASSERT_TRUE(baked.ok()) << baked.error().message;
+  auto serial = rtm::removal_order(m, *baked);
+  ASSERT_TRUE(serial.ok()) << serial.error().message;
+  EXPECT_GT(serial->removed, 0u);
+  for (std::size_t threads : {2u, 3u}) {
+    rtm::ThreadPool pool(threads);
+    for (int repeat = 0; repeat < 4; ++repeat) {
+      auto o = rtm::removal_order(m, *baked, &pool);
+      ASSERT_TRUE(o.ok()) << o.error().message;
+      EXPECT_EQ(o->keys, serial->keys) << threads << " threads";
+      EXPECT_EQ(o->error, serial->error) << threads << " threads";
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(SharedData, RemovalOrderMesh,
                          ::testing::Values("spot.obj", "bunny.obj", "torusknot.gltf", "hand_lowres.obj",
                                            "plane_holes.obj"),
