@@ -264,7 +264,6 @@ Result<BakedMesh> bake_mesh(const Mesh& input, const BakeOptions& options, BakeR
         auto fresh = split_chart(input, charting, c);
         if (!fresh) return make_error("chart " + std::to_string(c) + ": " + o.split + "; " + fresh.error().message);
         charts.resize(charting.count);
-        charts[c] = {};
         work.push_back(c);
         for (std::uint32_t f : *fresh) work.push_back(f);
         rep.splits += fresh->size();

@@ -35,7 +35,6 @@ struct Chart {
   std::vector<double> w;
   std::vector<std::uint8_t> on_circle, kept;
   std::vector<Tri> tris;  // local ids, counter-clockwise
-  std::vector<std::uint8_t> alive;
   std::vector<std::vector<std::uint32_t>> vtris;  // per local vertex: its live triangles, in creation order
   std::vector<std::vector<std::uint32_t>> owned;  // per triangle: removed local vertices whose uv it holds
   std::vector<std::uint32_t> hull_next, hull_prev;
@@ -100,7 +99,7 @@ class Greedy {
   /// of two charts is only noted for the serial pass.
   void evaluate(std::uint32_t v, Chart* own = nullptr);
   /// Prices removing v from all of its charts (false: blocked, blockers
-  /// filled); changes nothing but the dead triangles in v's own stars.
+  /// filled); changes nothing (so pricings may run in parallel).
   bool price(std::uint32_t v, std::vector<std::uint32_t>& blockers, double& key);
   /// Marks v's queued price stale and queues it for pricing in the next
   /// sub-round (its chart's greedy, or the shared pass).
@@ -175,7 +174,6 @@ void Greedy::build_chart(std::uint32_t c) {
     // The chart's triangulation from its stored values (the bake verified it
     // is the chart's faces), in local ids.
     ch.tris = regular_triangulation(std::span<const float>(bc.uv), std::span<const float>(bc.weights)).triangles;
-    ch.alive.assign(ch.tris.size(), 1);
     ch.owned.assign(ch.tris.size(), {});
     ch.vtris.assign(m, {});
     for (std::uint32_t t = 0; t < ch.tris.size(); ++t) {
@@ -224,10 +222,8 @@ bool Greedy::plan(std::uint32_t c, std::uint32_t l, Plan& out, std::vector<std::
   Chart& ch = charts_[c];
   out = Plan{};
   out.chart = c, out.local = l, out.boundary = ch.on_circle[l] != 0;
-  // The star (alive triangles at l) and its link, counter-clockwise.
-  auto& vt = ch.vtris[l];
-  vt.erase(std::remove_if(vt.begin(), vt.end(), [&](std::uint32_t t) { return !ch.alive[t]; }), vt.end());
-  out.star = vt;
+  // The star (l's live triangles: commit keeps the lists exact) and its link, counter-clockwise.
+  out.star = ch.vtris[l];
   if (out.star.empty()) return false;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> link;  // x -> y of each star triangle (l, x, y)
   for (std::uint32_t t : out.star) {
@@ -337,7 +333,6 @@ void Greedy::commit(Plan& p) {
   // ones take their places: a removal makes one or two triangles fewer, so
   // the chart's triangle arrays never grow.
   for (std::uint32_t t : p.star) {
-    ch.alive[t] = 0;
     ch.owned[t].clear();
     for (std::uint32_t u : ch.tris[t]) {
       if (u == p.local) continue;
@@ -353,10 +348,9 @@ void Greedy::commit(Plan& p) {
       id = p.star[f];
     } else {  // not reached (fresh < star), kept for safety
       id = std::uint32_t(ch.tris.size());
-      ch.tris.emplace_back(), ch.alive.push_back(0), ch.owned.emplace_back();
+      ch.tris.emplace_back(), ch.owned.emplace_back();
     }
     ch.tris[id] = p.fresh[f];
-    ch.alive[id] = 1;
     for (std::uint32_t v : p.fresh[f]) ch.vtris[v].push_back(id);
     slot[f] = id;
   }
@@ -482,8 +476,7 @@ void Greedy::price_shared(Executor* executor) {
     std::vector<std::uint32_t> blockers;
   };
   std::vector<Priced> out(shared_.size());
-  // In parallel: plans only read the charts (each vertex drops the dead
-  // triangles of its own stars).
+  // In parallel: plans only read the charts.
   parallel_for(executor, shared_.size(), [&](std::size_t i) {
     const std::uint32_t v = shared_[i];
     Priced& r = out[i];
