@@ -532,9 +532,8 @@ struct MorphEvaluator::State {
   std::vector<ChartState> charts;
   // The inputs' own triangles per chart (t = 0 / 1: the engine's rest
   // states), assigned to charts once.
-  std::vector<std::vector<Tri>> input[2];
+  std::vector<std::vector<Tri>> input[2];  // empty: not assigned yet (else one list per chart)
   std::size_t input_inserted[2] = {0, 0};
-  bool have_input[2] = {false, false};
 };
 
 MorphEvaluator::MorphEvaluator(const MorphMesh& morph, Executor* executor)
@@ -550,10 +549,10 @@ std::vector<std::vector<Tri>> MorphEvaluator::chart_triangles(double t, MorphFra
     const int e = t >= 1 ? 1 : 0;
     if (!(e ? morph_.destination_input_triangles : morph_.source_input_triangles).empty()) {
       State& S = *state_;
-      if (!S.have_input[e]) {
+      if (S.input[e].empty()) {
         MorphFrameStats s;
         S.input[e] = input_chart_triangles(morph_, e == 1, &s);
-        S.input_inserted[e] = s.inserted, S.have_input[e] = true;
+        S.input_inserted[e] = s.inserted;
       }
       if (stats) stats->inserted += S.input_inserted[e];
       return S.input[e];
