@@ -254,7 +254,9 @@ TEST_F(RtMeshStressTest, TenThousandSelectionChangesWhileRendering) {
     uint64_t hash;
   };
   std::deque<InFlight> in_flight;
-  uint64_t frames = 0, distinct_shown = 0, last_request = 0, failures = 0;
+  // Request 1 is shown already (one swap, in make()): it counts as shown, or a
+  // first update() that swaps in a newer result would count two swaps as one.
+  uint64_t frames = 0, distinct_shown = 1, last_request = instance_->shown().request, failures = 0;
   std::string first_failure;
   auto fail = [&](const std::string& what) {
     if (failures++ == 0) first_failure = what;
