@@ -142,7 +142,7 @@ bool DiagonalGuard::linked(const Chart& ch, std::uint32_t a, std::uint32_t b) co
 }
 
 void DiagonalGuard::repair(std::uint32_t c, DynamicRegular& rt, std::vector<std::uint32_t>& added,
-                           std::size_t* unresolved) const {
+                           std::size_t* unresolved, bool check_all) const {
   const BakedChart& bc = baked_.charts[c];
   const Chart& ch = charts_[c];
   const std::size_t nv = bc.vertices.size();
@@ -166,7 +166,7 @@ void DiagonalGuard::repair(std::uint32_t c, DynamicRegular& rt, std::vector<std:
       bad.emplace_back(std::min(a, b), std::max(a, b));  // an inner edge twice, from both faces: sorted out below
     }
   };
-  if (rt.last_assign_incremental()) {
+  if (!check_all && rt.last_assign_incremental()) {
     for (std::uint32_t f : rt.log().created) check(f);
   } else {
     for (std::uint32_t f = 0; f < rt.face_capacity(); ++f) check(f);
@@ -202,11 +202,9 @@ void DiagonalGuard::repair(std::uint32_t c, DynamicRegular& rt, std::vector<std:
     // among the diagonals already found.
     std::erase_if(bad, [&](const auto& e) { return !rt.adjacent(e.first, e.second); });
     if (bad.empty()) return;
-    if (!progress) {
-      if (unresolved) *unresolved += bad.size();
-      return;
-    }
+    if (!progress) break;
   }
+  if (unresolved) *unresolved += bad.size();
 }
 
 }  // namespace rtm

@@ -52,12 +52,15 @@ class DiagonalGuard {
   /// points rt does not hold, strictly inside the hull, nearest to the
   /// diagonal's midpoint) until no bad diagonal is left (at most 64 rounds).
   /// Appends the added chart-local vertices to `added`; `unresolved` counts
-  /// diagonals no vertex removed. Cost: after an incremental change, the
-  /// neighbourhoods of the boundary vertices it touched (rt.touched()), else
-  /// of every kept boundary vertex; plus a scan of the chart per bad
-  /// diagonal (rare).
+  /// diagonals no vertex removed. Cost: after an incremental change (since
+  /// rt's log was cleared), the faces it created — every new edge is in
+  /// one — else every face; plus a scan of the chart per bad diagonal
+  /// (rare). `check_all`: every face even after an incremental change — what
+  /// a caller whose last repair left diagonals unresolved must ask, since
+  /// those old edges may be repairable now (a boundary vertex came back and
+  /// a guard vertex is inside the hull again).
   void repair(std::uint32_t c, DynamicRegular& rt, std::vector<std::uint32_t>& added,
-              std::size_t* unresolved = nullptr) const;
+              std::size_t* unresolved = nullptr, bool check_all = false) const;
 
  private:
   struct Chart {

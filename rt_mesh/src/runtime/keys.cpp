@@ -158,7 +158,7 @@ ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<cons
   std::vector<DynamicRegular> rt;
   rt.reserve(K);
   for (const BakedChart& ch : baked.charts) rt.emplace_back(ch.uv, ch.weights);
-  std::vector<std::size_t> raised(K, 0), unresolved(K, 0);
+  std::vector<std::size_t> raised(K, 0), unresolved(K, 0), left(K, 0);
   for (float level : grid) {
     std::vector<std::uint8_t> kept = kept_vertices(baked, keys, level);
     const float raised_key = std::clamp(1.0f - std::clamp(level, 0.0f, 1.0f), 0.0f, 1.0f);
@@ -171,7 +171,13 @@ ProtectReport protect_keys(const BakedMesh& baked, LodKeys& keys, std::span<cons
       if (count < 3) return;
       rt[c].assign(keep);
       std::vector<std::uint32_t> added;
-      guard.repair(std::uint32_t(c), rt[c], added, &unresolved[c]);
+      // A diagonal left unresolved at the level before is an old edge now:
+      // check every face while one is left (points only go, so a guard
+      // vertex may be free now).
+      const bool check_all = left[c] > 0;
+      left[c] = 0;
+      guard.repair(std::uint32_t(c), rt[c], added, &left[c], check_all);
+      unresolved[c] += left[c];
       rt[c].clear_log();
       for (std::uint32_t i : added) {
         const std::uint32_t v = ch.vertices[i];

@@ -39,6 +39,7 @@ struct ChartRebuilder::Chart {
   std::vector<std::uint8_t> want;         // per local point: kept as asked
   std::uint32_t want_boundary = 0;        // kept boundary points
   std::vector<std::uint32_t> guard;       // guard vertices in rt (interior, not wanted)
+  std::size_t guard_unresolved = 0;       // linked diagonals the last repair could not split
   std::vector<std::uint32_t> peeled;      // wanted interior points left out (outside the kept boundary)
   std::vector<std::uint32_t> rem, add;    // this update's changes (local)
   bool boundary_came = false;
@@ -392,8 +393,12 @@ void ChartRebuilder::update_chart(Chart& ch, std::size_t c) {
     ch.changes += rt.apply(peel, {});
   }
   // The linked-diagonal guard.
+  // Diagonals it left unresolved last time are old edges now, not in the
+  // log: check every face until none is left (as a fresh build would).
   const std::size_t before = ch.guard.size();
-  guard_->repair(std::uint32_t(c), rt, ch.guard);
+  const bool check_all = ch.guard_unresolved > 0;
+  ch.guard_unresolved = 0;
+  guard_->repair(std::uint32_t(c), rt, ch.guard, &ch.guard_unresolved, check_all);
   ch.changes += ch.guard.size() - before;
   // Untrusted data: the hull must be exactly the kept boundary points (all
   // hull vertices are boundary points after the peel; unwanted boundary
