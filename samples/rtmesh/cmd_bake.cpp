@@ -91,6 +91,8 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
       .option("--roi", "x,y,z", "LOD: also store roi keys (geodesic distance to these points)", std::nullopt, true)
       .option("--subdiv", "K", "LOD: Loop-subdivide the input K times (OpenSubdiv, limit surface) and bake that;\n"
               "stores limit-curvature keys (lod --key subdiv); .obj input only", "0")
+      .option("--uv-weight", "W", "LOD: weight of TEXCOORD_0 in the removal order's price (0: positions only)", "1")
+      .option("--normal-weight", "W", "LOD: weight of NORMAL in the removal order's price (0: positions only)", "1")
       .flag("--repair", "split non-manifold vertices/edges, drop duplicate faces, fix orientation")
       .flag("--force", "overwrite OUT if it exists")
       .flag("--json", "print one JSON object on stdout");
@@ -149,6 +151,10 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
   popt.repair = args.flag_set("--repair");
   popt.subdiv = int(subdiv);
   popt.roi = roi;
+  popt.uv_weight = args.number("--uv-weight");
+  popt.normal_weight = args.number("--normal-weight");
+  if (!(popt.uv_weight >= 0 && popt.uv_weight < 1e6) || !(popt.normal_weight >= 0 && popt.normal_weight < 1e6))
+    throw cli::UsageError{"bake: --uv-weight and --normal-weight must be >= 0"};
   for (std::size_t p = 0; p < scene->primitives.size(); ++p) {
     rtm::SourcePrimitive& prim = scene->primitives[p];
     // "in.gltf: mesh 0 primitive 1: ..."; an OBJ's one primitive is the file itself.

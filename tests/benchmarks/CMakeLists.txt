@@ -23,6 +23,13 @@ if(TARGET meshoptimizer::meshoptimizer)
                                           rtmesh_warnings)
   target_compile_definitions(lod_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}"
                                               RTMESH_MESHOPT_JS="${CMAKE_CURRENT_SOURCE_DIR}/meshopt_js/simplify.mjs")
+  # lod_attr_bench: uv and normal error of RT levels (positions-only and
+  # attribute-aware removal order) vs meshopt_simplify and, with --meshopt-js,
+  # meshoptimizer 1.3.0's simplifyWithAttributes on textured glTF (issue 26).
+  add_executable(lod_attr_bench lod_attr_bench.cpp)
+  target_link_libraries(lod_attr_bench PRIVATE rtmesh::rt_mesh rtmesh::cgal meshoptimizer::meshoptimizer rtmesh_warnings)
+  target_compile_definitions(lod_attr_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}"
+    RTMESH_MESHOPT_JS_ATTR="${CMAKE_CURRENT_SOURCE_DIR}/meshopt_js/simplify_attributes.mjs")
 else()
   message(STATUS "meshoptimizer not found: lod_bench not built")
 endif()

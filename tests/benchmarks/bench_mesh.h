@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <vector>
 
 #include "rt_mesh/core/math.h"
@@ -18,6 +19,18 @@ inline double bounding_diagonal(const std::vector<rtm::Vec3>& p) {
     hi = {std::max(hi.x, q.x), std::max(hi.y, q.y), std::max(hi.z, q.z)};
   }
   return rtm::distance(hi, lo);
+}
+
+/// "0.1,0.25,0.5" -> {0.1, 0.25, 0.5} (stops at the first non-number).
+inline std::vector<double> parse_list(const char* s) {
+  std::vector<double> out;
+  for (const char* c = s; *c;) {
+    char* end = nullptr;
+    out.push_back(std::strtod(c, &end));
+    if (end == c) break;
+    c = *end == ',' ? end + 1 : end;
+  }
+  return out;
 }
 
 }  // namespace bench

@@ -19,7 +19,9 @@
 // results per mesh, level and measure: the last two columns and the summary
 // give RT / that anchor.
 //
-// usage: lod_bench [--table-only] [--repair] [--chart-faces F] [--cotan] [--crease DEG] [--meshopt-js DIR] [--fractions 0.1,0.25,0.5] [MESH...]
+// usage: lod_bench [--table-only] [--repair] [--chart-faces F] [--cotan] [--crease DEG] [--meshopt-js DIR]
+//                  [--uv-weight W] [--normal-weight W] [--fractions 0.1,0.25,0.5] [MESH...]
+//   --uv-weight, --normal-weight: the removal order's attribute weights (PrimitiveBakeOptions; 0: positions only)
 //   --repair: bake with rtmesh bake --repair (non-manifold input, OBJ only)
 //   --chart-faces F, --cotan: bake options (rtmesh bake --chart-faces, --param cotan)
 //   MESH: a path, or a file name in the test data folder; default: the
@@ -42,6 +44,7 @@
 #include <unistd.h>
 
 #include "rt_mesh/cgal/mesh_metrics.h"
+#include "bench_mesh.h"
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/bake/primitive.h"
 #include "rt_mesh/core/topology.h"
@@ -72,6 +75,7 @@ bool g_repair = false;
 std::uint32_t g_chart_faces = 0;  // 0: the bake's default
 bool g_cotan = false;
 double g_crease = 0;  // --crease DEG
+double g_uv_weight = -1, g_normal_weight = -1;  // --uv-weight, --normal-weight; < 0: the bake's defaults
 std::string g_meshopt_js;  // install.sh's DIR; empty: 0.18 only
 
 Prepared prepare(const std::string& arg) {
@@ -91,6 +95,8 @@ Prepared prepare(const std::string& arg) {
   if (g_chart_faces) options.bake.charts.target_faces = g_chart_faces;
   if (g_cotan) options.bake.parameterization = rtm::EdgeWeighting::cotan_clamped;
   options.crease_degrees = g_crease;
+  if (g_uv_weight >= 0) options.uv_weight = g_uv_weight;
+  if (g_normal_weight >= 0) options.normal_weight = g_normal_weight;
   rtm::PrimitiveBakeReport report;
   auto b = rtm::bake_primitive(prim, options, &report);
   p.greedy_seconds = report.lod_greedy_seconds;
@@ -192,17 +198,6 @@ std::vector<std::vector<Tri>> simplify_js(const Prepared& p, const std::vector<s
   std::filesystem::remove_all(dir);
   if (result.size() != targets.size()) std::fprintf(stderr, "lod_bench: short output from %s\n", cmd.c_str()), std::exit(1);
   return result;
-}
-
-std::vector<double> parse_list(const char* s) {
-  std::vector<double> out;
-  for (const char* c = s; *c;) {
-    char* end = nullptr;
-    out.push_back(std::strtod(c, &end));
-    if (end == c) break;
-    c = *end == ',' ? end + 1 : end;
-  }
-  return out;
 }
 
 const std::vector<std::string> kDefaultMeshes = {"bunny.obj",        "spot.obj",       "blub_lowres.obj", "armadillo.obj",
@@ -313,9 +308,11 @@ int main(int argc, char** argv) {
     else if (std::strcmp(argv[i], "--repair") == 0) g_repair = true;
     else if (std::strcmp(argv[i], "--cotan") == 0) g_cotan = true;
     else if (std::strcmp(argv[i], "--crease") == 0 && i + 1 < argc) g_crease = std::atof(argv[++i]);
+    else if (std::strcmp(argv[i], "--uv-weight") == 0 && i + 1 < argc) g_uv_weight = std::atof(argv[++i]);
+    else if (std::strcmp(argv[i], "--normal-weight") == 0 && i + 1 < argc) g_normal_weight = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--meshopt-js") == 0 && i + 1 < argc) g_meshopt_js = std::filesystem::absolute(argv[++i]).string();
     else if (std::strcmp(argv[i], "--chart-faces") == 0 && i + 1 < argc) g_chart_faces = std::uint32_t(std::atoi(argv[++i]));
-    else if (std::strcmp(argv[i], "--fractions") == 0 && i + 1 < argc) fractions = parse_list(argv[++i]);
+    else if (std::strcmp(argv[i], "--fractions") == 0 && i + 1 < argc) fractions = bench::parse_list(argv[++i]);
     else if (std::strncmp(argv[i], "--benchmark", 11) == 0) args.push_back(argv[i]);
     else meshes.push_back(argv[i]);
   }

@@ -6,6 +6,8 @@
 // in Delaunay triangulations", 2002, for the weighted case as well).
 #include "rt_mesh/bake/lod_error.h"
 
+#include "lod_attributes.h"
+
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -32,6 +34,7 @@ struct Chart {
   // and 3D position.
   std::vector<Vec2> uv;
   std::vector<Vec3> p3;
+  std::vector<float> attr;  // RemovalAttributes::stride per local point (empty: positions only)
   std::vector<double> w;
   std::vector<std::uint8_t> on_circle, kept;
   std::vector<Tri> tris;  // local ids, counter-clockwise
@@ -68,7 +71,8 @@ struct Plan {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> placed;  // (removed point, fresh index or kNone = chord)
   bool boundary = false;
   double cost = 0;    // the largest distance of a measured point to the new surface
-  double sq_sum = 0;  // the sum of their squares
+  double sq_sum = 0;  // the sum of their squares, attribute differences included
+  double worst = 0;   // the largest root of a point's squared distance plus attribute difference
 };
 
 /// The core's exact orientation (its filter is inline).
@@ -78,9 +82,11 @@ double point_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c
   return distance(p, closest_on_triangle(p, a, b, c));
 }
 
+
 class Greedy {
  public:
-  Greedy(const Mesh& mesh, const BakedMesh& baked) : mesh_(mesh), baked_(baked) {}
+  Greedy(const Mesh& mesh, const BakedMesh& baked, const RemovalAttributes* attributes)
+      : mesh_(mesh), baked_(baked), attributes_(attributes && attributes->stride ? attributes : nullptr) {}
 
   Result<RemovalOrder> run(Executor* executor);
 
@@ -114,6 +120,7 @@ class Greedy {
 
   const Mesh& mesh_;
   const BakedMesh& baked_;
+  const RemovalAttributes* attributes_;
   std::vector<Chart> charts_;
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> where_;  // mesh vertex -> (chart, local)
   std::vector<std::uint8_t> fixed_, removed_;
@@ -188,6 +195,13 @@ void Greedy::build_chart(std::uint32_t c) {
     // edge, or on the hull edge it halves. (Float uv averaged in double: exact.)
     ch.p3.resize(m);
     for (std::size_t i = 0; i < m; ++i) ch.p3[i] = mesh_.positions[ch.global[i]];
+    const std::size_t S = attributes_ ? attributes_->stride : 0;
+    if (S) {
+      const std::vector<std::uint32_t>& av = attributes_->chart_vertices[c];
+      ch.attr.resize(m * S);
+      for (std::size_t i = 0; i < m; ++i)
+        std::copy_n(attributes_->values.begin() + std::ptrdiff_t(av[i] * S), S, ch.attr.begin() + std::ptrdiff_t(i * S));
+    }
     for (std::uint32_t t = 0; t < ch.tris.size(); ++t)
       for (int k = 0; k < 3; ++k) {
         const std::uint32_t x = ch.tris[t][std::size_t(k)], y = ch.tris[t][std::size_t((k + 1) % 3)];
@@ -196,6 +210,7 @@ void Greedy::build_chart(std::uint32_t c) {
         const std::uint32_t id = std::uint32_t(ch.uv.size());
         ch.uv.push_back({(ch.uv[x].x + ch.uv[y].x) / 2, (ch.uv[x].y + ch.uv[y].y) / 2});
         ch.p3.push_back((ch.p3[x] + ch.p3[y]) * 0.5);
+        for (std::size_t j = 0; j < S; ++j) ch.attr.push_back(0.5f * (ch.attr[x * S + j] + ch.attr[y * S + j]));
         (hull ? ch.chord_owned[x] : ch.owned[t]).push_back(id);
       }
   }
@@ -306,12 +321,14 @@ bool Greedy::plan(std::uint32_t c, std::uint32_t l, Plan& out, std::vector<std::
           orient(ch.uv[t[2]], ch.uv[t[0]], ch.uv[q]) >= 0)
         at = f;
     }
-    double e = 0;
+    double e = 0, ea = 0;
     if (at != kNone) {
       const Tri& t = out.fresh[at];
       e = point_triangle(pos(q), pos(t[0]), pos(t[1]), pos(t[2]));
+      if (attributes_) ea = attribute_sq(ch.uv, ch.attr, attributes_->stride, q, t) * longest_sq(pos(t[0]), pos(t[1]), pos(t[2]));
     } else if (out.boundary) {
       e = distance(pos(q), closest_on_segment(pos(q), pos(a), pos(b)));
+      if (attributes_) ea = attribute_sq(ch.uv, ch.attr, attributes_->stride, q, a, b) * dot(pos(b) - pos(a), pos(b) - pos(a));
     } else {  // rounding at the rim of the hole: the nearest fresh triangle
       e = std::numeric_limits<double>::infinity();
       for (std::uint32_t f = 0; f < out.fresh.size(); ++f) {
@@ -319,10 +336,15 @@ bool Greedy::plan(std::uint32_t c, std::uint32_t l, Plan& out, std::vector<std::
         const double d = point_triangle(pos(q), pos(t[0]), pos(t[1]), pos(t[2]));
         if (d < e) e = d, at = f;
       }
+      if (attributes_ && at != kNone) {
+        const Tri& t = out.fresh[at];
+        ea = attribute_sq(ch.uv, ch.attr, attributes_->stride, q, t) * longest_sq(pos(t[0]), pos(t[1]), pos(t[2]));
+      }
     }
     out.placed.push_back({q, at});
     out.cost = std::max(out.cost, e);
-    out.sq_sum += e * e;
+    out.sq_sum += e * e + ea;
+    out.worst = std::max(out.worst, std::sqrt(e * e + ea));
   }
   return true;
 }
@@ -390,7 +412,7 @@ bool Greedy::price(std::uint32_t v, std::vector<std::uint32_t>& blockers, double
     blockers.clear();
     if (!plan(c, l, p, blockers)) return false;
     sq += p.sq_sum;
-    mx = std::max(mx, p.cost);
+    mx = std::max(mx, p.worst);
   }
   key = std::sqrt(sq) + kLargestWeight * mx;
   // A degenerate region (zero-area faces) can price NaN or infinity: such
@@ -630,8 +652,22 @@ Result<RemovalOrder> Greedy::run(Executor* executor) {
 
 }  // namespace
 
-Result<RemovalOrder> removal_order(const Mesh& mesh, const BakedMesh& baked, Executor* executor) {
-  Greedy g(mesh, baked);
+Result<RemovalOrder> removal_order(const Mesh& mesh, const BakedMesh& baked, Executor* executor,
+                                   const RemovalAttributes* attributes) {
+  if (attributes && attributes->stride) {
+    if (attributes->chart_vertices.size() != baked.charts.size())
+      return make_error("removal order: attributes for " + std::to_string(attributes->chart_vertices.size()) +
+                        " charts, the bake has " + std::to_string(baked.charts.size()));
+    const std::size_t count = attributes->values.size() / attributes->stride;
+    for (std::size_t c = 0; c < baked.charts.size(); ++c) {
+      if (attributes->chart_vertices[c].size() != baked.charts[c].vertices.size())
+        return make_error("removal order: chart " + std::to_string(c) + ": attribute vertices do not match its vertices");
+      for (std::uint32_t a : attributes->chart_vertices[c])
+        if (a >= count) return make_error("removal order: chart " + std::to_string(c) + ": attribute vertex " +
+                                          std::to_string(a) + " out of range");
+    }
+  }
+  Greedy g(mesh, baked, attributes);
   return g.run(executor);
 }
 

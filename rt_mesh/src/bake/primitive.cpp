@@ -117,6 +117,45 @@ Status split_seams(const SourcePrimitive& p, std::span<const std::uint32_t> aw, 
   return {};
 }
 
+/// The attributes the removal order's price counts (PrimitiveBakeOptions
+/// uv_weight, normal_weight): per chart vertex its attribute vertex (the one
+/// its chart's faces use, as split_seams() finds it), values times their
+/// weights. Empty (stride 0) when the primitive
+/// has neither attribute per vertex. O(F + V).
+RemovalAttributes removal_attributes(const SourcePrimitive& p, std::span<const std::uint32_t> aw, const Mesh& mesh,
+                                     const BakedMesh& b, double uv_weight, double normal_weight) {
+  RemovalAttributes out;
+  const std::size_t n = p.mesh.positions.size();
+  const bool uv = uv_weight > 0 && n > 0 && p.texcoords.size() == 2 * n;
+  const bool normal = normal_weight > 0 && n > 0 && p.normals.size() == 3 * n;
+  if ((!uv && !normal) || mesh.positions.size() != n || p.mesh.triangles.size() != b.face_chart.size() ||
+      mesh.triangles.size() != b.face_chart.size())
+    return out;
+  out.stride = (uv ? 2 : 0) + (normal ? 3 : 0);
+  out.values.reserve(n * out.stride);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (uv)
+      for (int k = 0; k < 2; ++k) out.values.push_back(float(p.texcoords[2 * v + k] * uv_weight));
+    if (normal)
+      for (int k = 0; k < 3; ++k) out.values.push_back(float(p.normals[3 * v + k] * normal_weight));
+  }
+  out.chart_vertices.resize(b.charts.size());
+  std::vector<std::uint32_t> attr_of(n, UINT32_MAX);  // welded id -> attribute id, per chart (reset after)
+  std::vector<std::vector<std::uint32_t>> faces(b.charts.size());
+  for (std::uint32_t f = 0; f < b.face_chart.size(); ++f) faces[b.face_chart[f]].push_back(f);
+  for (std::size_t c = 0; c < b.charts.size(); ++c) {
+    for (std::uint32_t f : faces[c])
+      for (std::size_t k = 0; k < 3; ++k) {
+        const std::uint32_t raw = p.mesh.triangles[f][k];
+        attr_of[mesh.triangles[f][k]] = aw.empty() ? mesh.triangles[f][k] : aw[raw];
+      }
+    for (std::uint32_t w : b.charts[c].vertices) out.chart_vertices[c].push_back(attr_of[w] == UINT32_MAX ? w : attr_of[w]);
+    for (std::uint32_t f : faces[c])
+      for (std::size_t k = 0; k < 3; ++k) attr_of[mesh.triangles[f][k]] = UINT32_MAX;
+  }
+  return out;
+}
+
 /// A glTF primitive after repair_manifold() of its welded mesh: new attribute
 /// vertices, one per (repaired vertex, input attribute vertex) pair its faces
 /// use, copying that input vertex's attributes (source_vertex records it for
@@ -262,7 +301,10 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   // The error-driven removal order and its per-vertex errors.
   stage("removal order");
   const auto tg = Clock::now();
-  auto order = removal_order(mesh, *b, &pool);
+  const RemovalAttributes attributes =
+      options.subdiv > 0 ? RemovalAttributes{}
+                         : removal_attributes(primitive, aw, mesh, *b, options.uv_weight, options.normal_weight);
+  auto order = removal_order(mesh, *b, &pool, &attributes);
   if (!order) return order.error();
   b->lod_greedy = std::move(order->keys);
   b->lod_error = std::move(order->error);

@@ -210,6 +210,60 @@ TEST(RemovalOrderThreads, PinchedVertexSharedByTwoCharts) {
   }
 }
 
+// Attributes in the price (issue 26): on a flat grid every removal is free
+// by position, so the order is decided by the attribute alone. A uv that
+// oscillates over the left half keeps those vertices longer than the right
+// half's smooth one.
+TEST(RemovalOrderAttributes, VerticesWhoseAttributesVaryStayLonger) {
+  rtm::Mesh m;
+  constexpr int n = 17;
+  rtm::RemovalAttributes attributes;
+  attributes.stride = 2;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double x = -1 + 2.0 * i / (n - 1), y = -1 + 2.0 * j / (n - 1);
+      m.positions.push_back({x, y, 0});
+      const double wiggle = x < 0 ? 0.4 * std::sin(7.0 * y + 5.0 * x) : 0.0;
+      attributes.values.push_back(float(x + wiggle));
+      attributes.values.push_back(float(y));
+    }
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const std::uint32_t v00 = std::uint32_t(j * n + i), v10 = v00 + 1, v01 = v00 + n, v11 = v01 + 1;
+      m.triangles.push_back({v00, v10, v11});
+      m.triangles.push_back({v00, v11, v01});
+    }
+  auto baked = rtm::bake_mesh(m, {});
+  ASSERT_TRUE(baked.ok()) << baked.error().message;
+  for (const rtm::BakedChart& c : baked->charts) attributes.chart_vertices.push_back(c.vertices);
+  auto plain = rtm::removal_order(m, *baked);
+  auto priced = rtm::removal_order(m, *baked, nullptr, &attributes);
+  ASSERT_TRUE(plain.ok() && priced.ok());
+  EXPECT_GT(priced->removed, std::size_t(n * n / 2));
+  // Mean key (later removal = larger key) of the interior vertices of each half.
+  auto mean_key = [&](const rtm::RemovalOrder& o, bool left) {
+    double sum = 0;
+    int count = 0;
+    for (int j = 1; j + 1 < n; ++j)
+      for (int i = 1; i + 1 < n; ++i) {
+        if ((i < n / 2) != left || i == n / 2) continue;
+        sum += o.keys[std::size_t(j * n + i)], ++count;
+      }
+    return sum / count;
+  };
+  EXPECT_GT(mean_key(*priced, true), mean_key(*priced, false) + 0.2);
+  EXPECT_GT(mean_key(*priced, true) - mean_key(*priced, false), mean_key(*plain, true) - mean_key(*plain, false) + 0.2);
+  // Attributes that do not match the charts are an error, not a guess.
+  rtm::RemovalAttributes bad = attributes;
+  bad.chart_vertices.back().pop_back();
+  auto refused = rtm::removal_order(m, *baked, nullptr, &bad);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("chart"), std::string::npos) << refused.error().message;
+  bad = attributes;
+  bad.chart_vertices[0][0] = std::uint32_t(m.positions.size());
+  EXPECT_FALSE(rtm::removal_order(m, *baked, nullptr, &bad).ok());
+}
+
 INSTANTIATE_TEST_SUITE_P(SharedData, RemovalOrderMesh,
                          ::testing::Values("spot.obj", "bunny.obj", "torusknot.gltf", "hand_lowres.obj",
                                            "plane_holes.obj"),

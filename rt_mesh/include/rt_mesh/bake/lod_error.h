@@ -51,6 +51,24 @@ struct RemovalOrder {
   std::size_t evaluations = 0;  ///< removal plans priced
 };
 
+/// Vertex attributes the price counts beside positions (issue 26): per
+/// attribute vertex `stride` floats, each times its weight. Each removed
+/// sample's values are compared with the ones interpolated (in the chart's
+/// uv) at its place in the new triangulation; the difference times the
+/// longest side of the triangle it is interpolated over (the chord for a
+/// boundary run) counts as a distance — a change of 1 / weight across a
+/// triangle costs as much as moving the surface by the triangle's size, the
+/// meaning of meshopt_simplifyWithAttributes' attribute_weights — and its
+/// square is added to the sample's squared distance in the price. The recorded errors stay
+/// geometric (screen-space LOD). Charts do not cross seams, so a chart
+/// vertex has one attribute vertex: chart_vertices[c][i] is the one of
+/// baked.charts[c].vertices[i].
+struct RemovalAttributes {
+  std::size_t stride = 0;  ///< 0: positions only
+  std::vector<float> values;
+  std::vector<std::vector<std::uint32_t>> chart_vertices;
+};
+
 /// The order for a baked mesh of `mesh` (the welded mesh bake_mesh() was
 /// given; BakedMesh ids are its ids). Errors: a chart vertex out of range.
 /// Cost: about 7 priced removals per vertex, each a small ear clipping
@@ -60,6 +78,9 @@ struct RemovalOrder {
 /// chart by chart in parallel on `executor` (null: the calling thread),
 /// chart-boundary vertices serially between rounds; the order is the same
 /// for any number of threads. Any thread (no shared state).
-Result<RemovalOrder> removal_order(const Mesh& mesh, const BakedMesh& baked, Executor* executor = nullptr);
+/// `attributes` (null: positions only): see RemovalAttributes; errors when
+/// they do not match the charts.
+Result<RemovalOrder> removal_order(const Mesh& mesh, const BakedMesh& baked, Executor* executor = nullptr,
+                                   const RemovalAttributes* attributes = nullptr);
 
 }  // namespace rtm

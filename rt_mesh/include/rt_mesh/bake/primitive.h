@@ -31,6 +31,12 @@ struct PrimitiveBakeOptions {
   /// are cut along them like along seams, so chart borders (simplified as
   /// chords between kept vertices) follow them. 0: off.
   double crease_degrees = 0;
+  /// The removal order's price counts TEXCOORD_0 and NORMAL where the
+  /// primitive has them (RemovalAttributes): a difference of 1 / weight
+  /// across a triangle counts like moving the surface by the triangle's
+  /// size — what meshopt_simplifyWithAttributes' attribute_weights mean. 0:
+  /// not counted.
+  double uv_weight = 1.0, normal_weight = 1.0;
 };
 
 struct PrimitiveBakeReport {

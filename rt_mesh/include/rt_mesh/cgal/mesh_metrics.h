@@ -30,6 +30,28 @@ SurfaceDistance surface_distance(const std::vector<Vec3>& positions, const std::
 SurfaceDistance surface_distance(const std::vector<Vec3>& pa, const std::vector<Tri>& a, const std::vector<Vec3>& pb,
                                  const std::vector<Tri>& b, double bound, std::size_t samples = 20000);
 
+struct AttributeError {
+  double uv_mean = 0, uv_p95 = 0;          ///< |uv difference| (texture widths)
+  double normal_mean = 0, normal_p95 = 0;  ///< angle between normals (degrees)
+  std::size_t samples = 0;
+};
+
+/// How far a simplified mesh's interpolated attributes lie from the
+/// original's (issue 26, beside meshopt_simplifyWithAttributes): `samples`
+/// points drawn uniformly by area on the original (fixed seed), each with
+/// its interpolated uv (2 floats per vertex) and normal (3, renormalised),
+/// compared with the values interpolated at the closest point of the
+/// simplified triangles of the sample's island (AABB trees; the same
+/// positions and attribute vertices). Islands are the original's connected
+/// pieces through shared attribute vertices, so uv seams and hard normal
+/// edges bound them, and a sample is not compared across a seam (its
+/// closest point on another island would count a uv jump, not a texture
+/// that slid); an island the simplification lost is searched in all of
+/// them. Empty uv or normals: that part is 0.
+AttributeError attribute_error(const std::vector<Vec3>& positions, const std::vector<Tri>& original,
+                               const std::vector<Tri>& simplified, const std::vector<float>& uv,
+                               const std::vector<float>& normals, std::size_t samples = 50000);
+
 /// Faces that intersect another face of the same mesh other than by a shared
 /// vertex or edge (CGAL::Polygon_mesh_processing::self_intersections), as a
 /// count of distinct faces. Faces the halfedge structure cannot hold
