@@ -139,6 +139,8 @@ void run(const std::string& arg, const std::vector<double>& fractions, std::map<
       const rtm::Mesh w = rtm::welded_mesh(input);
       for (std::uint8_t u : rtm::used_vertices(w)) welded += u;
     }
+    std::printf("# %s %s: %zu triangles, %zu welded positions%s%s\n", path.filename().c_str(), input.name.c_str(),
+                input.mesh.triangles.size(), welded, uv ? ", uv" : "", normals ? ", normals" : "");
     Vec3 lo = input.mesh.positions[0], hi = lo;
     for (const Vec3& x : input.mesh.positions) {
       lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
