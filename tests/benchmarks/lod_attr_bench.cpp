@@ -124,7 +124,8 @@ void run(const std::string& arg, const std::vector<double>& fractions, std::map<
     if (g_uv_weight >= 0) attr.uv_weight = g_uv_weight;
     if (g_normal_weight >= 0) attr.normal_weight = g_normal_weight;
     rtm::SourcePrimitive pg = input, pa = input;
-    auto bg = rtm::bake_primitive(pg, geom), ba = rtm::bake_primitive(pa, attr);
+    rtm::PrimitiveBakeReport report;
+    auto bg = rtm::bake_primitive(pg, geom), ba = rtm::bake_primitive(pa, attr, &report);
     if (!bg || !ba) {
       std::fprintf(stderr, "lod_attr_bench: %s %s: %s (skipped)\n", path.filename().c_str(), input.name.c_str(),
                    (!bg ? bg.error() : ba.error()).message.c_str());
@@ -139,8 +140,10 @@ void run(const std::string& arg, const std::vector<double>& fractions, std::map<
       const rtm::Mesh w = rtm::welded_mesh(input);
       for (std::uint8_t u : rtm::used_vertices(w)) welded += u;
     }
-    std::printf("# %s %s: %zu triangles, %zu welded positions%s%s\n", path.filename().c_str(), input.name.c_str(),
-                input.mesh.triangles.size(), welded, uv ? ", uv" : "", normals ? ", normals" : "");
+    std::printf("# %s %s: %zu triangles, %zu welded positions%s%s; %zu charts, %zu corners (attribute vertices), "
+                "%zu welded positions the greedy never removes\n",
+                path.filename().c_str(), input.name.c_str(), input.mesh.triangles.size(), welded, uv ? ", uv" : "",
+                normals ? ", normals" : "", ba->charts.size(), ba->corners.size(), report.greedy_kept);
     Vec3 lo = input.mesh.positions[0], hi = lo;
     for (const Vec3& x : input.mesh.positions) {
       lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
