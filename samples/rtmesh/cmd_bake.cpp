@@ -76,7 +76,7 @@ std::vector<rtm::Vec3> read_seeds(const std::string& path) {
 }  // namespace
 
 int cmd_bake(const std::vector<std::string>& argv) {
-  cli::Args args("bake", "rtmesh bake IN -o OUT.gltf [--charts N] [--param tutte|cotan] [--weights lift|lp|auto] [--json]",
+  cli::Args args("bake", "rtmesh bake IN -o OUT.gltf [--charts N] [--param tutte|cotan|auto] [--weights lift|lp|auto] [--json]",
                  R"(Cuts every triangle primitive of IN (.obj, .gltf, .glb) into disk charts, maps each chart onto
 the unit disk, computes weights that make each chart's triangulation regular, verifies every
 chart from its float32 values as written, and writes a glTF asset with extras.rtmesh.)");
@@ -85,7 +85,8 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
       .option("--charts", "N", "number of charts per primitive (0: from --chart-faces)", "0")
       .option("--chart-faces", "F", "target faces per chart", "1500")
       .option("--seeds", "FILE", "chart seeds: one 3D point 'x y z' per line")
-      .option("--param", "tutte|cotan", "parameterization: uniform Tutte or clamped cotangent weights", "tutte")
+      .option("--param", "tutte|cotan|auto", "parameterization: uniform Tutte, clamped cotangent weights, or per chart\n"
+              "the one whose LOD error measures lower (bakes both; about 2.5x charts, weights and removal order)", "tutte")
       .option("--weights", "lift|lp|auto", "weights: Maxwell-Cremona lifting, the paper's LP, or lift then LP", "auto")
       .option("--objective", "paper|margin", "LP objective", "paper")
       .option("--roi", "x,y,z", "LOD: also store roi keys (geodesic distance to these points)", std::nullopt, true)
@@ -119,7 +120,7 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
   const std::string param = args.get("--param"), weights = args.get("--weights"), objective = args.get("--objective");
   if (param == "tutte") opt.parameterization = rtm::EdgeWeighting::uniform;
   else if (param == "cotan") opt.parameterization = rtm::EdgeWeighting::cotan_clamped;
-  else throw cli::UsageError{"bake: --param must be tutte or cotan"};
+  else if (param != "auto") throw cli::UsageError{"bake: --param must be tutte, cotan or auto"};
   if (weights == "lift") opt.weights = rtm::WeightMethod::lift;
   else if (weights == "lp") opt.weights = rtm::WeightMethod::lp;
   else if (weights == "auto") opt.weights = rtm::WeightMethod::automatic;
@@ -138,6 +139,8 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
   auto scene = rtm::load_source(in);
   if (!scene) throw cli::Failure{scene.error().message};
   const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double choice_s = 0;
+  std::size_t cotan_charts = 0;
   if (scene->primitives.empty()) throw cli::Failure{in.string() + ": no triangle primitives"};
   for (const std::string& note : scene->notes)
     if (!json) std::fprintf(stderr, "rtmesh bake: note: %s\n", note.c_str());
@@ -151,6 +154,7 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
   popt.repair = args.flag_set("--repair");
   popt.subdiv = int(subdiv);
   popt.roi = roi;
+  popt.choose_parameterization = param == "auto";
   popt.uv_weight = args.number("--uv-weight");
   popt.normal_weight = args.number("--normal-weight");
   if (!(popt.uv_weight >= 0 && popt.uv_weight < 1e6) || !(popt.normal_weight >= 0 && popt.normal_weight < 1e6))
@@ -173,6 +177,8 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
     repair_s += report.repair_seconds;
     weld_s += report.weld_seconds, subdiv_s += report.subdiv_seconds, protect_s += report.protect_seconds;
     greedy_s += report.lod_greedy_seconds;
+    choice_s += report.choice_seconds;
+    cotan_charts += report.cotan_charts;
     repaired += report.repaired;
     seam_edges += report.seam_sides / 2;
     n_charts += b->charts.size();
@@ -207,23 +213,27 @@ chart from its float32 values as written, and writes a glTF asset with extras.rt
                      {"stages", {{"load", load_s}, {"weld", weld_s}, {"repair", repair_s}, {"subdivision", subdiv_s},
                                  {"charts", timings.charts}, {"parameterization", timings.parameterization},
                                  {"weights", timings.weights}, {"verification", timings.verification},
+                                 {"parameterization_choice", choice_s},
                                  {"lod_keys", lod_s}, {"key_protection", protect_s}, {"removal_order", greedy_s},
                                  {"writing", write_s},
                                  {"other", seconds - (load_s + weld_s + repair_s + subdiv_s + timings.charts +
                                                       timings.parameterization + timings.weights +
-                                                      timings.verification + lod_s + protect_s + greedy_s +
-                                                      write_s)}}},
+                                                      timings.verification + choice_s + lod_s + protect_s +
+                                                      greedy_s + write_s)}}},
+                     {"cotan_charts", cotan_charts},
                      {"output", out.string()}});
   } else {
     std::printf("%s: %zu primitive(s), %zu vertices, %zu triangles, %zu charts, all verified exact (%.2f s)\n",
                 out.string().c_str(), baked.size(), vertices, triangles, n_charts, seconds);
     const double other = seconds - (load_s + weld_s + repair_s + subdiv_s + timings.charts + timings.parameterization +
-                                    timings.weights + timings.verification + lod_s + protect_s + greedy_s + write_s);
+                                    timings.weights + timings.verification + choice_s + lod_s + protect_s + greedy_s +
+                                    write_s);
     std::printf("  stages (s): load %.2f, weld %.2f, repair %.2f, subdivision %.2f, charts %.2f, "
-                "parameterization %.2f, weights %.2f, verification %.2f, lod keys %.2f, key protection %.2f, "
-                "removal order %.2f, writing %.2f, other %.2f\n",
+                "parameterization %.2f, weights %.2f, verification %.2f, parameterization choice %.2f, lod keys %.2f, "
+                "key protection %.2f, removal order %.2f, writing %.2f, other %.2f\n",
                 load_s, weld_s, repair_s, subdiv_s, timings.charts, timings.parameterization, timings.weights,
-                timings.verification, lod_s, protect_s, greedy_s, write_s, other);
+                timings.verification, choice_s, lod_s, protect_s, greedy_s, write_s, other);
+    if (param == "auto") std::printf("  --param auto: %zu of %zu charts took cotangent weights\n", cotan_charts, n_charts);
   }
   return 0;
 }

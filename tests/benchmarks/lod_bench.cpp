@@ -21,6 +21,7 @@
 //
 // usage: lod_bench [--table-only] [--repair] [--chart-faces F] [--cotan] [--crease DEG] [--meshopt-js DIR]
 //                  [--uv-weight W] [--normal-weight W] [--fractions 0.1,0.25,0.5] [MESH...]
+//   --param-auto: per-chart parameterization by measured error (PrimitiveBakeOptions::choose_parameterization)
 //   --uv-weight, --normal-weight: the removal order's attribute weights (PrimitiveBakeOptions; 0: positions only)
 //   --repair: bake with rtmesh bake --repair (non-manifold input, OBJ only)
 //   --chart-faces F, --cotan: bake options (rtmesh bake --chart-faces, --param cotan)
@@ -73,7 +74,7 @@ struct Prepared {
 
 bool g_repair = false;
 std::uint32_t g_chart_faces = 0;  // 0: the bake's default
-bool g_cotan = false;
+bool g_cotan = false, g_param_auto = false;
 double g_crease = 0;  // --crease DEG
 double g_uv_weight = -1, g_normal_weight = -1;  // --uv-weight, --normal-weight; < 0: the bake's defaults
 std::string g_meshopt_js;  // install.sh's DIR; empty: 0.18 only
@@ -94,12 +95,16 @@ Prepared prepare(const std::string& arg) {
   options.repair = g_repair;
   if (g_chart_faces) options.bake.charts.target_faces = g_chart_faces;
   if (g_cotan) options.bake.parameterization = rtm::EdgeWeighting::cotan_clamped;
+  options.choose_parameterization = g_param_auto;
   options.crease_degrees = g_crease;
   if (g_uv_weight >= 0) options.uv_weight = g_uv_weight;
   if (g_normal_weight >= 0) options.normal_weight = g_normal_weight;
   rtm::PrimitiveBakeReport report;
   auto b = rtm::bake_primitive(prim, options, &report);
   p.greedy_seconds = report.lod_greedy_seconds;
+  if (g_param_auto)
+    std::fprintf(stderr, "lod_bench: %s: %zu of %zu charts chose cotangent weights (%.2f s)\n", arg.c_str(),
+                 report.cotan_charts, b ? b->charts.size() : 0, report.choice_seconds);
   p.bake_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!b) {
     std::fprintf(stderr, "lod_bench: %s: %s\n", path.c_str(), b.error().message.c_str());
@@ -307,6 +312,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--table-only") == 0) table_only = true;
     else if (std::strcmp(argv[i], "--repair") == 0) g_repair = true;
     else if (std::strcmp(argv[i], "--cotan") == 0) g_cotan = true;
+    else if (std::strcmp(argv[i], "--param-auto") == 0) g_param_auto = true;
     else if (std::strcmp(argv[i], "--crease") == 0 && i + 1 < argc) g_crease = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--uv-weight") == 0 && i + 1 < argc) g_uv_weight = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--normal-weight") == 0 && i + 1 < argc) g_normal_weight = std::atof(argv[++i]);

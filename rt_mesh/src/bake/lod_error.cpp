@@ -551,12 +551,14 @@ Result<RemovalOrder> Greedy::run(Executor* executor) {
   price_shared(executor);
   RemovalOrder out;
   out.error.assign(n, 0.0f);
+  out.cost.assign(n, 0.0f);
   std::vector<double> step(n, -1.0);  // removal step; -1: never
   double running = 0;
   std::size_t k = 0;
   auto record = [&](std::uint32_t v, double error) {
     running = std::max(running, error);
     out.error[v] = float(running);
+    out.cost[v] = float(error);
     step[v] = double(k++);
   };
   std::vector<Plan> plans;
@@ -636,7 +638,7 @@ Result<RemovalOrder> Greedy::run(Executor* executor) {
     if (!used[v]) continue;
     if (step[v] < 0) {
       step[v] = std::numeric_limits<double>::infinity();
-      out.error[v] = FLT_MAX;
+      out.error[v] = out.cost[v] = FLT_MAX;
       ++out.kept;
     }
   }

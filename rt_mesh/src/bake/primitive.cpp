@@ -2,6 +2,7 @@
 #include "rt_mesh/bake/primitive.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <numbers>
 #include <chrono>
@@ -156,6 +157,72 @@ RemovalAttributes removal_attributes(const SourcePrimitive& p, std::span<const s
   return out;
 }
 
+/// The running maximum of removal costs over `vertices` in their removal
+/// order, read where 50, 75 and 90 % of them are gone (the levels lod_bench
+/// measures), summed; vertices never removed are never gone.
+double lod_score(std::span<const std::uint32_t> vertices, const RemovalOrder& order) {
+  std::vector<std::pair<float, float>> removed;  // (key, cost)
+  for (std::uint32_t v : vertices)
+    if (order.cost[v] != FLT_MAX) removed.push_back({order.keys[v], order.cost[v]});
+  std::sort(removed.begin(), removed.end());
+  double running = 0, score = 0;
+  std::size_t at = 0;
+  for (double f : {0.5, 0.75, 0.9}) {
+    const std::size_t upto = std::min(removed.size(), std::size_t(f * double(vertices.size())));
+    for (; at < upto; ++at) running = std::max(running, double(removed[at].second));
+    score += running;
+  }
+  return score;
+}
+
+/// PrimitiveBakeOptions::choose_parameterization: the mesh baked again with
+/// the other edge weighting; where the charts are the same (no split went
+/// differently), a third bake takes per chart the map whose removal order
+/// scores lower on the chart's interior vertices (their error curve's
+/// area; 2 % hysteresis towards the asked one). Of the three, the one whose
+/// whole removal order scores lowest (lod_score) is kept in `b`. Returns how
+/// many of its charts have cotangent weights.
+Result<std::size_t> choose_parameterization(const Mesh& mesh, const BakeOptions& options,
+                                            const RemovalAttributes& attributes, BakedMesh& b, ThreadPool& pool) {
+  BakeOptions other = options;
+  const bool asked_cotan = options.parameterization == EdgeWeighting::cotan_clamped;
+  other.parameterization = asked_cotan ? EdgeWeighting::uniform : EdgeWeighting::cotan_clamped;
+  other.progress = {};
+  auto b2 = bake_mesh(mesh, other, nullptr, &pool);
+  const std::size_t asked_count = asked_cotan ? b.charts.size() : 0;
+  if (!b2 || b2->charts.size() != b.charts.size() || b2->face_chart != b.face_chart) return asked_count;
+  for (std::size_t c = 0; c < b.charts.size(); ++c)
+    if (b2->charts[c].vertices != b.charts[c].vertices) return asked_count;
+  auto first = removal_order(mesh, b, &pool, &attributes);
+  if (!first) return first.error();
+  auto second = removal_order(mesh, *b2, &pool, &attributes);
+  if (!second) return second.error();
+  BakedMesh mixed = b;
+  std::size_t switched = 0;
+  for (std::size_t c = 0; c < b.charts.size(); ++c) {
+    std::vector<std::uint8_t> boundary(b.charts[c].vertices.size(), 0);
+    for (std::uint32_t i : b.charts[c].boundary) boundary[i] = 1;
+    std::vector<std::uint32_t> interior;
+    for (std::size_t i = 0; i < boundary.size(); ++i)
+      if (!boundary[i]) interior.push_back(b.charts[c].vertices[i]);
+    if (lod_score(interior, *second) < 0.98 * lod_score(interior, *first)) mixed.charts[c] = b2->charts[c], ++switched;
+  }
+  std::vector<std::uint32_t> all;
+  for (std::uint32_t v = 0; v < first->keys.size(); ++v)
+    if (first->cost[v] != 0 || first->keys[v] != 0) all.push_back(v);
+  double best = lod_score(all, *first);
+  std::size_t cotan = asked_count;
+  BakedMesh* keep = nullptr;
+  if (const double s = lod_score(all, *second); s < best) best = s, keep = &*b2, cotan = b.charts.size() - asked_count;
+  if (switched > 0 && switched < b.charts.size()) {
+    auto third = removal_order(mesh, mixed, &pool, &attributes);
+    if (!third) return third.error();
+    if (lod_score(all, *third) < best) keep = &mixed, cotan = asked_cotan ? b.charts.size() - switched : switched;
+  }
+  if (keep) b = std::move(*keep);
+  return cotan;
+}
+
 /// A glTF primitive after repair_manifold() of its welded mesh: new attribute
 /// vertices, one per (repaired vertex, input attribute vertex) pair its faces
 /// use, copying that input vertex's attributes (source_vertex records it for
@@ -274,6 +341,16 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   }
   auto b = bake_mesh(mesh, bake_options, &rep.bake, &pool);
   if (!b) return b.error();
+  const RemovalAttributes attributes =
+      options.subdiv > 0 ? RemovalAttributes{}
+                         : removal_attributes(primitive, aw, mesh, *b, options.uv_weight, options.normal_weight);
+  if (options.choose_parameterization) {
+    stage("parameterization choice");
+    const auto tc = Clock::now();
+    if (auto s = choose_parameterization(mesh, bake_options, attributes, *b, pool); !s) return s.error();
+    else rep.cotan_charts = *s;
+    rep.choice_seconds = since(tc);
+  }
   // LOD keys, made crack-free for this bake's charts (charts in parallel).
   stage("lod keys");
   auto tk = Clock::now();
@@ -301,9 +378,6 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   // The error-driven removal order and its per-vertex errors.
   stage("removal order");
   const auto tg = Clock::now();
-  const RemovalAttributes attributes =
-      options.subdiv > 0 ? RemovalAttributes{}
-                         : removal_attributes(primitive, aw, mesh, *b, options.uv_weight, options.normal_weight);
   auto order = removal_order(mesh, *b, &pool, &attributes);
   if (!order) return order.error();
   b->lod_greedy = std::move(order->keys);

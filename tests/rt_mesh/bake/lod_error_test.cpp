@@ -22,12 +22,14 @@
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/bake/bake.h"
 #include "rt_mesh/bake/lod_error.h"
+#include "rt_mesh/bake/primitive.h"
 #include "rt_mesh/core/predicates.h"
 #include "rt_mesh/core/topology.h"
 #include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/kept.h"
 #include "rt_mesh/runtime/keys.h"
 #include "rt_mesh/runtime/rebuilder.h"
+#include "rt_mesh/runtime/verify.h"
 
 namespace {
 
@@ -262,6 +264,37 @@ TEST(RemovalOrderAttributes, VerticesWhoseAttributesVaryStayLonger) {
   bad = attributes;
   bad.chart_vertices[0][0] = std::uint32_t(m.positions.size());
   EXPECT_FALSE(rtm::removal_order(m, *baked, nullptr, &bad).ok());
+}
+
+// Per-chart parameterization by measured error (issue 26): the torus knot,
+// whose charts LOD better with cotangent weights, takes them; the mixed bake
+// verifies exactly and every level is closed and oriented.
+TEST(ChooseParameterization, TorusKnotTakesCotangentChartsAndStaysExact) {
+  auto s = rtm::load_source(fs::path(RTMESH_DATA_DIR) / "torusknot.gltf");
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  rtm::SourcePrimitive prim = s->primitives[0];
+  rtm::PrimitiveBakeOptions options;
+  options.choose_parameterization = true;
+  rtm::PrimitiveBakeReport report;
+  auto b = rtm::bake_primitive(prim, options, &report);
+  ASSERT_TRUE(b.ok()) << b.error().message;
+  EXPECT_GT(report.cotan_charts, 0u);
+  EXPECT_LE(report.cotan_charts, b->charts.size());
+  EXPECT_GT(report.choice_seconds, 0.0);
+  EXPECT_TRUE(rtm::verify_charts(b->charts, prim.mesh.triangles, prim.weld).exact());
+  rtm::ChartRebuilder r(*b);
+  for (float level : {0.1f, 0.25f, 0.5f, 1.0f}) {
+    const auto tris = r.rebuild(rtm::kept_vertices(*b, b->lod_greedy, level));
+    std::vector<rtm::Tri> welded = tris;
+    for (rtm::Tri& t : welded)
+      for (std::uint32_t& v : t) v = prim.weld[v];
+    EXPECT_EQ(surface_problem(welded, 0), "") << "level " << level;
+  }
+  // Off: every chart keeps the asked (uniform) map.
+  rtm::SourcePrimitive again = s->primitives[0];
+  rtm::PrimitiveBakeReport plain;
+  ASSERT_TRUE(rtm::bake_primitive(again, {}, &plain).ok());
+  EXPECT_EQ(plain.cotan_charts, 0u);
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedData, RemovalOrderMesh,

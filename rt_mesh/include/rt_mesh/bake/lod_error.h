@@ -46,6 +46,10 @@ struct RemovalOrder {
   /// monotone along the order (a running maximum). The largest float for
   /// vertices never removed, 0 for unused ones.
   std::vector<float> error;
+  /// Per vertex: its own removal's largest distance (error before the
+  /// running maximum); the largest float for vertices never removed, 0 for
+  /// unused ones.
+  std::vector<float> cost;
   std::size_t removed = 0;    ///< vertices the greedy removed
   std::size_t kept = 0;       ///< vertices it never removed (corners included)
   std::size_t evaluations = 0;  ///< removal plans priced

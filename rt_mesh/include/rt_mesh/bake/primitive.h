@@ -37,6 +37,13 @@ struct PrimitiveBakeOptions {
   /// size — what meshopt_simplifyWithAttributes' attribute_weights mean. 0:
   /// not counted.
   double uv_weight = 1.0, normal_weight = 1.0;
+  /// Per-chart parameterization by measured error (issue 26): the mesh is
+  /// baked with both edge weightings (uniform Tutte and clamped cotangent),
+  /// each bake's removal order computed, and every chart takes the map under
+  /// which its own interior removals cost less (the area under its error
+  /// curve). About 2.5x the bake's charts, weights and removal order. Off:
+  /// bake.parameterization for every chart.
+  bool choose_parameterization = false;
 };
 
 struct PrimitiveBakeReport {
@@ -52,6 +59,8 @@ struct PrimitiveBakeReport {
   double protect_seconds = 0;   ///< protect_keys() of each of them
   double lod_greedy_seconds = 0;                    ///< removal_order() (bake/lod_error.h)
   std::size_t greedy_removed = 0, greedy_kept = 0;  ///< its vertices removed / never removed
+  std::size_t cotan_charts = 0;  ///< charts with cotangent weights (choose_parameterization)
+  double choice_seconds = 0;     ///< choose_parameterization: the second bake and both orders
 };
 
 /// Bakes `primitive` (its welded mesh). Repair and subdivision replace the
