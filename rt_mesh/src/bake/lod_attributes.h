@@ -30,7 +30,10 @@ inline double attribute_sq(std::span<const Vec2> uv, std::span<const float> attr
   double l[3] = {area(Q, B, C), area(A, Q, C), area(A, B, Q)};
   double sum = 0;
   for (double& x : l) x = std::max(x, 0.0), sum += x;
-  if (!(whole > 0) || !(sum > 0)) l[0] = l[1] = l[2] = sum = 1;  // degenerate: the mean
+  if (!(whole > 0) || !(sum > 0)) {  // degenerate: the mean
+    l[0] = l[1] = l[2] = 1.0 / 3;
+    sum = 1;
+  }
   double sq = 0;
   for (std::size_t j = 0; j < S; ++j) {
     double v = 0;

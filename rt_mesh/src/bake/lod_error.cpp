@@ -344,7 +344,7 @@ bool Greedy::plan(std::uint32_t c, std::uint32_t l, Plan& out, std::vector<std::
     out.placed.push_back({q, at});
     out.cost = std::max(out.cost, e);
     out.sq_sum += e * e + ea;
-    out.worst = std::max(out.worst, std::sqrt(e * e + ea));
+    out.worst = attributes_ ? std::max(out.worst, std::sqrt(e * e + ea)) : out.cost;  // off: exactly as before
   }
   return true;
 }

@@ -207,9 +207,10 @@ Result<std::size_t> choose_parameterization(const Mesh& mesh, const BakeOptions&
       if (!boundary[i]) interior.push_back(b.charts[c].vertices[i]);
     if (lod_score(interior, *second) < 0.98 * lod_score(interior, *first)) mixed.charts[c] = b2->charts[c], ++switched;
   }
-  std::vector<std::uint32_t> all;
-  for (std::uint32_t v = 0; v < first->keys.size(); ++v)
-    if (first->cost[v] != 0 || first->keys[v] != 0) all.push_back(v);
+  std::vector<std::uint32_t> all;  // every chart vertex once
+  for (const BakedChart& ch : b.charts) all.insert(all.end(), ch.vertices.begin(), ch.vertices.end());
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
   double best = lod_score(all, *first);
   std::size_t cotan = asked_count;
   BakedMesh* keep = nullptr;
@@ -341,9 +342,12 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   }
   auto b = bake_mesh(mesh, bake_options, &rep.bake, &pool);
   if (!b) return b.error();
+  // Not after subdivision (new vertices) or an OBJ repair (its split copies
+  // have no attributes of their own).
   const RemovalAttributes attributes =
-      options.subdiv > 0 ? RemovalAttributes{}
-                         : removal_attributes(primitive, aw, mesh, *b, options.uv_weight, options.normal_weight);
+      options.subdiv > 0 || (rep.repaired && primitive.gltf_mesh < 0)
+          ? RemovalAttributes{}
+          : removal_attributes(primitive, aw, mesh, *b, options.uv_weight, options.normal_weight);
   if (options.choose_parameterization) {
     stage("parameterization choice");
     const auto tc = Clock::now();
