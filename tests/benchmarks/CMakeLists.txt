@@ -30,6 +30,11 @@ if(TARGET meshoptimizer::meshoptimizer)
   target_link_libraries(lod_attr_bench PRIVATE rtmesh::rt_mesh rtmesh::cgal meshoptimizer::meshoptimizer rtmesh_warnings)
   target_compile_definitions(lod_attr_bench PRIVATE RTMESH_DATA_DIR="${RTMESH_DATA_DIR}"
     RTMESH_MESHOPT_JS_ATTR="${CMAKE_CURRENT_SOURCE_DIR}/meshopt_js/simplify_attributes.mjs")
+  # scene_bench: a scene of many instances drawn at full detail, with RT
+  # screen-space LOD and with a meshopt LOD chain (issue 27, first cut).
+  add_executable(scene_bench scene_bench.cpp)
+  target_link_libraries(scene_bench PRIVATE rtmesh::engine meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json
+                                            rtmesh_warnings)
 else()
   message(STATUS "meshoptimizer not found: lod_bench not built")
 endif()

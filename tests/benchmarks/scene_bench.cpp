@@ -1,0 +1,367 @@
+// scene_bench: what LOD buys in a scene (issue 27, first cut) — the same
+// scene and camera path drawn three ways on the headless device (lavapipe):
+//   full   every instance at full detail;
+//   rt     screen-space RT LOD at pixel error P: each instance an
+//          RtMeshInstance posting Selection{eye in model space, P, fov,
+//          height} every frame (rebuilds on the scheduler, shown at frame
+//          boundaries);
+//   chain  a meshopt LOD chain per asset (6 levels: full, then
+//          meshopt_simplify to r, r^2 ... r^5 of the triangles (--chain-ratio r,
+//          default 0.5: 1/2 ... 1/32), each with
+//          its result error times meshopt_simplifyScale), the coarsest level
+//          whose error projects at or below P pixels chosen per instance per
+//          frame (distance to the bounding sphere, the same projection as RT's).
+// Per mode and P: triangles drawn per frame (mean, p95), frame time (mean,
+// p95: record, submit and wait of the draw), CPU ms per frame spent on LOD
+// (rt: the rebuild jobs' time divided by frames; chain: the selection),
+// index memory (rt: every instance's index slots; chain: every asset's
+// levels), popping (fraction of pixels that change by more than 8/255 in a
+// channel between consecutive frames; full's is the motion's own) and
+// accuracy (mean absolute difference per channel from the full-detail frame
+// at the same camera, in 1/255).
+//
+// The scene: --instances N placements of the given baked assets (round
+// robin; each asset's first primitive only) over a --ground M metre square,
+// radius 1-4 m, random yaw (fixed seed), and a straight camera path at 2 m
+// height across it, looking ahead. Not run by ctest.
+//
+// What this first cut does not do yet (issue 27): instances of one asset do
+// not share rebuilt index buffers (one RtMeshInstance per instance, with its
+// own vertex buffer and three index slots), no ground mesh, no walkthrough
+// mode, no pictures or plot.
+//
+//   usage: scene_bench ASSET.gltf... [--instances N] [--frames F] [--size WxH] [--ground M]
+//                      [--pixel-errors 0.5,1,2] [--chain-ratio R] [--json]
+#include <meshoptimizer.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+
+#include "bench_mesh.h"
+#include "engine/gpu/context.h"
+#include "engine/gpu/device.h"
+#include "engine/render/mesh.h"
+#include "engine/render/renderer.h"
+#include "engine/rt/rt_mesh_instance.h"
+#include "rt_mesh/asset/gltf.h"
+
+using namespace rtm::engine;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+[[noreturn]] void die(const std::string& m) {
+  std::fprintf(stderr, "scene_bench: %s\n", m.c_str());
+  std::exit(1);
+}
+
+template <class T>
+T check(rtm::Result<T> r, const char* what) {
+  if (!r) die(std::string(what) + ": " + r.error().message);
+  return std::move(r).value();
+}
+
+struct Asset {
+  rtm::AssetPrimitive prim;
+  std::vector<MeshVertex> vertices;
+  glm::vec3 center{0.0f};
+  float radius = 1.0f;
+  std::vector<GpuMesh> chain;     // level 0 = full detail
+  std::vector<float> chain_error;  // model units
+  std::size_t chain_index_bytes = 0;
+};
+
+struct Instance {
+  std::size_t asset = 0;
+  glm::mat4 model{1.0f};
+  glm::vec3 center{0.0f};  // world
+  float radius = 1.0f, scale = 1.0f;
+  std::unique_ptr<RtMeshInstance> rt;
+};
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0 : s / double(v.size());
+}
+double p95(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, std::size_t(0.95 * double(v.size())))];
+}
+
+/// Fraction of pixels whose largest channel difference exceeds 8/255, and the
+/// mean absolute channel difference (in 1/255).
+std::pair<double, double> compare(const CpuImage& a, const CpuImage& b) {
+  std::size_t changed = 0;
+  double sum = 0;
+  const std::size_t n = std::size_t(a.width) * a.height;
+  for (std::size_t i = 0; i < n; ++i) {
+    int worst = 0;
+    for (int c = 0; c < 3; ++c) {
+      const int d = std::abs(int(a.rgba[4 * i + c]) - int(b.rgba[4 * i + c]));
+      worst = std::max(worst, d);
+      sum += d;
+    }
+    changed += worst > 8;
+  }
+  return {double(changed) / double(n), sum / double(3 * n)};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> paths;
+  int instances = 500, frames = 90;
+  uint32_t width = 1920, height = 1080;
+  double ground = 1000, chain_ratio = 0.5;
+  std::vector<double> pixel_errors = {0.5, 1, 2};
+  bool json = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--instances" && i + 1 < argc) instances = std::atoi(argv[++i]);
+    else if (a == "--frames" && i + 1 < argc) frames = std::atoi(argv[++i]);
+    else if (a == "--size" && i + 1 < argc) std::sscanf(argv[++i], "%ux%u", &width, &height);
+    else if (a == "--ground" && i + 1 < argc) ground = std::atof(argv[++i]);
+    else if (a == "--chain-ratio" && i + 1 < argc) chain_ratio = std::atof(argv[++i]);
+    else if (a == "--pixel-errors" && i + 1 < argc) pixel_errors = bench::parse_list(argv[++i]);
+    else if (a == "--json") json = true;
+    else if (!a.empty() && a[0] == '-') die("unknown option " + a);
+    else paths.push_back(a);
+  }
+  if (paths.empty() || instances < 1 || frames < 2 || width < 16 || height < 16 || !(chain_ratio > 0 && chain_ratio < 1))
+    die("usage: scene_bench ASSET.gltf... [--instances N] [--frames F] [--size WxH] [--ground M] "
+        "[--pixel-errors 0.5,1,2] [--chain-ratio R] [--json]");
+  const float fov = glm::radians(50.0f);
+  const double focal = double(height) / (2.0 * std::tan(double(fov) / 2));
+
+  auto ctx = check(Context::create({}), "context");
+  auto dev = check(Device::create(*ctx), "device");
+  Device& device = *dev;
+  auto renderer = check(Renderer::create(device), "renderer");
+  auto target = check(renderer->create_target(width, height), "target");
+  rtm::RebuildScheduler scheduler;
+
+  // Assets and their chains.
+  std::vector<Asset> assets;
+  for (const std::string& p : paths) {
+    auto a = check(rtm::load_asset(p), p.c_str());
+    if (a.primitives.empty()) die(p + ": no primitive");
+    Asset& as = assets.emplace_back();
+    as.prim = std::move(a.primitives.front());
+    as.vertices = rt_mesh_vertices(as.prim);
+    std::vector<float> pos;
+    glm::vec3 lo(1e30f), hi(-1e30f);
+    for (const MeshVertex& v : as.vertices) {
+      pos.insert(pos.end(), {v.position.x, v.position.y, v.position.z});
+      lo = glm::min(lo, v.position), hi = glm::max(hi, v.position);
+    }
+    as.center = 0.5f * (lo + hi);
+    as.radius = std::max(0.5f * glm::length(hi - lo), 1e-6f);
+    std::vector<std::uint32_t> full;
+    for (const rtm::Tri& t : as.prim.source.mesh.triangles) full.insert(full.end(), {t[0], t[1], t[2]});
+    const float scale = meshopt_simplifyScale(pos.data(), as.vertices.size(), 12);
+    for (int level = 0; level < 6; ++level) {
+      std::vector<std::uint32_t> idx = full;
+      float err = 0;
+      if (level > 0) {
+        const std::size_t want =
+            std::max<std::size_t>(3, std::size_t(double(full.size() / 3) * std::pow(chain_ratio, level)) * 3);
+        idx.resize(meshopt_simplify(idx.data(), full.data(), full.size(), pos.data(), as.vertices.size(), 12, want,
+                                    1.0f, 0, &err));
+      }
+      as.chain.push_back(check(upload_mesh(device, as.vertices, idx), "chain upload"));
+      as.chain_error.push_back(err * scale);
+      as.chain_index_bytes += idx.size() * sizeof(std::uint32_t);
+    }
+    std::fprintf(stderr, "scene_bench: %s: %zu vertices, %zu triangles, chain %u..%u triangles\n", p.c_str(),
+                 as.vertices.size(), full.size() / 3, as.chain.back().index_count / 3, as.chain[0].index_count / 3);
+  }
+
+  // The scene.
+  std::mt19937 rng(27);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<Instance> scene(static_cast<std::size_t>(instances));
+  for (std::size_t i = 0; i < scene.size(); ++i) {
+    Instance& in = scene[i];
+    in.asset = i % assets.size();
+    const Asset& as = assets[in.asset];
+    in.radius = 1.0f + 3.0f * u(rng);
+    in.scale = in.radius / as.radius;
+    const glm::vec3 at(float(ground) * u(rng), in.radius, float(ground) * u(rng));
+    glm::mat4 m = glm::translate(glm::mat4(1.0f), at);
+    m = glm::rotate(m, 6.2831853f * u(rng), glm::vec3(0, 1, 0));
+    m = glm::scale(m, glm::vec3(in.scale));
+    in.model = glm::translate(m, -as.center);
+    in.center = at;
+    RtMeshInstanceCreateInfo info;
+    info.initial = rtm::Selection{0.05f, 0.0f};
+    info.scheduler = &scheduler;
+    in.rt = check(RtMeshInstance::create(device, as.prim, info), "rt instance");
+    in.rt->set_model(in.model);
+  }
+  std::fprintf(stderr, "scene_bench: %d instances of %zu assets over %.0f m, %d frames at %ux%u\n", instances,
+               assets.size(), ground, frames, width, height);
+  auto eye_at = [&](int f) {
+    const float s = float(f) / float(frames - 1);
+    return glm::vec3(float(ground) * (0.05f + 0.9f * s), 2.0f, float(ground) * (0.05f + 0.6f * s));
+  };
+  auto params_at = [&](int f) {
+    const glm::vec3 eye = eye_at(f), ahead = eye_at(frames - 1) - eye_at(0);
+    DrawParams p;
+    p.view_proj = view_projection(eye, eye + glm::normalize(ahead), {0, 1, 0}, fov, float(width) / float(height), 0.5f,
+                                  float(2 * ground));
+    return p;
+  };
+
+  struct Row {
+    std::string mode;
+    double pixel_error = 0;
+    std::vector<double> tris, frame_ms, lod_ms, popping, accuracy;
+    std::size_t index_bytes = 0;
+  };
+  std::vector<Row> rows;
+  std::vector<CpuImage> full_frames;  // every full-detail frame, for the other modes' accuracy
+  auto draw_full = [&](int f, double& tris) {
+    std::vector<MeshDraw> draws;
+    tris = 0;
+    for (const Instance& in : scene) {
+      const GpuMesh& g = assets[in.asset].chain[0];
+      draws.push_back({g.vertices.vk(), g.indices.vk(), g.index_count, 0.0f, in.model, nullptr, false});
+      tris += g.index_count / 3;
+    }
+    return check(renderer->draw(target, draws, params_at(f)), "draw");
+  };
+  // full
+  {
+    Row r{"full", 0, {}, {}, {}, {}, {}, 0};
+    for (const Asset& as : assets) r.index_bytes += std::size_t(as.chain[0].index_count) * 4;
+    CpuImage prev;
+    for (int f = 0; f < frames; ++f) {
+      double tris = 0;
+      const auto t0 = Clock::now();
+      draw_full(f, tris);
+      CpuImage img = check(renderer->read_back(target), "read back");
+      r.frame_ms.push_back(ms_since(t0));
+      r.tris.push_back(tris), r.lod_ms.push_back(0);
+      if (f > 0) r.popping.push_back(compare(prev, img).first);
+      r.accuracy.push_back(0);
+      prev = img;
+      full_frames.push_back(std::move(img));
+    }
+    rows.push_back(std::move(r));
+  }
+  for (double P : pixel_errors) {
+    // rt
+    {
+      Row r{"rt", P, {}, {}, {}, {}, {}, 0};
+      for (const Instance& in : scene) r.index_bytes += in.rt->index_capacity() * 4 * 3;
+      CpuImage prev;
+      auto post_all = [&](int f) {
+        const glm::vec3 eye = eye_at(f);
+        for (Instance& in : scene) {
+          const glm::vec4 e = glm::inverse(in.model) * glm::vec4(eye, 1.0f);
+          rtm::Selection s;
+          s.pixel_error = float(P), s.eye = {e.x, e.y, e.z}, s.fov_y = fov, s.viewport_height = float(height);
+          in.rt->post(s);
+        }
+      };
+      // Start from this P's first frame shown everywhere.
+      post_all(0);
+      for (Instance& in : scene)
+        if (!in.rt->wait_shown(in.rt->latest_request()).ok()) die("wait_shown");
+      double rebuild_start = 0;
+      for (const Instance& in : scene) rebuild_start += in.rt->stats().total_seconds;
+      for (int f = 0; f < frames; ++f) {
+        post_all(f);
+        const auto t0 = Clock::now();
+        std::vector<MeshDraw> draws;
+        double tris = 0;
+        for (Instance& in : scene) {
+          if (!in.rt->update()) die("update");
+          draws.push_back(in.rt->draw_view());
+          tris += in.rt->shown().index_count / 3;
+        }
+        check(renderer->draw(target, draws, params_at(f)), "draw");
+        CpuImage img = check(renderer->read_back(target), "read back");
+        r.frame_ms.push_back(ms_since(t0));
+        r.tris.push_back(tris);
+        if (f > 0) r.popping.push_back(compare(prev, img).first);
+        r.accuracy.push_back(compare(full_frames[std::size_t(f)], img).second);
+        prev = std::move(img);
+      }
+      double rebuild_end = 0;
+      for (const Instance& in : scene) rebuild_end += in.rt->stats().total_seconds;
+      r.lod_ms.push_back(1000.0 * (rebuild_end - rebuild_start) / frames);
+      rows.push_back(std::move(r));
+    }
+    // chain
+    {
+      Row r{"chain", P, {}, {}, {}, {}, {}, 0};
+      for (const Asset& as : assets) r.index_bytes += as.chain_index_bytes;
+      CpuImage prev;
+      for (int f = 0; f < frames; ++f) {
+        const glm::vec3 eye = eye_at(f);
+        const auto ts = Clock::now();
+        std::vector<MeshDraw> draws;
+        double tris = 0;
+        for (const Instance& in : scene) {
+          const Asset& as = assets[in.asset];
+          const double d = std::max(0.5, double(glm::length(in.center - eye)) - double(in.radius));
+          std::size_t level = 0;
+          for (std::size_t k = 1; k < as.chain.size(); ++k)
+            if (double(as.chain_error[k]) * in.scale / d * focal <= P) level = k;
+          const GpuMesh& g = as.chain[level];
+          draws.push_back({g.vertices.vk(), g.indices.vk(), g.index_count, 0.0f, in.model, nullptr, false});
+          tris += g.index_count / 3;
+        }
+        r.lod_ms.push_back(ms_since(ts));
+        const auto t0 = Clock::now();
+        check(renderer->draw(target, draws, params_at(f)), "draw");
+        CpuImage img = check(renderer->read_back(target), "read back");
+        r.frame_ms.push_back(ms_since(t0));
+        r.tris.push_back(tris);
+        if (f > 0) r.popping.push_back(compare(prev, img).first);
+        r.accuracy.push_back(compare(full_frames[std::size_t(f)], img).second);
+        prev = std::move(img);
+      }
+      rows.push_back(std::move(r));
+    }
+  }
+  if (!device.wait_idle().ok()) die("wait_idle");
+
+  nlohmann::json out = nlohmann::json::array();
+  if (!json)
+    std::printf("%-6s %5s | %10s %10s | %9s %9s | %8s | %12s | %8s %8s | %8s\n", "mode", "P", "tris mean", "tris p95",
+                "frame ms", "p95", "lod ms", "index bytes", "pop mean", "pop max", "accuracy");
+  for (const Row& r : rows) {
+    const double pop_max = r.popping.empty() ? 0 : *std::max_element(r.popping.begin(), r.popping.end());
+    if (json) {
+      out.push_back({{"mode", r.mode}, {"pixel_error", r.pixel_error}, {"triangles_mean", mean(r.tris)},
+                     {"triangles_p95", p95(r.tris)}, {"frame_ms_mean", mean(r.frame_ms)}, {"frame_ms_p95", p95(r.frame_ms)},
+                     {"lod_cpu_ms_mean", mean(r.lod_ms)}, {"index_bytes", r.index_bytes},
+                     {"popping_mean", mean(r.popping)}, {"popping_max", pop_max}, {"accuracy_mean", mean(r.accuracy)}});
+    } else {
+      std::printf("%-6s %5.2f | %10.0f %10.0f | %9.1f %9.1f | %8.2f | %12zu | %8.4f %8.4f | %8.3f\n", r.mode.c_str(),
+                  r.pixel_error, mean(r.tris), p95(r.tris), mean(r.frame_ms), p95(r.frame_ms), mean(r.lod_ms),
+                  r.index_bytes, mean(r.popping), pop_max, mean(r.accuracy));
+    }
+  }
+  if (json) std::printf("%s\n", nlohmann::json{{"device", ctx->properties().deviceName}, {"rows", out}}.dump().c_str());
+  else std::printf("device: %s; frame ms = draw + read back\n", ctx->properties().deviceName);
+  for (Instance& in : scene) in.rt.reset();
+  return 0;
+}
