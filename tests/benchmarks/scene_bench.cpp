@@ -25,10 +25,16 @@
 // radius 1-4 m, random yaw (fixed seed), and a straight camera path at 2 m
 // height across it, looking ahead. Not run by ctest.
 //
-// What this first cut does not do yet (issue 27): instances of one asset do
-// not share rebuilt index buffers (one RtMeshInstance per instance, with its
-// own vertex buffer and three index slots), no ground mesh, no walkthrough
-// mode, no pictures or plot.
+//   rt-shared  instances of an asset at a similar screen-space error share one
+//          RtMeshInstance (the error threshold quantised to quarter octaves,
+//          each bucket built once on first use, drawn with every member's
+//          model matrix).
+//
+// What this first cut does not do yet (issue 27): rt gives every placement its
+// own RtMeshInstance (own vertex buffer, three index slots); rt-shared's
+// buckets are never evicted and are built on the render thread; no ground
+// mesh, no walkthrough mode, no pictures or plot; each asset's first
+// primitive only, untextured.
 //
 //   usage: scene_bench ASSET.gltf... [--instances N] [--frames F] [--size WxH] [--ground M]
 //                      [--pixel-errors 0.5,1,2] [--chain-ratio R] [--json]
@@ -39,6 +45,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <memory>
 #include <random>
 #include <string>
@@ -306,6 +313,59 @@ int main(int argc, char** argv) {
       double rebuild_end = 0;
       for (const Instance& in : scene) rebuild_end += in.rt->stats().total_seconds;
       r.lod_ms.push_back(1000.0 * (rebuild_end - rebuild_start) / frames);
+      rows.push_back(std::move(r));
+    }
+    // rt-shared: instances of an asset at a similar screen-space error share
+    // one RtMeshInstance: the error threshold tau = P d / focal (model units,
+    // d the distance to the bounding sphere) quantised to quarter octaves
+    // (rounded down: at least the asked detail), each bucket one instance
+    // built once for an eye at distance tau focal / P from the asset's
+    // centre, then drawn with every instance's model matrix.
+    {
+      Row r{"rt-shared", P, {}, {}, {}, {}, {}, 0};
+      std::vector<std::map<int, std::unique_ptr<RtMeshInstance>>> buckets(assets.size());
+      CpuImage prev;
+      for (int f = 0; f < frames; ++f) {
+        const glm::vec3 eye = eye_at(f);
+        const auto ts = Clock::now();
+        std::vector<MeshDraw> draws;
+        double tris = 0;
+        for (const Instance& in : scene) {
+          const Asset& as = assets[in.asset];
+          const double d = std::max(0.5, double(glm::length(in.center - eye)) - double(in.radius));
+          const double tau = P * d / focal / double(in.scale);
+          const int b = int(std::floor(4.0 * std::log2(tau)));
+          auto& slot = buckets[in.asset][b];
+          if (!slot) {
+            const double D = std::exp2(double(b) / 4.0) * focal / P;
+            RtMeshInstanceCreateInfo info;
+            info.initial.pixel_error = float(P);
+            info.initial.eye = {as.center.x, as.center.y, as.center.z + D};
+            info.initial.fov_y = fov, info.initial.viewport_height = float(height);
+            info.scheduler = &scheduler;
+            slot = check(RtMeshInstance::create(device, as.prim, info), "rt-shared instance");
+          }
+          MeshDraw v = slot->draw_view();
+          v.model = in.model;
+          draws.push_back(v);
+          tris += slot->shown().index_count / 3;
+        }
+        r.lod_ms.push_back(ms_since(ts));
+        const auto t0 = Clock::now();
+        check(renderer->draw(target, draws, params_at(f)), "draw");
+        CpuImage img = check(renderer->read_back(target), "read back");
+        r.frame_ms.push_back(ms_since(t0));
+        r.tris.push_back(tris);
+        if (f > 0) r.popping.push_back(compare(prev, img).first);
+        r.accuracy.push_back(compare(full_frames[std::size_t(f)], img).second);
+        prev = std::move(img);
+      }
+      std::size_t count = 0;
+      for (const auto& m : buckets)
+        for (const auto& [b, inst] : m) r.index_bytes += inst->index_capacity() * 4 * 3, ++count;
+      std::fprintf(stderr, "scene_bench: rt-shared at P %.2f: %zu shared instances for %d placements\n", P, count,
+                   instances);
+      if (!device.wait_idle().ok()) die("wait_idle");
       rows.push_back(std::move(r));
     }
     // chain
