@@ -37,7 +37,9 @@
 // primitive only, untextured.
 //
 //   usage: scene_bench ASSET.gltf... [--instances N] [--frames F] [--size WxH] [--ground M]
-//                      [--pixel-errors 0.5,1,2] [--chain-ratio R] [--json]
+//                      [--pixel-errors 0.5,1,2] [--chain-ratio R] [--path-length L] [--json]
+//   --path-length L: only the first L metres of the path (a slow camera: popping
+//   from LOD changes rather than from the motion)
 #include <meshoptimizer.h>
 
 #include <algorithm>
@@ -134,7 +136,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> paths;
   int instances = 500, frames = 90;
   uint32_t width = 1920, height = 1080;
-  double ground = 1000, chain_ratio = 0.5;
+  double ground = 1000, chain_ratio = 0.5, path_length = 0;
   std::vector<double> pixel_errors = {0.5, 1, 2};
   bool json = false;
   for (int i = 1; i < argc; ++i) {
@@ -144,6 +146,7 @@ int main(int argc, char** argv) {
     else if (a == "--size" && i + 1 < argc) std::sscanf(argv[++i], "%ux%u", &width, &height);
     else if (a == "--ground" && i + 1 < argc) ground = std::atof(argv[++i]);
     else if (a == "--chain-ratio" && i + 1 < argc) chain_ratio = std::atof(argv[++i]);
+    else if (a == "--path-length" && i + 1 < argc) path_length = std::atof(argv[++i]);
     else if (a == "--pixel-errors" && i + 1 < argc) pixel_errors = bench::parse_list(argv[++i]);
     else if (a == "--json") json = true;
     else if (!a.empty() && a[0] == '-') die("unknown option " + a);
@@ -151,7 +154,7 @@ int main(int argc, char** argv) {
   }
   if (paths.empty() || instances < 1 || frames < 2 || width < 16 || height < 16 || !(chain_ratio > 0 && chain_ratio < 1))
     die("usage: scene_bench ASSET.gltf... [--instances N] [--frames F] [--size WxH] [--ground M] "
-        "[--pixel-errors 0.5,1,2] [--chain-ratio R] [--json]");
+        "[--pixel-errors 0.5,1,2] [--chain-ratio R] [--path-length L] [--json]");
   const float fov = glm::radians(50.0f);
   const double focal = double(height) / (2.0 * std::tan(double(fov) / 2));
 
@@ -222,12 +225,20 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "scene_bench: %d instances of %zu assets over %.0f m, %d frames at %ux%u\n", instances,
                assets.size(), ground, frames, width, height);
+  // The path: from (0.05, 0.05) of the ground towards (0.95, 0.65), its
+  // whole length or --path-length metres of it from the start.
+  const glm::vec3 path_from(float(ground) * 0.05f, 2.0f, float(ground) * 0.05f);
+  const glm::vec3 path_to(float(ground) * 0.95f, 2.0f, float(ground) * 0.65f);
+  const float path_full = glm::length(path_to - path_from);
+  const float path_used = path_length > 0 ? std::min(float(path_length), path_full) : path_full;
   auto eye_at = [&](int f) {
     const float s = float(f) / float(frames - 1);
-    return glm::vec3(float(ground) * (0.05f + 0.9f * s), 2.0f, float(ground) * (0.05f + 0.6f * s));
+    return path_from + (path_to - path_from) * (s * path_used / path_full);
   };
+  std::fprintf(stderr, "scene_bench: camera path %.1f m (%.2f m a frame)\n", double(path_used),
+               double(path_used) / double(frames - 1));
   auto params_at = [&](int f) {
-    const glm::vec3 eye = eye_at(f), ahead = eye_at(frames - 1) - eye_at(0);
+    const glm::vec3 eye = eye_at(f), ahead = path_to - path_from;
     DrawParams p;
     p.view_proj = view_projection(eye, eye + glm::normalize(ahead), {0, 1, 0}, fov, float(width) / float(height), 0.5f,
                                   float(2 * ground));
