@@ -78,6 +78,7 @@ rtmesh_part(rtmesh_runtime runtime
   src/runtime/kept.cpp
   src/runtime/diagonal_guard.cpp
   src/runtime/rebuilder.cpp
+  src/runtime/primitive_rebuilder.cpp
   src/runtime/morph_eval.cpp
   src/runtime/indices.cpp
   src/runtime/executor.cpp
