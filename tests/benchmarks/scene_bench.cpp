@@ -253,15 +253,22 @@ int main(int argc, char** argv) {
   };
   std::vector<Row> rows;
   std::vector<CpuImage> full_frames;  // every full-detail frame, for the other modes' accuracy
-  auto draw_full = [&](int f, double& tris) {
-    std::vector<MeshDraw> draws;
-    tris = 0;
-    for (const Instance& in : scene) {
-      const GpuMesh& g = assets[in.asset].chain[0];
-      draws.push_back({g.vertices.vk(), g.indices.vk(), g.index_count, 0.0f, in.model, nullptr, false});
-      tris += g.index_count / 3;
-    }
-    return check(renderer->draw(target, draws, params_at(f)), "draw");
+  auto draw_of = [](const GpuMesh& g, const glm::mat4& model) {
+    return MeshDraw{g.vertices.vk(), g.indices.vk(), g.index_count, 0.0f, model, nullptr, false};
+  };
+  // One measured frame of a mode (its clock started at t0): draw, read back,
+  // and the row's per-frame figures; full's frames are kept for the others.
+  auto record = [&](Row& r, int f, const std::vector<MeshDraw>& draws, double tris, Clock::time_point t0,
+                    CpuImage& prev) {
+    check(renderer->draw(target, draws, params_at(f)), "draw");
+    CpuImage img = check(renderer->read_back(target), "read back");
+    r.frame_ms.push_back(ms_since(t0));
+    r.tris.push_back(tris);
+    if (f > 0) r.popping.push_back(compare(prev, img).first);
+    const bool full = r.mode == "full";
+    r.accuracy.push_back(full ? 0.0 : compare(full_frames[std::size_t(f)], img).second);
+    if (full) full_frames.push_back(img);
+    prev = std::move(img);
   };
   // full
   {
@@ -269,16 +276,15 @@ int main(int argc, char** argv) {
     for (const Asset& as : assets) r.index_bytes += std::size_t(as.chain[0].index_count) * 4;
     CpuImage prev;
     for (int f = 0; f < frames; ++f) {
-      double tris = 0;
       const auto t0 = Clock::now();
-      draw_full(f, tris);
-      CpuImage img = check(renderer->read_back(target), "read back");
-      r.frame_ms.push_back(ms_since(t0));
-      r.tris.push_back(tris), r.lod_ms.push_back(0);
-      if (f > 0) r.popping.push_back(compare(prev, img).first);
-      r.accuracy.push_back(0);
-      prev = img;
-      full_frames.push_back(std::move(img));
+      std::vector<MeshDraw> draws;
+      double tris = 0;
+      for (const Instance& in : scene) {
+        draws.push_back(draw_of(assets[in.asset].chain[0], in.model));
+        tris += draws.back().index_count / 3;
+      }
+      r.lod_ms.push_back(0);
+      record(r, f, draws, tris, t0, prev);
     }
     rows.push_back(std::move(r));
   }
@@ -313,13 +319,7 @@ int main(int argc, char** argv) {
           draws.push_back(in.rt->draw_view());
           tris += in.rt->shown().index_count / 3;
         }
-        check(renderer->draw(target, draws, params_at(f)), "draw");
-        CpuImage img = check(renderer->read_back(target), "read back");
-        r.frame_ms.push_back(ms_since(t0));
-        r.tris.push_back(tris);
-        if (f > 0) r.popping.push_back(compare(prev, img).first);
-        r.accuracy.push_back(compare(full_frames[std::size_t(f)], img).second);
-        prev = std::move(img);
+        record(r, f, draws, tris, t0, prev);
       }
       double rebuild_end = 0;
       for (const Instance& in : scene) rebuild_end += in.rt->stats().total_seconds;
@@ -363,13 +363,7 @@ int main(int argc, char** argv) {
         }
         r.lod_ms.push_back(ms_since(ts));
         const auto t0 = Clock::now();
-        check(renderer->draw(target, draws, params_at(f)), "draw");
-        CpuImage img = check(renderer->read_back(target), "read back");
-        r.frame_ms.push_back(ms_since(t0));
-        r.tris.push_back(tris);
-        if (f > 0) r.popping.push_back(compare(prev, img).first);
-        r.accuracy.push_back(compare(full_frames[std::size_t(f)], img).second);
-        prev = std::move(img);
+        record(r, f, draws, tris, t0, prev);
       }
       std::size_t count = 0;
       for (const auto& m : buckets)
@@ -395,19 +389,12 @@ int main(int argc, char** argv) {
           std::size_t level = 0;
           for (std::size_t k = 1; k < as.chain.size(); ++k)
             if (double(as.chain_error[k]) * in.scale / d * focal <= P) level = k;
-          const GpuMesh& g = as.chain[level];
-          draws.push_back({g.vertices.vk(), g.indices.vk(), g.index_count, 0.0f, in.model, nullptr, false});
-          tris += g.index_count / 3;
+          draws.push_back(draw_of(as.chain[level], in.model));
+          tris += draws.back().index_count / 3;
         }
         r.lod_ms.push_back(ms_since(ts));
         const auto t0 = Clock::now();
-        check(renderer->draw(target, draws, params_at(f)), "draw");
-        CpuImage img = check(renderer->read_back(target), "read back");
-        r.frame_ms.push_back(ms_since(t0));
-        r.tris.push_back(tris);
-        if (f > 0) r.popping.push_back(compare(prev, img).first);
-        r.accuracy.push_back(compare(full_frames[std::size_t(f)], img).second);
-        prev = std::move(img);
+        record(r, f, draws, tris, t0, prev);
       }
       rows.push_back(std::move(r));
     }
