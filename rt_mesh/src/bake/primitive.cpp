@@ -5,6 +5,7 @@
 #include <cfloat>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <chrono>
 #include <unordered_map>
 #include <span>
@@ -180,10 +181,12 @@ double lod_score(std::span<const std::uint32_t> vertices, const RemovalOrder& or
 /// differently), a third bake takes per chart the map whose removal order
 /// scores lower on the chart's interior vertices (their error curve's
 /// area; 2 % hysteresis towards the asked one). Of the three, the one whose
-/// whole removal order scores lowest (lod_score) is kept in `b`. Returns how
-/// many of its charts have cotangent weights.
+/// whole removal order scores lowest (lod_score) is kept in `b`, its order in
+/// `order` (left empty when the charts differ: nothing was compared). Returns
+/// how many of its charts have cotangent weights.
 Result<std::size_t> choose_parameterization(const Mesh& mesh, const BakeOptions& options,
-                                            const RemovalAttributes& attributes, BakedMesh& b, ThreadPool& pool) {
+                                            const RemovalAttributes& attributes, BakedMesh& b, ThreadPool& pool,
+                                            std::optional<RemovalOrder>& order) {
   BakeOptions other = options;
   const bool asked_cotan = options.parameterization == EdgeWeighting::cotan_clamped;
   other.parameterization = asked_cotan ? EdgeWeighting::uniform : EdgeWeighting::cotan_clamped;
@@ -214,13 +217,18 @@ Result<std::size_t> choose_parameterization(const Mesh& mesh, const BakeOptions&
   double best = lod_score(all, *first);
   std::size_t cotan = asked_count;
   BakedMesh* keep = nullptr;
-  if (const double s = lod_score(all, *second); s < best) best = s, keep = &*b2, cotan = b.charts.size() - asked_count;
+  RemovalOrder* kept_order = &*first;
+  if (const double s = lod_score(all, *second); s < best)
+    best = s, keep = &*b2, kept_order = &*second, cotan = b.charts.size() - asked_count;
+  Result<RemovalOrder> third = RemovalOrder{};
   if (switched > 0 && switched < b.charts.size()) {
-    auto third = removal_order(mesh, mixed, &pool, &attributes);
+    third = removal_order(mesh, mixed, &pool, &attributes);
     if (!third) return third.error();
-    if (lod_score(all, *third) < best) keep = &mixed, cotan = asked_cotan ? b.charts.size() - switched : switched;
+    if (lod_score(all, *third) < best)
+      keep = &mixed, kept_order = &*third, cotan = asked_cotan ? b.charts.size() - switched : switched;
   }
   if (keep) b = std::move(*keep);
+  order = std::move(*kept_order);
   return cotan;
 }
 
@@ -348,10 +356,11 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
       options.subdiv > 0 || (rep.repaired && primitive.gltf_mesh < 0)
           ? RemovalAttributes{}
           : removal_attributes(primitive, aw, mesh, *b, options.uv_weight, options.normal_weight);
+  std::optional<RemovalOrder> chosen_order;  // the choice's order of the bake it kept
   if (options.choose_parameterization) {
     stage("parameterization choice");
     const auto tc = Clock::now();
-    if (auto s = choose_parameterization(mesh, bake_options, attributes, *b, pool); !s) return s.error();
+    if (auto s = choose_parameterization(mesh, bake_options, attributes, *b, pool, chosen_order); !s) return s.error();
     else rep.cotan_charts = *s;
     rep.choice_seconds = since(tc);
   }
@@ -382,7 +391,8 @@ Result<BakedMesh> bake_primitive(SourcePrimitive& primitive, const PrimitiveBake
   // The error-driven removal order and its per-vertex errors.
   stage("removal order");
   const auto tg = Clock::now();
-  auto order = removal_order(mesh, *b, &pool, &attributes);
+  // (The removal order depends on the charts and attributes only, not on the keys.)
+  auto order = chosen_order ? Result<RemovalOrder>(std::move(*chosen_order)) : removal_order(mesh, *b, &pool, &attributes);
   if (!order) return order.error();
   b->lod_greedy = std::move(order->keys);
   b->lod_error = std::move(order->error);
