@@ -80,33 +80,52 @@ std::vector<std::uint8_t> crease_sides(const Mesh& mesh, double degrees) {
 /// of a welded corner, and keys and errors are copied from the welded vertex
 /// to each of its attribute vertices, so both sides of a seam keep and drop
 /// the same positions. O(F + V).
-Status split_seams(const SourcePrimitive& p, std::span<const std::uint32_t> aw, BakedMesh& b) {
+/// Per chart, per chart vertex (a welded id), the attribute vertex its
+/// chart's faces use there (`aw`: attribute_weld; empty = the welded id
+/// itself). One per chart, since no chart crosses a seam; errors name the
+/// chart when one does, or a chart vertex in none of its faces. O(F + V).
+Result<std::vector<std::vector<std::uint32_t>>> chart_attribute_vertices(const SourcePrimitive& p,
+                                                                         std::span<const std::uint32_t> aw,
+                                                                         const BakedMesh& b) {
   const std::size_t n = p.mesh.positions.size();
-  const auto& weld = p.weld;
+  auto welded = [&](std::uint32_t raw) { return p.weld.size() == n ? p.weld[raw] : raw; };
   std::vector<std::vector<std::uint32_t>> faces(b.charts.size());
   for (std::uint32_t f = 0; f < b.face_chart.size(); ++f) faces[b.face_chart[f]].push_back(f);
   std::vector<std::uint32_t> attr_of(n, UINT32_MAX);  // welded id -> attribute id, per chart (reset after)
-  std::vector<std::vector<std::uint32_t>> copies(n);  // welded id -> its attribute ids in charts
+  std::vector<std::vector<std::uint32_t>> out(b.charts.size());
   for (std::size_t c = 0; c < b.charts.size(); ++c) {
     for (std::uint32_t f : faces[c])
       for (std::size_t k = 0; k < 3; ++k) {
-        const std::uint32_t raw = p.mesh.triangles[f][k], w = weld[raw], a = aw[raw];
+        const std::uint32_t raw = p.mesh.triangles[f][k], w = welded(raw), a = aw.empty() ? w : aw[raw];
         if (attr_of[w] == UINT32_MAX)
           attr_of[w] = a;
         else if (attr_of[w] != a)
           return make_error("chart " + std::to_string(c) + ": vertex " + std::to_string(w) +
                             " has two attribute vertices in the chart (a seam inside it)");
       }
-    for (std::uint32_t& v : b.charts[c].vertices) {
-      const std::uint32_t w = v;
-      if (attr_of[w] == UINT32_MAX) return make_error("chart " + std::to_string(c) + ": vertex " +
-                                                      std::to_string(w) + " is in none of its faces");
-      v = attr_of[w];
-      if (std::find(copies[w].begin(), copies[w].end(), v) == copies[w].end()) copies[w].push_back(v);
+    for (std::uint32_t w : b.charts[c].vertices) {
+      if (w >= n || attr_of[w] == UINT32_MAX)
+        return make_error("chart " + std::to_string(c) + ": vertex " + std::to_string(w) + " is in none of its faces");
+      out[c].push_back(attr_of[w]);
     }
     for (std::uint32_t f : faces[c])
-      for (std::size_t k = 0; k < 3; ++k) attr_of[weld[p.mesh.triangles[f][k]]] = UINT32_MAX;
+      for (std::size_t k = 0; k < 3; ++k) attr_of[welded(p.mesh.triangles[f][k])] = UINT32_MAX;
   }
+  return out;
+}
+
+Status split_seams(const SourcePrimitive& p, std::span<const std::uint32_t> aw, BakedMesh& b) {
+  const std::size_t n = p.mesh.positions.size();
+  const auto& weld = p.weld;
+  auto attribute_vertices = chart_attribute_vertices(p, aw, b);
+  if (!attribute_vertices) return attribute_vertices.error();
+  std::vector<std::vector<std::uint32_t>> copies(n);  // welded id -> its attribute ids in charts
+  for (std::size_t c = 0; c < b.charts.size(); ++c)
+    for (std::size_t i = 0; i < b.charts[c].vertices.size(); ++i) {
+      const std::uint32_t w = b.charts[c].vertices[i], v = (*attribute_vertices)[c][i];
+      b.charts[c].vertices[i] = v;
+      if (std::find(copies[w].begin(), copies[w].end(), v) == copies[w].end()) copies[w].push_back(v);
+    }
   std::vector<std::uint32_t> corners;
   for (std::uint32_t w : b.corners)
     for (std::uint32_t a : copies[w]) corners.push_back(a);
@@ -141,20 +160,9 @@ RemovalAttributes removal_attributes(const SourcePrimitive& p, std::span<const s
     if (normal)
       for (int k = 0; k < 3; ++k) out.values.push_back(float(p.normals[3 * v + k] * normal_weight));
   }
-  out.chart_vertices.resize(b.charts.size());
-  std::vector<std::uint32_t> attr_of(n, UINT32_MAX);  // welded id -> attribute id, per chart (reset after)
-  std::vector<std::vector<std::uint32_t>> faces(b.charts.size());
-  for (std::uint32_t f = 0; f < b.face_chart.size(); ++f) faces[b.face_chart[f]].push_back(f);
-  for (std::size_t c = 0; c < b.charts.size(); ++c) {
-    for (std::uint32_t f : faces[c])
-      for (std::size_t k = 0; k < 3; ++k) {
-        const std::uint32_t raw = p.mesh.triangles[f][k];
-        attr_of[mesh.triangles[f][k]] = aw.empty() ? mesh.triangles[f][k] : aw[raw];
-      }
-    for (std::uint32_t w : b.charts[c].vertices) out.chart_vertices[c].push_back(attr_of[w] == UINT32_MAX ? w : attr_of[w]);
-    for (std::uint32_t f : faces[c])
-      for (std::size_t k = 0; k < 3; ++k) attr_of[mesh.triangles[f][k]] = UINT32_MAX;
-  }
+  auto chart_vertices = chart_attribute_vertices(p, aw, b);
+  if (!chart_vertices) return {};  // split_seams() names the problem
+  out.chart_vertices = std::move(chart_vertices).value();
   return out;
 }
 
