@@ -1,6 +1,6 @@
 // morph_truth: the morph's correspondence against a ground truth (issue 25).
 //
-//   morph_truth MESH [--twist DEG] [--bend DEG] [--edge F] [--cotan] [--json]
+//   morph_truth MESH [--twist DEG] [--bend DEG] [--edge F] [--cotan] [--no-guide] [--no-pose-pairs] [--oracle-pairs] [--json]
 //
 // The destination is MESH remeshed to other connectivity (CGAL
 // isotropic_remeshing at F x the mean edge length, default 1.3), then
@@ -14,6 +14,9 @@
 // percentile. Beside it, the map's distortion: per source face, the singular
 // values s1 >= s2 of the affine map from the face to the triangle of its
 // vertices' t = 1 images; area-weighted mean of s1 / s2 (1 = conformal).
+// And the control pairs the bake chose, each against its true image (mean,
+// max); --oracle-pairs bakes again with each pair's destination replaced by
+// its true image: what the layout and the maps give with perfect pairs.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -137,11 +140,14 @@ int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   std::string path;
   double twist = 60, bend = 0, edge = 1.3;
-  bool json = false, twist_set = false;
+  bool json = false, twist_set = false, oracle = false;
   rtm::MorphOptions options;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--json") json = true;
+    else if (args[i] == "--oracle-pairs") oracle = true;
     else if (args[i] == "--cotan") options.parameterization = rtm::EdgeWeighting::cotan_clamped;
+    else if (args[i] == "--no-guide") options.guide_curves = false;
+    else if (args[i] == "--no-pose-pairs") options.pose_pairs = false;
     else if (args[i] == "--twist" && i + 1 < args.size()) twist = std::stod(args[++i]), twist_set = true;
     else if (args[i] == "--bend" && i + 1 < args.size()) bend = std::stod(args[++i]);
     else if (args[i] == "--edge" && i + 1 < args.size()) edge = std::stod(args[++i]);
@@ -152,7 +158,7 @@ int main(int argc, char** argv) {
     }
   }
   if (path.empty()) {
-    std::fprintf(stderr, "usage: morph_truth MESH [--twist DEG] [--bend DEG] [--edge F] [--json]\n");
+    std::fprintf(stderr, "usage: morph_truth MESH [--twist DEG] [--bend DEG] [--edge F] [--cotan] [--no-guide] [--no-pose-pairs] [--oracle-pairs] [--json]\n");
     return 2;
   }
   if (bend != 0 && !twist_set) twist = 0;
@@ -172,7 +178,20 @@ int main(int argc, char** argv) {
     for (Vec3& p : b.positions) p = D.apply(p);
     const auto t0 = std::chrono::steady_clock::now();
     rtm::MorphBakeReport report;
-    auto m = rtm::morph_bake_auto(a, b, 6, options, &report);
+    rtm::AutoPairsReport used;
+    auto m = rtm::morph_bake_auto(a, b, 6, options, &report, &used);
+    // The control pairs the bake chose, against their true images: where the
+    // pairs are off, the layout and everything inside it are.
+    double pair_mean = 0, pair_max = 0;
+    for (const auto& pr : used.pairs) {
+      const double e = norm(sub(pr.destination, D.apply(pr.source))) / bench::bounding_diagonal(b.positions);
+      pair_mean += e / double(used.pairs.size()), pair_max = std::max(pair_max, e);
+    }
+    if (m && oracle) {  // the same pairs' sources, each onto its true image
+      auto pairs = used.pairs;
+      for (auto& pr : pairs) pr.destination = D.apply(pr.source);
+      m = rtm::morph_bake(a, b, pairs, options, &report);
+    }
     if (!m) throw std::runtime_error(path + " -> its deformed remesh: " + m.error().message);
     const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const std::vector<Vec3> p1 = rtm::morph_positions(*m, 1.0);
@@ -208,12 +227,16 @@ int main(int argc, char** argv) {
                        {"error_mean", mean},
                        {"error_p95", p95},
                        {"distortion_mean", dist},
+                       {"pair_error_mean", pair_mean},
+                       {"pair_error_max", pair_max},
+                       {"oracle_pairs", oracle},
                        {"degenerate_faces", degenerate}};
       std::printf("%s\n", j.dump().c_str());
     } else {
       std::printf("%s (%zu vertices) -> remeshed (%zu), twist %g, bend %g deg: bake %.1f s; error / diagonal mean %.4f, "
-                  "p95 %.4f; distortion s1/s2 mean %.2f (%zu degenerate faces)\n",
-                  path.c_str(), a.positions.size(), b.positions.size(), twist, bend, bake_s, mean, p95, dist, degenerate);
+                  "p95 %.4f; distortion s1/s2 mean %.2f (%zu degenerate faces); control pairs off by mean %.4f, max %.4f%s\n",
+                  path.c_str(), a.positions.size(), b.positions.size(), twist, bend, bake_s, mean, p95, dist, degenerate,
+                  pair_mean, pair_max, oracle ? " (then replaced by their true images)" : "");
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "morph_truth: %s\n", e.what());

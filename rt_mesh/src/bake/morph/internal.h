@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "rt_mesh/bake/charts.h"
+#include "rt_mesh/bake/parameterize.h"
 #include "rt_mesh/bake/morph/morph_bake.h"
 
 namespace rtm::morph_detail {
@@ -56,7 +57,15 @@ Status build_side_from(const Mesh& mesh, const Charting& charting, bool source, 
 /// A consistent patch layout (morph/layout.cpp): the same triangulation of
 /// the K control points embedded in both meshes as vertex-disjoint edge
 /// paths; its 2K - 4 faces are the charts, with the same ids on both sides.
+/// A guide for the destination's curves (Tracer::set_guide): each follows
+/// the source's path, mapped by `to_destination` (source frame ->
+/// destination frame), with h a fraction of the destination's diagonal.
+struct CurveGuide {
+  Similarity to_destination;
+  double h = 0.02, weight = 4.0;
+};
 struct TracedLayout {
+  const CurveGuide* guide = nullptr;  // in: set before tracing, or none
   Charting source, destination;
   std::vector<std::array<std::uint32_t, 2>> curves;  // control-point indices
   std::size_t refined_source = 0, refined_destination = 0;  // vertices added where curves had no room
@@ -77,7 +86,8 @@ std::size_t refine_control_rings(Mesh& mesh, const std::vector<std::uint32_t>& c
 /// earlier trace with the same input) that get a Steiner point as well.
 Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
                                   const std::vector<std::uint32_t>& cd,
-                                  const std::vector<std::vector<std::uint32_t>>& split_faces = {});
+                                  const std::vector<std::vector<std::uint32_t>>& split_faces = {},
+                                  const CurveGuide* guide = nullptr);
 /// A layout given as a graph (genus above 0): curves between control points
 /// in tracing order, and per control point its curves in counter-clockwise
 /// order. trace_graph traces it on both meshes in that order; its `faces`
@@ -131,8 +141,16 @@ Status match_corners(Side& S, Side& D);
 /// Heights of both sides at one scale (kept only if still exact in float32).
 void normalize_heights(SideChart& sc);
 /// Both charts of pair c on the unit circle, corners at common angles, Tutte
-/// inside, float32 weights verified.
+/// inside (map_pair); then each side's float32 weights from its map, verified,
+/// and stored with its uv (weigh_pair). parameterize_pair does both.
+using PairMaps = std::array<DiskMap, 2>;
+Result<PairMaps> map_pair(const SideChart& a, const SideChart& b, std::uint32_t c, EdgeWeighting weighting);
+Status weigh_pair(SideChart& a, SideChart& b, std::uint32_t c, const PairMaps& maps);
+/// weigh_pair; where its weights fail and `weighting` is not uniform, both
+/// sides' uniform maps instead (same error as weigh_pair when that fails too).
+Status weigh_pair_or_uniform(SideChart& a, SideChart& b, std::uint32_t c, const PairMaps& maps, EdgeWeighting weighting);
 Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeighting weighting);
+
 
 /// The similarity that the mass-spring relaxation of the control points
 /// comes to rest at, and the RMS distance left.

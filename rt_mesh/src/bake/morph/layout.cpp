@@ -47,6 +47,27 @@ bool trace_curve(Tracer& ts, Tracer& td, TracedLayout& out, std::uint32_t i, std
       }
       return false;
     }
+    if (out.guide) {
+      // The destination's path follows the source's, mapped into its frame.
+      // The pose is rigid; the residuals at the two ends (where the
+      // destination's control points are) are blended in along the path by
+      // arc length, so the guide starts and ends at the destination's points.
+      const Similarity& pose = out.guide->to_destination;
+      const Vec3 pi = pose.apply(ts.position(ps.front())), pj = pose.apply(ts.position(ps.back()));
+      const Vec3 qi = td.position(td.control(i)), qj = td.position(td.control(j));
+      const Vec3 ri{qi.x - pi.x, qi.y - pi.y, qi.z - pi.z}, rj{qj.x - pj.x, qj.y - pj.y, qj.z - pj.z};
+      const double total = std::max(ts.length(ps), 1e-300);
+      std::vector<Vec3> g;
+      g.reserve(ps.size());
+      double run = 0;
+      for (std::size_t k = 0; k < ps.size(); ++k) {
+        if (k > 0) run += distance(ts.position(ps[k - 1]), ts.position(ps[k]));
+        const double f = run / total;
+        const Vec3 p = pose.apply(ts.position(ps[k]));
+        g.push_back({p.x + (1 - f) * ri.x + f * rj.x, p.y + (1 - f) * ri.y + f * rj.y, p.z + (1 - f) * ri.z + f * rj.z});
+      }
+      td.set_guide(g, out.guide->h * td.size(), out.guide->weight);
+    }
     const std::uint32_t ai = ts.sector_of(i, ts.ring_pos(i, ps[1]));
     const std::uint32_t aj = end_after ? *end_after : ts.sector_of(j, ts.ring_pos(j, ps[ps.size() - 2]));
     const auto pd = path(td, ai, aj);
@@ -160,7 +181,8 @@ Result<std::size_t> add_steiner_points(Tracer& ts, Tracer& td, TracedLayout& out
 
 Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::vector<std::uint32_t>& cs,
                                   const std::vector<std::uint32_t>& cd,
-                                  const std::vector<std::vector<std::uint32_t>>& split_faces) {
+                                  const std::vector<std::vector<std::uint32_t>>& split_faces,
+                                  const CurveGuide* guide) {
   const std::size_t K = cs.size();
   if (K < 4 || cd.size() != K) return make_error("traced layout: needs at least 4 control pairs");
   for (const auto& [c, who] : {std::pair{&cs, "source"}, std::pair{&cd, "destination"}}) {
@@ -200,6 +222,7 @@ Result<TracedLayout> trace_layout(Mesh& source, Mesh& destination, const std::ve
     return a.length < b.length || (a.length == b.length && std::pair{a.i, a.j} < std::pair{b.i, b.j});
   });
   TracedLayout out;
+  out.guide = guide;
   std::vector<std::uint32_t> parent(K);
   std::iota(parent.begin(), parent.end(), 0u);
   auto find = [&](std::uint32_t x) {

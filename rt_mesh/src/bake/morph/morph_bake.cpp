@@ -14,6 +14,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstdio>
+#include <optional>
 #include <limits>
 #include <numbers>
 #include <unordered_map>
@@ -456,6 +459,12 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
     }
     return st;
   };
+  // The destination's curves follow the source's (MorphOptions::guide_curves).
+  std::optional<CurveGuide> guide;
+  if (!handles && options.guide_curves) {
+    guide.emplace();
+    guide->to_destination = align_pose(source, destination).inverse();
+  }
   auto build = [&](MorphLayout layout) -> Status {
     S = {}, D = {}, springs.clear();
     src_used = &source, dst_used = &destination;
@@ -487,7 +496,7 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
       src_used = &src_refined, dst_used = &dst_refined;
       auto layout_or = handles ? trace_graph(src_refined, dst_refined, start->cs, start->cd, start->graph, &start->given_s,
                                              &start->given_d, split)
-                               : trace_layout(src_refined, dst_refined, start->cs, start->cd, split);
+                               : trace_layout(src_refined, dst_refined, start->cs, start->cd, split, guide ? &*guide : nullptr);
       if (!layout_or) return layout_or.error();
       rep.refined_vertices = start->refined + layout_or->refined_source + layout_or->refined_destination;
       rep.steiner_points = layout_or->steiner_source.size();
@@ -501,11 +510,17 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
           for (SideChart& sc : side->charts) sc.even_arcs = true;
       for (const auto& c : layout_or->curves) springs.push_back({c[0], c[1]});
       if (auto s = match_corners(S, D); !s) return s.error();
-      // Every chart is tried, so one more trace splits all that failed.
       std::vector<std::uint32_t> bad;
+      std::vector<PairMaps> maps(S.charts.size());
+      for (std::uint32_t c = 0; c < S.charts.size(); ++c) {
+        auto m = map_pair(S.charts[c], D.charts[c], c, options.parameterization);
+        if (!m) return m.error();
+        maps[c] = std::move(*m);
+      }
+      // Every chart is tried, so one more trace splits all that failed.
       std::string why;
       for (std::uint32_t c = 0; c < S.charts.size(); ++c)
-        if (auto s = parameterize_pair(S.charts[c], D.charts[c], c, options.parameterization); !s) {
+        if (auto s = weigh_pair_or_uniform(S.charts[c], D.charts[c], c, maps[c], options.parameterization); !s) {
           if (bad.empty()) why = s.error().message;
           bad.push_back(c);
           if (pass >= kChartSplits) break;
@@ -573,8 +588,16 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
   // Matched tips first (a limb's end on one mesh onto a limb's end on the
   // other); the spreads when that does not bake.
   std::size_t matched = 0;
+  // MorphOptions::pose_pairs: a pair's destination is the destination's
+  // vertex nearest its source point under the pose.
+  auto posed_pairs = [&](std::vector<MorphPair> ps) {
+    if (!options.pose_pairs) return ps;
+    const Similarity to_dst = out.pose.inverse();
+    for (MorphPair& p : ps) p.destination = destination.positions[nearest_vertex(destination, to_dst.apply(p.source))];
+    return ps;
+  };
   if (auto fp = feature_pairs(source, destination, count, out.pose, &matched); matched >= 2 && max_attempts > 0) {
-    out.pairs = fp;
+    out.pairs = posed_pairs(fp);
     ++out.attempts;
     auto m = morph_bake(source, destination, out.pairs, options, report);
     if (m) {
@@ -588,7 +611,7 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
     // Every four failed attempts two more pairs (up to 12): smaller charts,
     // shorter curves.
     const std::size_t k = std::min<std::size_t>(12, count + 2 * (a / 4));
-    out.pairs = spread_pairs(source, destination, k, a, out.pose);
+    out.pairs = posed_pairs(spread_pairs(source, destination, k, a, out.pose));
     ++out.attempts;
     auto m = morph_bake(source, destination, out.pairs, options, report);
     if (m) return m;

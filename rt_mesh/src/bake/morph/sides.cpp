@@ -3,6 +3,8 @@
 // and each chart pair laid onto the unit circle with its corners at common
 // angles (docs/DESIGN.md "Morph boundaries").
 #include <algorithm>
+#include <array>
+#include <string>
 #include <cmath>
 #include <numbers>
 
@@ -261,13 +263,55 @@ void normalize_heights(SideChart& sc) {
 
 constexpr std::size_t kLpFirstVertices = 1000, kLpMaxVertices = 1500;
 
-Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeighting weighting) {
+namespace {
+
+/// A side's stored uv and float32 weights from its map (verified).
+Status weigh_side(SideChart& side, const DiskMap& map, const char* who, std::uint32_t c) {
+  SideChart* sc = &side;
+  Triangulation2 t{map.uv, sc->mesh.triangles};
+  auto info = analyze_triangulation(t);
+  if (!info) return make_error(std::string(who) + " chart " + str(c) + ": parameterization is not an embedding: " +
+                               info.error().message);
+  // The paper LP (smallest weights, w >= 0) keeps the weights close to
+  // Delaunay's, so interpolating them between two different meshes hides
+  // few vertices; the lift is the fallback.
+  WeightOptions wo;
+  // Past a thousand vertices the LP takes seconds (2.6-6.5 s on the
+  // armadillo's 2-7k-vertex charts) and its float32 rounding rarely
+  // reproduces the chart there: the lift comes first, the LP after it, and
+  // past kLpMaxVertices not at all (minutes; the caller gets an error and
+  // can try smaller charts).
+  const std::size_t nv = sc->mesh.positions.size();
+  wo.method = nv <= kLpFirstVertices ? WeightMethod::lp : nv <= kLpMaxVertices ? WeightMethod::automatic : WeightMethod::lift;
+  wo.objective = LpObjective::paper;
+  wo.edge_stress = edge_stress(map, *info);
+  auto f32 = float32_weights(t, wo);
+  if ((!f32 || !f32->exact) && wo.method == WeightMethod::lp) {
+    wo.method = WeightMethod::automatic;
+    f32 = float32_weights(t, wo);
+  }
+  if (!f32) return make_error(std::string(who) + " chart " + str(c) + ": " + f32.error().message);
+  if (!f32->exact)
+    return make_error(std::string(who) + " chart " + str(c) + " (" + str(nv) + " vertices): float32 weights do not reproduce the chart (" +
+                      str(f32->mismatched_triangles) + " triangles differ" +
+                      (wo.method == WeightMethod::lift ? ", lift only past " + str(kLpMaxVertices) + " vertices" : std::string()) +
+                      "); add control pairs to make charts smaller");
+  sc->uv = std::move(f32->uv);
+  sc->w = std::move(f32->weights);
+  normalize_heights(*sc);
+  return {};
+}
+
+}  // namespace
+
+Result<PairMaps> map_pair(const SideChart& a, const SideChart& b, std::uint32_t c, EdgeWeighting weighting) {
   const std::size_t k = a.corner_at.size();
   std::vector<double> theta(k + 1);
   for (std::size_t i = 0; i < k; ++i) theta[i] = std::numbers::pi * (a.corner_fraction[i] + b.corner_fraction[i]);
   theta[k] = kTwoPi;
-  for (SideChart* sc : {&a, &b}) {
-    const char* who = sc == &a ? "source" : "destination";
+  PairMaps maps;
+  for (int side = 0; side < 2; ++side) {
+    const SideChart* sc = side == 0 ? &a : &b;
     const std::size_t nb = sc->loop.size();
     std::vector<Vec2> at(nb);
     for (std::size_t i = 0; i < k; ++i) {
@@ -279,40 +323,31 @@ Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeight
       }
     }
     auto map = tutte_disk_fixed(sc->mesh, sc->loop, at, weighting);
-    if (!map) return make_error(std::string(who) + " chart " + str(c) + ": " + map.error().message);
-    Triangulation2 t{map->uv, sc->mesh.triangles};
-    auto info = analyze_triangulation(t);
-    if (!info) return make_error(std::string(who) + " chart " + str(c) + ": parameterization is not an embedding: " +
-                                 info.error().message);
-    // The paper LP (smallest weights, w >= 0) keeps the weights close to
-    // Delaunay's, so interpolating them between two different meshes hides
-    // few vertices; the lift is the fallback.
-    WeightOptions wo;
-    // Past a thousand vertices the LP takes seconds (2.6-6.5 s on the
-    // armadillo's 2-7k-vertex charts) and its float32 rounding rarely
-    // reproduces the chart there: the lift comes first, the LP after it, and
-    // past kLpMaxVertices not at all (minutes; the caller gets an error and
-    // can try smaller charts).
-    const std::size_t nv = sc->mesh.positions.size();
-    wo.method = nv <= kLpFirstVertices ? WeightMethod::lp : nv <= kLpMaxVertices ? WeightMethod::automatic : WeightMethod::lift;
-    wo.objective = LpObjective::paper;
-    wo.edge_stress = edge_stress(*map, *info);
-    auto f32 = float32_weights(t, wo);
-    if ((!f32 || !f32->exact) && wo.method == WeightMethod::lp) {
-      wo.method = WeightMethod::automatic;
-      f32 = float32_weights(t, wo);
-    }
-    if (!f32) return make_error(std::string(who) + " chart " + str(c) + ": " + f32.error().message);
-    if (!f32->exact)
-      return make_error(std::string(who) + " chart " + str(c) + " (" + str(nv) + " vertices): float32 weights do not reproduce the chart (" +
-                        str(f32->mismatched_triangles) + " triangles differ" +
-                        (wo.method == WeightMethod::lift ? ", lift only past " + str(kLpMaxVertices) + " vertices" : std::string()) +
-                        "); add control pairs to make charts smaller");
-    sc->uv = std::move(f32->uv);
-    sc->w = std::move(f32->weights);
-    normalize_heights(*sc);
+    if (!map) return make_error(std::string(side == 0 ? "source" : "destination") + " chart " + str(c) + ": " + map.error().message);
+    maps[std::size_t(side)] = std::move(*map);
   }
-  return {};
+  return maps;
+}
+
+Status weigh_pair(SideChart& a, SideChart& b, std::uint32_t c, const PairMaps& maps) {
+  if (Status st = weigh_side(a, maps[0], "source", c); !st) return st;
+  return weigh_side(b, maps[1], "destination", c);
+}
+
+Status weigh_pair_or_uniform(SideChart& a, SideChart& b, std::uint32_t c, const PairMaps& maps, EdgeWeighting weighting) {
+  Status st = weigh_pair(a, b, c, maps);
+  if (st || weighting == EdgeWeighting::uniform) return st;
+  // Cotangent maps make slivers where the chart is curved; float32 weights
+  // may not reproduce them. Uniform Tutte maps on both sides instead.
+  auto uniform = map_pair(a, b, c, EdgeWeighting::uniform);
+  if (!uniform) return st;
+  return weigh_pair(a, b, c, *uniform);
+}
+
+Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeighting weighting) {
+  auto maps = map_pair(a, b, c, weighting);
+  if (!maps) return maps.error();
+  return weigh_pair(a, b, c, *maps);
 }
 
 }  // namespace rtm::morph_detail

@@ -64,6 +64,42 @@ std::size_t refine_control_rings(Mesh& mesh, const std::vector<std::uint32_t>& c
   return added;
 }
 
+void Tracer::set_guide(const std::vector<Vec3>& points, double h, double weight) {
+  guide_.clear();
+  if (points.empty() || !(h > 0) || !(weight > 0)) return;
+  guide_cap_ = float(1 + 16 * weight);
+  const std::size_t n = mesh_.positions.size();
+  // The vertices in a hash grid of cells 4 h wide: every vertex within 4 h
+  // of a point lies in the 27 cells around the point's.
+  const double cell = 4 * h;
+  auto key = [&](long long x, long long y, long long z) {
+    return std::uint64_t(x & 0x1fffff) | (std::uint64_t(y & 0x1fffff) << 21) | (std::uint64_t(z & 0x1fffff) << 42);
+  };
+  auto coord = [&](double v) { return (long long)std::floor(v / cell); };
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
+  for (std::uint32_t v = 0; v < n; ++v) {
+    const Vec3& p = mesh_.positions[v];
+    grid[key(coord(p.x), coord(p.y), coord(p.z))].push_back(v);
+  }
+  std::vector<double> d2(n, 16 * h * h);
+  for (const Vec3& q : points) {
+    const long long cx = coord(q.x), cy = coord(q.y), cz = coord(q.z);
+    for (long long dz = -1; dz <= 1; ++dz)
+      for (long long dy = -1; dy <= 1; ++dy)
+        for (long long dx = -1; dx <= 1; ++dx) {
+          const auto it = grid.find(key(cx + dx, cy + dy, cz + dz));
+          if (it == grid.end()) continue;
+          for (std::uint32_t v : it->second) {
+            const Vec3& p = mesh_.positions[v];
+            const double e = (p.x - q.x) * (p.x - q.x) + (p.y - q.y) * (p.y - q.y) + (p.z - q.z) * (p.z - q.z);
+            d2[v] = std::min(d2[v], e);
+          }
+        }
+  }
+  guide_.resize(n);
+  for (std::size_t v = 0; v < n; ++v) guide_[v] = float(1 + weight * d2[v] / (h * h));
+}
+
 /// The faces between the curves on both meshes, matched by the curves around
 /// them: `patches` triangles (three curves each) with the same ids.
 Status cut_into_patches(const Tracer& ts, const Tracer& td, std::size_t patches, TracedLayout& out) {

@@ -333,7 +333,7 @@ class Tracer {
     for (std::size_t p = 0; p < ri.size(); ++p) {
       if (!start_ok[p]) continue;
       const std::uint32_t x = ri[p];
-      const double d = distance(mesh_.positions[vi], mesh_.positions[x]) * (near_[x] ? kNearCost : 1.0);
+      const double d = distance(mesh_.positions[vi], mesh_.positions[x]) * step_factor(x);
       if (x == vj) {
         if (end_pos.count(vi) && d < best) best = d, best_last = vi;
         continue;
@@ -357,7 +357,7 @@ class Tracer {
         // allowed ones around j: a curve along a control point's ring would
         // close the sectors there to the curves that come later.
         if (blocked_[w] || (avoid_rings && in_ring_[w] && !end_pos.count(w))) continue;
-        const double nd = d + distance(mesh_.positions[v], mesh_.positions[w]) * (near_[w] ? kNearCost : 1.0);
+        const double nd = d + distance(mesh_.positions[v], mesh_.positions[w]) * step_factor(w);
         if (nd < dist[w]) dist[w] = nd, prev[w] = v, heap.push({nd, w});
       }
     }
@@ -565,6 +565,15 @@ class Tracer {
     }
   }
 
+  /// The paths traced next follow `points` (the other mesh's path, mapped
+  /// into this mesh's frame): a step onto a vertex at distance d from the
+  /// nearest of them costs 1 + weight (d / h)^2 times more, at most
+  /// 1 + 16 weight (d >= 4 h: also every vertex added after the call). Where
+  /// the two surfaces lie apart everywhere near the path, every step costs
+  /// the cap and the shortest path is the unguided one. Empty points: no
+  /// guide. O(points * vertices near them) (tracer.cpp).
+  void set_guide(const std::vector<Vec3>& points, double h, double weight);
+
   /// The bounding-box diagonal.
   double size() const {
     Vec3 lo = mesh_.positions[0], hi = lo;
@@ -573,6 +582,8 @@ class Tracer {
       hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
     return std::max(distance(lo, hi), 1e-300);
   }
+
+  Vec3 position(std::uint32_t v) const { return mesh_.positions[v]; }
 
   double length(const std::vector<std::uint32_t>& path) const {
     double l = 0;
@@ -595,6 +606,13 @@ class Tracer {
   // Next to a curve: a path there costs kNearCost times its length, so curves
   // keep a vertex between them where they can, leaving room for later ones.
   std::vector<std::uint8_t> near_;
+  // Per vertex the guide's cost factor (set_guide; empty: none), and the cap.
+  std::vector<float> guide_;
+  float guide_cap_ = 1;
+  double step_factor(std::uint32_t v) const {
+    const double g = guide_.empty() ? 1.0 : v < guide_.size() ? guide_[v] : guide_cap_;
+    return (near_[v] ? kNearCost : 1.0) * g;
+  }
   std::vector<std::uint8_t> in_ring_;  // in the one-ring of a control point
   std::vector<std::vector<std::uint32_t>> ring_;   // per control point
   std::vector<std::vector<std::uint32_t>> order_;  // per control point: curve ids, CCW
