@@ -26,6 +26,7 @@
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/asset/obj.h"
 #include "rt_mesh/bake/morph/morph_bake.h"
+#include "rt_mesh/cgal/mesh_metrics.h"
 #include "rt_mesh/core/predicates.h"
 #include "rt_mesh/core/regular.h"
 #include "rt_mesh/runtime/morph_eval.h"
@@ -359,6 +360,51 @@ TEST(MorphAuto, SelfMorphOntoATurnedCopyIsTheIdentity) {
     ASSERT_TRUE(b) << name << ": " << b.error().message;
     RecordProperty(std::string("spread_error_") + name, std::to_string(error(*b)));
   }
+}
+
+// The correspondence against a ground truth (issue 25; tests/benchmarks/
+// morph_truth is the benchmark): the bunny onto its own isotropic remesh
+// (CGAL, 1.3x the mean edge: other connectivity, the same surface), turned 30
+// degrees and shifted. At t = 1 each source vertex should stand on its own
+// turned position. Measured on 8bb1791: mean 1.9 %, p95 3.6 % of the
+// diagonal; with each mesh's own shortest curves and tip-matched pairs
+// (guide_curves and pose_pairs off, the code before) 4.0 % and 8.3 %: this
+// test fails then.
+TEST(MorphAuto, RemeshedTurnedCopyMapsNearItsTruth) {
+  const rtm::Mesh m = closed_input("bunny.obj");
+  double edge = 0;
+  for (const rtm::Tri& t : m.triangles)
+    for (int k = 0; k < 3; ++k) edge += rtm::distance(m.positions[t[k]], m.positions[t[(k + 1) % 3]]);
+  edge /= double(3 * m.triangles.size());
+  rtm::Mesh remeshed;
+  rtm::cgal::isotropic_remesh(m.positions, m.triangles, 1.3 * edge, 3, remeshed.positions, remeshed.triangles);
+  ASSERT_GT(remeshed.triangles.size(), 100u);
+  // The truth: a turn of 30 degrees about (0.6, 0, 0.8) and a shift.
+  const double c = std::cos(M_PI / 6), s = std::sin(M_PI / 6), ax = 0.6, az = 0.8;
+  auto truth = [&](rtm::Vec3 p) {
+    const double dot = ax * p.x + az * p.z;
+    const rtm::Vec3 cr{-az * p.y, az * p.x - ax * p.z, ax * p.y};  // axis x p
+    return rtm::Vec3{p.x * c + cr.x * s + ax * dot * (1 - c) + 0.3, p.y * c + cr.y * s + 0.1,
+                     p.z * c + cr.z * s + az * dot * (1 - c) - 0.2};
+  };
+  for (rtm::Vec3& p : remeshed.positions) p = truth(p);
+  auto mm = rtm::morph_bake_auto(m, remeshed, 6, {});
+  ASSERT_TRUE(mm) << mm.error().message;
+  const std::vector<rtm::Vec3> p1 = rtm::morph_positions(*mm, 1.0);
+  rtm::Vec3 lo = remeshed.positions[0], hi = lo;
+  for (const rtm::Vec3& p : remeshed.positions)
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)}, hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  const double diag = rtm::distance(lo, hi);
+  std::vector<double> err;
+  for (std::size_t v = 0; v < m.positions.size(); ++v) err.push_back(rtm::distance(p1[v], truth(m.positions[v])) / diag);
+  double mean = 0;
+  for (double e : err) mean += e / double(err.size());
+  std::sort(err.begin(), err.end());
+  const double p95 = err[std::size_t(0.95 * double(err.size()))];
+  RecordProperty("mean", std::to_string(mean));
+  RecordProperty("p95", std::to_string(p95));
+  EXPECT_LT(mean, 0.03);
+  EXPECT_LT(p95, 0.06);
 }
 
 // A destination eight times larger (the armadillo: its limbs crowd a chart
