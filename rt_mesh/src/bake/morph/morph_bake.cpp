@@ -592,8 +592,22 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
   // vertex nearest its source point under the pose.
   auto posed_pairs = [&](std::vector<MorphPair> ps) {
     if (!options.pose_pairs) return ps;
+    // Two source points never share a destination vertex (a coarse
+    // destination: the layout refuses that): the nearest one not taken.
     const Similarity to_dst = out.pose.inverse();
-    for (MorphPair& p : ps) p.destination = destination.positions[nearest_vertex(destination, to_dst.apply(p.source))];
+    std::unordered_set<std::uint32_t> taken;
+    for (MorphPair& p : ps) {
+      const Vec3 q = to_dst.apply(p.source);
+      std::uint32_t best = kNone;
+      double bd = std::numeric_limits<double>::infinity();
+      for (std::uint32_t v = 0; v < destination.positions.size(); ++v) {
+        const double d = distance(destination.positions[v], q);
+        if (d < bd && !taken.count(v)) bd = d, best = v;
+      }
+      if (best == kNone) continue;
+      taken.insert(best);
+      p.destination = destination.positions[best];
+    }
     return ps;
   };
   if (auto fp = feature_pairs(source, destination, count, out.pose, &matched); matched >= 2 && max_attempts > 0) {
