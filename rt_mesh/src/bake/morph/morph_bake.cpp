@@ -592,20 +592,25 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
   // vertex nearest its source point under the pose.
   auto posed_pairs = [&](std::vector<MorphPair> ps) {
     if (!options.pose_pairs) return ps;
-    // Two source points never share a destination vertex (a coarse
-    // destination: the layout refuses that): the nearest one not taken.
+    // Two source points never share a destination point (a coarse
+    // destination: the layout refuses two pairs on one vertex, and the bake
+    // finds a pair's vertex by its position, so a copy at the same position
+    // counts as taken too): the nearest point not taken.
     const Similarity to_dst = out.pose.inverse();
-    std::unordered_set<std::uint32_t> taken;
+    std::vector<Vec3> taken;
+    auto is_taken = [&](Vec3 y) {
+      return std::any_of(taken.begin(), taken.end(), [&](Vec3 t) { return t.x == y.x && t.y == y.y && t.z == y.z; });
+    };
     for (MorphPair& p : ps) {
       const Vec3 q = to_dst.apply(p.source);
       std::uint32_t best = kNone;
       double bd = std::numeric_limits<double>::infinity();
       for (std::uint32_t v = 0; v < destination.positions.size(); ++v) {
         const double d = distance(destination.positions[v], q);
-        if (d < bd && !taken.count(v)) bd = d, best = v;
+        if (d < bd && !is_taken(destination.positions[v])) bd = d, best = v;
       }
       if (best == kNone) continue;
-      taken.insert(best);
+      taken.push_back(destination.positions[best]);
       p.destination = destination.positions[best];
     }
     return ps;
