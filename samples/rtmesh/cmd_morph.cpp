@@ -71,8 +71,8 @@ chart whose weights fail gets a Steiner point and the layout is traced again (js
       .option("--threshold", "T", "insert a vertex while its interpolated w_min >= T (in (W, 0])", "0")
       .flag("--no-align", "do not move the destination by the mass-spring relaxation")
       .flag("--aligned-end", "t = 1 is the destination in the source's pose and size (default: as given)")
-      .flag("--no-curve-guide", "trace each mesh's own shortest curves (default: the destination's follow the source's)")
-      .flag("--no-pose-pairs", "without --pairs: destination points of matched tips / spread extremes (default: nearest under the pose)")
+      .flag("--curve-guide", "the destination's curves follow the source's (better onto a deformed copy, worse between different shapes)")
+      .flag("--pose-pairs", "without --pairs: each destination point nearest its source point under the pose (default: matched tips / extremes)")
       .option("--schedule", "S", "geometric (vertex count N0^(1-t) N1^t) or paper (w_min crossing times)", "geometric")
       .flag("--force", "overwrite OUT if it exists")
       .flag("--json", "print one JSON object on stdout");
@@ -88,8 +88,8 @@ chart whose weights fail gets a Steiner point and the layout is traced again (js
     throw cli::UsageError{"morph-bake: need --negative-weight < --threshold <= 0"};
   options.align = !args.flag_set("--no-align");
   options.aligned_end = args.flag_set("--aligned-end");
-  options.guide_curves = !args.flag_set("--no-curve-guide");
-  options.pose_pairs = !args.flag_set("--no-pose-pairs");
+  options.guide_curves = args.flag_set("--curve-guide");
+  options.pose_pairs = args.flag_set("--pose-pairs");
   if (const std::string sc = args.get("--schedule"); sc == "geometric") options.schedule = rtm::MorphSchedule::geometric;
   else if (sc == "paper") options.schedule = rtm::MorphSchedule::paper;
   else throw cli::UsageError{"morph-bake: --schedule must be geometric or paper"};

@@ -1,6 +1,6 @@
 // morph_quality: what a morph looks like between its ends (issue 25).
 //
-//   morph_quality SRC DST [--pairs P.json] [--no-align] [--no-guide] [--no-pose-pairs] [--cotan] [--schedule geometric|paper]
+//   morph_quality SRC DST [--pairs P.json] [--no-align] [--guide] [--pose-pairs] [--cotan] [--schedule geometric|paper]
 //                 [--subdiv-source N] [--subdiv-destination N] [--json]
 //
 // --subdiv-*: the input refined by N levels of Loop subdivision first (a
@@ -73,8 +73,8 @@ int main(int argc, char** argv) {
     if (args[i] == "--json") json = true;
     else if (args[i] == "--no-align") options.align = false;
     else if (args[i] == "--cotan") options.parameterization = rtm::EdgeWeighting::cotan_clamped;
-    else if (args[i] == "--no-guide") options.guide_curves = false;
-    else if (args[i] == "--no-pose-pairs") options.pose_pairs = false;
+    else if (args[i] == "--guide") options.guide_curves = true;
+    else if (args[i] == "--pose-pairs") options.pose_pairs = true;
     else if (args[i] == "--pairs" && i + 1 < args.size()) pairs_path = args[++i];
     else if (args[i] == "--subdiv-source" && i + 1 < args.size()) subdiv_a = std::stoi(args[++i]);
     else if (args[i] == "--subdiv-destination" && i + 1 < args.size()) subdiv_b = std::stoi(args[++i]);
@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
     }
   }
   if (dst.empty()) {
-    std::fprintf(stderr, "usage: morph_quality SRC DST [--pairs P.json] [--no-align] [--no-guide] [--no-pose-pairs] [--cotan] [--schedule geometric|paper] [--json]\n");
+    std::fprintf(stderr, "usage: morph_quality SRC DST [--pairs P.json] [--no-align] [--guide] [--pose-pairs] [--cotan] [--schedule geometric|paper] [--json]\n");
     return 2;
   }
   try {

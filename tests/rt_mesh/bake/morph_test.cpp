@@ -366,10 +366,10 @@ TEST(MorphAuto, SelfMorphOntoATurnedCopyIsTheIdentity) {
 // morph_truth is the benchmark): the bunny onto its own isotropic remesh
 // (CGAL, 1.3x the mean edge: other connectivity, the same surface), turned 30
 // degrees and shifted. At t = 1 each source vertex should stand on its own
-// turned position. Measured on 8bb1791: mean 1.9 %, p95 3.6 % of the
-// diagonal; with each mesh's own shortest curves and tip-matched pairs
-// (guide_curves and pose_pairs off, the code before) 4.0 % and 8.3 %: this
-// test fails then.
+// turned position, with guide_curves and pose_pairs (opt-in). Measured on
+// 8bb1791: mean 1.9 %, p95 3.6 % of the diagonal; with both off (the
+// default: each mesh's own shortest curves and tip-matched pairs) 4.0 % and
+// 8.3 %: this test fails then.
 TEST(MorphAuto, RemeshedTurnedCopyMapsNearItsTruth) {
   const rtm::Mesh m = closed_input("bunny.obj");
   double edge = 0;
@@ -388,7 +388,9 @@ TEST(MorphAuto, RemeshedTurnedCopyMapsNearItsTruth) {
                      p.z * c + cr.z * s + az * dot * (1 - c) - 0.2};
   };
   for (rtm::Vec3& p : remeshed.positions) p = truth(p);
-  auto mm = rtm::morph_bake_auto(m, remeshed, 6, {});
+  rtm::MorphOptions options;
+  options.guide_curves = options.pose_pairs = true;  // opt-in: what this test is about
+  auto mm = rtm::morph_bake_auto(m, remeshed, 6, options);
   ASSERT_TRUE(mm) << mm.error().message;
   const std::vector<rtm::Vec3> p1 = rtm::morph_positions(*mm, 1.0);
   rtm::Vec3 lo = remeshed.positions[0], hi = lo;
