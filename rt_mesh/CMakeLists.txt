@@ -97,6 +97,7 @@ rtmesh_part(rtmesh_bake bake
   src/bake/lod_error.cpp
   src/bake/subdiv.cpp
   src/bake/morph/morph_bake.cpp
+  src/bake/morph/auto.cpp
   src/bake/morph/fades.cpp
   src/bake/morph/sides.cpp
   src/bake/morph/align.cpp

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -151,6 +152,17 @@ Status weigh_pair(SideChart& a, SideChart& b, std::uint32_t c, const PairMaps& m
 Status weigh_pair_or_uniform(SideChart& a, SideChart& b, std::uint32_t c, const PairMaps& maps, EdgeWeighting weighting);
 Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeighting weighting);
 
+
+/// morph_bake with the pose already known (morph_bake_auto's align_pose,
+/// or nullptr: computed where the curve guide needs it).
+Result<MorphMesh> morph_bake_posed(const Mesh& source, const Mesh& destination, std::span<const MorphPair> pairs,
+                                   const MorphOptions& options, MorphBakeReport* report, const Similarity* pose);
+/// The vertex of a face nearest to p (ties: the smaller id). O(F).
+std::uint32_t nearest_vertex(const Mesh& mesh, Vec3 p);
+/// MorphOptions::pose_pairs (morph/auto.cpp): each pair's destination is the
+/// destination point nearest its source point under `pose` (destination ->
+/// source frame), no point taken twice. O(pairs^2 V).
+std::vector<MorphPair> posed_pairs(const Mesh& destination, std::vector<MorphPair> pairs, const Similarity& pose);
 
 /// The similarity that the mass-spring relaxation of the control points
 /// comes to rest at, and the RMS distance left.

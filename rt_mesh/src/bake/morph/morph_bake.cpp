@@ -14,8 +14,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <cstdio>
 #include <optional>
 #include <limits>
 #include <numbers>
@@ -361,9 +359,8 @@ Status check_morph_pair(const Mesh& src, const Mesh& dst) {
   return {};
 }
 
-namespace {
+namespace morph_detail {
 
-/// The vertex of a face nearest to p (ties: the smaller id).
 std::uint32_t nearest_vertex(const Mesh& mesh, Vec3 p) {
   std::uint32_t best = 0;
   double bd = std::numeric_limits<double>::infinity();
@@ -373,12 +370,18 @@ std::uint32_t nearest_vertex(const Mesh& mesh, Vec3 p) {
   return best;
 }
 
-}  // namespace
+}  // namespace morph_detail
 
 constexpr int kChartSplits = 5;
 
 Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::span<const MorphPair> pairs_in,
                              const MorphOptions& options, MorphBakeReport* report) {
+  return morph_detail::morph_bake_posed(source, destination, pairs_in, options, report, nullptr);
+}
+
+Result<MorphMesh> morph_detail::morph_bake_posed(const Mesh& source, const Mesh& destination,
+                                                 std::span<const MorphPair> pairs_in, const MorphOptions& options,
+                                                 MorphBakeReport* report, const Similarity* pose_hint) {
   if (Status st = check_options(options); !st) return st.error();
   MorphBakeReport local;
   MorphBakeReport& rep = report ? (*report = {}) : local;
@@ -463,7 +466,7 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   std::optional<CurveGuide> guide;
   if (!handles && options.guide_curves) {
     guide.emplace();
-    guide->to_destination = align_pose(source, destination).inverse();
+    guide->to_destination = (pose_hint ? *pose_hint : align_pose(source, destination)).inverse();
   }
   auto build = [&](MorphLayout layout) -> Status {
     S = {}, D = {}, springs.clear();
@@ -567,78 +570,6 @@ Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::s
   if (dst_used->positions.size() != destination.positions.size()) m->destination_input_triangles = destination.triangles;
   rep.relaxation_residual = residual;
   return m;
-}
-
-Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, std::size_t count,
-                                  const MorphOptions& options, MorphBakeReport* report, AutoPairsReport* used,
-                                  std::uint32_t max_attempts,
-                                  const std::function<void(std::uint32_t, const std::string&)>& on_failed_attempt) {
-  if (count < 4 || count > 12) return make_error("morph: 4 to 12 automatic pairs");
-  if (auto s = check_morph_pair(source, destination); !s) return s.error();
-  AutoPairsReport local;
-  AutoPairsReport& out = used ? (*used = {}) : local;
-  out.pose = align_pose(source, destination);
-  const EdgeTable edges(source.triangles);
-  if (euler_characteristic(source.triangles, edges) < 2 && boundary_loops(source.triangles, edges).empty()) {
-    // A handle: the layout comes from the handle loops, one try.
-    out.attempts = 1;
-    return morph_bake(source, destination, {}, options, report);
-  }
-  std::string first_error = "no attempt";
-  // Matched tips first (a limb's end on one mesh onto a limb's end on the
-  // other); the spreads when that does not bake.
-  std::size_t matched = 0;
-  // MorphOptions::pose_pairs: a pair's destination is the destination's
-  // vertex nearest its source point under the pose.
-  auto posed_pairs = [&](std::vector<MorphPair> ps) {
-    if (!options.pose_pairs) return ps;
-    // Two source points never share a destination point (a coarse
-    // destination: the layout refuses two pairs on one vertex, and the bake
-    // finds a pair's vertex by its position, so a copy at the same position
-    // counts as taken too): the nearest point not taken.
-    const Similarity to_dst = out.pose.inverse();
-    std::vector<Vec3> taken;
-    auto is_taken = [&](Vec3 y) {
-      return std::any_of(taken.begin(), taken.end(), [&](Vec3 t) { return t.x == y.x && t.y == y.y && t.z == y.z; });
-    };
-    for (MorphPair& p : ps) {
-      const Vec3 q = to_dst.apply(p.source);
-      std::uint32_t best = kNone;
-      double bd = std::numeric_limits<double>::infinity();
-      for (std::uint32_t v = 0; v < destination.positions.size(); ++v) {
-        const double d = distance(destination.positions[v], q);
-        if (d < bd && !is_taken(destination.positions[v])) bd = d, best = v;
-      }
-      if (best == kNone) continue;
-      taken.push_back(destination.positions[best]);
-      p.destination = destination.positions[best];
-    }
-    return ps;
-  };
-  if (auto fp = feature_pairs(source, destination, count, out.pose, &matched); matched >= 2 && max_attempts > 0) {
-    out.pairs = posed_pairs(fp);
-    ++out.attempts;
-    auto m = morph_bake(source, destination, out.pairs, options, report);
-    if (m) {
-      out.feature_points = matched;
-      return m;
-    }
-    first_error = m.error().message;
-    if (on_failed_attempt) on_failed_attempt(0, "feature points: " + m.error().message);
-  }
-  for (std::uint32_t a = 0; a < max_attempts; ++a) {
-    // Every four failed attempts two more pairs (up to 12): smaller charts,
-    // shorter curves.
-    const std::size_t k = std::min<std::size_t>(12, count + 2 * (a / 4));
-    out.pairs = posed_pairs(spread_pairs(source, destination, k, a, out.pose));
-    ++out.attempts;
-    auto m = morph_bake(source, destination, out.pairs, options, report);
-    if (m) return m;
-    if (a == 0 && out.attempts == 1) first_error = m.error().message;
-    if (on_failed_attempt) on_failed_attempt(out.attempts - 1, m.error().message);
-  }
-  return make_error("no spread of " + str(count) + " pairs in " + str(max_attempts) +
-                    " rotations bakes (first: " + first_error + ")");
 }
 
 Result<MorphMesh> morph_bake_2d(const Triangulation2& source, const Triangulation2& destination,

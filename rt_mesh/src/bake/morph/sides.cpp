@@ -267,8 +267,7 @@ namespace {
 
 /// A side's stored uv and float32 weights from its map (verified).
 Status weigh_side(SideChart& side, const DiskMap& map, const char* who, std::uint32_t c) {
-  SideChart* sc = &side;
-  Triangulation2 t{map.uv, sc->mesh.triangles};
+  Triangulation2 t{map.uv, side.mesh.triangles};
   auto info = analyze_triangulation(t);
   if (!info) return make_error(std::string(who) + " chart " + str(c) + ": parameterization is not an embedding: " +
                                info.error().message);
@@ -281,7 +280,7 @@ Status weigh_side(SideChart& side, const DiskMap& map, const char* who, std::uin
   // reproduces the chart there: the lift comes first, the LP after it, and
   // past kLpMaxVertices not at all (minutes; the caller gets an error and
   // can try smaller charts).
-  const std::size_t nv = sc->mesh.positions.size();
+  const std::size_t nv = side.mesh.positions.size();
   wo.method = nv <= kLpFirstVertices ? WeightMethod::lp : nv <= kLpMaxVertices ? WeightMethod::automatic : WeightMethod::lift;
   wo.objective = LpObjective::paper;
   wo.edge_stress = edge_stress(map, *info);
@@ -296,9 +295,9 @@ Status weigh_side(SideChart& side, const DiskMap& map, const char* who, std::uin
                       str(f32->mismatched_triangles) + " triangles differ" +
                       (wo.method == WeightMethod::lift ? ", lift only past " + str(kLpMaxVertices) + " vertices" : std::string()) +
                       "); add control pairs to make charts smaller");
-  sc->uv = std::move(f32->uv);
-  sc->w = std::move(f32->weights);
-  normalize_heights(*sc);
+  side.uv = std::move(f32->uv);
+  side.w = std::move(f32->weights);
+  normalize_heights(side);
   return {};
 }
 

@@ -1,0 +1,90 @@
+// Morphs without hand-made pairs (bake/morph_bake.h morph_bake_auto): the
+// pose, then attempts with feature pairs and spread pairs (morph/align.cpp
+// chooses them), each destination point optionally placed by the pose
+// (MorphOptions::pose_pairs).
+#include <algorithm>
+#include <limits>
+
+#include "internal.h"
+#include "rt_mesh/bake/morph/morph_bake.h"
+#include "rt_mesh/core/topology.h"
+
+namespace rtm {
+namespace morph_detail {
+
+std::vector<MorphPair> posed_pairs(const Mesh& destination, std::vector<MorphPair> pairs, const Similarity& pose) {
+  // Two source points never share a destination point (a coarse
+  // destination: the layout refuses two pairs on one vertex, and the bake
+  // finds a pair's vertex by its position, so a copy at the same position
+  // counts as taken too): the nearest point not taken.
+  const Similarity to_dst = pose.inverse();
+  std::vector<Vec3> taken;
+  auto is_taken = [&](Vec3 y) {
+    return std::any_of(taken.begin(), taken.end(), [&](Vec3 t) { return t.x == y.x && t.y == y.y && t.z == y.z; });
+  };
+  for (MorphPair& p : pairs) {
+    const Vec3 q = to_dst.apply(p.source);
+    std::uint32_t best = kNone;
+    double bd = std::numeric_limits<double>::infinity();
+    for (std::uint32_t v = 0; v < destination.positions.size(); ++v) {
+      const double d = distance(destination.positions[v], q);
+      if (d < bd && !is_taken(destination.positions[v])) bd = d, best = v;
+    }
+    if (best == kNone) continue;
+    taken.push_back(destination.positions[best]);
+    p.destination = destination.positions[best];
+  }
+  return pairs;
+}
+
+}  // namespace morph_detail
+
+using namespace morph_detail;
+
+Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, std::size_t count,
+                                  const MorphOptions& options, MorphBakeReport* report, AutoPairsReport* used,
+                                  std::uint32_t max_attempts,
+                                  const std::function<void(std::uint32_t, const std::string&)>& on_failed_attempt) {
+  if (count < 4 || count > 12) return make_error("morph: 4 to 12 automatic pairs");
+  if (auto s = check_morph_pair(source, destination); !s) return s.error();
+  AutoPairsReport local;
+  AutoPairsReport& out = used ? (*used = {}) : local;
+  out.pose = align_pose(source, destination);
+  const EdgeTable edges(source.triangles);
+  if (euler_characteristic(source.triangles, edges) < 2 && boundary_loops(source.triangles, edges).empty()) {
+    // A handle: the layout comes from the handle loops, one try.
+    out.attempts = 1;
+    return morph_bake_posed(source, destination, {}, options, report, &out.pose);
+  }
+  std::string first_error = "no attempt";
+  // Matched tips first (a limb's end on one mesh onto a limb's end on the
+  // other); the spreads when that does not bake.
+  std::size_t matched = 0;
+  if (auto fp = feature_pairs(source, destination, count, out.pose, &matched); matched >= 2 && max_attempts > 0) {
+    out.pairs = options.pose_pairs ? posed_pairs(destination, std::move(fp), out.pose) : fp;
+    ++out.attempts;
+    auto m = morph_bake_posed(source, destination, out.pairs, options, report, &out.pose);
+    if (m) {
+      out.feature_points = matched;
+      return m;
+    }
+    first_error = m.error().message;
+    if (on_failed_attempt) on_failed_attempt(0, "feature points: " + m.error().message);
+  }
+  for (std::uint32_t a = 0; a < max_attempts; ++a) {
+    // Every four failed attempts two more pairs (up to 12): smaller charts,
+    // shorter curves.
+    const std::size_t k = std::min<std::size_t>(12, count + 2 * (a / 4));
+    out.pairs = spread_pairs(source, destination, k, a, out.pose);
+    if (options.pose_pairs) out.pairs = posed_pairs(destination, std::move(out.pairs), out.pose);
+    ++out.attempts;
+    auto m = morph_bake_posed(source, destination, out.pairs, options, report, &out.pose);
+    if (m) return m;
+    if (a == 0 && out.attempts == 1) first_error = m.error().message;
+    if (on_failed_attempt) on_failed_attempt(out.attempts - 1, m.error().message);
+  }
+  return make_error("no spread of " + str(count) + " pairs in " + str(max_attempts) +
+                    " rotations bakes (first: " + first_error + ")");
+}
+
+}  // namespace rtm
