@@ -32,7 +32,8 @@ rtmesh_part(rtmesh_core core
   src/core/regular_check.cpp
   src/core/regular_fill.cpp
   src/core/regular_move.cpp
-  src/core/face_grid.cpp)
+  src/core/face_grid.cpp
+  src/core/self_intersection.cpp)
 target_link_libraries(rtmesh_core PUBLIC Threads::Threads)
 # Expansion arithmetic needs every rounding as written: no fused multiply-adds.
 set_source_files_properties(src/core/predicates.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -1,7 +1,7 @@
 // morph_quality: what a morph looks like between its ends (issue 25).
 //
 //   morph_quality SRC DST [--pairs P.json] [--no-align] [--guide] [--pose-pairs] [--cotan] [--schedule geometric|paper]
-//                 [--subdiv-source N] [--subdiv-destination N] [--json]
+//                 [--subdiv-source N] [--subdiv-destination N] [--pose-only] [--json]
 //
 // --subdiv-*: the input refined by N levels of Loop subdivision first (a
 // large pair made here: armadillo x1 onto bunny x2 is about 100k union
@@ -31,6 +31,7 @@
 #include "rt_mesh/asset/obj.h"
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/asset/json.h"
+#include "rt_mesh/core/self_intersection.h"
 #include "rt_mesh/asset/scene.h"
 #include "rt_mesh/bake/morph/morph_bake.h"
 #include "rt_mesh/bake/subdiv.h"
@@ -66,11 +67,12 @@ std::size_t open_edges(const std::vector<rtm::Tri>& tris) {
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   std::string src, dst, pairs_path;
-  bool json = false;
+  bool json = false, pose_only = false;
   int subdiv_a = 0, subdiv_b = 0;
   rtm::MorphOptions options;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--json") json = true;
+    else if (args[i] == "--pose-only") pose_only = true;
     else if (args[i] == "--no-align") options.align = false;
     else if (args[i] == "--cotan") options.parameterization = rtm::EdgeWeighting::cotan_clamped;
     else if (args[i] == "--guide") options.guide_curves = true;
@@ -103,12 +105,19 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     rtm::Result<rtm::MorphMesh> baked = rtm::make_error("not baked");
     rtm::MorphBakeReport report;
+    rtm::AutoPairsReport used;
+    if (pose_only) {  // how well the pose fits, nothing baked
+      const rtm::Similarity pose = rtm::align_pose(a, b);
+      std::printf("%s\n", nlohmann::json{{"source", src}, {"destination", dst},
+                                         {"pose_misfit", rtm::pose_misfit(a, b, pose)}}.dump().c_str());
+      return 0;
+    }
     if (!pairs_path.empty()) {
       auto p = rtm::load_pairs(pairs_path);
       if (!p) throw std::runtime_error(p.error().message);
       baked = rtm::morph_bake(a, b, *p, options, &report);
     } else {
-      baked = rtm::morph_bake_auto(a, b, 6, options, &report);
+      baked = rtm::morph_bake_auto(a, b, 6, options, &report, &used);
     }
     if (!baked) throw std::runtime_error(src + " -> " + dst + ": " + baked.error().message);
     const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -119,7 +128,7 @@ int main(int argc, char** argv) {
 
     struct Row {
       double t;
-      std::size_t triangles, inserted, hidden, open, self;
+      std::size_t triangles, inserted, hidden, open, self, self_core;
     };
     std::vector<Row> rows;
     const double table[] = {0, 0.01, 0.25, 0.5, 0.75, 0.99, 1};
@@ -146,8 +155,11 @@ int main(int argc, char** argv) {
                               return std::abs(x - t) < 1e-9;
                             }) != std::end(table);
       if (in_table) {
-        const std::size_t self = rtm::cgal::self_intersecting_faces(rtm::morph_positions(m, t), tris);
-        rows.push_back({t, tris.size(), st.inserted, st.hidden, open_edges(tris), self});
+        const std::vector<rtm::Vec3> pos = rtm::morph_positions(m, t);
+        const std::size_t self = rtm::cgal::self_intersecting_faces(pos, tris);
+        // The bake's own count (core/self_intersection.h), beside CGAL's: the same on morphs so far.
+        const std::size_t self_core = rtm::self_intersecting_faces(pos, tris);
+        rows.push_back({t, tris.size(), st.inserted, st.hidden, open_edges(tris), self, self_core});
         std::fprintf(stderr, "\r%s -> %s: t = %.2f", src.c_str(), dst.c_str(), t);
       }
     }
@@ -186,6 +198,7 @@ int main(int argc, char** argv) {
       j["source"] = src, j["destination"] = dst, j["bake_seconds"] = bake_s;
       j["source_faces"] = a.triangles.size(), j["destination_faces"] = b.triangles.size();
       j["union_vertices"] = m.position0.size();
+      if (pairs_path.empty()) j["pose_misfit"] = used.pose_misfit;
       j["input_self_intersecting_faces"] = {self_a, self_b};
       j["max_hidden_over_inserted"] = max_hidden, j["max_hidden_t"] = worst_hidden_t;
       j["min_triangles_over_coarser_end"] = min_ratio, j["min_triangles_t"] = worst_ratio_t;
@@ -198,7 +211,7 @@ int main(int argc, char** argv) {
       j["eval_charts_kept"] = evaluator.counts().kept, j["eval_charts_rebuilt"] = evaluator.counts().rebuilt;
       for (const Row& r : rows)
         j["rows"].push_back({{"t", r.t}, {"triangles", r.triangles}, {"inserted", r.inserted}, {"hidden", r.hidden},
-                             {"open_edges", r.open}, {"self_intersecting_faces", r.self},
+                             {"open_edges", r.open}, {"self_intersecting_faces", r.self}, {"self_intersecting_faces_core", r.self_core},
                              {"self_intersecting_fraction", double(r.self) / double(std::max<std::size_t>(r.triangles, 1))}});
       std::printf("%s\n", j.dump().c_str());
     } else {

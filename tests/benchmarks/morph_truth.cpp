@@ -230,6 +230,7 @@ int main(int argc, char** argv) {
                        {"pair_error_mean", pair_mean},
                        {"pair_error_max", pair_max},
                        {"oracle_pairs", oracle},
+                       {"pose_misfit", used.pose_misfit},
                        {"degenerate_faces", degenerate}};
       std::printf("%s\n", j.dump().c_str());
     } else {

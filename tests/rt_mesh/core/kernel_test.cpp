@@ -15,9 +15,11 @@
 #include <string>
 #include <vector>
 
+#include "rt_mesh/cgal/mesh_metrics.h"
 #include "rt_mesh/cgal/regular_cgal.h"
 #include "rt_mesh/core/predicates.h"
 #include "rt_mesh/core/regular.h"
+#include "rt_mesh/core/self_intersection.h"
 #include "rt_mesh/core/triangulation.h"
 
 namespace {
@@ -360,4 +362,70 @@ TEST(Kernel, SeedRefusesWhatIsNotTheRegularTriangulation) {
   EXPECT_TRUE(rt.seed(right));
   const std::vector<rtm::Tri> cw = {{0, 3, 1}, {1, 3, 2}};
   EXPECT_FALSE(rt.seed(cw));
+}
+
+// core/self_intersection.h (the morph bake's crumple score, no CGAL)
+// against CGAL's Polygon_mesh_processing::self_intersections.
+
+namespace {
+
+/// A flat n x n grid sheet through `origin` spanned by u and v, appended.
+void add_sheet(std::vector<rtm::Vec3>& p, std::vector<rtm::Tri>& t, rtm::Vec3 origin, rtm::Vec3 u, rtm::Vec3 v, int n) {
+  const auto base = std::uint32_t(p.size());
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) p.push_back(origin + u * (double(i) / n) + v * (double(j) / n));
+  auto id = [&](int i, int j) { return base + std::uint32_t(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      t.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      t.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+}
+
+}  // namespace
+
+TEST(SelfIntersection, RandomSoupCountsWhatCgalCounts) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0, 1), small(-0.06, 0.06);
+  std::vector<rtm::Vec3> p;
+  std::vector<rtm::Tri> t;
+  for (int f = 0; f < 1500; ++f) {  // general position
+    const rtm::Vec3 c{u(rng), u(rng), u(rng)};
+    for (int k = 0; k < 3; ++k) p.push_back(c + rtm::Vec3{small(rng), small(rng), small(rng)});
+    t.push_back({std::uint32_t(3 * f), std::uint32_t(3 * f + 1), std::uint32_t(3 * f + 2)});
+  }
+  for (int f = 0; f < 300; ++f) {  // all in the plane z = 0.5: coplanar pairs
+    const auto b = std::uint32_t(p.size());
+    const rtm::Vec3 c{u(rng), u(rng), 0.5};
+    for (int k = 0; k < 3; ++k) p.push_back(c + rtm::Vec3{small(rng), small(rng), 0});
+    t.push_back({b, b + 1, b + 2});
+  }
+  const std::size_t ours = rtm::self_intersecting_faces(p, t);
+  EXPECT_GT(ours, 300u);  // the case is not empty
+  EXPECT_EQ(ours, rtm::cgal::self_intersecting_faces(p, t));
+}
+
+TEST(SelfIntersection, SheetsCrossingCountTheCrossingFacesOnly) {
+  std::vector<rtm::Vec3> p;
+  std::vector<rtm::Tri> t;
+  add_sheet(p, t, {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 20);
+  EXPECT_EQ(rtm::self_intersecting_faces(p, t), 0u);  // neighbours share vertices: not counted
+  add_sheet(p, t, {0.013, 0.2, -0.3}, {0.9, 0.05, 0.6}, {0.02, 0.7, 0.01}, 17);  // cuts through the first
+  const std::size_t ours = rtm::self_intersecting_faces(p, t);
+  EXPECT_GT(ours, 40u);
+  EXPECT_EQ(ours, rtm::cgal::self_intersecting_faces(p, t));
+  // Out-of-range ids are skipped, not read.
+  t.push_back({0, 1, std::uint32_t(p.size())});
+  EXPECT_EQ(rtm::self_intersecting_faces(p, t), ours);
+}
+
+TEST(SelfIntersection, FanThroughItsNeighbourCountsLikeCgal) {
+  // Two faces around one vertex, the second's far edge through the first.
+  const std::vector<rtm::Vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.3, 0.3, -0.5}, {0.3, 0.3, 0.5}};
+  const std::vector<rtm::Tri> t = {{0, 1, 2}, {0, 3, 4}};
+  EXPECT_EQ(rtm::self_intersecting_faces(p, t), 2u);
+  EXPECT_EQ(rtm::cgal::self_intersecting_faces(p, t), 2u);
+  const std::vector<rtm::Vec3> q = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-0.3, -0.3, -0.5}, {-0.3, 0.3, 0.5}};
+  EXPECT_EQ(rtm::self_intersecting_faces(q, t), 0u);  // meets the first only at the shared vertex
+  EXPECT_EQ(rtm::cgal::self_intersecting_faces(q, t), 0u);
 }

@@ -124,6 +124,29 @@ Relaxed relax(const std::vector<Vec3>& src, const std::vector<Vec3>& dst,
 
 namespace {
 
+/// Up to 400 vertices of a mesh, evenly strided (align_pose's fit measure).
+std::vector<Eigen::Vector3d> fit_sample(const Mesh& m) {
+  std::vector<Eigen::Vector3d> out;
+  const std::size_t step = std::max<std::size_t>(1, m.positions.size() / 400);
+  for (std::size_t v = 0; v < m.positions.size(); v += step)
+    out.emplace_back(m.positions[v].x, m.positions[v].y, m.positions[v].z);
+  return out;
+}
+
+/// Symmetric mean closest-point distance between two point sets.
+double chamfer_distance(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+  auto one_way = [](const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& y) {
+    double sum = 0;
+    for (const auto& p : x) {
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& q : y) best = std::min(best, (p - q).squaredNorm());
+      sum += std::sqrt(best);
+    }
+    return sum / double(std::max<std::size_t>(x.size(), 1));
+  };
+  return one_way(a, b) + one_way(b, a);
+}
+
 struct Moments {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  // columns: principal axes, largest variance first
@@ -160,28 +183,11 @@ Moments moments(const Mesh& m) {
 Similarity align_pose(const Mesh& source, const Mesh& destination) {
   const Moments ms = moments(source), md = moments(destination);
   const double scale = ms.size / md.size;
-  // Up to 400 vertices of each mesh for the fit measure.
-  auto sample = [](const Mesh& m) {
-    std::vector<Eigen::Vector3d> out;
-    const std::size_t step = std::max<std::size_t>(1, m.positions.size() / 400);
-    for (std::size_t v = 0; v < m.positions.size(); v += step)
-      out.emplace_back(m.positions[v].x, m.positions[v].y, m.positions[v].z);
-    return out;
-  };
-  const auto ps = sample(source), pd = sample(destination);
+  const auto ps = fit_sample(source), pd = fit_sample(destination);
   auto chamfer = [&](const Eigen::Matrix3d& R) {
     std::vector<Eigen::Vector3d> q;
     for (const auto& d : pd) q.push_back(ms.centre + scale * R * (d - md.centre));
-    auto one_way = [](const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
-      double sum = 0;
-      for (const auto& x : a) {
-        double best = std::numeric_limits<double>::infinity();
-        for (const auto& y : b) best = std::min(best, (x - y).squaredNorm());
-        sum += std::sqrt(best);
-      }
-      return sum / double(std::max<std::size_t>(a.size(), 1));
-    };
-    return one_way(ps, q) + one_way(q, ps);
+    return chamfer_distance(ps, q);
   };
   // Candidates: the destination as it stands (same pose), and every proper
   // rotation taking its principal axes onto the source's (signs and order:
@@ -206,6 +212,21 @@ Similarity align_pose(const Mesh& source, const Mesh& destination) {
   const Eigen::Vector3d T = ms.centre - scale * best_R * md.centre;
   out.translation = {T.x(), T.y(), T.z()};
   return out;
+}
+
+double pose_misfit(const Mesh& source, const Mesh& destination, const Similarity& destination_pose) {
+  if (source.positions.empty() || destination.positions.empty()) return 0;
+  const auto ps = fit_sample(source);
+  std::vector<Eigen::Vector3d> q;
+  for (const auto& d : fit_sample(destination)) {
+    const Vec3 p = destination_pose.apply({d.x(), d.y(), d.z()});
+    q.emplace_back(p.x, p.y, p.z);
+  }
+  Eigen::Vector3d lo = ps.front(), hi = ps.front();
+  for (const Vec3& p : source.positions)
+    lo = lo.cwiseMin(Eigen::Vector3d(p.x, p.y, p.z)), hi = hi.cwiseMax(Eigen::Vector3d(p.x, p.y, p.z));
+  const double diagonal = (hi - lo).norm();
+  return diagonal > 0 ? chamfer_distance(ps, q) / diagonal : 0;
 }
 
 std::vector<MorphPair> spread_pairs(const Mesh& source, const Mesh& destination, std::size_t count,

@@ -50,6 +50,7 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
   AutoPairsReport local;
   AutoPairsReport& out = used ? (*used = {}) : local;
   out.pose = align_pose(source, destination);
+  out.pose_misfit = pose_misfit(source, destination, out.pose);
   const EdgeTable edges(source.triangles);
   if (euler_characteristic(source.triangles, edges) < 2 && boundary_loops(source.triangles, edges).empty()) {
     // A handle: the layout comes from the handle loops, one try.

@@ -69,6 +69,13 @@ std::vector<MorphPair> feature_pairs(const Mesh& source, const Mesh& destination
 /// O(F + 49 * 400^2).
 Similarity align_pose(const Mesh& source, const Mesh& destination);
 
+/// How far the destination under `destination_pose` is from the source: the
+/// symmetric mean closest-vertex distance (up to 400 vertices a side, as
+/// align_pose measures) over the source's bounding-box diagonal. 0 for a
+/// mesh and a remesh of it in the same pose; a twist or a bend of it, or a
+/// different shape, give more. O(400^2).
+double pose_misfit(const Mesh& source, const Mesh& destination, const Similarity& destination_pose);
+
 /// How the two meshes are cut into the same chart graph.
 enum class MorphLayout {
   /// Region growing from the pairs (chart i from pair i) when both graphs
@@ -174,6 +181,7 @@ struct AutoPairsReport {
   std::uint32_t attempts = 0;    ///< bakes tried
   std::size_t feature_points = 0;  ///< pairs of matched tips in `pairs` (0: spread pairs baked)
   Similarity pose;               ///< align_pose(source, destination)
+  double pose_misfit = 0;        ///< pose_misfit(source, destination, pose)
 };
 
 /// A morph without hand-made pairs: the destination's pose and size are
