@@ -73,6 +73,7 @@ chart whose weights fail gets a Steiner point and the layout is traced again (js
       .flag("--aligned-end", "t = 1 is the destination in the source's pose and size (default: as given)")
       .flag("--curve-guide", "the destination's curves follow the source's (better onto a deformed copy, worse between different shapes)")
       .flag("--pose-pairs", "without --pairs: each destination point nearest its source point under the pose (default: matched tips / extremes)")
+      .flag("--plain-correspondence", "without --pairs: bake only the plain correspondence (default: also the guided one, --curve-guide --pose-pairs, and keep the one that crumples less at t = 0.25/0.5/0.75)")
       .option("--schedule", "S", "geometric (vertex count N0^(1-t) N1^t) or paper (w_min crossing times)", "geometric")
       .flag("--force", "overwrite OUT if it exists")
       .flag("--json", "print one JSON object on stdout");
@@ -90,6 +91,7 @@ chart whose weights fail gets a Steiner point and the layout is traced again (js
   options.aligned_end = args.flag_set("--aligned-end");
   options.guide_curves = args.flag_set("--curve-guide");
   options.pose_pairs = args.flag_set("--pose-pairs");
+  options.choose_correspondence = !args.flag_set("--plain-correspondence");
   if (const std::string sc = args.get("--schedule"); sc == "geometric") options.schedule = rtm::MorphSchedule::geometric;
   else if (sc == "paper") options.schedule = rtm::MorphSchedule::paper;
   else throw cli::UsageError{"morph-bake: --schedule must be geometric or paper"};
@@ -115,6 +117,7 @@ chart whose weights fail gets a Steiner point and the layout is traced again (js
   rtm::MorphBakeReport report;
   std::uint32_t attempts = 0;
   std::size_t feature_points = 0;
+  rtm::AutoPairsReport used;
   if (args.has("--pairs")) {
     auto p = rtm::load_pairs(args.get("--pairs"));
     if (!p) throw cli::Failure{p.error().message};
@@ -123,7 +126,6 @@ chart whose weights fail gets a Steiner point and the layout is traced again (js
     attempts = 1;
     if (!morph) throw cli::Failure{args.get("--pairs") + ": " + morph.error().message};
   } else {
-    rtm::AutoPairsReport used;
     // Progress on stderr: each attempt that did not bake, and why.
     auto progress = [&](std::uint32_t attempt, const std::string& why) {
       std::fprintf(stderr, "morph-bake: attempt %u (%.1f s): %s\n", attempt + 1, seconds_since(t0), why.c_str());
@@ -143,6 +145,8 @@ chart whose weights fail gets a Steiner point and the layout is traced again (js
                      {"destination_vertices", dst.positions.size()}, {"union_vertices", morph->position0.size()},
                      {"charts", morph->charts.size()}, {"pairs", pairs.size()}, {"attempts", attempts},
                      {"feature_points", feature_points},
+                     {"correspondence", args.has("--pairs") ? "pairs" : (used.guided || options.guide_curves || options.pose_pairs ? "guided" : "plain")},
+                     {"crumpling", {used.crumpling_plain, used.crumpling_guided}},
                      {"layout", report.layout == rtm::MorphLayout::traced ? "traced" : "grown"},
                      {"refined_vertices", report.refined_vertices}, {"steiner_points", report.steiner_points},
                      {"corners", morph->corners.size()}, {"invalid_mappings", report.invalid_mappings},
@@ -150,10 +154,11 @@ chart whose weights fail gets a Steiner point and the layout is traced again (js
                      {"alignment_scale", morph->alignment.scale}, {"bake_seconds", bake_s}, {"seconds", seconds}});
   } else {
     const std::string from = pairs.empty() ? "the handle loops" : std::to_string(pairs.size()) + " pairs";
-    std::printf("%s: %zu charts from %s, %zu + %zu vertices -> %zu (%zu invalid mappings, %zu fade-ins), "
+    std::printf("%s: %zu charts from %s%s, %zu + %zu vertices -> %zu (%zu invalid mappings, %zu fade-ins), "
                 "t=0 and t=1 verified (%.2f s)\n",
-                out.string().c_str(), morph->charts.size(), from.c_str(), src.positions.size(), dst.positions.size(),
-                morph->position0.size(), report.invalid_mappings, report.fade_ins, seconds);
+                out.string().c_str(), morph->charts.size(), from.c_str(),
+                used.guided ? " (guided correspondence: crumples less)" : "", src.positions.size(),
+                dst.positions.size(), morph->position0.size(), report.invalid_mappings, report.fade_ins, seconds);
   }
   return 0;
 }

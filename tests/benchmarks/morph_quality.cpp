@@ -1,6 +1,6 @@
 // morph_quality: what a morph looks like between its ends (issue 25).
 //
-//   morph_quality SRC DST [--pairs P.json] [--no-align] [--guide] [--pose-pairs] [--cotan] [--schedule geometric|paper]
+//   morph_quality SRC DST [--pairs P.json] [--no-align] [--guide] [--pose-pairs] [--plain] [--cotan] [--schedule geometric|paper]
 //                 [--subdiv-source N] [--subdiv-destination N] [--pose-only] [--json]
 //
 // --subdiv-*: the input refined by N levels of Loop subdivision first (a
@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
     else if (args[i] == "--cotan") options.parameterization = rtm::EdgeWeighting::cotan_clamped;
     else if (args[i] == "--guide") options.guide_curves = true;
     else if (args[i] == "--pose-pairs") options.pose_pairs = true;
+    else if (args[i] == "--plain") options.choose_correspondence = false;
     else if (args[i] == "--pairs" && i + 1 < args.size()) pairs_path = args[++i];
     else if (args[i] == "--subdiv-source" && i + 1 < args.size()) subdiv_a = std::stoi(args[++i]);
     else if (args[i] == "--subdiv-destination" && i + 1 < args.size()) subdiv_b = std::stoi(args[++i]);
@@ -91,7 +92,7 @@ int main(int argc, char** argv) {
     }
   }
   if (dst.empty()) {
-    std::fprintf(stderr, "usage: morph_quality SRC DST [--pairs P.json] [--no-align] [--guide] [--pose-pairs] [--cotan] [--schedule geometric|paper] [--json]\n");
+    std::fprintf(stderr, "usage: morph_quality SRC DST [--pairs P.json] [--no-align] [--guide] [--pose-pairs] [--plain] [--cotan] [--schedule geometric|paper] [--json]\n");
     return 2;
   }
   try {
@@ -198,7 +199,10 @@ int main(int argc, char** argv) {
       j["source"] = src, j["destination"] = dst, j["bake_seconds"] = bake_s;
       j["source_faces"] = a.triangles.size(), j["destination_faces"] = b.triangles.size();
       j["union_vertices"] = m.position0.size();
-      if (pairs_path.empty()) j["pose_misfit"] = used.pose_misfit;
+      if (pairs_path.empty()) {
+        j["pose_misfit"] = used.pose_misfit, j["attempts"] = used.attempts, j["guided"] = used.guided;
+        j["crumpling"] = {used.crumpling_plain, used.crumpling_guided};  // plain, guided (-1: not baked)
+      }
       j["input_self_intersecting_faces"] = {self_a, self_b};
       j["max_hidden_over_inserted"] = max_hidden, j["max_hidden_t"] = worst_hidden_t;
       j["min_triangles_over_coarser_end"] = min_ratio, j["min_triangles_t"] = worst_ratio_t;

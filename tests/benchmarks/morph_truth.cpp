@@ -1,6 +1,6 @@
 // morph_truth: the morph's correspondence against a ground truth (issue 25).
 //
-//   morph_truth MESH [--twist DEG] [--bend DEG] [--edge F] [--cotan] [--guide] [--pose-pairs] [--oracle-pairs] [--json]
+//   morph_truth MESH [--twist DEG] [--bend DEG] [--edge F] [--cotan] [--guide] [--pose-pairs] [--plain] [--oracle-pairs] [--json]
 //
 // The destination is MESH remeshed to other connectivity (CGAL
 // isotropic_remeshing at F x the mean edge length, default 1.3), then
@@ -148,6 +148,7 @@ int main(int argc, char** argv) {
     else if (args[i] == "--cotan") options.parameterization = rtm::EdgeWeighting::cotan_clamped;
     else if (args[i] == "--guide") options.guide_curves = true;
     else if (args[i] == "--pose-pairs") options.pose_pairs = true;
+    else if (args[i] == "--plain") options.choose_correspondence = false;
     else if (args[i] == "--twist" && i + 1 < args.size()) twist = std::stod(args[++i]), twist_set = true;
     else if (args[i] == "--bend" && i + 1 < args.size()) bend = std::stod(args[++i]);
     else if (args[i] == "--edge" && i + 1 < args.size()) edge = std::stod(args[++i]);
@@ -158,7 +159,7 @@ int main(int argc, char** argv) {
     }
   }
   if (path.empty()) {
-    std::fprintf(stderr, "usage: morph_truth MESH [--twist DEG] [--bend DEG] [--edge F] [--cotan] [--guide] [--pose-pairs] [--oracle-pairs] [--json]\n");
+    std::fprintf(stderr, "usage: morph_truth MESH [--twist DEG] [--bend DEG] [--edge F] [--cotan] [--guide] [--pose-pairs] [--plain] [--oracle-pairs] [--json]\n");
     return 2;
   }
   if (bend != 0 && !twist_set) twist = 0;
@@ -231,6 +232,9 @@ int main(int argc, char** argv) {
                        {"pair_error_max", pair_max},
                        {"oracle_pairs", oracle},
                        {"pose_misfit", used.pose_misfit},
+                       {"guided", used.guided},
+                       {"crumpling", {used.crumpling_plain, used.crumpling_guided}},
+                       {"crumpling_result", rtm::morph_crumpling(*m)},
                        {"degenerate_faces", degenerate}};
       std::printf("%s\n", j.dump().c_str());
     } else {

@@ -366,10 +366,12 @@ TEST(MorphAuto, SelfMorphOntoATurnedCopyIsTheIdentity) {
 // morph_truth is the benchmark): the bunny onto its own isotropic remesh
 // (CGAL, 1.3x the mean edge: other connectivity, the same surface), turned 30
 // degrees and shifted. At t = 1 each source vertex should stand on its own
-// turned position, with guide_curves and pose_pairs (opt-in). Measured on
-// 8bb1791: mean 1.9 %, p95 3.6 % of the diagonal; with both off (the
-// default: each mesh's own shortest curves and tip-matched pairs) 4.0 % and
-// 8.3 %: this test fails then.
+// turned position, with guide_curves and pose_pairs (the guided
+// correspondence). Measured on 8bb1791: mean 1.9 %, p95 3.6 % of the
+// diagonal; with both off (the plain correspondence: each mesh's own
+// shortest curves and tip-matched pairs) 4.0 % and 8.3 %: this test fails
+// then. The default bake (choose_correspondence) keeps the plain one here:
+// its middle crumples less (2.1 % of the faces against 3.2 %).
 TEST(MorphAuto, RemeshedTurnedCopyMapsNearItsTruth) {
   const rtm::Mesh m = closed_input("bunny.obj");
   double edge = 0;
@@ -389,7 +391,7 @@ TEST(MorphAuto, RemeshedTurnedCopyMapsNearItsTruth) {
   };
   for (rtm::Vec3& p : remeshed.positions) p = truth(p);
   rtm::MorphOptions options;
-  options.guide_curves = options.pose_pairs = true;  // opt-in: what this test is about
+  options.guide_curves = options.pose_pairs = true;  // the guided correspondence: what this test is about
   auto mm = rtm::morph_bake_auto(m, remeshed, 6, options);
   ASSERT_TRUE(mm) << mm.error().message;
   const std::vector<rtm::Vec3> p1 = rtm::morph_positions(*mm, 1.0);
@@ -407,6 +409,40 @@ TEST(MorphAuto, RemeshedTurnedCopyMapsNearItsTruth) {
   RecordProperty("p95", std::to_string(p95));
   EXPECT_LT(mean, 0.03);
   EXPECT_LT(p95, 0.06);
+}
+
+// The default bake tries the plain and the guided correspondence and keeps
+// the one whose middle crumples less (morph_crumpling, the bake's own
+// self-intersection count). blub -> Fox: measured 6.0 % of the faces
+// (plain) against 4.0 % (guided) at the worst of t = 0.25 / 0.5 / 0.75.
+TEST(MorphAuto, DefaultKeepsTheCorrespondenceThatCrumplesLess) {
+  const rtm::Mesh a = closed_input("blub_lowres.obj"), b = closed_input("Fox.glb");
+  rtm::AutoPairsReport used;
+  auto chosen = rtm::morph_bake_auto(a, b, 6, {}, nullptr, &used);
+  ASSERT_TRUE(chosen) << chosen.error().message;
+  ASSERT_GE(used.crumpling_plain, 0);
+  ASSERT_GE(used.crumpling_guided, 0);
+  EXPECT_EQ(used.guided, used.crumpling_guided < used.crumpling_plain);
+  EXPECT_EQ(rtm::morph_crumpling(*chosen), std::min(used.crumpling_plain, used.crumpling_guided));
+  // The score is CGAL's count: the chosen morph's worst t, measured by the oracle.
+  double worst = 0;
+  for (double t : {0.25, 0.5, 0.75}) {
+    const auto tris = rtm::morph_triangles(*chosen, t);
+    worst = std::max(worst, double(rtm::cgal::self_intersecting_faces(rtm::morph_positions(*chosen, t), tris)) /
+                                double(tris.size()));
+  }
+  EXPECT_DOUBLE_EQ(worst, rtm::morph_crumpling(*chosen));
+  // Off: the plain one, the same as the first of the two bakes.
+  rtm::MorphOptions plain;
+  plain.choose_correspondence = false;
+  rtm::AutoPairsReport used_plain;
+  auto p = rtm::morph_bake_auto(a, b, 6, plain, nullptr, &used_plain);
+  ASSERT_TRUE(p) << p.error().message;
+  EXPECT_FALSE(used_plain.guided);
+  EXPECT_EQ(rtm::morph_crumpling(*p), used.crumpling_plain);
+  RecordProperty("crumpling_plain", std::to_string(used.crumpling_plain));
+  RecordProperty("crumpling_guided", std::to_string(used.crumpling_guided));
+  EXPECT_TRUE(used.guided) << "measured: the guided one crumples less on this pair";
 }
 
 // A destination eight times larger (the armadillo: its limbs crowd a chart

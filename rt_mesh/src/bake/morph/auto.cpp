@@ -1,13 +1,17 @@
 // Morphs without hand-made pairs (bake/morph_bake.h morph_bake_auto): the
 // pose, then attempts with feature pairs and spread pairs (morph/align.cpp
 // chooses them), each destination point optionally placed by the pose
-// (MorphOptions::pose_pairs).
+// (MorphOptions::pose_pairs); by default both correspondences, plain and
+// guided, and the one whose middle crumples less.
 #include <algorithm>
+#include <cstdint>
 #include <limits>
 
 #include "internal.h"
 #include "rt_mesh/bake/morph/morph_bake.h"
+#include "rt_mesh/core/self_intersection.h"
 #include "rt_mesh/core/topology.h"
+#include "rt_mesh/runtime/morph_eval.h"
 
 namespace rtm {
 namespace morph_detail {
@@ -41,6 +45,58 @@ std::vector<MorphPair> posed_pairs(const Mesh& destination, std::vector<MorphPai
 
 using namespace morph_detail;
 
+namespace {
+
+/// The attempts of morph_bake_auto under one set of options (genus 0 or
+/// open): the feature pairs, then spread pairs under up to `max_attempts`
+/// rotations; no more than `at_most` attempts in all.
+Result<MorphMesh> attempt_bakes(const Mesh& source, const Mesh& destination, std::size_t count,
+                                const MorphOptions& options, MorphBakeReport* report, AutoPairsReport& out,
+                                std::uint32_t max_attempts, std::uint32_t at_most,
+                                const std::function<void(std::uint32_t, const std::string&)>& on_failed_attempt) {
+  std::string first_error = "no attempt";
+  // Matched tips first (a limb's end on one mesh onto a limb's end on the
+  // other); the spreads when that does not bake.
+  std::size_t matched = 0;
+  if (auto fp = feature_pairs(source, destination, count, out.pose, &matched); matched >= 2 && max_attempts > 0) {
+    out.pairs = options.pose_pairs ? posed_pairs(destination, std::move(fp), out.pose) : fp;
+    ++out.attempts;
+    auto m = morph_bake_posed(source, destination, out.pairs, options, report, &out.pose);
+    if (m) {
+      out.feature_points = matched;
+      return m;
+    }
+    first_error = m.error().message;
+    if (on_failed_attempt) on_failed_attempt(out.attempts - 1, "feature points: " + m.error().message);
+  }
+  for (std::uint32_t a = 0; a < max_attempts && out.attempts < at_most; ++a) {
+    // Every four failed attempts two more pairs (up to 12): smaller charts,
+    // shorter curves.
+    const std::size_t k = std::min<std::size_t>(12, count + 2 * (a / 4));
+    out.pairs = spread_pairs(source, destination, k, a, out.pose);
+    if (options.pose_pairs) out.pairs = posed_pairs(destination, std::move(out.pairs), out.pose);
+    ++out.attempts;
+    auto m = morph_bake_posed(source, destination, out.pairs, options, report, &out.pose);
+    if (m) return m;
+    if (out.attempts == 1) first_error = m.error().message;
+    if (on_failed_attempt) on_failed_attempt(out.attempts - 1, m.error().message);
+  }
+  return make_error("no spread of " + str(count) + " pairs in " + str(max_attempts) +
+                    " rotations bakes (first: " + first_error + ")");
+}
+
+}  // namespace
+
+double morph_crumpling(const MorphMesh& morph) {
+  double worst = 0;
+  for (const double t : {0.25, 0.5, 0.75}) {
+    const std::vector<Tri> tris = morph_triangles(morph, t);
+    const std::vector<Vec3> p = morph_positions(morph, t);
+    if (!tris.empty()) worst = std::max(worst, double(self_intersecting_faces(p, tris)) / double(tris.size()));
+  }
+  return worst;
+}
+
 Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, std::size_t count,
                                   const MorphOptions& options, MorphBakeReport* report, AutoPairsReport* used,
                                   std::uint32_t max_attempts,
@@ -57,35 +113,30 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
     out.attempts = 1;
     return morph_bake_posed(source, destination, {}, options, report, &out.pose);
   }
-  std::string first_error = "no attempt";
-  // Matched tips first (a limb's end on one mesh onto a limb's end on the
-  // other); the spreads when that does not bake.
-  std::size_t matched = 0;
-  if (auto fp = feature_pairs(source, destination, count, out.pose, &matched); matched >= 2 && max_attempts > 0) {
-    out.pairs = options.pose_pairs ? posed_pairs(destination, std::move(fp), out.pose) : fp;
-    ++out.attempts;
-    auto m = morph_bake_posed(source, destination, out.pairs, options, report, &out.pose);
-    if (m) {
-      out.feature_points = matched;
-      return m;
-    }
-    first_error = m.error().message;
-    if (on_failed_attempt) on_failed_attempt(0, "feature points: " + m.error().message);
-  }
-  for (std::uint32_t a = 0; a < max_attempts; ++a) {
-    // Every four failed attempts two more pairs (up to 12): smaller charts,
-    // shorter curves.
-    const std::size_t k = std::min<std::size_t>(12, count + 2 * (a / 4));
-    out.pairs = spread_pairs(source, destination, k, a, out.pose);
-    if (options.pose_pairs) out.pairs = posed_pairs(destination, std::move(out.pairs), out.pose);
-    ++out.attempts;
-    auto m = morph_bake_posed(source, destination, out.pairs, options, report, &out.pose);
-    if (m) return m;
-    if (a == 0 && out.attempts == 1) first_error = m.error().message;
-    if (on_failed_attempt) on_failed_attempt(out.attempts - 1, m.error().message);
-  }
-  return make_error("no spread of " + str(count) + " pairs in " + str(max_attempts) +
-                    " rotations bakes (first: " + first_error + ")");
+  auto plain = attempt_bakes(source, destination, count, options, report, out, max_attempts, UINT32_MAX,
+                             on_failed_attempt);
+  if (!options.choose_correspondence || options.guide_curves || options.pose_pairs) return plain;
+  // The other correspondence (guided curves + pose pairs), with no more
+  // attempts than the plain one needed; the one that crumples less is kept.
+  MorphOptions guided = options;
+  guided.guide_curves = guided.pose_pairs = true;
+  AutoPairsReport g;
+  g.pose = out.pose, g.pose_misfit = out.pose_misfit;
+  MorphBakeReport guided_report;
+  auto told = [&](std::uint32_t a, const std::string& why) {
+    if (on_failed_attempt) on_failed_attempt(a, "guided correspondence: " + why);
+  };
+  auto other = attempt_bakes(source, destination, count, guided, &guided_report, g, max_attempts,
+                             plain ? out.attempts : UINT32_MAX, told);
+  out.crumpling_plain = plain ? morph_crumpling(*plain) : -1;
+  out.crumpling_guided = other ? morph_crumpling(*other) : -1;
+  if (!other || (plain && out.crumpling_plain <= out.crumpling_guided)) return plain;
+  out.pairs = std::move(g.pairs);
+  out.attempts += g.attempts;
+  out.feature_points = g.feature_points;
+  out.guided = true;
+  if (report) *report = guided_report;
+  return other;
 }
 
 }  // namespace rtm

@@ -137,6 +137,13 @@ struct MorphOptions {
   /// matched tip or the spread extreme the pair was chosen with (those were
   /// off by up to 0.9 of the diagonal under a twist: a whole limb swapped).
   bool pose_pairs = false;
+  /// morph_bake_auto with guide_curves and pose_pairs both off (genus 0 or
+  /// open): bake the plain correspondence and the guided one (both options
+  /// on, with no more attempts than the plain one needed), and keep the one
+  /// whose middle crumples less (morph_crumpling; the plain one on a tie or
+  /// when the guided one does not bake). Costs the second bake and six
+  /// evaluations; off: the plain one only.
+  bool choose_correspondence = true;
   MorphSchedule schedule = MorphSchedule::geometric;
 };
 
@@ -175,6 +182,11 @@ Status check_morph_pair(const Mesh& source, const Mesh& destination);
 Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::span<const MorphPair> pairs,
                              const MorphOptions& options = {}, MorphBakeReport* report = nullptr);
 
+/// How much a morph's middle crumples: the largest fraction, over t = 0.25,
+/// 0.5 and 0.75, of the faces that intersect another face
+/// (self_intersecting_faces). O(3 (evaluation + F log F)).
+double morph_crumpling(const MorphMesh& morph);
+
 /// What morph_bake_auto() used.
 struct AutoPairsReport {
   std::vector<MorphPair> pairs;  ///< the pairs of the attempt that baked
@@ -182,6 +194,10 @@ struct AutoPairsReport {
   std::size_t feature_points = 0;  ///< pairs of matched tips in `pairs` (0: spread pairs baked)
   Similarity pose;               ///< align_pose(source, destination)
   double pose_misfit = 0;        ///< pose_misfit(source, destination, pose)
+  /// MorphOptions::choose_correspondence: whether the guided correspondence
+  /// was kept, and each one's morph_crumpling (-1: not baked or not tried).
+  bool guided = false;
+  double crumpling_plain = -1, crumpling_guided = -1;
 };
 
 /// A morph without hand-made pairs: the destination's pose and size are
@@ -189,7 +205,9 @@ struct AutoPairsReport {
 /// feature pairs (feature_pairs(), when at least 2 tips match), then `count`
 /// spread pairs (4..12) are tried under up to `max_attempts` rotations of the spread directions
 /// until one bakes, two more pairs every four failed attempts (up to 12:
-/// smaller charts). The error names the first attempt's failure.
+/// smaller charts). The error names the first attempt's failure. By default
+/// (MorphOptions::choose_correspondence) this runs twice, plain and guided,
+/// and the morph that crumples less is returned (`pairs->guided` says which).
 /// `on_failed_attempt` (optional) hears of each attempt that did not bake:
 /// its number (from 0) and why, as it happens (a terminal's progress).
 Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, std::size_t count,
