@@ -116,6 +116,9 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
   auto plain = attempt_bakes(source, destination, count, options, report, out, max_attempts, UINT32_MAX,
                              on_failed_attempt);
   if (!options.choose_correspondence || options.guide_curves || options.pose_pairs) return plain;
+  out.crumpling_plain = plain ? morph_crumpling(*plain) : -1;
+  // Within issue 25's goal (0.5 % of the faces) already: nothing to choose.
+  if (plain && out.crumpling_plain <= 0.005) return plain;
   // The other correspondence (guided curves + pose pairs), with no more
   // attempts than the plain one needed; the one that crumples less is kept.
   MorphOptions guided = options;
@@ -128,7 +131,6 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
   };
   auto other = attempt_bakes(source, destination, count, guided, &guided_report, g, max_attempts,
                              plain ? out.attempts : UINT32_MAX, told);
-  out.crumpling_plain = plain ? morph_crumpling(*plain) : -1;
   out.crumpling_guided = other ? morph_crumpling(*other) : -1;
   if (!other || (plain && out.crumpling_plain <= out.crumpling_guided)) return plain;
   out.pairs = std::move(g.pairs);

@@ -141,7 +141,8 @@ struct MorphOptions {
   /// open): bake the plain correspondence and the guided one (both options
   /// on, with no more attempts than the plain one needed), and keep the one
   /// whose middle crumples less (morph_crumpling; the plain one on a tie or
-  /// when the guided one does not bake). Costs the second bake and six
+  /// when the guided one does not bake; no guided bake when the plain one
+  /// crumples 0.5 % of the faces or less). Costs the second bake and six
   /// evaluations; off: the plain one only.
   bool choose_correspondence = true;
   MorphSchedule schedule = MorphSchedule::geometric;
