@@ -33,11 +33,18 @@
 // What this first cut does not do yet (issue 27): rt gives every placement its
 // own RtMeshInstance (own vertex buffer, three index slots); rt-shared's
 // buckets are never evicted and are built on the render thread; no ground
-// mesh, no walkthrough mode, no pictures or plot; each asset's first
-// primitive only, untextured.
+// mesh, no walkthrough mode; each asset's first primitive only, untextured.
+//
+//   --pictures DIR: PNGs of the middle of the frames at 1/3 and 2/3 of the
+//   path, every mode side by side, the LOD modes' x8 difference from full
+//   below; --per-frame F.csv: triangles, frame ms and LOD ms per mode, P and
+//   frame (tests/benchmarks/plot_scene.py F.csv OUT.png plots them). JSON rows
+//   also carry rt_instances (rt: one per placement; rt-shared: the buckets),
+//   rebuilds and charts_rebuilt (RtMeshInstance stats over the row).
 //
 //   usage: scene_bench ASSET.gltf... [--instances N] [--frames F] [--size WxH] [--ground M]
-//                      [--pixel-errors 0.5,1,2] [--chain-ratio R] [--path-length L] [--json]
+//                      [--pixel-errors 0.5,1,2] [--chain-ratio R] [--path-length L] [--pictures DIR]
+//                      [--per-frame F.csv] [--json]
 //   --path-length L: only the first L metres of the path (a slow camera: popping
 //   from LOD changes rather than from the motion)
 #include <meshoptimizer.h>
@@ -139,6 +146,7 @@ int main(int argc, char** argv) {
   double ground = 1000, chain_ratio = 0.5, path_length = 0;
   std::vector<double> pixel_errors = {0.5, 1, 2};
   bool json = false;
+  std::string pictures, per_frame;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--instances" && i + 1 < argc) instances = std::atoi(argv[++i]);
@@ -149,12 +157,14 @@ int main(int argc, char** argv) {
     else if (a == "--path-length" && i + 1 < argc) path_length = std::atof(argv[++i]);
     else if (a == "--pixel-errors" && i + 1 < argc) pixel_errors = bench::parse_list(argv[++i]);
     else if (a == "--json") json = true;
+    else if (a == "--pictures" && i + 1 < argc) pictures = argv[++i];
+    else if (a == "--per-frame" && i + 1 < argc) per_frame = argv[++i];
     else if (!a.empty() && a[0] == '-') die("unknown option " + a);
     else paths.push_back(a);
   }
   if (paths.empty() || instances < 1 || frames < 2 || width < 16 || height < 16 || !(chain_ratio > 0 && chain_ratio < 1))
     die("usage: scene_bench ASSET.gltf... [--instances N] [--frames F] [--size WxH] [--ground M] "
-        "[--pixel-errors 0.5,1,2] [--chain-ratio R] [--path-length L] [--json]");
+        "[--pixel-errors 0.5,1,2] [--chain-ratio R] [--path-length L] [--pictures DIR] [--per-frame F.csv] [--json]");
   const float fov = glm::radians(50.0f);
   const double focal = double(height) / (2.0 * std::tan(double(fov) / 2));
 
@@ -250,9 +260,18 @@ int main(int argc, char** argv) {
     double pixel_error = 0;
     std::vector<double> tris, frame_ms, lod_ms, popping, accuracy;
     std::size_t index_bytes = 0;
+    std::uint64_t rebuilds = 0, charts_rebuilt = 0, instances = 0;  // RtMeshInstance requests rebuilt, over the row
   };
   std::vector<Row> rows;
   std::vector<CpuImage> full_frames;  // every full-detail frame, for the other modes' accuracy
+  // --pictures: the frames at a third and two thirds of the path, per mode and P.
+  const int picture_frames[2] = {frames / 3, (2 * frames) / 3};
+  std::map<std::string, CpuImage> shots;  // "f<frame> <mode> <P>"
+  auto shot_key = [](int f, const std::string& mode, double P) {
+    char b[96];
+    std::snprintf(b, sizeof b, "f%d %s %.2f", f, mode.c_str(), P);
+    return std::string(b);
+  };
   auto draw_of = [](const GpuMesh& g, const glm::mat4& model) {
     return MeshDraw{g.vertices.vk(), g.indices.vk(), g.index_count, 0.0f, model, nullptr, false};
   };
@@ -268,6 +287,7 @@ int main(int argc, char** argv) {
     const bool full = r.mode == "full";
     r.accuracy.push_back(full ? 0.0 : compare(full_frames[std::size_t(f)], img).second);
     if (full) full_frames.push_back(img);
+    if (!pictures.empty() && (f == picture_frames[0] || f == picture_frames[1])) shots[shot_key(f, r.mode, r.pixel_error)] = img;
     prev = std::move(img);
   };
   // full
@@ -308,7 +328,11 @@ int main(int argc, char** argv) {
       for (Instance& in : scene)
         if (!in.rt->wait_shown(in.rt->latest_request()).ok()) die("wait_shown");
       double rebuild_start = 0;
-      for (const Instance& in : scene) rebuild_start += in.rt->stats().total_seconds;
+      std::uint64_t rebuilds_start = 0, charts_start = 0;
+      for (const Instance& in : scene) {
+        const RebuildStats st = in.rt->stats();
+        rebuild_start += st.total_seconds, rebuilds_start += st.rebuilds, charts_start += st.charts_rebuilt;
+      }
       for (int f = 0; f < frames; ++f) {
         post_all(f);
         const auto t0 = Clock::now();
@@ -322,7 +346,11 @@ int main(int argc, char** argv) {
         record(r, f, draws, tris, t0, prev);
       }
       double rebuild_end = 0;
-      for (const Instance& in : scene) rebuild_end += in.rt->stats().total_seconds;
+      for (const Instance& in : scene) {
+        const RebuildStats st = in.rt->stats();
+        rebuild_end += st.total_seconds, r.rebuilds += st.rebuilds, r.charts_rebuilt += st.charts_rebuilt;
+      }
+      r.rebuilds -= rebuilds_start, r.charts_rebuilt -= charts_start, r.instances = scene.size();
       r.lod_ms.push_back(1000.0 * (rebuild_end - rebuild_start) / frames);
       rows.push_back(std::move(r));
     }
@@ -367,7 +395,12 @@ int main(int argc, char** argv) {
       }
       std::size_t count = 0;
       for (const auto& m : buckets)
-        for (const auto& [b, inst] : m) r.index_bytes += inst->index_capacity() * 4 * 3, ++count;
+        for (const auto& [b, inst] : m) {
+          r.index_bytes += inst->index_capacity() * 4 * 3, ++count;
+          const RebuildStats st = inst->stats();
+          r.rebuilds += st.rebuilds, r.charts_rebuilt += st.charts_rebuilt;
+        }
+      r.instances = count;
       std::fprintf(stderr, "scene_bench: rt-shared at P %.2f: %zu shared instances for %d placements\n", P, count,
                    instances);
       if (!device.wait_idle().ok()) die("wait_idle");
@@ -411,12 +444,62 @@ int main(int argc, char** argv) {
       out.push_back({{"mode", r.mode}, {"pixel_error", r.pixel_error}, {"triangles_mean", mean(r.tris)},
                      {"triangles_p95", p95(r.tris)}, {"frame_ms_mean", mean(r.frame_ms)}, {"frame_ms_p95", p95(r.frame_ms)},
                      {"lod_cpu_ms_mean", mean(r.lod_ms)}, {"index_bytes", r.index_bytes},
-                     {"popping_mean", mean(r.popping)}, {"popping_max", pop_max}, {"accuracy_mean", mean(r.accuracy)}});
+                     {"popping_mean", mean(r.popping)}, {"popping_max", pop_max}, {"accuracy_mean", mean(r.accuracy)},
+                     {"rt_instances", r.instances}, {"rebuilds", r.rebuilds}, {"charts_rebuilt", r.charts_rebuilt}});
     } else {
       std::printf("%-6s %5.2f | %10.0f %10.0f | %9.1f %9.1f | %8.2f | %12zu | %8.4f %8.4f | %8.3f\n", r.mode.c_str(),
                   r.pixel_error, mean(r.tris), p95(r.tris), mean(r.frame_ms), p95(r.frame_ms), mean(r.lod_ms),
                   r.index_bytes, mean(r.popping), pop_max, mean(r.accuracy));
     }
+  }
+  if (!per_frame.empty()) {  // mode, P, frame, triangles, frame ms, LOD ms (rt: the row's mean)
+    std::FILE* csv = std::fopen(per_frame.c_str(), "w");
+    if (!csv) die(per_frame + ": cannot write");
+    std::fprintf(csv, "mode,pixel_error,frame,triangles,frame_ms,lod_ms\n");
+    for (const Row& r : rows)
+      for (std::size_t f = 0; f < r.tris.size(); ++f)
+        std::fprintf(csv, "%s,%.2f,%zu,%.0f,%.3f,%.3f\n", r.mode.c_str(), r.pixel_error, f, r.tris[f], r.frame_ms[f],
+                     r.lod_ms.size() == r.tris.size() ? r.lod_ms[f] : mean(r.lod_ms));
+    std::fclose(csv);
+  }
+  if (!pictures.empty()) {
+    // Per picture frame and P: the middle of the frame (half its width and
+    // height, at full resolution: where the path's near objects stand) for
+    // full | rt-shared | rt | chain, and below each LOD mode its difference
+    // from full, times 8.
+    for (int f : picture_frames)
+      for (double P : pixel_errors) {
+        const char* modes[] = {"full", "rt-shared", "rt", "chain"};
+        const uint32_t w = width / 2, h = height / 2, x0 = width / 4, y0 = height / 4, gap = 4;
+        CpuImage out;
+        out.width = 4 * w + 3 * gap, out.height = 2 * h + gap;
+        out.rgba.assign(std::size_t(out.width) * out.height * 4, 255);
+        for (uint32_t y = h + gap; y < out.height; ++y)  // under full: no difference, black like the others'
+          for (uint32_t x = 0; x < w; ++x) std::fill_n(&out.rgba[(std::size_t(y) * out.width + x) * 4], 3, uint8_t(0));
+        const auto full_it = shots.find(shot_key(f, "full", 0.0));
+        for (int m = 0; m < 4; ++m) {
+          const auto it = shots.find(shot_key(f, modes[m], m == 0 ? 0.0 : P));
+          if (it == shots.end()) continue;
+          const CpuImage& src = it->second;
+          for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x) {
+              const std::size_t si = (std::size_t(y0 + y) * src.width + x0 + x) * 4;
+              const std::size_t top = (std::size_t(y) * out.width + m * (w + gap) + x) * 4;
+              const std::size_t bottom = (std::size_t(y + h + gap) * out.width + m * (w + gap) + x) * 4;
+              for (int c = 0; c < 4; ++c) {
+                out.rgba[top + c] = src.rgba[si + c];
+                if (m > 0 && full_it != shots.end())
+                  out.rgba[bottom + c] =
+                      c == 3 ? 255 : uint8_t(std::min(255, 8 * std::abs(int(src.rgba[si + c]) - int(full_it->second.rgba[si + c]))));
+              }
+            }
+        }
+        char name[64];
+        std::snprintf(name, sizeof name, "/scene_f%d_p%.1f.png", f, P);
+        if (!write_png(out, pictures + name).ok()) die(pictures + name + ": cannot write");
+        std::fprintf(stderr, "scene_bench: wrote %s%s (full | rt-shared | rt | chain; below: x8 difference from full)\n",
+                     pictures.c_str(), name);
+      }
   }
   if (json) std::printf("%s\n", nlohmann::json{{"device", ctx->properties().deviceName}, {"rows", out}}.dump().c_str());
   else std::printf("device: %s; frame ms = draw + read back\n", ctx->properties().deviceName);
