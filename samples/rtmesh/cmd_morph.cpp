@@ -15,6 +15,7 @@
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/asset/obj.h"
 #include "rt_mesh/bake/morph/morph_bake.h"
+#include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/morph_eval.h"
 
 namespace {
@@ -92,6 +93,8 @@ chart whose weights fail gets a Steiner point and the layout is traced again (js
   options.guide_curves = args.flag_set("--curve-guide");
   options.pose_pairs = args.flag_set("--pose-pairs");
   options.choose_correspondence = !args.flag_set("--plain-correspondence");
+  rtm::ThreadPool pool(2);  // the plain and the guided correspondence bake at once
+  options.executor = &pool;
   if (const std::string sc = args.get("--schedule"); sc == "geometric") options.schedule = rtm::MorphSchedule::geometric;
   else if (sc == "paper") options.schedule = rtm::MorphSchedule::paper;
   else throw cli::UsageError{"morph-bake: --schedule must be geometric or paper"};

@@ -103,6 +103,8 @@ int main(int argc, char** argv) {
       return std::move(r->mesh);
     };
     const rtm::Mesh a = refined(input(src), subdiv_a), b = refined(input(dst), subdiv_b);
+    rtm::ThreadPool bake_pool(2);  // as rtmesh morph-bake: the two correspondences bake at once
+    options.executor = &bake_pool;
     const auto t0 = std::chrono::steady_clock::now();
     rtm::Result<rtm::MorphMesh> baked = rtm::make_error("not baked");
     rtm::MorphBakeReport report;

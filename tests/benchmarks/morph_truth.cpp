@@ -29,6 +29,7 @@
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/asset/scene.h"
 #include "rt_mesh/bake/morph/morph_bake.h"
+#include "rt_mesh/runtime/executor.h"
 #include "bench_mesh.h"
 #include "rt_mesh/cgal/mesh_metrics.h"
 #include "rt_mesh/core/mesh.h"
@@ -180,6 +181,8 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     rtm::MorphBakeReport report;
     rtm::AutoPairsReport used;
+    rtm::ThreadPool bake_pool(2);  // as rtmesh morph-bake: the two correspondences bake at once
+    options.executor = &bake_pool;
     auto m = rtm::morph_bake_auto(a, b, 6, options, &report, &used);
     // The control pairs the bake chose, against their true images: where the
     // pairs are off, the layout and everything inside it are.

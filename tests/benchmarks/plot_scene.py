@@ -25,7 +25,8 @@ FONT = {  # 5x7, rows top to bottom, 5 bits each
     'x': [0, 0, 17, 10, 4, 10, 17], 'y': [0, 0, 17, 17, 15, 1, 14], 'z': [0, 0, 31, 2, 4, 8, 31],
     'P': [30, 17, 17, 30, 16, 16, 16], 'k': [16, 16, 18, 20, 24, 20, 18], 'M': [17, 27, 21, 21, 17, 17, 17],
 }
-COLOURS = {'full': (90, 90, 90), 'rt': (214, 39, 40), 'rt-shared': (255, 127, 14), 'chain': (31, 119, 180)}
+COLOURS = {'full': (90, 90, 90), 'rt': (214, 39, 40), 'rt-shared': (255, 127, 14), 'rt-cache': (44, 160, 44),
+           'chain': (31, 119, 180)}
 
 
 class Canvas:
@@ -106,19 +107,19 @@ def main():
     if '--pixel-error' in args:
         p = float(args[args.index('--pixel-error') + 1])
     rows = list(csv.DictReader(open(args[0])))
-    modes = [m for m in ('full', 'rt', 'rt-shared', 'chain') if any(r['mode'] == m for r in rows)]
+    modes = [m for m in ('full', 'rt', 'rt-shared', 'rt-cache', 'chain') if any(r['mode'] == m for r in rows)]
     def pick(mode, field):
         return [float(r[field]) for r in rows
                 if r['mode'] == mode and (mode == 'full' or abs(float(r['pixel_error']) - p) < 1e-6)]
     cv = Canvas(1400, 900)
     panel(cv, 60, 330, [(m, pick(m, 'triangles')) for m in modes], 'triangles drawn per frame (log)', True)
     panel(cv, 470, 330, [(m, pick(m, 'frame_ms')) for m in modes], 'frame ms (draw + read back, log)', True)
-    cv.text(110, 840, 'frame along the camera path (P = %g px)' % p)
-    x = 760
+    cv.text(110, 840, 'frame along the path (P = %g px)' % p)
+    x = 720
     for m in modes:
-        cv.line(x, 847, x + 40, 847, COLOURS[m], 4)
-        cv.text(x + 50, 840, m)
-        x += 60 + 12 * len(m) + 20
+        cv.line(x, 847, x + 30, 847, COLOURS[m], 4)
+        cv.text(x + 36, 840, m)
+        x += 40 + 12 * len(m) + 24
     cv.png(args[1])
 
 

@@ -25,6 +25,10 @@
 // radius 1-4 m, random yaw (fixed seed), and a straight camera path at 2 m
 // height across it, looking ahead. Not run by ctest.
 //
+//   rt-cache  the cache of rebuilt index lists (issue 27 item 4): buckets of
+//          a view-independent error threshold in --bucket-octaves steps,
+//          built off the render thread, exact-size index buffers over the
+//          asset's one vertex buffer, evicted after --evict-frames unused.
 //   rt-shared  instances of an asset at a similar screen-space error share one
 //          RtMeshInstance (the error threshold quantised to quarter octaves,
 //          each bucket built once on first use, drawn with every member's
@@ -52,6 +56,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -71,6 +79,8 @@
 #include "engine/render/renderer.h"
 #include "engine/rt/rt_mesh_instance.h"
 #include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/runtime/keys.h"
+#include "rt_mesh/runtime/rebuilder.h"
 
 using namespace rtm::engine;
 using Clock = std::chrono::steady_clock;
@@ -143,7 +153,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> paths;
   int instances = 500, frames = 90;
   uint32_t width = 1920, height = 1080;
-  double ground = 1000, chain_ratio = 0.5, path_length = 0;
+  double ground = 1000, chain_ratio = 0.5, path_length = 0, bucket_octaves = 0.5;
+  int evict_frames = 30;
   std::vector<double> pixel_errors = {0.5, 1, 2};
   bool json = false;
   std::string pictures, per_frame;
@@ -158,13 +169,17 @@ int main(int argc, char** argv) {
     else if (a == "--pixel-errors" && i + 1 < argc) pixel_errors = bench::parse_list(argv[++i]);
     else if (a == "--json") json = true;
     else if (a == "--pictures" && i + 1 < argc) pictures = argv[++i];
+    else if (a == "--bucket-octaves" && i + 1 < argc) bucket_octaves = std::atof(argv[++i]);
+    else if (a == "--evict-frames" && i + 1 < argc) evict_frames = std::atoi(argv[++i]);
     else if (a == "--per-frame" && i + 1 < argc) per_frame = argv[++i];
     else if (!a.empty() && a[0] == '-') die("unknown option " + a);
     else paths.push_back(a);
   }
   if (paths.empty() || instances < 1 || frames < 2 || width < 16 || height < 16 || !(chain_ratio > 0 && chain_ratio < 1))
     die("usage: scene_bench ASSET.gltf... [--instances N] [--frames F] [--size WxH] [--ground M] "
-        "[--pixel-errors 0.5,1,2] [--chain-ratio R] [--path-length L] [--pictures DIR] [--per-frame F.csv] [--json]");
+        "[--pixel-errors 0.5,1,2] [--chain-ratio R] [--path-length L] [--bucket-octaves B] [--evict-frames E] "
+        "[--pictures DIR] [--per-frame F.csv] [--json]");
+  if (!(bucket_octaves > 0)) die("--bucket-octaves must be > 0");
   const float fov = glm::radians(50.0f);
   const double focal = double(height) / (2.0 * std::tan(double(fov) / 2));
 
@@ -261,6 +276,7 @@ int main(int argc, char** argv) {
     std::vector<double> tris, frame_ms, lod_ms, popping, accuracy;
     std::size_t index_bytes = 0;
     std::uint64_t rebuilds = 0, charts_rebuilt = 0, instances = 0;  // RtMeshInstance requests rebuilt, over the row
+    std::size_t index_bytes_peak = 0;  // rt-cache: the most its live buckets held at once
   };
   std::vector<Row> rows;
   std::vector<CpuImage> full_frames;  // every full-detail frame, for the other modes' accuracy
@@ -406,6 +422,173 @@ int main(int argc, char** argv) {
       if (!device.wait_idle().ok()) die("wait_idle");
       rows.push_back(std::move(r));
     }
+    // rt-cache: the issue's cache of rebuilt index lists, shared by every
+    // placement of an asset at a similar error. A bucket is an error
+    // threshold tau_b = 2^(b * B) model units (B = --bucket-octaves); a
+    // placement at distance d (to its bounding sphere) takes the bucket with
+    // the largest tau_b <= P d / focal / scale (at least the detail asked).
+    // Its index list is built off the render thread (one worker; one
+    // PrimitiveRebuilder per asset, moved from bucket to bucket
+    // incrementally) for a view-independent selection (an eye 1000 radii
+    // away, pixel error scaled to match), written into an index buffer of
+    // its exact size drawn with the asset's one vertex buffer. Until a bucket
+    // is ready the placement draws the finest ready bucket finer than it,
+    // else full detail. Buckets unused for --evict-frames frames are freed.
+    {
+      Row r{"rt-cache", P, {}, {}, {}, {}, {}, 0};
+      struct Bucket {
+        Buffer indices;
+        uint32_t count = 0;
+        int last_used = 0;
+        bool ready = false, queued = false;
+      };
+      struct Built {
+        std::size_t asset;
+        int b;
+        std::vector<std::uint32_t> indices;
+      };
+      std::vector<std::map<int, Bucket>> cache(assets.size());
+      std::vector<std::unique_ptr<rtm::PrimitiveRebuilder>> rebuilders;
+      std::vector<rtm::LodKeys> keys;
+      for (const Asset& as : assets) keys.push_back(rtm::primitive_keys(as.prim));
+      for (std::size_t a = 0; a < assets.size(); ++a)
+        rebuilders.push_back(std::make_unique<rtm::PrimitiveRebuilder>(assets[a].prim, keys[a]));
+      std::mutex mu;
+      std::condition_variable wake, finished;
+      std::deque<std::pair<std::size_t, int>> queue;
+      std::vector<Built> done;
+      bool stop = false;
+      std::size_t pending = 0;
+      double job_seconds = 0;  // the worker's rebuild + write time
+      std::thread worker([&] {
+        for (;;) {
+          std::pair<std::size_t, int> job;
+          {
+            std::unique_lock lock(mu);
+            wake.wait(lock, [&] { return stop || !queue.empty(); });
+            if (stop) return;
+            job = queue.front();
+            queue.pop_front();
+          }
+          const auto t0 = Clock::now();
+          const Asset& as = assets[job.first];
+          const double tau = std::exp2(double(job.second) * bucket_octaves);
+          const double D = 1000.0 * double(as.radius);
+          rtm::Selection sel;
+          sel.pixel_error = float(tau * focal / D), sel.fov_y = fov, sel.viewport_height = float(height);
+          sel.eye = {as.center.x, as.center.y, as.center.z + D};
+          rtm::PrimitiveRebuilder& rb = *rebuilders[job.first];
+          rb.rebuild(sel);
+          Built out{job.first, job.second, std::vector<std::uint32_t>(rb.index_count())};
+          out.indices.resize(rb.write_indices(out.indices));
+          const double sec = std::chrono::duration<double>(Clock::now() - t0).count();
+          std::lock_guard lock(mu);
+          job_seconds += sec;
+          done.push_back(std::move(out));
+          --pending;
+          finished.notify_all();
+        }
+      });
+      auto bucket_of = [&](const Instance& in, const glm::vec3& eye) {
+        const double d = std::max(0.5, double(glm::length(in.center - eye)) - double(in.radius));
+        return int(std::floor(std::log2(P * d / focal / double(in.scale)) / bucket_octaves));
+      };
+      auto take_done = [&] {  // render thread: upload what the worker finished
+        std::vector<Built> got;
+        {
+          std::lock_guard lock(mu);
+          got.swap(done);
+        }
+        for (Built& bt : got) {
+          Bucket& bk = cache[bt.asset][bt.b];
+          const std::size_t bytes = std::max<std::size_t>(bt.indices.size(), 3) * sizeof(std::uint32_t);
+          if (bt.indices.empty()) bt.indices = {0, 0, 0};
+          bk.indices = check(device.create_buffer({bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryUsage::upload,
+                                                   bt.indices.data()}),
+                             "rt-cache index buffer");
+          bk.count = bt.indices.size() == 3 && bt.indices[0] == bt.indices[1] ? 0 : uint32_t(bt.indices.size());
+          bk.ready = true, bk.queued = false;
+          ++r.rebuilds;
+        }
+      };
+      auto ask = [&](std::size_t asset, int b) {  // render thread, mu not held
+        Bucket& bk = cache[asset][b];
+        if (bk.ready || bk.queued) return;
+        bk.queued = true;
+        std::lock_guard lock(mu);
+        queue.emplace_back(asset, b);
+        ++pending;
+        wake.notify_one();
+      };
+      // Start from this P's first frame built (as rt starts from its first frame shown).
+      for (const Instance& in : scene) ask(in.asset, bucket_of(in, eye_at(0)));
+      {
+        std::unique_lock lock(mu);
+        finished.wait(lock, [&] { return pending == 0; });
+      }
+      take_done();
+      const double job_start = job_seconds;
+      CpuImage prev;
+      for (int f = 0; f < frames; ++f) {
+        const glm::vec3 eye = eye_at(f);
+        const auto ts = Clock::now();
+        take_done();
+        std::vector<MeshDraw> draws;
+        double tris = 0;
+        for (const Instance& in : scene) {
+          const int b = bucket_of(in, eye);
+          ask(in.asset, b);
+          auto& m = cache[in.asset];
+          Bucket* use = nullptr;
+          for (auto it = m.find(b);; --it) {  // this bucket, else the finest ready one finer than it
+            if (it->second.ready) {
+              use = &it->second;
+              break;
+            }
+            if (it == m.begin()) break;
+          }
+          const Asset& as = assets[in.asset];
+          if (use) {
+            use->last_used = f;
+            draws.push_back(MeshDraw{as.chain[0].vertices.vk(), use->indices.vk(), use->count, 0.0f, in.model, nullptr, false});
+          } else {
+            draws.push_back(draw_of(as.chain[0], in.model));
+          }
+          tris += draws.back().index_count / 3;
+        }
+        r.lod_ms.push_back(ms_since(ts));
+        const auto t0 = Clock::now();
+        record(r, f, draws, tris, t0, prev);
+        // Frames wait for their GPU work (record reads back), so a bucket
+        // left unused can go now.
+        std::size_t live = 0;
+        for (auto& m : cache)
+          for (auto it = m.begin(); it != m.end();) {
+            if (it->second.ready && f - it->second.last_used > evict_frames) it = m.erase(it);
+            else live += it->second.ready ? std::size_t(std::max<uint32_t>(it->second.count, 3)) * 4 : 0, ++it;
+          }
+        r.index_bytes_peak = std::max(r.index_bytes_peak, live);
+      }
+      r.index_bytes = r.index_bytes_peak;
+      {
+        std::unique_lock lock(mu);
+        stop = true;
+        wake.notify_all();
+      }
+      worker.join();
+      take_done();
+      // LOD CPU per frame: the render thread's lookups and uploads plus the worker's builds.
+      const double per_frame_jobs = 1000.0 * (job_seconds - job_start) / frames;
+      for (double& x : r.lod_ms) x += per_frame_jobs;
+      std::size_t buckets = 0;
+      for (const auto& m : cache)
+        for (const auto& [b, bk] : m) buckets += bk.ready;
+      r.instances = buckets;
+      std::fprintf(stderr, "scene_bench: rt-cache at P %.2f: %llu bucket builds, %zu buckets at the end, index bytes "
+                   "peak %zu, builds %.1f ms a frame\n", P, (unsigned long long)r.rebuilds, buckets, r.index_bytes_peak,
+                   per_frame_jobs);
+      rows.push_back(std::move(r));
+    }
     // chain
     {
       Row r{"chain", P, {}, {}, {}, {}, {}, 0};
@@ -445,7 +628,8 @@ int main(int argc, char** argv) {
                      {"triangles_p95", p95(r.tris)}, {"frame_ms_mean", mean(r.frame_ms)}, {"frame_ms_p95", p95(r.frame_ms)},
                      {"lod_cpu_ms_mean", mean(r.lod_ms)}, {"index_bytes", r.index_bytes},
                      {"popping_mean", mean(r.popping)}, {"popping_max", pop_max}, {"accuracy_mean", mean(r.accuracy)},
-                     {"rt_instances", r.instances}, {"rebuilds", r.rebuilds}, {"charts_rebuilt", r.charts_rebuilt}});
+                     {"rt_instances", r.instances}, {"rebuilds", r.rebuilds}, {"charts_rebuilt", r.charts_rebuilt},
+                     {"index_bytes_peak", std::max(r.index_bytes_peak, r.index_bytes)}});
     } else {
       std::printf("%-6s %5.2f | %10.0f %10.0f | %9.1f %9.1f | %8.2f | %12zu | %8.4f %8.4f | %8.3f\n", r.mode.c_str(),
                   r.pixel_error, mean(r.tris), p95(r.tris), mean(r.frame_ms), p95(r.frame_ms), mean(r.lod_ms),
@@ -465,11 +649,11 @@ int main(int argc, char** argv) {
   if (!pictures.empty()) {
     // Per picture frame and P: the middle of the frame (half its width and
     // height, at full resolution: where the path's near objects stand) for
-    // full | rt-shared | rt | chain, and below each LOD mode its difference
+    // full | rt-cache | rt | chain, and below each LOD mode its difference
     // from full, times 8.
     for (int f : picture_frames)
       for (double P : pixel_errors) {
-        const char* modes[] = {"full", "rt-shared", "rt", "chain"};
+        const char* modes[] = {"full", "rt-cache", "rt", "chain"};
         const uint32_t w = width / 2, h = height / 2, x0 = width / 4, y0 = height / 4, gap = 4;
         CpuImage out;
         out.width = 4 * w + 3 * gap, out.height = 2 * h + gap;
@@ -497,7 +681,7 @@ int main(int argc, char** argv) {
         char name[64];
         std::snprintf(name, sizeof name, "/scene_f%d_p%.1f.png", f, P);
         if (!write_png(out, pictures + name).ok()) die(pictures + name + ": cannot write");
-        std::fprintf(stderr, "scene_bench: wrote %s%s (full | rt-shared | rt | chain; below: x8 difference from full)\n",
+        std::fprintf(stderr, "scene_bench: wrote %s%s (full | rt-cache | rt | chain; below: x8 difference from full)\n",
                      pictures.c_str(), name);
       }
   }

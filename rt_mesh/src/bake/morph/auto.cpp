@@ -4,6 +4,7 @@
 // (MorphOptions::pose_pairs); by default both correspondences, plain and
 // guided, and the one whose middle crumples less.
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <limits>
 
@@ -11,6 +12,7 @@
 #include "rt_mesh/bake/morph/morph_bake.h"
 #include "rt_mesh/core/self_intersection.h"
 #include "rt_mesh/core/topology.h"
+#include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/morph_eval.h"
 
 namespace rtm {
@@ -49,10 +51,11 @@ namespace {
 
 /// The attempts of morph_bake_auto under one set of options (genus 0 or
 /// open): the feature pairs, then spread pairs under up to `max_attempts`
-/// rotations; no more than `at_most` attempts in all.
+/// rotations, each spread attempt only while `may_try(attempts so far)`
+/// (empty: always).
 Result<MorphMesh> attempt_bakes(const Mesh& source, const Mesh& destination, std::size_t count,
                                 const MorphOptions& options, MorphBakeReport* report, AutoPairsReport& out,
-                                std::uint32_t max_attempts, std::uint32_t at_most,
+                                std::uint32_t max_attempts, const std::function<bool(std::uint32_t)>& may_try,
                                 const std::function<void(std::uint32_t, const std::string&)>& on_failed_attempt) {
   std::string first_error = "no attempt";
   // Matched tips first (a limb's end on one mesh onto a limb's end on the
@@ -69,7 +72,7 @@ Result<MorphMesh> attempt_bakes(const Mesh& source, const Mesh& destination, std
     first_error = m.error().message;
     if (on_failed_attempt) on_failed_attempt(out.attempts - 1, "feature points: " + m.error().message);
   }
-  for (std::uint32_t a = 0; a < max_attempts && out.attempts < at_most; ++a) {
+  for (std::uint32_t a = 0; a < max_attempts && (!may_try || may_try(out.attempts)); ++a) {
     // Every four failed attempts two more pairs (up to 12): smaller charts,
     // shorter curves.
     const std::size_t k = std::min<std::size_t>(12, count + 2 * (a / 4));
@@ -113,14 +116,13 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
     out.attempts = 1;
     return morph_bake_posed(source, destination, {}, options, report, &out.pose);
   }
-  auto plain = attempt_bakes(source, destination, count, options, report, out, max_attempts, UINT32_MAX,
-                             on_failed_attempt);
-  if (!options.choose_correspondence || options.guide_curves || options.pose_pairs) return plain;
-  out.crumpling_plain = plain ? morph_crumpling(*plain) : -1;
-  // Within issue 25's goal (0.5 % of the faces) already: nothing to choose.
-  if (plain && out.crumpling_plain <= 0.005) return plain;
-  // The other correspondence (guided curves + pose pairs), with no more
-  // attempts than the plain one needed; the one that crumples less is kept.
+  const bool choose = options.choose_correspondence && !options.guide_curves && !options.pose_pairs;
+  if (!choose)
+    return attempt_bakes(source, destination, count, options, report, out, max_attempts, {}, on_failed_attempt);
+  // The plain correspondence, then the guided one (guided curves + pose
+  // pairs) with no more attempts than the plain one needed, and none when the
+  // plain one is within issue 25's goal (0.5 % of the faces); the one that
+  // crumples less is kept.
   MorphOptions guided = options;
   guided.guide_curves = guided.pose_pairs = true;
   AutoPairsReport g;
@@ -129,9 +131,42 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
   auto told = [&](std::uint32_t a, const std::string& why) {
     if (on_failed_attempt) on_failed_attempt(a, "guided correspondence: " + why);
   };
-  auto other = attempt_bakes(source, destination, count, guided, &guided_report, g, max_attempts,
-                             plain ? out.attempts : UINT32_MAX, told);
-  out.crumpling_guided = other ? morph_crumpling(*other) : -1;
+  Result<MorphMesh> plain = make_error("not baked"), other = make_error("not baked");
+  constexpr double kGoal = 0.005;
+  auto bake_plain = [&] {
+    plain = attempt_bakes(source, destination, count, options, report, out, max_attempts, {}, on_failed_attempt);
+    out.crumpling_plain = plain ? morph_crumpling(*plain) : -1;
+  };
+  if (options.executor && options.executor->concurrency() > 1) {
+    // Both at once. The guided attempts stop once the plain one is done and
+    // they reached its count; a guided morph from beyond that count is
+    // dropped, so the result is the one the serial order gives.
+    std::atomic<bool> plain_done{false}, skip{false};
+    std::atomic<std::uint32_t> budget{UINT32_MAX};
+    parallel_for(
+        options.executor, 2,
+        [&](std::size_t i) {
+          if (i == 0) {
+            bake_plain();
+            skip = plain && out.crumpling_plain <= kGoal;
+            budget = plain ? out.attempts : UINT32_MAX;
+            plain_done = true;
+            return;
+          }
+          other = attempt_bakes(source, destination, count, guided, &guided_report, g, max_attempts,
+                                [&](std::uint32_t tried) { return !plain_done || (!skip && tried < budget); }, told);
+          out.crumpling_guided = other ? morph_crumpling(*other) : -1;
+        },
+        1);
+    if (plain && (skip || g.attempts > out.attempts)) other = make_error("not tried"), out.crumpling_guided = -1;
+  } else {
+    bake_plain();
+    if (plain && out.crumpling_plain <= kGoal) return plain;
+    const std::uint32_t budget = plain ? out.attempts : UINT32_MAX;
+    other = attempt_bakes(source, destination, count, guided, &guided_report, g, max_attempts,
+                          [&](std::uint32_t tried) { return tried < budget; }, told);
+    out.crumpling_guided = other ? morph_crumpling(*other) : -1;
+  }
   if (!other || (plain && out.crumpling_plain <= out.crumpling_guided)) return plain;
   out.pairs = std::move(g.pairs);
   out.attempts += g.attempts;

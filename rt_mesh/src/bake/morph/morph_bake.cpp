@@ -423,7 +423,8 @@ Result<MorphMesh> morph_detail::morph_bake_posed(const Mesh& source, const Mesh&
     std::size_t refined = 0;
   };
   auto trace_start = [&]() -> Result<TraceStart> {
-    TraceStart st{source, destination};
+    TraceStart st;
+    st.source = source, st.destination = destination;
     if (!handles) {
       st.pairs = pairs;
       for (const MorphPair& p : pairs)

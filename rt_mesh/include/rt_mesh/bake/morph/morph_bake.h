@@ -38,6 +38,8 @@
 
 namespace rtm {
 
+class Executor;  // runtime/executor.h
+
 /// Pairs for meshes in the same pose: the extreme vertex of each mesh along
 /// `count` spread directions (octahedron for <= 6, cube corners for <= 8,
 /// icosahedron up to 12) in its bounding box scaled to a cube. `attempt` > 0
@@ -145,6 +147,10 @@ struct MorphOptions {
   /// crumples 0.5 % of the faces or less). Costs the second bake and six
   /// evaluations; off: the plain one only.
   bool choose_correspondence = true;
+  /// choose_correspondence: where the two bakes run at once (null: one
+  /// after the other on the calling thread). The result is the same either
+  /// way; the attempts' progress callback is then called from its threads.
+  Executor* executor = nullptr;
   MorphSchedule schedule = MorphSchedule::geometric;
 };
 
