@@ -53,8 +53,9 @@ build() {
 }
 
 # The threading code (the engine's rebuild worker, its index slots, the
-# device's deletion lists) under ThreadSanitizer: a second build of the engine
-# tests only. On by default in CI (CI=true), or with RTMESH_TSAN=1.
+# device's deletion lists; the morph bake's two correspondences at once) under
+# ThreadSanitizer: a second build of the engine tests and morph_threads_test
+# only. On by default in CI (CI=true), or with RTMESH_TSAN=1.
 # Sanitizer builds compile at -O1 with line tables only (-g1): the sanitizers'
 # recommended level, file:line in every report, and about 40 % less compile
 # time than -O2 -g for the CGAL units (CI time).
@@ -66,12 +67,12 @@ run_tsan_tests() {
   echo "run.sh: ThreadSanitizer build of the engine tests in $dir" >&2
   cmake -S . -B "$dir" -G Ninja "${SAN_FLAGS[@]}" -DRTMESH_SANITIZE=thread \
     -DRTMESH_BUILD_BENCHMARKS=OFF -DRTMESH_BUILD_SAMPLES=OFF >/dev/null
-  cmake --build "$dir" -j "$JOBS" --target engine_test
+  cmake --build "$dir" -j "$JOBS" --target engine_test morph_threads_test
   # Suppressions cover only Mesa's lavapipe and the validation layer's own
   # threads (tests/engine/tsan.supp); everything of ours is checked.
   # The 200-instance stress: 2000 posts per instance here (10k in the main build; CI time).
   RTMESH_STRESS_POSTS=2000 TSAN_OPTIONS="suppressions=$(pwd)/tests/engine/tsan.supp halt_on_error=1 second_deadlock_stack=1" \
-    ctest --test-dir "$dir" --output-on-failure -j "$JOBS" -R '^(RtMesh|Render|External|Context)'
+    ctest --test-dir "$dir" --output-on-failure -j "$JOBS" -R '^(RtMesh|Render|External|Context|MorphThreads)'
 }
 
 # The test suite under AddressSanitizer, UndefinedBehaviorSanitizer and

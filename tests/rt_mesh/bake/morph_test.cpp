@@ -29,7 +29,6 @@
 #include "rt_mesh/cgal/mesh_metrics.h"
 #include "rt_mesh/core/predicates.h"
 #include "rt_mesh/core/regular.h"
-#include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/morph_eval.h"
 #include "rt_mesh/runtime/rebuilder.h"
 #include "rt_mesh/runtime/verify.h"
@@ -444,19 +443,6 @@ TEST(MorphAuto, DefaultKeepsTheCorrespondenceThatCrumplesLess) {
   RecordProperty("crumpling_plain", std::to_string(used.crumpling_plain));
   RecordProperty("crumpling_guided", std::to_string(used.crumpling_guided));
   EXPECT_TRUE(used.guided) << "measured: the guided one crumples less on this pair";
-  // On two threads (the CLI's way) the same morph: the guided attempts
-  // beyond the plain one's count are dropped, whichever finishes first.
-  rtm::ThreadPool pool(2);
-  rtm::MorphOptions both;
-  both.executor = &pool;
-  rtm::AutoPairsReport used_both;
-  auto q = rtm::morph_bake_auto(a, b, 6, both, nullptr, &used_both);
-  ASSERT_TRUE(q) << q.error().message;
-  EXPECT_EQ(used_both.guided, used.guided);
-  EXPECT_EQ(used_both.crumpling_plain, used.crumpling_plain);
-  EXPECT_EQ(used_both.crumpling_guided, used.crumpling_guided);
-  EXPECT_EQ(q->position0, chosen->position0);
-  EXPECT_EQ(q->position1, chosen->position1);
 }
 
 // A destination eight times larger (the armadillo: its limbs crowd a chart
