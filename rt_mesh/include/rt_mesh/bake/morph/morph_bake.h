@@ -124,8 +124,10 @@ struct MorphOptions {
   /// weights fail takes uniform maps on both sides.
   EdgeWeighting parameterization = EdgeWeighting::uniform;
   MorphLayout layout = MorphLayout::automatic;
-  /// Off by default (opt-in; measured in README "Morph quality": better for a
-  /// mesh onto a deformed copy of itself, worse between different shapes).
+  /// Off by default as a fixed choice (measured in README "Morph quality":
+  /// always on is better for a mesh onto a deformed copy of itself, worse
+  /// between different shapes); choose_correspondence, the default, bakes it
+  /// together with pose_pairs beside the plain bake and keeps the better.
   /// Traced layouts (genus 0): each destination curve follows the source's,
   /// mapped by align_pose and corrected to pass through the destination's
   /// control points, instead of being the destination's own shortest path:
@@ -133,7 +135,7 @@ struct MorphOptions {
   /// shortest paths went round a feature on different sides, a chart covered
   /// different parts, and the correspondence was off by a limb).
   bool guide_curves = false;
-  /// Off by default, as guide_curves.
+  /// Off by default as a fixed choice, as guide_curves.
   /// morph_bake_auto: each pair's destination point is the destination's
   /// vertex nearest the pair's source point under align_pose, instead of the
   /// matched tip or the spread extreme the pair was chosen with (those were
