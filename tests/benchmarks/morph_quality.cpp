@@ -103,8 +103,8 @@ int main(int argc, char** argv) {
       return std::move(r->mesh);
     };
     const rtm::Mesh a = refined(input(src), subdiv_a), b = refined(input(dst), subdiv_b);
-    rtm::ThreadPool bake_pool(2);  // as rtmesh morph-bake: the two correspondences bake at once
-    options.executor = &bake_pool;
+    rtm::ThreadPool pool(2);  // the bake's two correspondences at once (as rtmesh morph-bake), then the evaluation
+    options.executor = &pool;
     const auto t0 = std::chrono::steady_clock::now();
     rtm::Result<rtm::MorphMesh> baked = rtm::make_error("not baked");
     rtm::MorphBakeReport report;
@@ -125,7 +125,6 @@ int main(int argc, char** argv) {
     if (!baked) throw std::runtime_error(src + " -> " + dst + ": " + baked.error().message);
     const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const rtm::MorphMesh& m = *baked;
-    rtm::ThreadPool pool(2);
     rtm::MorphEvaluator evaluator(m, &pool);
     const rtm::MorphEnds& ends = evaluator.ends();
 
@@ -202,7 +201,7 @@ int main(int argc, char** argv) {
       j["source_faces"] = a.triangles.size(), j["destination_faces"] = b.triangles.size();
       j["union_vertices"] = m.position0.size();
       if (pairs_path.empty()) {
-        j["pose_misfit"] = used.pose_misfit, j["attempts"] = used.attempts, j["guided"] = used.guided;
+        j["pose_misfit"] = rtm::pose_misfit(a, b, used.pose), j["attempts"] = used.attempts, j["guided"] = used.guided;
         j["crumpling"] = {used.crumpling_plain, used.crumpling_guided};  // plain, guided (-1: not baked)
       }
       j["input_self_intersecting_faces"] = {self_a, self_b};

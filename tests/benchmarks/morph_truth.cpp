@@ -234,7 +234,7 @@ int main(int argc, char** argv) {
                        {"pair_error_mean", pair_mean},
                        {"pair_error_max", pair_max},
                        {"oracle_pairs", oracle},
-                       {"pose_misfit", used.pose_misfit},
+                       {"pose_misfit", rtm::pose_misfit(a, b, used.pose)},
                        {"guided", used.guided},
                        {"crumpling", {used.crumpling_plain, used.crumpling_guided}},
                        {"crumpling_result", rtm::morph_crumpling(*m)},

@@ -116,6 +116,11 @@ struct Instance {
   glm::vec3 center{0.0f};  // world
   float radius = 1.0f, scale = 1.0f;
   std::unique_ptr<RtMeshInstance> rt;
+  /// Distance from the eye to the bounding sphere (at least 0.5 m): what the
+  /// screen-space error rules of every LOD mode project with.
+  double distance_to(const glm::vec3& eye) const {
+    return std::max(0.5, double(glm::length(center - eye)) - double(radius));
+  }
 };
 
 double mean(const std::vector<double>& v) {
@@ -387,7 +392,7 @@ int main(int argc, char** argv) {
         double tris = 0;
         for (const Instance& in : scene) {
           const Asset& as = assets[in.asset];
-          const double d = std::max(0.5, double(glm::length(in.center - eye)) - double(in.radius));
+          const double d = in.distance_to(eye);
           const double tau = P * d / focal / double(in.scale);
           const int b = int(std::floor(4.0 * std::log2(tau)));
           auto& slot = buckets[in.asset][b];
@@ -490,7 +495,7 @@ int main(int argc, char** argv) {
         }
       });
       auto bucket_of = [&](const Instance& in, const glm::vec3& eye) {
-        const double d = std::max(0.5, double(glm::length(in.center - eye)) - double(in.radius));
+        const double d = in.distance_to(eye);
         return int(std::floor(std::log2(P * d / focal / double(in.scale)) / bucket_octaves));
       };
       auto take_done = [&] {  // render thread: upload what the worker finished
@@ -502,11 +507,11 @@ int main(int argc, char** argv) {
         for (Built& bt : got) {
           Bucket& bk = cache[bt.asset][bt.b];
           const std::size_t bytes = std::max<std::size_t>(bt.indices.size(), 3) * sizeof(std::uint32_t);
-          if (bt.indices.empty()) bt.indices = {0, 0, 0};
+          bk.count = uint32_t(bt.indices.size());
+          if (bt.indices.empty()) bt.indices = {0, 0, 0};  // a zero-sized buffer is invalid
           bk.indices = check(device.create_buffer({bytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryUsage::upload,
                                                    bt.indices.data()}),
                              "rt-cache index buffer");
-          bk.count = bt.indices.size() == 3 && bt.indices[0] == bt.indices[1] ? 0 : uint32_t(bt.indices.size());
           bk.ready = true, bk.queued = false;
           ++r.rebuilds;
         }
@@ -601,7 +606,7 @@ int main(int argc, char** argv) {
         double tris = 0;
         for (const Instance& in : scene) {
           const Asset& as = assets[in.asset];
-          const double d = std::max(0.5, double(glm::length(in.center - eye)) - double(in.radius));
+          const double d = in.distance_to(eye);
           std::size_t level = 0;
           for (std::size_t k = 1; k < as.chain.size(); ++k)
             if (double(as.chain_error[k]) * in.scale / d * focal <= P) level = k;

@@ -222,10 +222,7 @@ double pose_misfit(const Mesh& source, const Mesh& destination, const Similarity
     const Vec3 p = destination_pose.apply({d.x(), d.y(), d.z()});
     q.emplace_back(p.x, p.y, p.z);
   }
-  Eigen::Vector3d lo = ps.front(), hi = ps.front();
-  for (const Vec3& p : source.positions)
-    lo = lo.cwiseMin(Eigen::Vector3d(p.x, p.y, p.z)), hi = hi.cwiseMax(Eigen::Vector3d(p.x, p.y, p.z));
-  const double diagonal = (hi - lo).norm();
+  const double diagonal = morph_detail::bounding_diagonal(source);
   return diagonal > 0 ? chamfer_distance(ps, q) / diagonal : 0;
 }
 

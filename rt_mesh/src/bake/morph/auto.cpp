@@ -109,7 +109,6 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
   AutoPairsReport local;
   AutoPairsReport& out = used ? (*used = {}) : local;
   out.pose = align_pose(source, destination);
-  out.pose_misfit = pose_misfit(source, destination, out.pose);
   const EdgeTable edges(source.triangles);
   if (euler_characteristic(source.triangles, edges) < 2 && boundary_loops(source.triangles, edges).empty()) {
     // A handle: the layout comes from the handle loops, one try.
@@ -126,7 +125,7 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
   MorphOptions guided = options;
   guided.guide_curves = guided.pose_pairs = true;
   AutoPairsReport g;
-  g.pose = out.pose, g.pose_misfit = out.pose_misfit;
+  g.pose = out.pose;
   MorphBakeReport guided_report;
   auto told = [&](std::uint32_t a, const std::string& why) {
     if (on_failed_attempt) on_failed_attempt(a, "guided correspondence: " + why);
@@ -155,10 +154,12 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
           }
           other = attempt_bakes(source, destination, count, guided, &guided_report, g, max_attempts,
                                 [&](std::uint32_t tried) { return !plain_done || (!skip && tried < budget); }, told);
-          out.crumpling_guided = other ? morph_crumpling(*other) : -1;
+          // Scored unless already known to be dropped (below).
+          if (other && !(plain_done && (skip || g.attempts > budget))) out.crumpling_guided = morph_crumpling(*other);
         },
         1);
-    if (plain && (skip || g.attempts > out.attempts)) other = make_error("not tried"), out.crumpling_guided = -1;
+    if (plain && (skip || g.attempts > out.attempts)) other = make_error("not tried");
+    if (!other) out.crumpling_guided = -1;
   } else {
     bake_plain();
     if (plain && out.crumpling_plain <= kGoal) return plain;

@@ -38,14 +38,6 @@ namespace {
 
 constexpr std::uint32_t kSegments = 3;  // per polygon side (its ends may be one vertex)
 
-double diagonal(const Mesh& m) {
-  Vec3 lo = m.positions[0], hi = m.positions[0];
-  for (const Vec3& p : m.positions)
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)},
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-  return distance(lo, hi);
-}
-
 using Loops = std::vector<std::vector<std::uint32_t>>;
 
 /// Step 1 on one mesh: `genus` vertex-disjoint meridians (original ids).
@@ -54,7 +46,7 @@ Result<Loops> find_meridians(const Mesh& m, std::size_t genus) {
   std::vector<std::uint32_t> orig(m.positions.size());
   std::iota(orig.begin(), orig.end(), 0u);
   std::vector<double> penalty(m.positions.size(), 0.0);
-  const double P = 1e3 * (diagonal(m) + 1.0);
+  const double P = 1e3 * (bounding_diagonal(m) + 1.0);
   Loops out;
   for (std::size_t h = 0; h < genus; ++h) {
     const Graph g(W);

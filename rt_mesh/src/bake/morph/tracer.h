@@ -24,6 +24,16 @@
 namespace rtm::morph_detail {
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// The bounding-box diagonal of a mesh's positions (0 for none).
+inline double bounding_diagonal(const Mesh& m) {
+  if (m.positions.empty()) return 0;
+  Vec3 lo = m.positions[0], hi = lo;
+  for (const Vec3& p : m.positions)
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)},
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  return distance(lo, hi);
+}
 /// A path step next to an existing curve costs this many times its length.
 inline constexpr double kNearCost = 8.0;
 
@@ -575,13 +585,7 @@ class Tracer {
   void set_guide(const std::vector<Vec3>& points, double h, double weight);
 
   /// The bounding-box diagonal.
-  double size() const {
-    Vec3 lo = mesh_.positions[0], hi = lo;
-    for (const Vec3& p : mesh_.positions)
-      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)},
-      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-    return std::max(distance(lo, hi), 1e-300);
-  }
+  double size() const { return std::max(bounding_diagonal(mesh_), 1e-300); }
 
   Vec3 position(std::uint32_t v) const { return mesh_.positions[v]; }
 

@@ -202,7 +202,6 @@ struct AutoPairsReport {
   std::uint32_t attempts = 0;    ///< bakes tried
   std::size_t feature_points = 0;  ///< pairs of matched tips in `pairs` (0: spread pairs baked)
   Similarity pose;               ///< align_pose(source, destination)
-  double pose_misfit = 0;        ///< pose_misfit(source, destination, pose)
   /// MorphOptions::choose_correspondence: whether the guided correspondence
   /// was kept, and each one's morph_crumpling (-1: not baked or not tried).
   bool guided = false;
