@@ -106,6 +106,7 @@ rtmesh_part(rtmesh_bake bake
   src/bake/morph/handles.cpp
   src/bake/morph/genus.cpp
   src/bake/morph/tracer.cpp
+  src/bake/morph/path.cpp
   src/bake/primitive.cpp)
 target_link_libraries(rtmesh_bake PUBLIC rtmesh_runtime rtmesh_asset rtmesh_weights rtmesh_core PRIVATE Eigen3::Eigen)
 

@@ -10,13 +10,16 @@ layout(location = 3) in vec3 in_target_normal;
 layout(location = 4) in uint in_chart;
 layout(location = 5) in vec2 in_uv;
 layout(location = 6) in vec4 in_color;
+layout(location = 7) in vec3 in_path0;  // a morph's path offsets at its keys (zero without one)
+layout(location = 8) in vec3 in_path1;
+layout(location = 9) in vec3 in_path2;
 
 layout(push_constant) uniform Push {
   mat4 mvp;
   vec4 normal0;  // w: morph t
   vec4 normal1;  // w: base-color factor (unorm4x8 bits)
   vec4 normal2;  // w: back-face colour (unorm4x8 bits)
-  vec4 light;    // xyz: light direction (world), w: flags (bits)
+  vec4 light;    // xyz: light direction (world), w: flags (bits; 8..9: the morph's path keys)
 } pc;
 
 layout(location = 0) out vec3 v_normal;
@@ -28,6 +31,14 @@ layout(location = 4) out vec3 v_model;  // model-space position (flat normals fr
 void main() {
   float t = pc.normal0.w;
   vec3 p = mix(in_position, in_target, t);
+  // The morph path: key k (0-based) at t = (k + 1) / (keys + 1), hats between
+  // (rtm::morph_path_weight); offsets beyond the asset's keys are zero.
+  uint keys = (floatBitsToUint(pc.light.w) >> 8) & 3u;
+  if (keys > 0u) {
+    float s = t * float(keys + 1u);
+    p += max(0.0, 1.0 - abs(s - 1.0)) * in_path0 + max(0.0, 1.0 - abs(s - 2.0)) * in_path1 +
+         max(0.0, 1.0 - abs(s - 3.0)) * in_path2;
+  }
   mat3 nm = mat3(pc.normal0.xyz, pc.normal1.xyz, pc.normal2.xyz);
   v_normal = nm * normalize(mix(in_normal, in_target_normal, t));
   v_chart = in_chart;

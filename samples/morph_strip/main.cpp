@@ -1,12 +1,13 @@
 // morph_strip — a morph sequence like the paper's Figure 8 (offscreen, lavapipe).
 //
-//   morph_strip ASSET [--steps 8] [--size PX] [--view x,y,z] [--charts] -o OUT.png
+//   morph_strip ASSET [--steps 8] [--size PX] [--view x,y,z] [--charts] [--linear-path] -o OUT.png
 //   morph_strip --sheet OUT.png IN.png ...        (stack PNG strips into one contact sheet)
 //
 // ASSET is a morph asset (`rtmesh morph-bake`). Panel k shows t = k/(steps-1):
 // the connectivity rebuilt at t (rtm::morph_triangles, exactly what `rtmesh
 // morph` writes and the engine's worker publishes) on the positions at t,
-// wireframe on; --charts colors the faces by chart instead.
+// wireframe on; --charts colors the faces by chart instead; --linear-path
+// draws the straight blend instead of the morph's path (the comparison).
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -61,6 +62,7 @@ int morph_strip(const std::vector<std::string>& argv) {
       .option("--size", "PX", "panel size, in [16, 4096]", "256")
       .option("--view", "x,y,z", "view direction", "0,0,1")
       .flag("--charts", "color faces by chart instead of the wireframe")
+      .flag("--linear-path", "the straight blend (1 - t) p0 + t p1, without the morph's path")
       .option("-o", "OUT.png", "output image");
   if (!args.parse(argv)) return 0;
   const std::string asset_path = args.get("ASSET"), out = args.get("-o");
@@ -81,6 +83,7 @@ int morph_strip(const std::vector<std::string>& argv) {
   // and scales it to the destination as given): one camera shows the shape.
   MorphMesh aligned = *prim->morph;
   aligned.end_pose = {};
+  if (args.flag_set("--linear-path")) aligned.path_keys = 0, aligned.path_offsets.clear();
   const MorphMesh& m = aligned;
 
   // Camera: the bounding box of both ends.
@@ -99,8 +102,8 @@ int morph_strip(const std::vector<std::string>& argv) {
   std::vector<std::uint32_t> chart_of(m.position0.size(), 0);
   for (std::size_t c = m.charts.size(); c-- > 0;)
     for (std::uint32_t v : m.charts[c].vertices) chart_of[v] = std::uint32_t(c);
-  std::printf("%s: %zu charts, %zu vertices (%u source)\n", asset_path.c_str(), m.charts.size(), m.position0.size(),
-              m.source_vertices);
+  std::printf("%s: %zu charts, %zu vertices (%u source), %u path keys\n", asset_path.c_str(), m.charts.size(),
+              m.position0.size(), m.source_vertices, m.path_keys);
   sample::PanelStrip strip(px, px, uint32_t(steps));
   const MorphEnds ends(m);  // the liftings every 0 < t < 1 reads, built once
   for (int k = 0; k < steps; ++k) {

@@ -45,7 +45,7 @@ void write_pairs(const std::filesystem::path& path, const std::vector<rtm::Morph
 
 int cmd_morph_bake(const std::vector<std::string>& argv) {
   cli::Args args("morph-bake", "rtmesh morph-bake SRC DST -o OUT.gltf [--pairs PAIRS.json | --auto-pairs N] [--layout L] [--write-pairs P.json] "
-                 "[--negative-weight W] [--threshold T] [--no-align] [--aligned-end] [--schedule S] [--force] [--json]",
+                 "[--negative-weight W] [--threshold T] [--no-align] [--aligned-end] [--linear-path] [--schedule S] [--force] [--json]",
                  R"(Bakes a morph between two meshes of equal genus with different vertex counts and connectivity
 (paper §V.A): the same chart graph on both meshes, grown from control-point pairs where that
 gives matching graphs, else cut along curves traced between the control points in the same order
@@ -58,7 +58,10 @@ after aligning the destination's pose and size with the source's (principal axes
 meshes are cut open along a meridian and a longitude and the control points are a 3 x 4 grid in
 those coordinates (no --pairs); genus 2 and above: cut open into one disk along meridians, longitudes
 and connectors, the layout a template triangulation of that polygon (no --pairs). At any genus a
-chart whose weights fail gets a Steiner point and the layout is traced again (json steiner_points).)");
+chart whose weights fail gets a Steiner point and the layout is traced again (json steiner_points).
+Between the ends the vertices follow a path fitted at t = 1/4, 1/2, 3/4 so that each triangle turns and
+stretches from its t = 0 shape to its t = 1 shape instead of moving along the straight line between its
+two ends, which shrinks and folds whatever turns (--linear-path: the straight blend).)");
   args.positional("SRC", "source mesh (.obj/.gltf/.glb, one triangle primitive)")
       .positional("DST", "destination mesh")
       .option("-o", "OUT", "output asset (.gltf or .glb)")
@@ -72,6 +75,7 @@ chart whose weights fail gets a Steiner point and the layout is traced again (js
       .option("--threshold", "T", "insert a vertex while its interpolated w_min >= T (in (W, 0])", "0")
       .flag("--no-align", "do not move the destination by the mass-spring relaxation")
       .flag("--aligned-end", "t = 1 is the destination in the source's pose and size (default: as given)")
+      .flag("--linear-path", "the straight blend (1 - t) p0 + t p1 between the ends, no path")
       .flag("--curve-guide", "the destination's curves follow the source's (better onto a deformed copy, worse between different shapes)")
       .flag("--pose-pairs", "without --pairs: each destination point nearest its source point under the pose (default: matched tips / extremes)")
       .flag("--plain-correspondence", "without --pairs: bake only the plain correspondence (default: also the guided one, --curve-guide --pose-pairs, and keep the one that crumples less at t = 0.25/0.5/0.75)")
@@ -90,6 +94,7 @@ chart whose weights fail gets a Steiner point and the layout is traced again (js
     throw cli::UsageError{"morph-bake: need --negative-weight < --threshold <= 0"};
   options.align = !args.flag_set("--no-align");
   options.aligned_end = args.flag_set("--aligned-end");
+  if (args.flag_set("--linear-path")) options.path_keys = 0;
   options.guide_curves = args.flag_set("--curve-guide");
   options.pose_pairs = args.flag_set("--pose-pairs");
   options.choose_correspondence = !args.flag_set("--plain-correspondence");
@@ -154,7 +159,8 @@ chart whose weights fail gets a Steiner point and the layout is traced again (js
                      {"refined_vertices", report.refined_vertices}, {"steiner_points", report.steiner_points},
                      {"corners", morph->corners.size()}, {"invalid_mappings", report.invalid_mappings},
                      {"fade_ins", report.fade_ins}, {"relaxation_residual", report.relaxation_residual},
-                     {"alignment_scale", morph->alignment.scale}, {"bake_seconds", bake_s}, {"seconds", seconds}});
+                     {"alignment_scale", morph->alignment.scale}, {"path_keys", morph->path_keys},
+                     {"bake_seconds", bake_s}, {"seconds", seconds}});
   } else {
     const std::string from = pairs.empty() ? "the handle loops" : std::to_string(pairs.size()) + " pairs";
     std::printf("%s: %zu charts from %s%s, %zu + %zu vertices -> %zu (%zu invalid mappings, %zu fade-ins), "

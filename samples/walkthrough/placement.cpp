@@ -86,6 +86,20 @@ AssetPrimitive placed(AssetPrimitive p, glm::dvec3 center, double scale, const O
     // The node transform is not a similarity in general: the end pose goes
     // into the destination end (exact ends, a linear blend between them).
     for (Vec3& q : m->position1) q = m->end_pose.apply(q), xf(q);
+    // Path offsets are vectors in the blend's frame at their key: through the
+    // end pose's linear part there and the placement's.
+    const std::size_t n = m->position0.size();
+    Vec3 zero{0, 0, 0};
+    xf(zero);
+    for (std::uint32_t k = 0; k < m->path_keys && m->path_offsets.size() == m->path_keys * n; ++k) {
+      Similarity at = similarity_at(m->end_pose, double(k + 1) / double(m->path_keys + 1));
+      at.translation = {0, 0, 0};
+      for (std::size_t v = 0; v < n; ++v) {
+        Vec3& o = m->path_offsets[k * n + v];
+        o = at.apply(o), xf(o);
+        o = {o.x - zero.x, o.y - zero.y, o.z - zero.z};
+      }
+    }
     m->end_pose = {};
     p.morph = std::move(m);
   }

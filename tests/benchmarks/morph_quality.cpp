@@ -1,7 +1,7 @@
 // morph_quality: what a morph looks like between its ends (issue 25).
 //
 //   morph_quality SRC DST [--pairs P.json] [--no-align] [--guide] [--pose-pairs] [--plain] [--cotan] [--schedule geometric|paper]
-//                 [--subdiv-source N] [--subdiv-destination N] [--pose-only] [--json]
+//                 [--subdiv-source N] [--subdiv-destination N] [--pose-only] [--linear-path] [--json]
 //
 // --subdiv-*: the input refined by N levels of Loop subdivision first (a
 // large pair made here: armadillo x1 onto bunny x2 is about 100k union
@@ -12,7 +12,9 @@
 // 1 and reports, per t of the table (0, 0.01, 0.25, 0.5, 0.75, 0.99, 1):
 // triangles, inserted and hidden points, edges that are not shared by
 // exactly two faces, and the faces that take part in a self-intersection
-// (CGAL PMP, rtmesh::cgal). Over every t in [0.01, 0.99]: the largest
+// (CGAL PMP, rtmesh::cgal), and beside it the same on the straight blend
+// (the morph without its path; --linear-path bakes none). Over every t in
+// [0.01, 0.99]: the largest self-intersecting fraction on both, the largest
 // hidden / inserted, the smallest triangles / the coarser end's, and the
 // largest drop in triangles between two t 0.01 apart (the ends counted by
 // their regular triangulations, the refined inputs). The ends against the
@@ -78,6 +80,7 @@ int main(int argc, char** argv) {
     else if (args[i] == "--guide") options.guide_curves = true;
     else if (args[i] == "--pose-pairs") options.pose_pairs = true;
     else if (args[i] == "--plain") options.choose_correspondence = false;
+    else if (args[i] == "--linear-path") options.path_keys = 0;
     else if (args[i] == "--pairs" && i + 1 < args.size()) pairs_path = args[++i];
     else if (args[i] == "--subdiv-source" && i + 1 < args.size()) subdiv_a = std::stoi(args[++i]);
     else if (args[i] == "--subdiv-destination" && i + 1 < args.size()) subdiv_b = std::stoi(args[++i]);
@@ -126,11 +129,16 @@ int main(int argc, char** argv) {
     const double bake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const rtm::MorphMesh& m = *baked;
     rtm::MorphEvaluator evaluator(m, &pool);
+    // The same morph on the straight blend (no path): its crumpling beside.
+    rtm::MorphMesh straight = m;
+    straight.path_keys = 0, straight.path_offsets.clear();
+    double max_self = 0, max_self_linear = 0, max_self_t = 0, max_self_linear_t = 0;
+    std::vector<double> self_by_t(101, 0), self_linear_by_t(101, 0);
     const rtm::MorphEnds& ends = evaluator.ends();
 
     struct Row {
       double t;
-      std::size_t triangles, inserted, hidden, open, self, self_core;
+      std::size_t triangles, inserted, hidden, open, self, self_core, self_linear;
     };
     std::vector<Row> rows;
     const double table[] = {0, 0.01, 0.25, 0.5, 0.75, 0.99, 1};
@@ -149,6 +157,15 @@ int main(int argc, char** argv) {
       tris_at[std::size_t(k)] = tris.size();
       if (k == 0) end0 = tris;
       if (k == 100) end1 = tris;
+      if (k >= 1 && k <= 99 && !tris.empty()) {  // core counts at every t, on the path and on the straight blend
+        const double f = double(rtm::self_intersecting_faces(rtm::morph_positions(m, t), tris)) / double(tris.size());
+        const double fl = m.path_keys == 0 ? f
+                                           : double(rtm::self_intersecting_faces(rtm::morph_positions(straight, t), tris)) /
+                                                 double(tris.size());
+        self_by_t[std::size_t(k)] = f, self_linear_by_t[std::size_t(k)] = fl;
+        if (f > max_self) max_self = f, max_self_t = t;
+        if (fl > max_self_linear) max_self_linear = fl, max_self_linear_t = t;
+      }
       if (k >= 1 && k <= 99) {
         const double h = double(st.hidden) / double(std::max<std::size_t>(st.inserted, 1));
         if (h > max_hidden) max_hidden = h, worst_hidden_t = t;
@@ -161,7 +178,8 @@ int main(int argc, char** argv) {
         const std::size_t self = rtm::cgal::self_intersecting_faces(pos, tris);
         // The bake's own count (core/self_intersection.h), beside CGAL's: the same on morphs so far.
         const std::size_t self_core = rtm::self_intersecting_faces(pos, tris);
-        rows.push_back({t, tris.size(), st.inserted, st.hidden, open_edges(tris), self, self_core});
+        const std::size_t self_linear = rtm::self_intersecting_faces(rtm::morph_positions(straight, t), tris);
+        rows.push_back({t, tris.size(), st.inserted, st.hidden, open_edges(tris), self, self_core, self_linear});
         std::fprintf(stderr, "\r%s -> %s: t = %.2f", src.c_str(), dst.c_str(), t);
       }
     }
@@ -208,6 +226,10 @@ int main(int argc, char** argv) {
       j["max_hidden_over_inserted"] = max_hidden, j["max_hidden_t"] = worst_hidden_t;
       j["min_triangles_over_coarser_end"] = min_ratio, j["min_triangles_t"] = worst_ratio_t;
       j["max_drop"] = max_drop, j["max_drop_t"] = worst_drop_t;
+      j["path_keys"] = m.path_keys;
+      j["self_intersecting_fraction_by_t"] = self_by_t, j["self_intersecting_fraction_linear_by_t"] = self_linear_by_t;
+      j["max_self_intersecting_fraction"] = max_self, j["max_self_intersecting_t"] = max_self_t;
+      j["max_self_intersecting_fraction_linear"] = max_self_linear, j["max_self_intersecting_linear_t"] = max_self_linear_t;
       j["end_hausdorff"] = {h0.hausdorff / da, h1.hausdorff / db};
       j["end_faces"] = {end0.size(), end1.size()};
       j["regular_end_faces"] = {reg0, reg1};
@@ -217,16 +239,21 @@ int main(int argc, char** argv) {
       for (const Row& r : rows)
         j["rows"].push_back({{"t", r.t}, {"triangles", r.triangles}, {"inserted", r.inserted}, {"hidden", r.hidden},
                              {"open_edges", r.open}, {"self_intersecting_faces", r.self}, {"self_intersecting_faces_core", r.self_core},
-                             {"self_intersecting_fraction", double(r.self) / double(std::max<std::size_t>(r.triangles, 1))}});
+                             {"self_intersecting_fraction", double(r.self) / double(std::max<std::size_t>(r.triangles, 1))},
+                             {"self_intersecting_faces_linear", r.self_linear}});
       std::printf("%s\n", j.dump().c_str());
     } else {
       std::printf("%s -> %s: bake %.2f s, %zu union vertices; inputs %zu / %zu faces (%zu / %zu self-intersecting)\n",
                   src.c_str(), dst.c_str(), bake_s, m.position0.size(), a.triangles.size(), b.triangles.size(), self_a,
                   self_b);
-      std::printf("%6s %9s %9s %7s %6s %12s\n", "t", "triangles", "inserted", "hidden", "open", "self-isect");
+      std::printf("%6s %9s %9s %7s %6s %12s %20s\n", "t", "triangles", "inserted", "hidden", "open", "self-isect",
+                  "(straight blend)");
       for (const Row& r : rows)
-        std::printf("%6.2f %9zu %9zu %7zu %6zu %6zu (%.2f%%)\n", r.t, r.triangles, r.inserted, r.hidden, r.open, r.self,
-                    100.0 * double(r.self) / double(std::max<std::size_t>(r.triangles, 1)));
+        std::printf("%6.2f %9zu %9zu %7zu %6zu %6zu (%.2f%%) %6zu (%.2f%%)\n", r.t, r.triangles, r.inserted, r.hidden, r.open,
+                    r.self, 100.0 * double(r.self) / double(std::max<std::size_t>(r.triangles, 1)), r.self_linear,
+                    100.0 * double(r.self_linear) / double(std::max<std::size_t>(r.triangles, 1)));
+      std::printf("self-intersecting over t in [0.01, 0.99] (%u path keys): max %.2f%% (t %.2f); straight blend max %.2f%% (t %.2f)\n",
+                  m.path_keys, 100 * max_self, max_self_t, 100 * max_self_linear, max_self_linear_t);
       std::printf("over t in [0.01, 0.99]: hidden/inserted max %.4f (t %.2f); triangles/coarser end min %.3f (t %.2f); "
                   "largest drop per 0.01 %.3f (t %.2f)\n",
                   max_hidden, worst_hidden_t, min_ratio, worst_ratio_t, max_drop, worst_drop_t);

@@ -102,7 +102,7 @@ Result<DrawResult> Renderer::draw(OffscreenTarget& target, std::span<const MeshD
     push.normal2 = glm::vec4(nm[2], glm::uintBitsToFloat(glm::packUnorm4x8(params.back_face_color)));
     uint32_t flags = (params.chart_colors ? kChartColors : 0u) | (mesh.material ? kMaterial : 0u) |
                      (mesh.flat_normals ? kFlatNormals : 0u) |
-                     (det < 0.0f ? kMirrored : 0u);
+                     (det < 0.0f ? kMirrored : 0u) | (std::min(mesh.path_keys, 3u) << kPathKeysShift);
     push.light = glm::vec4(params.light_dir, glm::uintBitsToFloat(flags));
     VkDescriptorSet set = material.descriptor_set();
     VkBuffer vb = mesh.vertices;

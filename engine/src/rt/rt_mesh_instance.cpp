@@ -36,6 +36,8 @@ std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive) {
     mv.chart = d.chart[v];
     if (!d.texcoord.empty()) mv.uv = {d.texcoord[2 * v], d.texcoord[2 * v + 1]};
     if (!d.color.empty()) mv.color = {d.color[4 * v], d.color[4 * v + 1], d.color[4 * v + 2], d.color[4 * v + 3]};
+    if (!d.path.empty())
+      for (std::size_t k = 0; k < kMaxMorphPathKeys; ++k) mv.path[k] = fv(d.path[v * kMaxMorphPathKeys + k]);
   }
   return out;
 }
@@ -78,6 +80,9 @@ Result<std::unique_ptr<RtMeshInstance>> RtMeshInstance::create(Device& device, A
   inst->vertex_count_ = static_cast<std::uint32_t>(n);
   const std::vector<MeshVertex> vertices = rt_mesh_vertices(p);
   inst->flat_normals_ = draws_flat_normals(p);
+  inst->path_keys_ = p.morph && p.morph->path_offsets.size() == std::size_t(p.morph->path_keys) * p.morph->position0.size()
+                         ? p.morph->path_keys
+                         : 0;
 
   // Bounding sphere (box center; enough to fit a camera) of the chart vertices.
   glm::vec3 lo(INFINITY), hi(-INFINITY);

@@ -83,6 +83,10 @@ tinygltf::Value morph_extras(BulkWriter& w, const MorphMesh& mm, tinygltf::Model
     o[key] = tinygltf::Value(w.u32(idx));
   }
   if (!mm.corners.empty()) o["corners"] = tinygltf::Value(w.u32(mm.corners));
+  if (mm.path_keys > 0) {
+    o["path_keys"] = tinygltf::Value(int(mm.path_keys));
+    o["path_offsets"] = tinygltf::Value(w.f32(flat3(mm.path_offsets), TINYGLTF_TYPE_VEC3));
+  }
   auto similarity = [](const Similarity& s) {
     tinygltf::Value::Object al;
     tinygltf::Value::Array rot, tr;
@@ -188,6 +192,18 @@ Result<std::shared_ptr<const MorphMesh>> read_morph(const tinygltf::Model& m, co
   auto corners = u32s("corners", false);
   if (!corners) return corners.error();
   mm->corners = std::move(corners.value());
+  if (r.contains("path_keys")) {
+    auto keys = integer("path_keys", 0, kMaxMorphPathKeys);
+    if (!keys) return keys.error();
+    auto off = rd.f32s("path_offsets", *keys > 0, TINYGLTF_TYPE_VEC3);
+    if (!off) return off.error();
+    if (off->size() != 3 * nu * std::size_t(*keys))
+      return make_error(X + ".path_offsets: " + str(off->size() / 3) + " offsets, " + str(*keys) + " keys x " +
+                        str(nu) + " vertices expected");
+    mm->path_keys = std::uint32_t(*keys);
+    for (std::size_t i = 0; i < off->size(); i += 3)
+      mm->path_offsets.push_back({double((*off)[i]), double((*off)[i + 1]), double((*off)[i + 2])});
+  }
   mm->source_triangles = sp.mesh.triangles;
   auto similarity = [&](const char* name, Similarity& out, bool strict) -> Status {
     const auto al = r.find(name);

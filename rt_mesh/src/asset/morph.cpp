@@ -201,7 +201,23 @@ Status check_morph(const MorphMesh& m, const std::string& where) {
                    str(m.destination_vertex.size()) + " destination vertices)");
   for (std::uint32_t v : m.corners)
     if (v >= nu) return bad("corner " + str(v) + " out of range");
+  if (m.path_keys > kMaxMorphPathKeys)
+    return bad("path_keys " + str(m.path_keys) + " > " + str(kMaxMorphPathKeys));
+  if (m.path_offsets.size() != std::size_t(m.path_keys) * nu)
+    return bad("path_offsets has " + str(m.path_offsets.size()) + " entries, " + str(m.path_keys) + " keys x " +
+               str(nu) + " vertices expected");
+  for (std::size_t i = 0; i < m.path_offsets.size(); ++i) {
+    const Vec3 p = m.path_offsets[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      return bad("path key " + str(i / std::max<std::size_t>(nu, 1)) + ", vertex " + str(i % std::max<std::size_t>(nu, 1)) +
+                 ": offset not finite");
+  }
   return {};
+}
+
+double morph_path_weight(std::uint32_t keys, std::uint32_t k, double t) {
+  if (keys == 0 || k >= keys) return 0;
+  return std::max(0.0, 1.0 - std::abs(t * double(keys + 1) - double(k + 1)));
 }
 
 std::vector<Vec3> morph_positions(const MorphMesh& m, double t) {
@@ -210,6 +226,13 @@ std::vector<Vec3> morph_positions(const MorphMesh& m, double t) {
     const Vec3 a = m.position0[i], b = m.position1[i];
     out[i] = {(1 - t) * a.x + t * b.x, (1 - t) * a.y + t * b.y, (1 - t) * a.z + t * b.z};
   }
+  if (m.path_offsets.size() == std::size_t(m.path_keys) * out.size())
+    for (std::uint32_t k = 0; k < m.path_keys; ++k) {
+      const double w = morph_path_weight(m.path_keys, k, t);
+      if (w == 0) continue;
+      const Vec3* o = m.path_offsets.data() + std::size_t(k) * out.size();
+      for (std::size_t i = 0; i < out.size(); ++i) out[i].x += w * o[i].x, out[i].y += w * o[i].y, out[i].z += w * o[i].z;
+    }
   if (!m.end_pose.identity()) {
     const Similarity s = similarity_at(m.end_pose, t);
     for (Vec3& p : out) p = s.apply(p);

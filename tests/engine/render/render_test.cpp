@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,8 @@
 #include "engine/render/materials.h"
 #include "engine/render/renderer.h"
 #include "engine/render/target.h"
+#include "engine/rt/rt_mesh_instance.h"
+#include "rt_mesh/runtime/morph_eval.h"
 #include "rt_scene.h"
 #include "test_scene.h"
 
@@ -113,6 +116,66 @@ TEST_F(RenderTest, WireframeOverlayAndChartColors) {
     for (uint32_t x = 64; x < 192; ++x)
       if (near_color(img->pixel(x, y), test::to_rgba8({0.06f, 0.06f, 0.08f, 1.0f}), 1)) ++dark;
   EXPECT_GT(dark, 500) << "no wireframe lines visible";
+}
+
+// The morph path (MorphMesh::path_offsets) is added on the GPU as on the
+// CPU: spot -> bunny at t = 0.4 (between path keys) drawn from the asset's
+// vertices (mesh.vert adds the weighted offsets) and from positions the CPU
+// computed (morph_positions, drawn as a static mesh) give the same picture,
+// and the straight blend (path keys 0 in the draw) a visibly different one.
+TEST_F(RenderTest, MorphPathDrawnOnTheGpuAsOnTheCpu) {
+  auto prim = test::morph_primitive("spot.obj", "bunny.obj", "spot_bunny.pairs.json");
+  ASSERT_TRUE(prim.ok()) << prim.error().message;
+  const MorphMesh& m = *prim->morph;
+  ASSERT_EQ(m.path_keys, kMaxMorphPathKeys);
+  const double t = 0.4;
+  std::vector<uint32_t> idx;
+  for (const Tri& f : morph_triangles(m, t)) idx.insert(idx.end(), f.begin(), f.end());
+  const std::vector<MeshVertex> asset = rt_mesh_vertices(*prim);
+  std::vector<MeshVertex> cpu = asset;
+  const std::vector<Vec3> at = morph_positions(m, t);
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  for (std::size_t v = 0; v < cpu.size(); ++v) {
+    cpu[v].position = cpu[v].target = glm::vec3(glm::dvec3(at[v].x, at[v].y, at[v].z));
+    for (glm::vec3& o : cpu[v].path) o = glm::vec3(0.0f);
+    lo = glm::min(lo, cpu[v].position), hi = glm::max(hi, cpu[v].position);
+  }
+  auto gpu_mesh = upload_mesh(*device_, asset, idx);
+  auto cpu_mesh = upload_mesh(*device_, cpu, idx);
+  ASSERT_TRUE(gpu_mesh.ok() && cpu_mesh.ok());
+  const Similarity s = similarity_at(m.end_pose, t);  // the asset's blend runs before its end pose
+  glm::mat4 pose(1.0f);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) pose[c][r] = float(s.scale * s.rotation[std::size_t(3 * r + c)]);
+    pose[3][r] = float(s.translation[std::size_t(r)]);
+  }
+  DrawParams p;
+  p.view_proj = test::fit_camera((lo + hi) * 0.5f, glm::length(hi - lo) * 0.5f, {0.4f, 0.2f, 1.0f});
+  auto draw = [&](const GpuMesh& mesh, glm::mat4 model, uint32_t keys, const char* name) {
+    auto target = renderer_->create_target(kSize, kSize);
+    EXPECT_TRUE(target.ok());
+    const MeshDraw d{mesh.vertices.vk(), mesh.indices.vk(), mesh.index_count, float(t), model, nullptr, false, keys};
+    auto drawn = renderer_->draw(*target, std::span<const MeshDraw>(&d, 1), p);
+    EXPECT_TRUE(drawn.ok());
+    auto img = renderer_->read_back(*target);
+    EXPECT_TRUE(img.ok());
+    EXPECT_TRUE(write_png(*img, test::output_path(name)).ok());
+    return std::move(img).value();
+  };
+  const CpuImage on_gpu = draw(*gpu_mesh, pose, m.path_keys, "morph_path_gpu.png");
+  const CpuImage on_cpu = draw(*cpu_mesh, glm::mat4(1.0f), 0, "morph_path_cpu.png");
+  const CpuImage straight = draw(*gpu_mesh, pose, 0, "morph_path_straight.png");
+  auto differ = [](const CpuImage& a, const CpuImage& b) {
+    std::size_t n = 0;
+    for (uint32_t y = 0; y < a.height; ++y)
+      for (uint32_t x = 0; x < a.width; ++x) n += !near_color(a.pixel(x, y), b.pixel(x, y), 24);
+    return n;
+  };
+  const std::size_t same = differ(on_gpu, on_cpu), moved = differ(on_gpu, straight);
+  RecordProperty("pixels_gpu_vs_cpu", std::to_string(same));
+  RecordProperty("pixels_path_vs_straight", std::to_string(moved));
+  EXPECT_LT(same, 60u) << "the GPU's path differs from morph_positions";
+  EXPECT_GT(moved, 20 * std::max<std::size_t>(same, 10)) << "the path moved nothing visible";
 }
 
 TEST_F(RenderTest, ManyFramesWithIndexSwapsAndMorph) {

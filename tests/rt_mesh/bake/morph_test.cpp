@@ -29,6 +29,7 @@
 #include "rt_mesh/cgal/mesh_metrics.h"
 #include "rt_mesh/core/predicates.h"
 #include "rt_mesh/core/regular.h"
+#include "rt_mesh/core/self_intersection.h"
 #include "rt_mesh/runtime/morph_eval.h"
 #include "rt_mesh/runtime/rebuilder.h"
 #include "rt_mesh/runtime/verify.h"
@@ -257,6 +258,26 @@ TEST(MorphAuto, EndsAsGivenNothingHiddenDetailTradedSmoothly) {
   // triangulations of the refined inputs (the same surfaces), which the
   // smoothness goal is about: t = 0.01 ... 0.99 against the refined ends.
   EXPECT_TRUE(ends_are_inputs(*m, src, dst));
+  // The path (MorphOptions::path_keys, default 3): zero at the ends (checked
+  // above: t = 0 and 1 are the inputs), and at its keys the middle folds into
+  // itself less than the straight blend of the same morph does (by a quarter
+  // at least; the same counts without the path fail).
+  ASSERT_EQ(m->path_keys, rtm::kMaxMorphPathKeys);
+  ASSERT_EQ(m->path_offsets.size(), m->path_keys * m->position0.size());
+  rtm::MorphMesh straight = *m;
+  ASSERT_TRUE(rtm::bake_morph_path(straight, 0));
+  EXPECT_TRUE(straight.path_offsets.empty());
+  std::size_t folded = 0, folded_straight = 0;
+  for (double t : {0.25, 0.5, 0.75}) {
+    const auto tr = rtm::morph_triangles(*m, t);
+    folded += rtm::self_intersecting_faces(rtm::morph_positions(*m, t), tr);
+    folded_straight += rtm::self_intersecting_faces(rtm::morph_positions(straight, t), tr);
+  }
+  RecordProperty("self_intersecting_path", std::to_string(folded));
+  RecordProperty("self_intersecting_straight", std::to_string(folded_straight));
+  // Measured: 101 faces against 198 over the three t.
+  EXPECT_LT(4 * folded, 3 * folded_straight) << "path " << folded << ", straight blend " << folded_straight;
+  EXPECT_FALSE(rtm::bake_morph_path(straight, rtm::kMaxMorphPathKeys + 1));
   tris[0] = regular_end_triangles(*m, 0.0), tris[100] = regular_end_triangles(*m, 1.0);
   const double coarser = double(std::min(tris[0], tris[100]));
   for (int k = 1; k <= 100; ++k) {
@@ -274,6 +295,10 @@ TEST(MorphAuto, EndsAsGivenNothingHiddenDetailTradedSmoothly) {
     ASSERT_TRUE(asset) << asset.error().message;
     const rtm::MorphMesh& l = *asset->primitives[0].morph;
     EXPECT_FALSE(l.end_pose.identity());
+    ASSERT_EQ(l.path_keys, m->path_keys);
+    ASSERT_EQ(l.path_offsets.size(), m->path_offsets.size());
+    for (std::size_t i = 0; i < l.path_offsets.size(); ++i)
+      ASSERT_LT(rtm::distance(l.path_offsets[i], m->path_offsets[i]), 1e-5 * size) << "path offset " << i;
     const std::vector<rtm::Vec3> q1 = rtm::morph_positions(l, 1.0);
     for (std::uint32_t d = 0; d < dst.positions.size(); ++d)
       ASSERT_LT(rtm::distance(q1[l.destination_vertex[d]], dst.positions[d]), 1e-4 * size) << "loaded, vertex " << d;
@@ -294,19 +319,28 @@ TEST(MorphAuto, EndsAsGivenNothingHiddenDetailTradedSmoothly) {
     std::ifstream in(path);
     text.assign(std::istreambuf_iterator<char>(in), {});
   }
-  const std::size_t at = text.find("\"end_pose\"");
-  ASSERT_NE(at, std::string::npos);
-  const std::size_t sc = text.find("\"scale\"", at);
-  ASSERT_NE(sc, std::string::npos);
-  const std::size_t colon = text.find(':', sc), end = text.find_first_of(",}", colon);
-  text.replace(colon + 1, end - colon - 1, "-2");
-  {
-    std::ofstream out(path);
-    out << text;
-  }
-  auto bad = rtm::load_asset(path);
-  ASSERT_FALSE(bad);
-  EXPECT_NE(bad.error().message.find("end_pose: not a similarity"), std::string::npos) << bad.error().message;
+  // The value after `key` (searched from `from`) replaced in the written
+  // file: the load's error message ("" if it loads).
+  auto tampered = [&](const char* from, const char* key, const char* value) -> std::string {
+    std::string t = text;
+    const std::size_t at = t.find(from);
+    if (at == std::string::npos) return "no " + std::string(from);
+    const std::size_t k = t.find(key, at);
+    if (k == std::string::npos) return "no " + std::string(key);
+    const std::size_t colon = t.find(':', k), end = t.find_first_of(",}", colon);
+    t.replace(colon + 1, end - colon - 1, value);
+    {
+      std::ofstream out(path);
+      out << t;
+    }
+    auto loaded = rtm::load_asset(path);
+    return loaded ? std::string() : loaded.error().message;
+  };
+  const std::string bad_pose = tampered("\"end_pose\"", "\"scale\"", "-2");
+  EXPECT_NE(bad_pose.find("end_pose: not a similarity"), std::string::npos) << bad_pose;
+  // A path whose offsets do not match its keys is refused, naming it.
+  const std::string bad_path = tampered("\"path_keys\"", "\"path_keys\"", "2");
+  EXPECT_NE(bad_path.find("path_offsets"), std::string::npos) << bad_path;
   std::filesystem::remove_all(dir);
 
   // The aligned end on request: t = 1 in the source's frame, no end pose.
@@ -412,26 +446,33 @@ TEST(MorphAuto, RemeshedTurnedCopyMapsNearItsTruth) {
 }
 
 // The default bake tries the plain and the guided correspondence and keeps
-// the one whose middle crumples less (morph_crumpling, the bake's own
-// self-intersection count). blub -> Fox: measured 6.0 % of the faces
-// (plain) against 4.0 % (guided) at the worst of t = 0.25 / 0.5 / 0.75.
+// the one whose middle crumples less on the straight blend (morph_crumpling,
+// the bake's own self-intersection count), then bakes its path. blub -> Fox:
+// measured 6.0 % of the faces (plain) against 4.0 % (guided) at the worst of
+// t = 0.25 / 0.5 / 0.75.
 TEST(MorphAuto, DefaultKeepsTheCorrespondenceThatCrumplesLess) {
   const rtm::Mesh a = closed_input("blub_lowres.obj"), b = closed_input("Fox.glb");
+  auto without_path = [](rtm::MorphMesh m) {
+    EXPECT_TRUE(rtm::bake_morph_path(m, 0));
+    return m;
+  };
   rtm::AutoPairsReport used;
   auto chosen = rtm::morph_bake_auto(a, b, 6, {}, nullptr, &used);
   ASSERT_TRUE(chosen) << chosen.error().message;
+  EXPECT_EQ(chosen->path_keys, rtm::kMaxMorphPathKeys);
   ASSERT_GE(used.crumpling_plain, 0);
   ASSERT_GE(used.crumpling_guided, 0);
   EXPECT_EQ(used.guided, used.crumpling_guided < used.crumpling_plain);
-  EXPECT_EQ(rtm::morph_crumpling(*chosen), std::min(used.crumpling_plain, used.crumpling_guided));
+  const rtm::MorphMesh straight = without_path(*chosen);
+  EXPECT_EQ(rtm::morph_crumpling(straight), std::min(used.crumpling_plain, used.crumpling_guided));
   // The score is CGAL's count: the chosen morph's worst t, measured by the oracle.
   double worst = 0;
   for (double t : {0.25, 0.5, 0.75}) {
-    const auto tris = rtm::morph_triangles(*chosen, t);
-    worst = std::max(worst, double(rtm::cgal::self_intersecting_faces(rtm::morph_positions(*chosen, t), tris)) /
+    const auto tris = rtm::morph_triangles(straight, t);
+    worst = std::max(worst, double(rtm::cgal::self_intersecting_faces(rtm::morph_positions(straight, t), tris)) /
                                 double(tris.size()));
   }
-  EXPECT_DOUBLE_EQ(worst, rtm::morph_crumpling(*chosen));
+  EXPECT_DOUBLE_EQ(worst, rtm::morph_crumpling(straight));
   // Off: the plain one, the same as the first of the two bakes.
   rtm::MorphOptions plain;
   plain.choose_correspondence = false;
@@ -439,9 +480,10 @@ TEST(MorphAuto, DefaultKeepsTheCorrespondenceThatCrumplesLess) {
   auto p = rtm::morph_bake_auto(a, b, 6, plain, nullptr, &used_plain);
   ASSERT_TRUE(p) << p.error().message;
   EXPECT_FALSE(used_plain.guided);
-  EXPECT_EQ(rtm::morph_crumpling(*p), used.crumpling_plain);
+  EXPECT_EQ(rtm::morph_crumpling(without_path(*p)), used.crumpling_plain);
   RecordProperty("crumpling_plain", std::to_string(used.crumpling_plain));
   RecordProperty("crumpling_guided", std::to_string(used.crumpling_guided));
+  RecordProperty("crumpling_chosen_with_path", std::to_string(rtm::morph_crumpling(*chosen)));
   EXPECT_TRUE(used.guided) << "measured: the guided one crumples less on this pair";
 }
 

@@ -35,6 +35,7 @@ TEST(MorphThreads, TwoThreadsGiveTheSerialChoice) {
     EXPECT_EQ(threads_used.attempts, serial_used.attempts) << a << " -> " << b;
     EXPECT_EQ(threads->position0, serial->position0) << a << " -> " << b;
     EXPECT_EQ(threads->position1, serial->position1) << a << " -> " << b;
+    EXPECT_EQ(threads->path_offsets, serial->path_offsets) << a << " -> " << b << ": the path's keys solve in parallel";
     EXPECT_EQ(threads_used.guided, std::string(a) == "blub_lowres.obj") << a << " -> " << b << ": measured choice";
   }
 }

@@ -17,6 +17,7 @@
 
 #include "engine/gpu/device.h"
 #include "engine/gpu/handle.h"
+#include "rt_mesh/asset/morph.h"
 #include "rt_mesh/core/result.h"
 
 namespace rtm::engine {
@@ -30,11 +31,17 @@ struct MeshVertex {
   uint32_t chart = 0;             // location 4: chart id (uint)
   glm::vec2 uv{0.0f};             // location 5: TEXCOORD_0
   glm::vec4 color{1.0f};          // location 6: COLOR_0 (white when the asset has none)
+  /// Locations 7..9: a morph's path offsets at its keys (VertexData::path;
+  /// zero without a path), weighted in mesh.vert by the hats of t.
+  glm::vec3 path[3]{glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f)};
 };
-static_assert(sizeof(MeshVertex) == 19 * 4, "MeshVertex must be tightly packed");
+static_assert(sizeof(MeshVertex) == 28 * 4, "MeshVertex must be tightly packed");
+static_assert(rtm::kMaxMorphPathKeys == 3, "mesh.vert reads three path offsets");
 
 /// Bits of MeshPushConstants::light's w (as uint bits).
+/// Bits 8..9: the morph's path keys (mesh.vert).
 enum MeshFlags : uint32_t { kChartColors = 1, kWireframe = 2, kMaterial = 4, kFlatNormals = 8, kMirrored = 16 };
+inline constexpr uint32_t kPathKeysShift = 8;
 
 /// mesh.vert / mesh.frag push constant block: 128 bytes, the guaranteed
 /// minimum of maxPushConstantsSize. Per draw: the model's matrix is folded in

@@ -57,6 +57,8 @@ struct MeshDraw {
   /// Face normals from the screen-space derivatives of the position (a glTF
   /// primitive without NORMAL), instead of the vertex normals.
   bool flat_normals = false;
+  /// The morph's path keys (MeshVertex::path; 0: the straight blend).
+  uint32_t path_keys = 0;
 };
 
 struct DrawResult {

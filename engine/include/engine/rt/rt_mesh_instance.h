@@ -171,7 +171,7 @@ class RtMeshInstance {
   /// morph_t is the shown selection's t. Render thread.
   MeshDraw draw_view() const {
     return {vertices_.vk(), shown_.indices, shown_.index_count, shown_.selection.morph_t, shown_model(), material_,
-            flat_normals_};
+            flat_normals_, path_keys_};
   }
   /// What draw_view() draws with: the node's world matrix and the material
   /// (null: the engine's grey). Render thread; the material must outlive the
@@ -241,7 +241,8 @@ class RtMeshInstance {
   Buffer vertices_;
   glm::mat4 model_{1.0f};
   const Material* material_ = nullptr;
-  bool flat_normals_ = false;  // a glTF primitive without NORMAL (VertexData::flat_normals)
+  bool flat_normals_ = false;
+  uint32_t path_keys_ = 0;  // the morph's path keys (VertexData::path_keys)  // a glTF primitive without NORMAL (VertexData::flat_normals)
   std::array<Slot, kSlots> slots_;
   bool staged_ = false;
 

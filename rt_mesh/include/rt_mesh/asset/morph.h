@@ -73,7 +73,24 @@ struct MorphMesh {
   /// bake kept the aligned end).
   Similarity end_pose;
   std::vector<std::uint32_t> corners;      ///< chart corners (source vertex ids), kept at every t
+  /// The path between the ends (docs/DESIGN.md "Morph path"): path_keys
+  /// offsets per union vertex, key-major (path_offsets[k * V + v]), added to
+  /// the blend at t_k = (k + 1) / (path_keys + 1) and interpolated linearly in
+  /// t between keys (zero at t = 0 and 1, so the ends stay exact). The bake
+  /// fits them so that the shape at t_k follows each triangle's own rotation
+  /// and stretch instead of the straight line between its two ends. Empty
+  /// (path_keys = 0): the straight blend.
+  std::uint32_t path_keys = 0;
+  std::vector<Vec3> path_offsets;
 };
+
+/// The most path keys a morph may carry (the engine's vertex layout holds
+/// this many offsets).
+inline constexpr std::uint32_t kMaxMorphPathKeys = 3;
+
+/// The weight of path key k (0-based) at t: the hat that is 1 at
+/// (k + 1) / (keys + 1) and 0 at the neighbouring keys (or the ends). O(1).
+double morph_path_weight(std::uint32_t keys, std::uint32_t k, double t);
 
 /// Checks the internal consistency of a morph (sizes, id ranges, finite
 /// values, boundary vertices on the unit circle); `where` prefixes the error
@@ -92,7 +109,7 @@ std::vector<Vec3> morph_vertex_normals(const MorphMesh& morph, bool destination_
 BakedMesh morph_source_baked(const MorphMesh& morph);
 
 /// Positions of every union vertex at t: similarity_at(end_pose, t) applied
-/// to (1 - t) p0 + t p1. O(V).
+/// to (1 - t) p0 + t p1 plus the path offsets at t. O(V).
 std::vector<Vec3> morph_positions(const MorphMesh& morph, double t);
 
 }  // namespace rtm

@@ -121,8 +121,17 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
   // The plain correspondence, then the guided one (guided curves + pose
   // pairs) with no more attempts than the plain one needed, and none when the
   // plain one is within issue 25's goal (0.5 % of the faces); the one that
-  // crumples less is kept.
-  MorphOptions guided = options;
+  // crumples less on the straight blend is kept, and its path baked. (Scored
+  // with their paths, the two came closer and the choice kept the worse
+  // correspondence more often: ground truth 7.5 -> 8.5 % mean error.)
+  MorphOptions straight = options;
+  straight.path_keys = 0;
+  auto with_path = [&](Result<MorphMesh> m) -> Result<MorphMesh> {
+    if (m)
+      if (Status st = bake_morph_path(*m, options.path_keys, options.executor); !st) return st.error();
+    return m;
+  };
+  MorphOptions guided = straight;
   guided.guide_curves = guided.pose_pairs = true;
   AutoPairsReport g;
   g.pose = out.pose;
@@ -133,7 +142,7 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
   Result<MorphMesh> plain = make_error("not baked"), other = make_error("not baked");
   constexpr double kGoal = 0.005;
   auto bake_plain = [&] {
-    plain = attempt_bakes(source, destination, count, options, report, out, max_attempts, {}, on_failed_attempt);
+    plain = attempt_bakes(source, destination, count, straight, report, out, max_attempts, {}, on_failed_attempt);
     out.crumpling_plain = plain ? morph_crumpling(*plain) : -1;
   };
   if (options.executor && options.executor->concurrency() > 1) {
@@ -162,19 +171,19 @@ Result<MorphMesh> morph_bake_auto(const Mesh& source, const Mesh& destination, s
     if (!other) out.crumpling_guided = -1;
   } else {
     bake_plain();
-    if (plain && out.crumpling_plain <= kGoal) return plain;
+    if (plain && out.crumpling_plain <= kGoal) return with_path(std::move(plain));
     const std::uint32_t budget = plain ? out.attempts : UINT32_MAX;
     other = attempt_bakes(source, destination, count, guided, &guided_report, g, max_attempts,
                           [&](std::uint32_t tried) { return tried < budget; }, told);
     out.crumpling_guided = other ? morph_crumpling(*other) : -1;
   }
-  if (!other || (plain && out.crumpling_plain <= out.crumpling_guided)) return plain;
+  if (!other || (plain && out.crumpling_plain <= out.crumpling_guided)) return with_path(std::move(plain));
   out.pairs = std::move(g.pairs);
   out.attempts += g.attempts;
   out.feature_points = g.feature_points;
   out.guided = true;
   if (report) *report = guided_report;
-  return other;
+  return with_path(std::move(other));
 }
 
 }  // namespace rtm

@@ -315,6 +315,8 @@ Result<MorphMesh> assemble(const Side& S, const Side& D, const Mesh& src, const 
 Status check_options(const MorphOptions& options) {
   if (!(options.negative_weight < options.threshold) || !(options.threshold <= 0))
     return make_error("morph options: need negative_weight < threshold <= 0");
+  if (options.path_keys > kMaxMorphPathKeys)
+    return make_error("morph options: path_keys " + str(options.path_keys) + " > " + str(kMaxMorphPathKeys));
   return {};
 }
 
@@ -570,6 +572,7 @@ Result<MorphMesh> morph_detail::morph_bake_posed(const Mesh& source, const Mesh&
   if (src_used->positions.size() != source.positions.size()) m->source_input_triangles = source.triangles;
   if (dst_used->positions.size() != destination.positions.size()) m->destination_input_triangles = destination.triangles;
   rep.relaxation_residual = residual;
+  if (Status st = bake_morph_path(*m, options.path_keys, options.executor); !st) return st.error();
   return m;
 }
 

@@ -144,7 +144,8 @@ struct MorphOptions {
   /// morph_bake_auto with guide_curves and pose_pairs both off (genus 0 or
   /// open): bake the plain correspondence and the guided one (both options
   /// on, with no more attempts than the plain one needed), and keep the one
-  /// whose middle crumples less (morph_crumpling; the plain one on a tie or
+  /// whose middle crumples less (morph_crumpling of the straight blend, then
+  /// its path baked; the plain one on a tie or
   /// when the guided one does not bake; no guided bake when the plain one
   /// crumples 0.5 % of the faces or less). Costs the second bake and six
   /// evaluations; off: the plain one only.
@@ -154,6 +155,10 @@ struct MorphOptions {
   /// way; the attempts' progress callback is then called from its threads.
   Executor* executor = nullptr;
   MorphSchedule schedule = MorphSchedule::geometric;
+  /// Keys of the path between the ends (bake_morph_path; at most
+  /// kMaxMorphPathKeys). 0: the straight blend (1 - t) p0 + t p1, which
+  /// shrinks and folds whatever turns between the ends.
+  std::uint32_t path_keys = kMaxMorphPathKeys;
 };
 
 /// What the morph bake measured (not part of the asset).
@@ -191,6 +196,15 @@ Status check_morph_pair(const Mesh& source, const Mesh& destination);
 Result<MorphMesh> morph_bake(const Mesh& source, const Mesh& destination, std::span<const MorphPair> pairs,
                              const MorphOptions& options = {}, MorphBakeReport* report = nullptr);
 
+/// The morph's path (MorphMesh::path_keys, path_offsets; docs/DESIGN.md
+/// "Morph path"): at t_k = (k + 1) / (keys + 1), the positions whose edges,
+/// over the triangles drawn at t_k, best follow each triangle's rotation
+/// and stretch interpolated from t = 0 to t = 1 (polar decomposition,
+/// slerp), as offsets from the straight blend. Replaces any path `morph`
+/// had; keys = 0 clears it. Keys in parallel on `executor`. O(keys (one
+/// evaluation + a sparse Cholesky solve over the union vertices)).
+Status bake_morph_path(MorphMesh& morph, std::uint32_t keys, Executor* executor = nullptr);
+
 /// How much a morph's middle crumples: the largest fraction, over t = 0.25,
 /// 0.5 and 0.75, of the faces that intersect another face
 /// (self_intersecting_faces). O(3 (evaluation + F log F)).
@@ -203,7 +217,8 @@ struct AutoPairsReport {
   std::size_t feature_points = 0;  ///< pairs of matched tips in `pairs` (0: spread pairs baked)
   Similarity pose;               ///< align_pose(source, destination)
   /// MorphOptions::choose_correspondence: whether the guided correspondence
-  /// was kept, and each one's morph_crumpling (-1: not baked or not tried).
+  /// was kept, and each one's morph_crumpling on the straight blend, before
+  /// the path (-1: not baked or not tried).
   bool guided = false;
   double crumpling_plain = -1, crumpling_guided = -1;
 };
