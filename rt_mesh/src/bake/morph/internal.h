@@ -146,10 +146,33 @@ void normalize_heights(SideChart& sc);
 /// and stored with its uv (weigh_pair). parameterize_pair does both.
 using PairMaps = std::array<DiskMap, 2>;
 Result<PairMaps> map_pair(const SideChart& a, const SideChart& b, std::uint32_t c, EdgeWeighting weighting);
-Status weigh_pair(SideChart& a, SideChart& b, std::uint32_t c, const PairMaps& maps);
+/// The verified float32 weights of chart sides already weighed, by their map
+/// (uv, edge weights) and triangles, which is all the weights depend on: a
+/// chart-split pass traces the layout again and most charts come out the
+/// same, so their LP is not solved again. One per bake; not thread-safe.
+class WeightCache {
+ public:
+  /// The stored uv and weights for this map and triangles, or null.
+  const std::pair<std::vector<float>, std::vector<float>>* find(const DiskMap& map, const std::vector<Tri>& triangles) const;
+  void add(const DiskMap& map, const std::vector<Tri>& triangles, std::vector<float> uv, std::vector<float> w);
+  std::size_t hits() const { return hits_; }
+
+ private:
+  struct Entry {
+    DiskMap map;
+    std::vector<Tri> triangles;
+    std::pair<std::vector<float>, std::vector<float>> weights;
+  };
+  static std::uint64_t key(const DiskMap& map, const std::vector<Tri>& triangles);
+  std::unordered_multimap<std::uint64_t, Entry> entries_;
+  mutable std::size_t hits_ = 0;
+};
+/// Both sides' weights (cache: reuse and remember them; null: solve).
+Status weigh_pair(SideChart& a, SideChart& b, std::uint32_t c, const PairMaps& maps, WeightCache* cache = nullptr);
 /// weigh_pair; where its weights fail and `weighting` is not uniform, both
 /// sides' uniform maps instead (same error as weigh_pair when that fails too).
-Status weigh_pair_or_uniform(SideChart& a, SideChart& b, std::uint32_t c, const PairMaps& maps, EdgeWeighting weighting);
+Status weigh_pair_or_uniform(SideChart& a, SideChart& b, std::uint32_t c, const PairMaps& maps, EdgeWeighting weighting,
+                             WeightCache* cache = nullptr);
 Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeighting weighting);
 
 

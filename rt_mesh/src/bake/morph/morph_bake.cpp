@@ -496,6 +496,7 @@ Result<MorphMesh> morph_detail::morph_bake_posed(const Mesh& source, const Mesh&
     auto start = trace_start();
     if (!start) return start.error();
     std::vector<std::vector<std::uint32_t>> split;
+    WeightCache weights;  // the charts a split pass leaves as they were keep their weights
     for (int pass = 0;; ++pass) {
       S = {}, D = {}, springs.clear();
       src_refined = start->source, dst_refined = start->destination, pairs = start->pairs;
@@ -526,7 +527,7 @@ Result<MorphMesh> morph_detail::morph_bake_posed(const Mesh& source, const Mesh&
       // Every chart is tried, so one more trace splits all that failed.
       std::string why;
       for (std::uint32_t c = 0; c < S.charts.size(); ++c)
-        if (auto s = weigh_pair_or_uniform(S.charts[c], D.charts[c], c, maps[c], options.parameterization); !s) {
+        if (auto s = weigh_pair_or_uniform(S.charts[c], D.charts[c], c, maps[c], options.parameterization, &weights); !s) {
           if (bad.empty()) why = s.error().message;
           bad.push_back(c);
           if (pass >= kChartSplits) break;

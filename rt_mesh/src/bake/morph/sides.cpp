@@ -266,7 +266,13 @@ constexpr std::size_t kLpFirstVertices = 1000, kLpMaxVertices = 1500;
 namespace {
 
 /// A side's stored uv and float32 weights from its map (verified).
-Status weigh_side(SideChart& side, const DiskMap& map, const char* who, std::uint32_t c) {
+Status weigh_side(SideChart& side, const DiskMap& map, const char* who, std::uint32_t c, WeightCache* cache) {
+  if (cache)
+    if (const auto* known = cache->find(map, side.mesh.triangles)) {
+      side.uv = known->first, side.w = known->second;
+      normalize_heights(side);
+      return {};
+    }
   Triangulation2 t{map.uv, side.mesh.triangles};
   auto info = analyze_triangulation(t);
   if (!info) return make_error(std::string(who) + " chart " + str(c) + ": parameterization is not an embedding: " +
@@ -297,6 +303,7 @@ Status weigh_side(SideChart& side, const DiskMap& map, const char* who, std::uin
                       "); add control pairs to make charts smaller");
   side.uv = std::move(f32->uv);
   side.w = std::move(f32->weights);
+  if (cache) cache->add(map, side.mesh.triangles, side.uv, side.w);
   normalize_heights(side);
   return {};
 }
@@ -328,19 +335,55 @@ Result<PairMaps> map_pair(const SideChart& a, const SideChart& b, std::uint32_t 
   return maps;
 }
 
-Status weigh_pair(SideChart& a, SideChart& b, std::uint32_t c, const PairMaps& maps) {
-  if (Status st = weigh_side(a, maps[0], "source", c); !st) return st;
-  return weigh_side(b, maps[1], "destination", c);
+std::uint64_t WeightCache::key(const DiskMap& map, const std::vector<Tri>& triangles) {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the bits
+  auto mix = [&](const void* data, std::size_t bytes) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  };
+  mix(map.uv.data(), map.uv.size() * sizeof(Vec2));
+  mix(triangles.data(), triangles.size() * sizeof(Tri));
+  for (const DiskMap::EdgeWeight& e : map.edge_weights) mix(&e.a, sizeof e.a), mix(&e.b, sizeof e.b), mix(&e.weight, sizeof e.weight);
+  return h;
 }
 
-Status weigh_pair_or_uniform(SideChart& a, SideChart& b, std::uint32_t c, const PairMaps& maps, EdgeWeighting weighting) {
-  Status st = weigh_pair(a, b, c, maps);
+const std::pair<std::vector<float>, std::vector<float>>* WeightCache::find(const DiskMap& map,
+                                                                           const std::vector<Tri>& triangles) const {
+  auto same = [](const DiskMap& x, const DiskMap& y) {
+    if (x.uv.size() != y.uv.size() || x.edge_weights.size() != y.edge_weights.size() || x.boundary != y.boundary)
+      return false;
+    for (std::size_t i = 0; i < x.uv.size(); ++i)
+      if (!(x.uv[i].x == y.uv[i].x && x.uv[i].y == y.uv[i].y)) return false;
+    for (std::size_t i = 0; i < x.edge_weights.size(); ++i)
+      if (x.edge_weights[i].a != y.edge_weights[i].a || x.edge_weights[i].b != y.edge_weights[i].b ||
+          !(x.edge_weights[i].weight == y.edge_weights[i].weight))
+        return false;
+    return true;
+  };
+  const auto [lo, hi] = entries_.equal_range(key(map, triangles));
+  for (auto it = lo; it != hi; ++it)
+    if (it->second.triangles == triangles && same(it->second.map, map)) return ++hits_, &it->second.weights;
+  return nullptr;
+}
+
+void WeightCache::add(const DiskMap& map, const std::vector<Tri>& triangles, std::vector<float> uv, std::vector<float> w) {
+  entries_.emplace(key(map, triangles), Entry{map, triangles, {std::move(uv), std::move(w)}});
+}
+
+Status weigh_pair(SideChart& a, SideChart& b, std::uint32_t c, const PairMaps& maps, WeightCache* cache) {
+  if (Status st = weigh_side(a, maps[0], "source", c, cache); !st) return st;
+  return weigh_side(b, maps[1], "destination", c, cache);
+}
+
+Status weigh_pair_or_uniform(SideChart& a, SideChart& b, std::uint32_t c, const PairMaps& maps, EdgeWeighting weighting,
+                             WeightCache* cache) {
+  Status st = weigh_pair(a, b, c, maps, cache);
   if (st || weighting == EdgeWeighting::uniform) return st;
   // Cotangent maps make slivers where the chart is curved; float32 weights
   // may not reproduce them. Uniform Tutte maps on both sides instead.
   auto uniform = map_pair(a, b, c, EdgeWeighting::uniform);
   if (!uniform) return st;
-  return weigh_pair(a, b, c, *uniform);
+  return weigh_pair(a, b, c, *uniform, cache);
 }
 
 Status parameterize_pair(SideChart& a, SideChart& b, std::uint32_t c, EdgeWeighting weighting) {
