@@ -91,7 +91,9 @@ Result<Pipeline> create_mesh_pipeline(Device& device, const MeshPipelineCreateIn
   stages[1].module = frag->get();
   stages[1].pName = "main";
 
-  VkVertexInputBindingDescription binding{0, sizeof(MeshVertex), VK_VERTEX_INPUT_RATE_VERTEX};
+  const VkVertexInputBindingDescription bindings[2] = {
+      {0, sizeof(MeshVertex), VK_VERTEX_INPUT_RATE_VERTEX},
+      {1, info.morph_path ? uint32_t(sizeof(MeshPath)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX}};
   VkVertexInputAttributeDescription attrs[10] = {
       {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(MeshVertex, position)},
       {1, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(MeshVertex, target)},
@@ -100,14 +102,14 @@ Result<Pipeline> create_mesh_pipeline(Device& device, const MeshPipelineCreateIn
       {4, 0, VK_FORMAT_R32_UINT, offsetof(MeshVertex, chart)},
       {5, 0, VK_FORMAT_R32G32_SFLOAT, offsetof(MeshVertex, uv)},
       {6, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(MeshVertex, color)},
-      {7, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(MeshVertex, path)},
-      {8, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(MeshVertex, path) + sizeof(glm::vec3)},
-      {9, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(MeshVertex, path) + 2 * sizeof(glm::vec3)},
+      {7, 1, VK_FORMAT_R32G32B32_SFLOAT, 0},
+      {8, 1, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(sizeof(glm::vec3))},
+      {9, 1, VK_FORMAT_R32G32B32_SFLOAT, uint32_t(2 * sizeof(glm::vec3))},
   };
   VkPipelineVertexInputStateCreateInfo vi{};
   vi.sType = VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO;
-  vi.vertexBindingDescriptionCount = 1;
-  vi.pVertexBindingDescriptions = &binding;
+  vi.vertexBindingDescriptionCount = 2;
+  vi.pVertexBindingDescriptions = bindings;
   vi.vertexAttributeDescriptionCount = 10;
   vi.pVertexAttributeDescriptions = attrs;
 

@@ -28,14 +28,21 @@ Result<std::unique_ptr<Renderer>> Renderer::create(Device& device, const Rendere
   if (VkResult res = vkCreateDescriptorSetLayout(device.vk(), &lci, nullptr, &layout); res != VK_SUCCESS)
     return vk_error("vkCreateDescriptorSetLayout", res);
   r->material_layout_ = device.own(layout);
-  auto fill = create_mesh_pipeline(device, {options.shader_dir, r->render_pass_.get(), false, layout});
-  if (!fill) return fill.error();
-  r->fill_ = std::move(fill).value();
-  if (device.context().fill_mode_non_solid()) {
-    auto wire = create_mesh_pipeline(device, {options.shader_dir, r->render_pass_.get(), true, layout});
-    if (!wire) return wire.error();
-    r->wire_ = std::move(wire).value();
+  for (const bool path : {false, true}) {
+    auto fill = create_mesh_pipeline(device, {options.shader_dir, r->render_pass_.get(), false, path, layout});
+    if (!fill) return fill.error();
+    r->fill_[path] = std::move(fill).value();
+    if (device.context().fill_mode_non_solid()) {
+      auto wire = create_mesh_pipeline(device, {options.shader_dir, r->render_pass_.get(), true, path, layout});
+      if (!wire) return wire.error();
+      r->wire_[path] = std::move(wire).value();
+    }
   }
+  // The one MeshPath a draw without a path reads (stride 0).
+  const MeshPath zero;
+  auto zp = device.create_buffer({sizeof(MeshPath), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryUsage::upload, &zero});
+  if (!zp) return zp.error();
+  r->zero_path_ = std::move(zp).value();
   CpuImage white;
   white.width = white.height = 1;
   white.rgba = {255, 255, 255, 255};
@@ -102,29 +109,32 @@ Result<DrawResult> Renderer::draw(OffscreenTarget& target, std::span<const MeshD
     push.normal2 = glm::vec4(nm[2], glm::uintBitsToFloat(glm::packUnorm4x8(params.back_face_color)));
     uint32_t flags = (params.chart_colors ? kChartColors : 0u) | (mesh.material ? kMaterial : 0u) |
                      (mesh.flat_normals ? kFlatNormals : 0u) |
-                     (det < 0.0f ? kMirrored : 0u) | (std::min(mesh.path_keys, 3u) << kPathKeysShift);
+                     (det < 0.0f ? kMirrored : 0u) | (mesh.path ? std::min(mesh.path_keys, 3u) << kPathKeysShift : 0u);
     push.light = glm::vec4(params.light_dir, glm::uintBitsToFloat(flags));
     VkDescriptorSet set = material.descriptor_set();
-    VkBuffer vb = mesh.vertices;
-    VkDeviceSize offset = 0;
-    vkCmdBindVertexBuffers(cmd, 0, 1, &vb, &offset);
+    const bool path = mesh.path != VK_NULL_HANDLE;
+    const VkBuffer vb[2] = {mesh.vertices, path ? mesh.path : zero_path_.vk()};
+    const VkDeviceSize offsets[2] = {0, 0};
+    vkCmdBindVertexBuffers(cmd, 0, 2, vb, offsets);
     vkCmdBindIndexBuffer(cmd, mesh.indices, 0, VK_INDEX_TYPE_UINT32);
 
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fill_.vk());
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fill_.layout(), 0, 1, &set, 0, nullptr);
-    vkCmdPushConstants(cmd, fill_.layout(), stages, 0, sizeof(push), &push);
+    const Pipeline& fill = fill_[path];
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fill.vk());
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, fill.layout(), 0, 1, &set, 0, nullptr);
+    vkCmdPushConstants(cmd, fill.layout(), stages, 0, sizeof(push), &push);
     vkCmdDrawIndexed(cmd, mesh.index_count, 1, 0, 0, 0);
 
-    if (params.wireframe && wire_) {
+    if (params.wireframe && wire_[path]) {
+      const Pipeline& wire = wire_[path];
       push.light.w = glm::uintBitsToFloat(flags | kWireframe);
-      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, wire_.vk());
-      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, wire_.layout(), 0, 1, &set, 0, nullptr);
-      vkCmdPushConstants(cmd, wire_.layout(), stages, 0, sizeof(push), &push);
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, wire.vk());
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, wire.layout(), 0, 1, &set, 0, nullptr);
+      vkCmdPushConstants(cmd, wire.layout(), stages, 0, sizeof(push), &push);
       vkCmdDrawIndexed(cmd, mesh.index_count, 1, 0, 0, 0);
       result.wireframe_drawn = true;
     }
   }
-  result.wireframe_skipped = params.wireframe && !wire_;
+  result.wireframe_skipped = params.wireframe && !wire_[0];
   vkCmdEndRenderPass(cmd);
   target.record_readback(cmd);
 

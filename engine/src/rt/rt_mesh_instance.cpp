@@ -36,9 +36,17 @@ std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive) {
     mv.chart = d.chart[v];
     if (!d.texcoord.empty()) mv.uv = {d.texcoord[2 * v], d.texcoord[2 * v + 1]};
     if (!d.color.empty()) mv.color = {d.color[4 * v], d.color[4 * v + 1], d.color[4 * v + 2], d.color[4 * v + 3]};
-    if (!d.path.empty())
-      for (std::size_t k = 0; k < kMaxMorphPathKeys; ++k) mv.path[k] = fv(d.path[v * kMaxMorphPathKeys + k]);
   }
+  return out;
+}
+
+std::vector<MeshPath> rt_mesh_path(const AssetPrimitive& primitive) {
+  if (!primitive.morph || primitive.morph->path_keys == 0) return {};
+  const VertexData d = vertex_data(primitive);
+  if (d.path.size() != d.position.size() * kMaxMorphPathKeys) return {};
+  std::vector<MeshPath> out(d.position.size());
+  for (std::size_t v = 0; v < out.size(); ++v)
+    for (std::size_t k = 0; k < kMaxMorphPathKeys; ++k) out[v].offset[k] = fv(d.path[v * kMaxMorphPathKeys + k]);
   return out;
 }
 
@@ -80,9 +88,13 @@ Result<std::unique_ptr<RtMeshInstance>> RtMeshInstance::create(Device& device, A
   inst->vertex_count_ = static_cast<std::uint32_t>(n);
   const std::vector<MeshVertex> vertices = rt_mesh_vertices(p);
   inst->flat_normals_ = draws_flat_normals(p);
-  inst->path_keys_ = p.morph && p.morph->path_offsets.size() == std::size_t(p.morph->path_keys) * p.morph->position0.size()
-                         ? p.morph->path_keys
-                         : 0;
+  if (const std::vector<MeshPath> path = rt_mesh_path(p); !path.empty()) {
+    auto pb = device.create_buffer({path.size() * sizeof(MeshPath), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryUsage::upload,
+                                    path.data()});
+    if (!pb) return pb.error();
+    inst->path_ = std::move(pb).value();
+    inst->path_keys_ = p.morph->path_keys;
+  }
 
   // Bounding sphere (box center; enough to fit a camera) of the chart vertices.
   glm::vec3 lo(INFINITY), hi(-INFINITY);

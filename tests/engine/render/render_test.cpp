@@ -122,7 +122,8 @@ TEST_F(RenderTest, WireframeOverlayAndChartColors) {
 // CPU: spot -> bunny at t = 0.4 (between path keys) drawn from the asset's
 // vertices (mesh.vert adds the weighted offsets) and from positions the CPU
 // computed (morph_positions, drawn as a static mesh) give the same picture,
-// and the straight blend (path keys 0 in the draw) a visibly different one.
+// and the straight blend (the draw without its path buffer: the static
+// pipeline, zero offsets) a visibly different one.
 TEST_F(RenderTest, MorphPathDrawnOnTheGpuAsOnTheCpu) {
   auto prim = test::morph_primitive("spot.obj", "bunny.obj", "spot_bunny.pairs.json");
   ASSERT_TRUE(prim.ok()) << prim.error().message;
@@ -137,12 +138,16 @@ TEST_F(RenderTest, MorphPathDrawnOnTheGpuAsOnTheCpu) {
   glm::vec3 lo(1e30f), hi(-1e30f);
   for (std::size_t v = 0; v < cpu.size(); ++v) {
     cpu[v].position = cpu[v].target = glm::vec3(glm::dvec3(at[v].x, at[v].y, at[v].z));
-    for (glm::vec3& o : cpu[v].path) o = glm::vec3(0.0f);
     lo = glm::min(lo, cpu[v].position), hi = glm::max(hi, cpu[v].position);
   }
   auto gpu_mesh = upload_mesh(*device_, asset, idx);
   auto cpu_mesh = upload_mesh(*device_, cpu, idx);
   ASSERT_TRUE(gpu_mesh.ok() && cpu_mesh.ok());
+  const std::vector<MeshPath> path = rt_mesh_path(*prim);
+  ASSERT_EQ(path.size(), asset.size());
+  auto path_buffer = device_->create_buffer(
+      {path.size() * sizeof(MeshPath), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryUsage::upload, path.data()});
+  ASSERT_TRUE(path_buffer.ok()) << path_buffer.error().message;
   const Similarity s = similarity_at(m.end_pose, t);  // the asset's blend runs before its end pose
   glm::mat4 pose(1.0f);
   for (int r = 0; r < 3; ++r) {
@@ -151,10 +156,10 @@ TEST_F(RenderTest, MorphPathDrawnOnTheGpuAsOnTheCpu) {
   }
   DrawParams p;
   p.view_proj = test::fit_camera((lo + hi) * 0.5f, glm::length(hi - lo) * 0.5f, {0.4f, 0.2f, 1.0f});
-  auto draw = [&](const GpuMesh& mesh, glm::mat4 model, uint32_t keys, const char* name) {
+  auto draw = [&](const GpuMesh& mesh, glm::mat4 model, uint32_t keys, VkBuffer offsets, const char* name) {
     auto target = renderer_->create_target(kSize, kSize);
     EXPECT_TRUE(target.ok());
-    const MeshDraw d{mesh.vertices.vk(), mesh.indices.vk(), mesh.index_count, float(t), model, nullptr, false, keys};
+    const MeshDraw d{mesh.vertices.vk(), mesh.indices.vk(), mesh.index_count, float(t), model, nullptr, false, keys, offsets};
     auto drawn = renderer_->draw(*target, std::span<const MeshDraw>(&d, 1), p);
     EXPECT_TRUE(drawn.ok());
     auto img = renderer_->read_back(*target);
@@ -162,9 +167,9 @@ TEST_F(RenderTest, MorphPathDrawnOnTheGpuAsOnTheCpu) {
     EXPECT_TRUE(write_png(*img, test::output_path(name)).ok());
     return std::move(img).value();
   };
-  const CpuImage on_gpu = draw(*gpu_mesh, pose, m.path_keys, "morph_path_gpu.png");
-  const CpuImage on_cpu = draw(*cpu_mesh, glm::mat4(1.0f), 0, "morph_path_cpu.png");
-  const CpuImage straight = draw(*gpu_mesh, pose, 0, "morph_path_straight.png");
+  const CpuImage on_gpu = draw(*gpu_mesh, pose, m.path_keys, path_buffer->vk(), "morph_path_gpu.png");
+  const CpuImage on_cpu = draw(*cpu_mesh, glm::mat4(1.0f), 0, VK_NULL_HANDLE, "morph_path_cpu.png");
+  const CpuImage straight = draw(*gpu_mesh, pose, m.path_keys, VK_NULL_HANDLE, "morph_path_straight.png");
   auto differ = [](const CpuImage& a, const CpuImage& b) {
     std::size_t n = 0;
     for (uint32_t y = 0; y < a.height; ++y)

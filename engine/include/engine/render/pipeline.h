@@ -31,11 +31,18 @@ struct MeshVertex {
   uint32_t chart = 0;             // location 4: chart id (uint)
   glm::vec2 uv{0.0f};             // location 5: TEXCOORD_0
   glm::vec4 color{1.0f};          // location 6: COLOR_0 (white when the asset has none)
-  /// Locations 7..9: a morph's path offsets at its keys (VertexData::path;
-  /// zero without a path), weighted in mesh.vert by the hats of t.
-  glm::vec3 path[3]{glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f)};
 };
-static_assert(sizeof(MeshVertex) == 28 * 4, "MeshVertex must be tightly packed");
+static_assert(sizeof(MeshVertex) == 19 * 4, "MeshVertex must be tightly packed");
+
+/// Binding 1, locations 7..9: a morph's path offsets at its keys
+/// (VertexData::path), weighted in mesh.vert by the hats of t. Only morph
+/// draws carry a buffer of these (MeshDraw::path); the others read one zero
+/// entry (the static pipeline's binding 1 has stride 0), so a static vertex
+/// stays 76 bytes.
+struct MeshPath {
+  glm::vec3 offset[3]{glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f)};
+};
+static_assert(sizeof(MeshPath) == 9 * 4, "MeshPath must be tightly packed");
 static_assert(rtm::kMaxMorphPathKeys == 3, "mesh.vert reads three path offsets");
 
 /// Bits of MeshPushConstants::light's w (as uint bits).
@@ -64,6 +71,9 @@ struct MeshPipelineCreateInfo {
   /// VK_POLYGON_MODE_LINE with a small depth bias toward the viewer, for an
   /// overlay drawn over the filled mesh. Requires fillModeNonSolid.
   bool wireframe = false;
+  /// Binding 1 (MeshPath) advances per vertex; false: stride 0, every vertex
+  /// reads the one entry bound there (the renderer's zero path).
+  bool morph_path = false;
   /// Set 0: binding 0, the material's combined image sampler (fragment);
   /// Renderer::material_layout().
   VkDescriptorSetLayout material_layout = VK_NULL_HANDLE;

@@ -57,8 +57,10 @@ struct MeshDraw {
   /// Face normals from the screen-space derivatives of the position (a glTF
   /// primitive without NORMAL), instead of the vertex normals.
   bool flat_normals = false;
-  /// The morph's path keys (MeshVertex::path; 0: the straight blend).
+  /// The morph's path keys (0: the straight blend) and its offsets, one
+  /// MeshPath per vertex (null: none; the draw reads zeros).
   uint32_t path_keys = 0;
+  VkBuffer path = VK_NULL_HANDLE;
 };
 
 struct DrawResult {
@@ -91,7 +93,7 @@ class Renderer {
   /// Waits for the last frame drawn into `target` and returns its pixels.
   Result<CpuImage> read_back(OffscreenTarget& target);
 
-  bool wireframe_supported() const { return static_cast<bool>(wire_); }
+  bool wireframe_supported() const { return static_cast<bool>(wire_[0]); }
   Device& device() const { return device_; }
 
  private:
@@ -100,8 +102,9 @@ class Renderer {
   Unique<VkRenderPass> render_pass_;
   Unique<VkDescriptorSetLayout> material_layout_;
   std::unique_ptr<Material> default_material_;  // 1x1 white texture, for draws without a material
-  Pipeline fill_;
-  Pipeline wire_;
+  Pipeline fill_[2];  // [MeshDraw has a path buffer]
+  Pipeline wire_[2];
+  Buffer zero_path_;  // one zero MeshPath, binding 1 of draws without a path
 };
 
 /// Right-handed look-at camera with a Vulkan depth range [0, 1]. The renderer

@@ -84,6 +84,9 @@ namespace rtm::engine {
 /// The static vertices of a primitive (rtm::vertex_data) as the mesh
 /// pipeline reads them. Any thread.
 std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive);
+/// A morph's path offsets per vertex (MeshDraw::path), or empty when it has
+/// none (not a morph, or path_keys 0). Any thread.
+std::vector<MeshPath> rt_mesh_path(const AssetPrimitive& primitive);
 
 /// How the index slots reach the GPU (see the header comment).
 enum class IndexUpload {
@@ -171,7 +174,7 @@ class RtMeshInstance {
   /// morph_t is the shown selection's t. Render thread.
   MeshDraw draw_view() const {
     return {vertices_.vk(), shown_.indices, shown_.index_count, shown_.selection.morph_t, shown_model(), material_,
-            flat_normals_, path_keys_};
+            flat_normals_, path_keys_, path_keys_ ? path_.vk() : VK_NULL_HANDLE};
   }
   /// What draw_view() draws with: the node's world matrix and the material
   /// (null: the engine's grey). Render thread; the material must outlive the
@@ -242,7 +245,8 @@ class RtMeshInstance {
   glm::mat4 model_{1.0f};
   const Material* material_ = nullptr;
   bool flat_normals_ = false;
-  uint32_t path_keys_ = 0;  // the morph's path keys (VertexData::path_keys)  // a glTF primitive without NORMAL (VertexData::flat_normals)
+  uint32_t path_keys_ = 0;  // the morph's path keys (VertexData::path_keys)
+  Buffer path_;             // its offsets, one MeshPath per vertex (morphs with a path only)  // a glTF primitive without NORMAL (VertexData::flat_normals)
   std::array<Slot, kSlots> slots_;
   bool staged_ = false;
 
