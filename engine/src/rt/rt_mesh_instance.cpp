@@ -41,12 +41,14 @@ std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive) {
 }
 
 std::vector<MeshPath> rt_mesh_path(const AssetPrimitive& primitive) {
-  if (!primitive.morph || primitive.morph->path_keys == 0) return {};
-  const VertexData d = vertex_data(primitive);
-  if (d.path.size() != d.position.size() * kMaxMorphPathKeys) return {};
-  std::vector<MeshPath> out(d.position.size());
-  for (std::size_t v = 0; v < out.size(); ++v)
-    for (std::size_t k = 0; k < kMaxMorphPathKeys; ++k) out[v].offset[k] = fv(d.path[v * kMaxMorphPathKeys + k]);
+  // The morph's offsets, key-major, regrouped per vertex (zero beyond its keys).
+  if (!primitive.morph) return {};
+  const MorphMesh& m = *primitive.morph;
+  const std::size_t n = primitive.source.mesh.positions.size();
+  if (m.path_keys == 0 || m.position0.size() != n || m.path_offsets.size() != std::size_t(m.path_keys) * n) return {};
+  std::vector<MeshPath> out(n);
+  for (std::size_t k = 0; k < m.path_keys; ++k)
+    for (std::size_t v = 0; v < n; ++v) out[v].offset[k] = fv(m.path_offsets[k * n + v]);
   return out;
 }
 

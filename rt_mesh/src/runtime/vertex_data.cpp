@@ -28,12 +28,6 @@ VertexData vertex_data(const AssetPrimitive& primitive) {
     d.target = m.position1;
     d.normal = morph_vertex_normals(m, false);
     d.target_normal = morph_vertex_normals(m, true);
-    if (m.path_keys > 0 && m.path_offsets.size() == std::size_t(m.path_keys) * n) {
-      d.path_keys = m.path_keys;
-      d.path.assign(n * kMaxMorphPathKeys, Vec3{0, 0, 0});
-      for (std::size_t k = 0; k < m.path_keys; ++k)
-        for (std::size_t v = 0; v < n; ++v) d.path[v * kMaxMorphPathKeys + k] = m.path_offsets[k * n + v];
-    }
     return d;
   }
   // Normals of the welded mesh, so they are smooth across uv seams; welded

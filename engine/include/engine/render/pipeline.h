@@ -35,7 +35,7 @@ struct MeshVertex {
 static_assert(sizeof(MeshVertex) == 19 * 4, "MeshVertex must be tightly packed");
 
 /// Binding 1, locations 7..9: a morph's path offsets at its keys
-/// (VertexData::path), weighted in mesh.vert by the hats of t. Only morph
+/// (MorphMesh::path_offsets, regrouped per vertex by rt_mesh_path), weighted in mesh.vert by the hats of t. Only morph
 /// draws carry a buffer of these (MeshDraw::path); the others read one zero
 /// entry (the static pipeline's binding 1 has stride 0), so a static vertex
 /// stays 76 bytes.

@@ -245,7 +245,7 @@ class RtMeshInstance {
   glm::mat4 model_{1.0f};
   const Material* material_ = nullptr;
   bool flat_normals_ = false;
-  uint32_t path_keys_ = 0;  // the morph's path keys (VertexData::path_keys)
+  uint32_t path_keys_ = 0;  // the morph's path keys (MorphMesh::path_keys) when it has a path buffer
   Buffer path_;             // its offsets, one MeshPath per vertex (morphs with a path only)  // a glTF primitive without NORMAL (VertexData::flat_normals)
   std::array<Slot, kSlots> slots_;
   bool staged_ = false;

@@ -23,12 +23,6 @@ struct VertexData {
   /// A glTF primitive without NORMAL: drawn with flat normals (glTF 2.0
   /// 3.7.2.1); `normal` is then the welded smooth normal, unused by the shader.
   bool flat_normals = false;
-  /// A morph asset's path (MorphMesh::path_keys, path_offsets): per vertex
-  /// kMaxMorphPathKeys offsets, vertex-major (path[v * kMaxMorphPathKeys + k]),
-  /// zero beyond path_keys; empty otherwise. The position at t is
-  /// mix(position, target, t) + sum_k morph_path_weight(path_keys, k, t) path[..k].
-  std::uint32_t path_keys = 0;
-  std::vector<Vec3> path;
 };
 
 /// VertexData::flat_normals of the primitive: glTF input, no NORMAL, no morph. O(1).
