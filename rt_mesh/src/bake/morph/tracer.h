@@ -334,9 +334,15 @@ class Tracer {
     std::unordered_map<std::uint32_t, std::size_t> end_pos;
     for (std::size_t p = 0; p < rj.size(); ++p)
       if (end_ok[p]) end_pos[rj[p]] = p;
+    // A*: every step costs at least its length (step_factor >= 1), so the
+    // straight distance to j is a consistent lower bound on what is left, and
+    // vertices are taken in the order of d + that bound: the same shortest
+    // path as Dijkstra's, with far fewer vertices visited on a large mesh.
+    const Vec3 target = mesh_.positions[vj];
+    auto bound = [&](std::uint32_t v) { return distance(mesh_.positions[v], target); };
     std::vector<double> dist(mesh_.positions.size(), kInf);
     std::vector<std::uint32_t> prev(mesh_.positions.size(), kNone);
-    using Item = std::pair<double, std::uint32_t>;
+    using Item = std::pair<double, std::uint32_t>;  // (d + bound, vertex)
     std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
     double best = kInf;
     std::uint32_t best_last = kNone;  // the vertex before vj (vi for a direct edge)
@@ -350,12 +356,14 @@ class Tracer {
       }
       if (blocked_[x] || !(d < dist[x])) continue;
       dist[x] = d, prev[x] = vi;
-      heap.push({d, x});
+      heap.push({d + bound(x), x});
     }
     while (!heap.empty()) {
-      const auto [d, v] = heap.top();
+      const auto [f, v] = heap.top();
       heap.pop();
-      if (d > dist[v] || d >= best) continue;
+      if (f >= best) break;  // nothing left can end shorter
+      const double d = dist[v];
+      if (f > d + bound(v)) continue;  // a stale entry
       if (end_pos.count(v)) {  // next to j: the path ends here, it does not walk along j's ring
         const double total = d + distance(mesh_.positions[v], mesh_.positions[vj]);
         if (total < best) best = total, best_last = v;
@@ -368,7 +376,7 @@ class Tracer {
         // close the sectors there to the curves that come later.
         if (blocked_[w] || (avoid_rings && in_ring_[w] && !end_pos.count(w))) continue;
         const double nd = d + distance(mesh_.positions[v], mesh_.positions[w]) * step_factor(w);
-        if (nd < dist[w]) dist[w] = nd, prev[w] = v, heap.push({nd, w});
+        if (nd < dist[w]) dist[w] = nd, prev[w] = v, heap.push({nd + bound(w), w});
       }
     }
     if (best_last == kNone) return {};
@@ -519,7 +527,6 @@ class Tracer {
   /// older than the zone; empty: no zone).
   std::vector<std::uint8_t> zone_faces() const {
     if (zone_seed_ == kNone) return {};
-    const EdgeTable edges(mesh_.triangles);
     std::vector<std::uint8_t> in(mesh_.triangles.size(), 0);
     std::vector<std::uint32_t> stack;
     for (const Wedge& x : wedges(zone_seed_)) in[x.f] = 1, stack.push_back(x.f);
@@ -530,8 +537,7 @@ class Tracer {
       for (int k = 0; k < 3; ++k) {
         if (auto it = curve_edges_.find(edge_key(t[k], t[(k + 1) % 3])); it != curve_edges_.end() && it->second < zone_curves_)
           continue;
-        for (std::uint32_t side : edges.sides(edges.side_edge(f, k)))
-          if (!in[side / 3]) in[side / 3] = 1, stack.push_back(side / 3);
+        if (const Wedge* w = wedge_from(t[(k + 1) % 3], t[k]); w && !in[w->f]) in[w->f] = 1, stack.push_back(w->f);
       }
     }
     return in;
@@ -545,7 +551,6 @@ class Tracer {
   /// Faces flooded across the edges that are not on a curve; per region the
   /// sorted ids of the curves on its boundary.
   void regions(std::vector<std::uint32_t>& face_region, std::vector<std::vector<std::uint32_t>>& region_curves) const {
-    const EdgeTable edges(mesh_.triangles);
     const std::size_t nf = mesh_.triangles.size();
     face_region.assign(nf, kNone);
     region_curves.clear();
@@ -563,10 +568,8 @@ class Tracer {
             curves.push_back(it->second);
             continue;
           }
-          for (std::uint32_t side : edges.sides(edges.side_edge(f, k))) {
-            const std::uint32_t g = side / 3;
-            if (face_region[g] == kNone) face_region[g] = r, stack.push_back(g);
-          }
+          if (const Wedge* w = wedge_from(t[(k + 1) % 3], t[k]); w && face_region[w->f] == kNone)
+            face_region[w->f] = r, stack.push_back(w->f);
         }
       }
       std::sort(curves.begin(), curves.end());
