@@ -26,6 +26,7 @@ add_library(rtmesh_engine STATIC
   src/render/renderer.cpp
   src/render/materials.cpp
   src/rt/rt_mesh_instance.cpp
+  src/rt/rt_lod_cache.cpp
   src/present/window.cpp
 )
 add_library(rtmesh::engine ALIAS rtmesh_engine)

@@ -7,6 +7,7 @@ rtmesh_test(engine_test
   render/render_test.cpp
   present/window_test.cpp
   rt/rt_mesh_instance_test.cpp
+  rt/rt_lod_cache_test.cpp
   rt/rt_frame_test.cpp
   LIBS rtmesh::engine)
 target_include_directories(engine_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -52,6 +52,40 @@ std::vector<MeshPath> rt_mesh_path(const AssetPrimitive& primitive) {
   return out;
 }
 
+Status check_rt_primitive(const AssetPrimitive& primitive, const std::string& who) {
+  if (primitive.baked.charts.empty()) return make_error(who + ": the primitive has no charts");
+  const std::size_t n = primitive.source.mesh.positions.size();
+  if (n == 0 || n > UINT32_MAX) return make_error(who + ": vertex count out of range");
+  for (std::size_t c = 0; c < primitive.baked.charts.size(); ++c)
+    for (std::uint32_t v : primitive.baked.charts[c].vertices)
+      if (v >= n)
+        return make_error(who + ": chart " + std::to_string(c) + ": vertex " + std::to_string(v) + " out of range (" +
+                          std::to_string(n) + " vertices)");
+  return {};
+}
+
+void chart_bounds(const AssetPrimitive& primitive, std::span<const MeshVertex> vertices, glm::vec3& center,
+                  float& radius) {
+  glm::vec3 lo(INFINITY), hi(-INFINITY);
+  for (const BakedChart& c : primitive.baked.charts)
+    for (std::uint32_t v : c.vertices) lo = glm::min(lo, vertices[v].position), hi = glm::max(hi, vertices[v].position);
+  center = lo.x <= hi.x ? (lo + hi) * 0.5f : glm::vec3(0.0f);
+  float r = 0.0f;
+  for (const BakedChart& c : primitive.baked.charts)
+    for (std::uint32_t v : c.vertices) r = std::max(r, glm::length(vertices[v].position - center));
+  radius = r > 0 ? r : 1.0f;
+}
+
+void report_fallback(const std::function<void(const std::string&)>& log, const std::string& who,
+                     const std::string& name, const std::string& why) {
+  const std::string msg =
+      who + ": " + name + ": its connectivity data failed a check (" + why + "): drawing its stored full-detail triangles";
+  if (log)
+    log(msg);
+  else
+    std::fprintf(stderr, "%s\n", msg.c_str());
+}
+
 // ---------------------------------------------------------------- instance
 
 glm::mat4 RtMeshInstance::shown_model() const {
@@ -75,14 +109,8 @@ RtMeshInstance::RtMeshInstance(Device& device, AssetPrimitive primitive, Rebuild
 Result<std::unique_ptr<RtMeshInstance>> RtMeshInstance::create(Device& device, AssetPrimitive primitive,
                                                                const RtMeshInstanceCreateInfo& info) {
   if (device.in_frame()) return make_error("RtMeshInstance::create: a Device frame is open");
-  if (primitive.baked.charts.empty()) return make_error("RtMeshInstance::create: the primitive has no charts");
+  if (Status s = check_rt_primitive(primitive, "RtMeshInstance::create"); !s) return s.error();
   const std::size_t n = primitive.source.mesh.positions.size();
-  if (n == 0 || n > UINT32_MAX) return make_error("RtMeshInstance::create: vertex count out of range");
-  for (std::size_t c = 0; c < primitive.baked.charts.size(); ++c)
-    for (std::uint32_t v : primitive.baked.charts[c].vertices)
-      if (v >= n)
-        return make_error("RtMeshInstance::create: chart " + std::to_string(c) + ": vertex " + std::to_string(v) +
-                          " out of range (" + std::to_string(n) + " vertices)");
 
   RebuildScheduler& scheduler = info.scheduler ? *info.scheduler : RebuildScheduler::shared();
   std::unique_ptr<RtMeshInstance> inst(new RtMeshInstance(device, std::move(primitive), scheduler));
@@ -98,15 +126,7 @@ Result<std::unique_ptr<RtMeshInstance>> RtMeshInstance::create(Device& device, A
     inst->path_keys_ = p.morph->path_keys;
   }
 
-  // Bounding sphere (box center; enough to fit a camera) of the chart vertices.
-  glm::vec3 lo(INFINITY), hi(-INFINITY);
-  for (const BakedChart& c : p.baked.charts)
-    for (std::uint32_t v : c.vertices) lo = glm::min(lo, vertices[v].position), hi = glm::max(hi, vertices[v].position);
-  inst->center_ = (lo + hi) * 0.5f;
-  float r = 0.0f;
-  for (const BakedChart& c : p.baked.charts)
-    for (std::uint32_t v : c.vertices) r = std::max(r, glm::length(vertices[v].position - inst->center_));
-  inst->radius_ = r > 0 ? r : 1.0f;
+  chart_bounds(p, vertices, inst->center_, inst->radius_);  // enough to fit a camera
 
   auto vb = device.create_buffer({vertices.size() * sizeof(MeshVertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
                                   MemoryUsage::upload, vertices.data()});
@@ -254,14 +274,7 @@ void RtMeshInstance::step() {
     }
     built_.reset();
     cv_.notify_all();
-    if (report) {
-      const std::string msg = "rt mesh: " + primitive_.source.name + ": its connectivity data failed a check (" +
-                              rebuilder_->fallback() + "): drawing its stored full-detail triangles";
-      if (log_)
-        log_(msg);
-      else
-        std::fprintf(stderr, "%s\n", msg.c_str());
-    }
+    if (report) report_fallback(log_, "rt mesh", primitive_.source.name, rebuilder_->fallback());
     // A post() while this job ran kicked the task: it runs again, after the
     // jobs queued before it (other instances get their turn).
   } catch (const std::exception& e) {

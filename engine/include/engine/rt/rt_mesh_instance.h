@@ -88,6 +88,19 @@ std::vector<MeshVertex> rt_mesh_vertices(const AssetPrimitive& primitive);
 /// none (not a morph, or path_keys 0). Any thread.
 std::vector<MeshPath> rt_mesh_path(const AssetPrimitive& primitive);
 
+/// The checks every GPU holder of a primitive makes before trusting it:
+/// charts present, vertex count in range, every chart vertex in range. The
+/// message starts with `who`. Any thread.
+Status check_rt_primitive(const AssetPrimitive& primitive, const std::string& who);
+/// Bounding sphere (box centre; radius 1 when empty) of the chart vertices.
+void chart_bounds(const AssetPrimitive& primitive, std::span<const MeshVertex> vertices, glm::vec3& center,
+                  float& radius);
+
+/// Tells `log` (null: stderr) that `who`'s primitive `name` falls back to its
+/// stored full-detail triangles, and why. Any thread (log must be thread-safe).
+void report_fallback(const std::function<void(const std::string&)>& log, const std::string& who,
+                     const std::string& name, const std::string& why);
+
 /// How the index slots reach the GPU (see the header comment).
 enum class IndexUpload {
   automatic,  ///< staging when host-visible memory is not device-local, else direct
