@@ -214,7 +214,6 @@ int main(int argc, char** argv) {
     }
     if (eye_keys.size() < 2) die(scene_file + ": camera.path needs at least 2 keyframes");
   }
-  const double focal = double(height) / (2.0 * std::tan(double(fov) / 2));
 
   auto ctx = check(Context::create({}), "context");
   auto dev = check(Device::create(*ctx), "device");
@@ -500,9 +499,11 @@ int main(int argc, char** argv) {
         for (const Placement& pl : scene) {
           const double d = pl.distance_to(eye);
           for (const Part& pt : assets[pl.asset].parts) {
+            // The same rule as rt: the coarsest level whose error is within the screen-space error.
+            const double allowed = RtLodCache::screen_error(d, float(P), fov, float(height), double(pl.scale * pt.node_scale));
             std::size_t level = 0;
             for (std::size_t k = 1; k < pt.chain.size(); ++k)
-              if (double(pt.chain_error[k]) * pl.scale * pt.node_scale / d * focal <= P) level = k;
+              if (double(pt.chain_error[k]) <= allowed) level = k;
             draws.push_back(draw_part(pt, pl, level));
             tris += pt.chain_count[level] / 3;
           }

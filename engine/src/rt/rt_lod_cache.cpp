@@ -20,11 +20,11 @@ namespace rtm::engine {
 Selection uniform_error_selection(double error, const glm::vec3& center, float radius, float fov_y,
                                   float viewport_height) {
   // kept_for_view keeps a vertex while lod_error * focal / distance > P, i.e.
-  // lod_error > P distance / focal: at distance D, P = error focal / D.
+  // lod_error > P distance / focal = screen_error(distance, P): at distance D,
+  // P = error / screen_error(D, 1 pixel).
   const double D = 1000.0 * std::max(double(radius), 1e-30);
-  const double focal = double(viewport_height) / (2.0 * std::tan(double(fov_y) / 2.0));
   Selection sel;
-  sel.pixel_error = float(std::max(error, 1e-30) * focal / D);
+  sel.pixel_error = float(std::max(error, 1e-30) / RtLodCache::screen_error(D, 1.0f, fov_y, viewport_height));
   sel.fov_y = fov_y, sel.viewport_height = viewport_height;
   sel.eye = {double(center.x), double(center.y), double(center.z) + D};
   return sel;
@@ -224,38 +224,30 @@ Result<bool> RtLodCache::update() {
   return take(true);
 }
 
-const RtLodCache::Bucket* RtLodCache::pick(int b, int* picked) const {
-  // This bucket, else the finest built one finer than it, else the nearest
+std::map<int, RtLodCache::Bucket>::const_iterator RtLodCache::pick(int b) const {
+  // This bucket, else the nearest built one finer than it, else the nearest
   // coarser one (the pinned bucket is always built).
-  auto it = buckets_.upper_bound(b);
-  const Bucket* use = nullptr;
+  const auto it = buckets_.upper_bound(b);
   for (auto f = std::make_reverse_iterator(it); f != buckets_.rend(); ++f)
-    if (f->second.ready) {
-      use = &f->second, *picked = f->first;
-      break;
-    }
-  if (!use)
-    for (auto c = it; c != buckets_.end(); ++c)
-      if (c->second.ready) {
-        use = &c->second, *picked = c->first;
-        break;
-      }
-  return use;
+    if (f->second.ready) return std::prev(f.base());
+  for (auto c = it; c != buckets_.end(); ++c)
+    if (c->second.ready) return c;
+  return buckets_.end();
 }
 
 std::pair<int, bool> RtLodCache::shown_bucket(double error) const {
   const int b = bucket_of(error);
-  int picked = b;
-  pick(b, &picked);
+  const auto it = pick(b);
+  const int picked = it == buckets_.end() ? b : it->first;
   return {picked, picked == b};
 }
 
 MeshDraw RtLodCache::draw(double error, const glm::mat4& model) {
   const int b = bucket_of(error);
   ask(b);
-  int picked = b;
-  const Bucket* use = pick(b, &picked);
-  if (use) buckets_[picked].last_used = updates_;
+  const auto it = pick(b);
+  const Bucket* use = it == buckets_.end() ? nullptr : &it->second;
+  if (use) use->last_used = updates_;
   MeshDraw d{};
   d.vertices = vertices_.vk();
   d.indices = use ? use->indices.vk() : VK_NULL_HANDLE;

@@ -163,7 +163,7 @@ class RtLodCache {
   struct Bucket {
     Buffer indices;
     std::uint32_t count = 0;
-    std::uint64_t last_used = 0;  // update() count when last drawn
+    mutable std::uint64_t last_used = 0;  // update() count when last drawn (draw() marks it)
     bool ready = false, queued = false, pinned = false;
   };
   struct Built {
@@ -174,7 +174,8 @@ class RtLodCache {
   RtLodCache(Device& device, AssetPrimitive primitive, RebuildScheduler& scheduler, const RtLodCacheCreateInfo& info);
   void step();                        // the build job (SerialTask)
   void ask(int bucket);               // render thread
-  const Bucket* pick(int bucket, int* picked) const;  // render thread
+  /// The bucket a draw at `bucket` shows (end(): none built). Render thread.
+  std::map<int, Bucket>::const_iterator pick(int bucket) const;
   Status upload(Built& built);        // render thread
   Result<bool> take(bool frame);      // render thread: uploads; a frame also evicts
 

@@ -257,9 +257,9 @@ class RtMeshInstance {
   Buffer vertices_;
   glm::mat4 model_{1.0f};
   const Material* material_ = nullptr;
-  bool flat_normals_ = false;
+  bool flat_normals_ = false;  // a glTF primitive without NORMAL (VertexData::flat_normals)
   uint32_t path_keys_ = 0;  // the morph's path keys (MorphMesh::path_keys) when it has a path buffer
-  Buffer path_;             // its offsets, one MeshPath per vertex (morphs with a path only)  // a glTF primitive without NORMAL (VertexData::flat_normals)
+  Buffer path_;             // its offsets, one MeshPath per vertex (morphs with a path only)
   std::array<Slot, kSlots> slots_;
   bool staged_ = false;
 
