@@ -2,7 +2,10 @@
 // scheduler and shared by every placement in the bucket (rt_lod_cache.h).
 #include "engine/rt/rt_lod_cache.h"
 
+#include <time.h>
+
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +19,40 @@
 #include "engine/rt/rt_mesh_instance.h"
 
 namespace rtm::engine {
+
+namespace {
+
+/// CPU time of the calling thread (wall clock where the platform has no
+/// per-thread clock).
+double thread_cpu_seconds() {
+#if defined(CLOCK_THREAD_CPUTIME_ID)
+  timespec ts{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) == 0) return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+#endif
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+/// Passes jobs on to `inner` and adds the CPU time each one takes to a
+/// counter the jobs share (they may start after the rebuild that submitted
+/// them returned, finding no work: the counter, not this object, outlives them).
+class MeteredExecutor final : public Executor {
+ public:
+  MeteredExecutor(Executor& inner, std::shared_ptr<std::atomic<std::int64_t>> ns) : inner_(inner), ns_(std::move(ns)) {}
+  void submit(std::function<void()> job) override {
+    inner_.submit([ns = ns_, job = std::move(job)] {
+      const double t0 = thread_cpu_seconds();
+      job();
+      ns->fetch_add(std::int64_t(1e9 * (thread_cpu_seconds() - t0)), std::memory_order_relaxed);
+    });
+  }
+  std::size_t concurrency() const override { return inner_.concurrency(); }
+
+ private:
+  Executor& inner_;
+  std::shared_ptr<std::atomic<std::int64_t>> ns_;
+};
+
+}  // namespace
 
 Selection uniform_error_selection(double error, const glm::vec3& center, float radius, float fov_y,
                                   float viewport_height) {
@@ -118,15 +155,19 @@ void RtLodCache::step() {
       queue_.erase(it);
     }
     const auto t0 = std::chrono::steady_clock::now();
-    rebuilder_->rebuild(uniform_error_selection(bucket_error(b), center_, radius_), &scheduler_.executor());
+    const double cpu0 = thread_cpu_seconds();
+    MeteredExecutor metered(scheduler_.executor(), helper_cpu_ns_);
+    rebuilder_->rebuild(uniform_error_selection(bucket_error(b), center_, radius_), &metered);
     Built out{b, std::vector<std::uint32_t>(rebuilder_->index_count())};
     out.indices.resize(rebuilder_->write_indices(out.indices));
     last_built_ = b;
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double cpu = thread_cpu_seconds() - cpu0;
     bool tell = false, more = false;
     {
       std::lock_guard lock(mutex_);
       stats_.build_seconds += sec;
+      stats_.build_cpu_seconds += cpu;
       stats_.charts_rebuilt += rebuilder_->last_rebuilt_charts();
       if (!stats_.fallback && !rebuilder_->fallback().empty()) {
         stats_.fallback = true;
@@ -146,6 +187,7 @@ void RtLodCache::step() {
 
 void RtLodCache::ask(int b) {
   Bucket& bk = buckets_[b];
+  bk.asked = updates_;
   if (bk.ready || bk.queued) return;
   bk.queued = true;
   {
@@ -180,7 +222,25 @@ Result<bool> RtLodCache::take(bool frame) {
   if (frame) ++updates_;
   for (Built& bt : got)
     if (Status s = upload(bt); !s) return s.error();
-  std::uint64_t evicted = 0;
+  std::uint64_t evicted = 0, dropped = 0;
+  // Requests no draw repeated in the frame just ended go before the job
+  // spends time on them: a moving camera leaves buckets behind (on the
+  // 933k-vertex statues of scene_bench's path a third of the build time went
+  // to buckets never drawn). A bucket the job is building is not in the queue.
+  if (frame) {
+    std::lock_guard lock(mutex_);
+    std::erase_if(queue_, [&](int b) {
+      const auto it = buckets_.find(b);
+      if (it == buckets_.end() || it->second.asked + 1 >= updates_) return false;
+      if (it->second.pinned) {
+        it->second.queued = false;
+      } else {
+        buckets_.erase(it);
+      }
+      ++dropped;
+      return true;
+    });
+  }
   for (auto it = buckets_.begin(); frame && it != buckets_.end();) {
     Bucket& bk = it->second;
     if (bk.ready && !bk.pinned && updates_ - bk.last_used > evict_frames_) {
@@ -212,6 +272,7 @@ Result<bool> RtLodCache::take(bool frame) {
   std::lock_guard lock(mutex_);
   stats_.builds += got.size();
   stats_.evictions += evicted;
+  stats_.dropped += dropped;
   stats_.buckets = ready;
   stats_.queued = queued;
   stats_.index_bytes = held_bytes_;
@@ -298,7 +359,9 @@ Status RtLodCache::prepare(std::span<const double> errors, std::chrono::millisec
 
 RtLodCacheStats RtLodCache::stats() const {
   std::lock_guard lock(mutex_);
-  return stats_;
+  RtLodCacheStats st = stats_;
+  st.build_cpu_seconds += 1e-9 * double(helper_cpu_ns_->load(std::memory_order_relaxed));
+  return st;
 }
 
 }  // namespace rtm::engine

@@ -37,6 +37,7 @@ struct ChartRebuilder::Chart {
   std::vector<std::uint8_t> on_boundary;  // per local point
   std::vector<std::uint8_t> want;         // per local point: kept as asked
   std::uint32_t want_boundary = 0;        // kept boundary points
+  std::size_t want_count = 0;             // kept points
   std::vector<std::uint32_t> guard;       // guard vertices in rt (interior, not wanted)
   std::size_t guard_unresolved = 0;       // linked diagonals the last repair could not split
   std::vector<std::uint32_t> peeled;      // wanted interior points left out (outside the kept boundary)
@@ -44,6 +45,7 @@ struct ChartRebuilder::Chart {
   bool boundary_came = false;
   std::vector<std::uint32_t> fpos;        // kernel face -> pool position (kNone: not placed)
   std::vector<std::uint8_t> fchord;       // kernel face -> its edges counted across charts (bits, as placed)
+  std::size_t placed = 0;                 // faces in the pool
   std::vector<std::uint32_t> freed;       // pool positions its gone faces left in this update (its own to reuse)
   std::vector<std::uint8_t> own;          // per local point: its vertex_chart is this chart (provoking vertex)
   std::vector<Tri> seed_tris;             // the stored faces in local ids (seed() verifies them; then the hints)
@@ -104,6 +106,7 @@ ChartRebuilder::ChartRebuilder(const BakedMesh& baked, std::span<const Tri> mesh
     for (std::uint32_t b : bc.boundary)
       if (b < m) ch.on_boundary[b] = 1, on_rim_[bc.vertices[b]] = 1;
     ch.want.assign(m, 1);
+    ch.want_count = m;
     ch.want_boundary = std::uint32_t(bc.boundary.size());
     ch.own.assign(m, 0);
     for (std::uint32_t i = 0; i < m; ++i)
@@ -306,6 +309,21 @@ void ChartRebuilder::place(std::size_t c, std::uint32_t face, std::vector<std::u
   owner_[pos] = (std::uint64_t(c) << 32) | face;
   ch.fpos[face] = pos;
   ch.fchord[face] = std::uint8_t(mask);
+  ++ch.placed;
+}
+
+/// The whole index list again from the kernels' faces, chart by chart.
+/// O(faces + face capacities).
+void ChartRebuilder::repack() {
+  pool_->reset(pool_->capacity());
+  owner_.clear();
+  chord_count_.clear();
+  for (std::size_t c = 0; c < charts_.size(); ++c) {
+    Chart& ch = charts_[c];
+    ch.fpos.assign(ch.rt.face_capacity(), kNone), ch.fchord.assign(ch.rt.face_capacity(), 0);
+    ch.placed = 0;
+    for (std::uint32_t f = 0; f < ch.rt.face_capacity(); ++f) place(c, f);
+  }
 }
 
 /// The pool's holes (positions no face holds any more) closed by moving the
@@ -346,13 +364,28 @@ void ChartRebuilder::update_chart(Chart& ch, std::size_t c) {
   if (!ch.built) build_chart(ch, c);
   if (!ch.seed_problem.empty()) return;  // falls back; nothing to rebuild
   if (!ch.add.empty() || !ch.rem.empty()) give_hints(ch);  // a seeded chart changing for the first time
-  // Guard vertices no longer asked for go (the guard finds what is needed
-  // again); peeled points no longer wanted are forgotten.
-  for (std::uint32_t g : ch.guard)
-    if (!ch.want[g]) ch.rem.push_back(g);
-  ch.guard.clear();
-  std::erase_if(ch.peeled, [&](std::uint32_t p) { return !ch.want[p]; });
-  ch.changes += rt.apply(ch.rem, ch.add);
+  // Most of the chart goes (more points leave than half of those that
+  // stay): what stays is built afresh, coarse to fine, which costs less than
+  // the removals (on the 933k-vertex asset a step to a coarse bucket took
+  // 15-80 ms this way instead of 105-280 ms). Guard and peeled points are
+  // found again by the steps below.
+  if (ch.order.size() == bc.vertices.size() && ch.want_count < 2 * ch.rem.size()) {
+    ch.guard.clear(), ch.peeled.clear();
+    thread_local std::vector<std::uint32_t> pts;
+    pts.clear();
+    for (std::uint32_t i : ch.order)
+      if (ch.want[i]) pts.push_back(i);
+    rt.build(pts);
+    ch.changes += ch.rem.size() + ch.add.size();
+  } else {
+    // Guard vertices no longer asked for go (the guard finds what is needed
+    // again); peeled points no longer wanted are forgotten.
+    for (std::uint32_t g : ch.guard)
+      if (!ch.want[g]) ch.rem.push_back(g);
+    ch.guard.clear();
+    std::erase_if(ch.peeled, [&](std::uint32_t p) { return !ch.want[p]; });
+    ch.changes += rt.apply(ch.rem, ch.add);
+  }
   // Peeled points inside the kept boundary again (a boundary point came back).
   if (ch.boundary_came && !ch.peeled.empty()) {
     thread_local std::vector<Vec2> poly;
@@ -441,6 +474,7 @@ void ChartRebuilder::update_changes(std::span<const std::uint32_t> came, std::sp
       Chart& ch = charts_[c];
       if (!ch.dirty) ch.dirty = true, todo_.push_back(c);
       ch.want[i] = on ? 1 : 0;
+      ch.want_count += on ? 1 : std::size_t(-1);
       (on ? ch.add : ch.rem).push_back(i);
       if (ch.on_boundary[i]) {
         ch.want_boundary += on ? 1 : std::uint32_t(-1);
@@ -464,12 +498,36 @@ void ChartRebuilder::update_changes(std::span<const std::uint32_t> came, std::sp
     return sa != sb ? sa > sb : a < b;
   });
   parallel_for(executor, todo_.size(), [&](std::size_t k) { update_chart(charts_[todo_[k]], todo_[k]); }, 1);
-  // The index list (serial; O(changed faces)): a chart's new faces take the
-  // places its gone faces leave, in place; what is left over is matched
-  // across charts, and the holes that remain are closed by moving the last
-  // triangles into them.
+  // The index list (serial). Most of it going (a big step to a coarser
+  // set): a fresh list from the kernels' faces, O(new faces + face
+  // capacities); else patched in place, O(changed faces).
   first_bad_ = SIZE_MAX;
   last_changes_ = 0;
+  std::size_t going = 0;
+  for (std::size_t c : todo_) {
+    const DynamicRegular::Log& log = charts_[c].rt.log();
+    going += log.rebuilt ? charts_[c].placed : log.destroyed.size();
+  }
+  if (2 * going > pool_->size()) repack();
+  else patch_pool();
+  for (std::size_t c : todo_) {
+    Chart& ch = charts_[c];
+    ch.rt.clear_log();
+    ch.rem.clear(), ch.add.clear();
+    ch.boundary_came = false;
+    ch.dirty = false;
+    last_changes_ += ch.changes;
+  }
+  for (std::size_t c = 0; c < charts_.size() && first_bad_ == SIZE_MAX; ++c)
+    if (!charts_[c].problem.empty()) first_bad_ = c;
+  last_rebuilt_ = todo_.size();
+}
+
+/// The changed charts' faces patched into the list: a chart's new faces take
+/// the places its gone faces leave, in place; what is left over is matched
+/// across charts, and the holes that remain are closed by moving the last
+/// triangles into them.
+void ChartRebuilder::patch_pool() {
   holes_.clear(), waiting_.clear();
   // Every chart lets go of its gone faces before any chart places new ones:
   // the cross-chart chord counts never see an overlap that is only transient.
@@ -482,6 +540,7 @@ void ChartRebuilder::update_changes(std::span<const std::uint32_t> came, std::sp
       const std::uint32_t pos = ch.fpos[f];
       if (ch.fchord[f]) count_chords(pool_->at(pos), ch.fchord[f], -1, c);
       ch.fpos[f] = kNone;
+      --ch.placed;
       ch.freed.push_back(pos);
     };
     if (log.rebuilt) {
@@ -507,17 +566,9 @@ void ChartRebuilder::update_changes(std::span<const std::uint32_t> came, std::sp
     }
     holes_.insert(holes_.end(), ch.freed.begin(), ch.freed.end());
     ch.freed.clear();
-    ch.rt.clear_log();
-    ch.rem.clear(), ch.add.clear();
-    ch.boundary_came = false;
-    ch.dirty = false;
-    last_changes_ += ch.changes;
   }
   for (std::uint64_t w : waiting_) place(w >> 32, std::uint32_t(w), holes_.empty() ? nullptr : &holes_);
   close_holes();
-  for (std::size_t c = 0; c < charts_.size() && first_bad_ == SIZE_MAX; ++c)
-    if (!charts_[c].problem.empty()) first_bad_ = c;
-  last_rebuilt_ = todo_.size();
 }
 
 const std::vector<Tri>& ChartRebuilder::rebuild(std::span<const std::uint8_t> kept, Executor* executor) {

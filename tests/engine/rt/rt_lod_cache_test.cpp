@@ -1,12 +1,17 @@
 // RtLodCache: buckets are fresh rebuilds at their error, placements in one
 // bucket share one build, a placement whose bucket is not built draws a finer
-// one (never more error), unused buckets are freed, bad input is refused.
+// one (never more error), unused buckets are freed, requests no draw repeats
+// are dropped unbuilt, bad input is refused.
 // The fixture name starts with RtMesh: the ThreadSanitizer stage runs it.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <mutex>
+#include <vector>
 
 #include "engine/rt/rt_lod_cache.h"
+#include "rt_mesh/runtime/executor.h"
 #include "rt_mesh/runtime/keys.h"
 #include "rt_mesh/runtime/rebuilder.h"
 #include "rt_scene.h"
@@ -148,6 +153,66 @@ TEST_F(RtMeshLodCacheTest, OverTheIndexBudgetUndrawnBucketsGoFirst) {
   st = cache_->stats();
   EXPECT_FALSE(cache_->bucket_indices(cache_->bucket_of(errors[1])).empty()) << "under the budget: kept";
   EXPECT_EQ(st.evictions, 1u);
+}
+
+// Holds the jobs it is given while closed; runs them on one worker once open.
+class GateExecutor final : public Executor {
+ public:
+  void submit(std::function<void()> job) override {
+    std::lock_guard lock(mutex_);
+    if (open_) pool_.submit(std::move(job));
+    else held_.push_back(std::move(job));
+  }
+  std::size_t concurrency() const override { return 1; }
+  void set_open(bool open) {
+    std::lock_guard lock(mutex_);
+    open_ = open;
+    if (open)
+      for (auto& j : held_) pool_.submit(std::move(j));
+    if (open) held_.clear();
+  }
+
+ private:
+  ThreadPool pool_{1};
+  std::mutex mutex_;
+  bool open_ = true;
+  std::vector<std::function<void()>> held_;
+};
+
+TEST_F(RtMeshLodCacheTest, RequestsNoDrawRepeatsAreDroppedUnbuilt) {
+  GateExecutor gate;
+  RebuildScheduler scheduler(gate);
+  auto prim = test::baked_primitive("spot.obj");
+  ASSERT_TRUE(prim.ok()) << prim.error().message;
+  RtLodCacheCreateInfo info;
+  info.scheduler = &scheduler;
+  auto made = RtLodCache::create(*device_, std::move(prim).value(), info);
+  ASSERT_TRUE(made.ok()) << made.error().message;
+  std::unique_ptr<RtLodCache> cache = std::move(made).value();
+  const double r = cache->radius(), far = 0.05 * r, other = 0.1 * r;
+  ASSERT_NE(cache->bucket_of(far), cache->bucket_of(0.01 * r));
+  ASSERT_NE(cache->bucket_of(far), cache->bucket_of(other));
+  ASSERT_NE(cache->bucket_of(other), cache->bucket_of(0.01 * r));
+  gate.set_open(false);  // the job cannot run: requests wait in the queue
+  cache->draw(far, glm::mat4(1.0f));
+  cache->draw(other, glm::mat4(1.0f));
+  ASSERT_TRUE(cache->update().ok());
+  EXPECT_EQ(cache->stats().queued, 2u) << "asked in the frame just ended: kept";
+  cache->draw(other, glm::mat4(1.0f));  // only `other` is asked again
+  ASSERT_TRUE(cache->update().ok());
+  RtLodCacheStats st = cache->stats();
+  EXPECT_EQ(st.dropped, 1u);
+  EXPECT_EQ(st.queued, 1u);
+  gate.set_open(true);
+  ASSERT_TRUE(cache->prepare(std::span<const double>(&other, 1)).ok());
+  st = cache->stats();
+  EXPECT_EQ(st.builds, 2u) << "the pinned bucket and `other`; the dropped one was never built";
+  EXPECT_TRUE(cache->bucket_indices(cache->bucket_of(far)).empty());
+  EXPECT_GT(st.build_cpu_seconds, 0.0);
+  // Asked again later: built then.
+  ASSERT_TRUE(cache->prepare(std::span<const double>(&far, 1)).ok());
+  EXPECT_FALSE(cache->bucket_indices(cache->bucket_of(far)).empty());
+  EXPECT_EQ(cache->stats().builds, 3u);
 }
 
 TEST_F(RtMeshLodCacheTest, RefusesMorphsAndBadOptions) {

@@ -19,8 +19,10 @@
 // the cache's SerialTask on the RebuildScheduler (the application's pool or a
 // host job system, runtime/scheduler.h), one job per cache at a time, the
 // queued bucket nearest the last one built first (the incremental rebuild's
-// cost is the change). update() on the render thread uploads what the job
-// finished and frees buckets no draw() used for evict_frames updates, or
+// cost is the change); a request no draw() repeated in the frame before is
+// dropped unbuilt (the camera moved on). update() on the render thread
+// uploads what the job finished and frees buckets no draw() used for
+// evict_frames updates, or
 // sooner while the buckets hold more than index_budget (their buffers retire
 // through the Device's frame fences). Until its bucket is
 // built a placement draws the nearest built bucket finer than it (more
@@ -40,6 +42,7 @@
 // stats(): any thread. The scheduler and the Device outlive the cache.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -97,11 +100,16 @@ struct RtLodCacheCreateInfo {
 struct RtLodCacheStats {
   std::uint64_t builds = 0;     ///< buckets built (an evicted bucket asked again is built again)
   std::uint64_t evictions = 0;  ///< buckets freed unused (evict_frames or index_budget)
+  std::uint64_t dropped = 0;    ///< requests dropped unbuilt: no draw asked for them in the last frame
   std::size_t buckets = 0;      ///< built and held now
   std::size_t queued = 0;       ///< asked, not built yet
   std::size_t index_bytes = 0;  ///< the held buckets' index buffers now
   std::size_t index_bytes_peak = 0;
-  double build_seconds = 0;     ///< the jobs' rebuild + copy time, total
+  double build_seconds = 0;     ///< the jobs' rebuild + copy time, total (wall clock)
+  /// The CPU time of that work, summed over the threads it ran on (the job's
+  /// and the executor's helpers for its charts): what the builds cost the
+  /// machine, without the time they waited for a core.
+  double build_cpu_seconds = 0;
   std::size_t charts_rebuilt = 0;
   bool fallback = false;
   std::string fallback_reason;
@@ -164,6 +172,7 @@ class RtLodCache {
     Buffer indices;
     std::uint32_t count = 0;
     mutable std::uint64_t last_used = 0;  // update() count when last drawn (draw() marks it)
+    std::uint64_t asked = 0;              // update() count when last asked for (draw(), prepare())
     bool ready = false, queued = false, pinned = false;
   };
   struct Built {
@@ -201,6 +210,9 @@ class RtLodCache {
   RebuildScheduler& scheduler_;
   std::unique_ptr<PrimitiveRebuilder> rebuilder_;
   int last_built_ = 0;
+  /// CPU time of the executor's helpers on the builds' charts (shared with
+  /// the helper jobs, which may outlive a build).
+  std::shared_ptr<std::atomic<std::int64_t>> helper_cpu_ns_ = std::make_shared<std::atomic<std::int64_t>>(0);
   bool told_fallback_ = false;
   std::function<void(const std::string&)> log_;
 

@@ -48,7 +48,10 @@ RegularTriangulation rebuild_chart(const BakedChart& chart, std::span<const std:
 ///    between chart-boundary vertices is built by two charts.
 /// The triangles live in an IndexPool (one contiguous index list patched in
 /// place from the kernels' face logs): a step costs in proportion to what
-/// changed. The triangles of a chart are the same set as a fresh
+/// changed. Steps that remove most of something cost what is left instead:
+/// a chart losing more points than half of those it keeps is built afresh
+/// (coarse to fine), and a step removing most of the list writes a fresh
+/// list. The triangles of a chart are the same set as a fresh
 /// ChartRebuilder gives for the same kept set; tests compare them as sets.
 ///
 /// Charts are updated in parallel on the executor given (null: the calling
@@ -133,6 +136,8 @@ class ChartRebuilder {
   static void give_hints(Chart& ch);
   void place(std::size_t c, std::uint32_t face, std::vector<std::uint32_t>* free_positions = nullptr);
   void close_holes();
+  void repack();
+  void patch_pool();
   void count_chords(const Tri& t, unsigned mask, int delta, std::size_t c);
   const BakedMesh& baked_;
   std::unique_ptr<DiagonalGuard> guard_;
