@@ -1,7 +1,18 @@
 # walkthrough: a scene of baked assets along a camera path (LOD by distance,
 # morphing), headless PNGs + timing summary, or a GLFW window when a display exists.
-add_executable(walkthrough main.cpp scene.cpp camera.cpp placement.cpp stats.cpp)
+add_executable(walkthrough main.cpp options.cpp scene.cpp camera.cpp fly_camera.cpp placement.cpp stats.cpp
+                           lod_scene.cpp)
 target_link_libraries(walkthrough PRIVATE rtmesh::engine rtmesh::rt_mesh nlohmann_json::nlohmann_json rtmesh_warnings)
+# --lod-mode chain draws a meshopt LOD chain (issue 27): meshoptimizer (MIT,
+# the benchmarks' quality baseline) when it is installed; without it that
+# mode says so.
+find_package(meshoptimizer QUIET)
+if(TARGET meshoptimizer::meshoptimizer)
+  target_link_libraries(walkthrough PRIVATE meshoptimizer::meshoptimizer)
+  target_compile_definitions(walkthrough PRIVATE RTMESH_WALKTHROUGH_MESHOPT=1)
+else()
+  target_compile_definitions(walkthrough PRIVATE RTMESH_WALKTHROUGH_MESHOPT=0)
+endif()
 
 # The assets of scene.json, baked with this build's rtmesh (not part of ALL):
 #   ninja walkthrough_assets && bin/walkthrough --scene ../samples/walkthrough/scene.json \

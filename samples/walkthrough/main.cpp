@@ -6,7 +6,7 @@
 //
 //   walkthrough [ASSET ...] [--scene SCENE.json] [--asset-dir DIR] [--headless | --window]
 //               [--frames N] [--size WxH] [-o OUT_DIR] [--no-png] [--pixel-error P] [--lod-bias B] [--wireframe]
-//               [--validation] [--json]
+//               [--lod-mode full|rt|chain] [--validation] [--json]
 //
 // Headless (no display, or --headless): N frames offscreen on lavapipe, a PNG
 // sequence OUT_DIR/frame_0000.png..., and a timing summary (frame time mean /
@@ -14,8 +14,8 @@
 // With a display (engine::Window::available(), or --window): the user flies
 // the camera — W/A/S/D move, Q/E down/up, Shift faster, arrow keys or
 // left-drag turn — [ and ] change the pixel tolerance (and the LOD bias), ,
-// and . the morph t, Space toggles the morph animation, Esc quits; the title
-// shows the values.
+// and . the morph t, Space toggles the morph animation, M the LOD mode
+// (with --lod-mode), Esc quits; the title shows the values.
 //
 // Screen-space LOD (lod "screen", the default for assets that store removal
 // errors, i.e. any baked by this rtmesh): each object posts a Selection with
@@ -36,6 +36,14 @@
 // Morph assets ignore the level (Selection docs); their t follows a
 // ping-pong script (headless) or the keyboard.
 //
+// --lod-mode (issue 27) draws the LOD objects the way a game would with many
+// placements, one of three ways (lod_scene.h): full detail, RT LOD through
+// the engine's RtLodCache (one per asset primitive, buckets shared by the
+// placements), or a meshopt LOD chain chosen by the same screen-space rule;
+// M in a window switches between them. Assets are shared, not copied per
+// object; morph objects stay RtMeshInstances. Without it every object is its
+// own RtMeshInstance (posting its Selection), the engine's other path.
+//
 // An asset is a whole baked glTF scene: every primitive its default scene's
 // nodes place, with its material (base-color factor, PNG/JPEG texture,
 // COLOR_0). The node matrices and the object's placement are applied to the
@@ -43,8 +51,9 @@
 // weights are unaffected; removal errors scale with the placement).
 //
 // Files: scene.h (the scene file), placement.h (node and object placement),
-// camera.h (camera path, distance LOD), stats.h (measurements); this file:
-// the command line and the frame loop.
+// camera.h (camera path, distance LOD), fly_camera.h (the window's camera),
+// lod_scene.h (--lod-mode), stats.h (measurements); this file: the command
+// line and the frame loop.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -78,6 +87,9 @@
 #include "rt_mesh/asset/gltf.h"
 
 #include "camera.h"
+#include "fly_camera.h"
+#include "lod_scene.h"
+#include "options.h"
 #include "placement.h"
 #include "scene.h"
 #include "stats.h"
@@ -111,103 +123,24 @@ struct PendingChange {
   std::chrono::steady_clock::time_point when;
 };
 
-void parse_size(const std::string& s, uint32_t& w, uint32_t& h) {
-  unsigned a = 0, b = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(s.c_str(), "%u%c%u%c", &a, &x, &b, &extra) != 3 || x != 'x' || a < 16 || b < 16 || a > 8192 ||
-      b > 8192)
-    fail("--size must be WxH with 16 <= W, H <= 8192 (got '" + s + "')");
-  w = a, h = b;
-}
-
-const char* kUsage =
-    "usage: walkthrough [ASSET ...] [--scene SCENE.json] [--asset-dir DIR] [--headless | --window]\n"
-    "                   [--frames N] [--size WxH] [-o OUT_DIR] [--no-png] [--pixel-error P] [--lod-bias B]\n"
-    "                   [--wireframe]\n"
-    "                   [--validation] [--json]\n"
-    "A scene of baked assets (rtmesh bake / morph-bake) along a scripted camera path. Screen-space LOD\n"
-    "(a vertex stays while its removal error projects above the pixel tolerance), morph assets\n"
-    "ping-pong in t. Headless (no display or --headless): N frames offscreen (lavapipe), PNGs in\n"
-    "OUT_DIR, a timing summary. With a display: fly the camera (WASD/QE, Shift, arrows or left-drag),\n"
-    "[ ] tolerance / LOD bias, , . morph t, Space animate, Esc quit.\n"
-    "  ASSET ...        assets placed in a row (radius 1, 3 apart); or --scene (see samples/walkthrough/scene.json)\n"
-    "  --asset-dir DIR  folder the scene's relative asset paths are in (default: the scene's folder)\n"
-    "  --frames N       headless frames (default 120); in a window: quit after N frames\n"
-    "  --size WxH       image / initial window size (default 640x360)\n"
-    "  -o OUT_DIR       PNG folder (default walkthrough_out)\n"
-    "  --pixel-error P  screen-space tolerance in pixels (default 1, or the scene's camera.pixel_error)\n"
-    "  --lod-bias B     log2 bias on every distance level (lod \"distance\" objects; +1 = twice the vertices)\n"
-    "  --validation     VK_LAYER_KHRONOS_validation; any message fails the run\n"
-    "  --soak           a new selection for every object every frame (LOD level, morph t); resident memory\n"
-    "                   sampled every --rss-every N frames (default 1000), its growth after the first\n"
-    "                   10 % of the frames reported; --max-rss-growth P fails the run above P percent\n"
-    "  --json           print the summary as one JSON object\n";
-
 }  // namespace
 
 int run(int argc, char** argv) {
-  std::vector<fs::path> assets;
-  fs::path scene_path, asset_dir, out_dir = "walkthrough_out";
-  bool headless = false, force_window = false, no_png = false, wireframe = false, validation = false, json = false;
-  int frames = 120;
-  bool frames_given = false;
-  uint32_t width = 640, height = 360;
-  float lod_bias = 0.0f;
-  std::optional<float> pixel_error;
-  bool soak = false;
-  int rss_every = 1000;
-  std::optional<double> max_rss_growth;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) fail(a + ": needs a value");
-      return argv[++i];
-    };
-    auto number = [&](const std::string& v) {
-      char* end = nullptr;
-      const double x = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end || !std::isfinite(x)) fail(a + ": not a number: '" + v + "'");
-      return x;
-    };
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (a == "--scene") scene_path = next();
-    else if (a == "--asset-dir") asset_dir = next();
-    else if (a == "--headless") headless = true;
-    else if (a == "--window") force_window = true;
-    else if (a == "--frames") {
-      const double f = number(next());
-      if (f < 1 || f > 100000 || f != std::floor(f)) fail("--frames must be an integer in [1, 100000]");
-      frames = int(f);
-      frames_given = true;
-    } else if (a == "--size") parse_size(next(), width, height);
-    else if (a == "-o") out_dir = next();
-    else if (a == "--no-png") no_png = true;
-    else if (a == "--lod-bias") {
-      lod_bias = float(number(next()));
-      if (std::abs(lod_bias) > 8) fail("--lod-bias must be in [-8, 8]");
-    } else if (a == "--pixel-error") {
-      pixel_error = float(number(next()));
-      if (!(*pixel_error > 0 && *pixel_error <= 1000)) fail("--pixel-error must be in (0, 1000]");
-    } else if (a == "--soak") soak = true;
-    else if (a == "--rss-every") {
-      const double v = number(next());
-      if (v < 1 || v > 100000 || v != std::floor(v)) fail("--rss-every must be an integer in [1, 100000]");
-      rss_every = int(v);
-    } else if (a == "--max-rss-growth") {
-      max_rss_growth = number(next());
-      if (!(*max_rss_growth >= 0)) fail("--max-rss-growth must be >= 0 (percent)");
-    } else if (a == "--wireframe") wireframe = true;
-    else if (a == "--validation") validation = true;
-    else if (a == "--json") json = true;
-    else if (!a.empty() && a[0] == '-') fail("unknown option " + a + " (see --help)");
-    else assets.emplace_back(a);
+  Options opt = parse_options(argc, argv);
+  if (opt.help) {
+    std::fputs(usage(), stdout);
+    return 0;
   }
-  if (headless && force_window) fail("--headless and --window exclude each other");
-  if (scene_path.empty() == assets.empty())
-    fail(assets.empty() ? "no scene: give ASSET paths or --scene SCENE.json (see --help)"
-                        : "give either ASSET paths or --scene, not both");
+  const std::vector<fs::path>& assets = opt.assets;
+  const fs::path &scene_path = opt.scene_path, &asset_dir = opt.asset_dir, &out_dir = opt.out_dir;
+  const bool headless = opt.headless, force_window = opt.force_window, no_png = opt.no_png, soak = opt.soak;
+  const bool wireframe = opt.wireframe, validation = opt.validation, json = opt.json, frames_given = opt.frames_given;
+  const int frames = opt.frames, rss_every = opt.rss_every;
+  const uint32_t width = opt.width, height = opt.height;
+  float lod_bias = opt.lod_bias;
+  const std::optional<float> pixel_error = opt.pixel_error;
+  const std::optional<double> max_rss_growth = opt.max_rss_growth;
+  std::optional<LodMode> lod_mode = opt.lod_mode;
 
   SceneSpec scene;
   if (!scene_path.empty()) {
@@ -279,6 +212,11 @@ int run(int argc, char** argv) {
   Summary sum;
   std::size_t instance_count = 0;
   RebuildStats rs_total;
+  // --lod-mode: triangles drawn per frame, and the RtLodCaches' work.
+  std::vector<double> frame_triangles;
+  std::size_t lod_placements = 0, lod_index_bytes = 0;
+  std::uint64_t lod_builds = 0;
+  double lod_build_cpu = 0;
   std::string device_name = context.properties().deviceName;
   std::uint64_t frames_drawn = 0;
   const float fovy = glm::radians(scene.fov_degrees);
@@ -302,9 +240,23 @@ int run(int argc, char** argv) {
 
       std::map<fs::path, std::vector<std::unique_ptr<Material>>> materials;  // outlives the objects' frames
       std::vector<Object> objects;
+      // --lod-mode: the LOD objects, drawn from shared assets (morph objects stay instances).
+      std::unique_ptr<LodScene> lods;
+      if (lod_mode) {
+        LodSceneOptions lo;
+        lo.make_chain = chain_available();
+        lo.log = [](const std::string& m) { std::fprintf(stderr, "walkthrough: note: %s\n", one_line(m).c_str()); };
+        lods = std::make_unique<LodScene>(dev, ren, lo);
+      }
       for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const ObjectSpec& s = scene.objects[i];
         const Asset& a = loaded.at(s.asset);
+        bool any_morph = false;
+        for (const AssetPrimitive& p : a.primitives) any_morph = any_morph || static_cast<bool>(p.morph);
+        if (lods && !any_morph) {
+          lods->place(lods->add_asset(s.asset.string(), a), s);
+          continue;
+        }
         glm::dvec3 c;
         double r;
         asset_bounds(a, c, r);
@@ -359,19 +311,20 @@ int run(int argc, char** argv) {
       std::vector<glm::vec3> eyes = scene.eye, looks = scene.look;
       if (eyes.empty()) {
         glm::vec3 lo(INFINITY), hi(-INFINITY);
-        for (const Object& o : objects) lo = glm::min(lo, o.center - o.radius), hi = glm::max(hi, o.center + o.radius);
+        for (const ObjectSpec& o : scene.objects)
+          lo = glm::min(lo, o.position - o.radius), hi = glm::max(hi, o.position + o.radius);
         const glm::vec3 mid = (lo + hi) * 0.5f;
         const float extent = std::max(glm::length(hi - lo) * 0.5f, 1.0f);
-        std::vector<const Object*> order;
-        for (const Object& o : objects) order.push_back(&o);
-        std::sort(order.begin(), order.end(), [](const Object* a, const Object* b) { return a->center.x < b->center.x; });
+        std::vector<const ObjectSpec*> order;
+        for (const ObjectSpec& o : scene.objects) order.push_back(&o);
+        std::sort(order.begin(), order.end(), [](auto* a, auto* b) { return a->position.x < b->position.x; });
         // Far in front of the row, then past each object at about 3.5 radii
         // (the LOD rises as it comes near), then back out above the row.
         eyes.push_back(mid + glm::vec3(-0.2f * extent, 0.6f * extent, 3.2f * extent));
         looks.push_back(mid);
-        for (const Object* o : order) {
-          eyes.push_back(o->center + glm::vec3(-0.8f, 0.9f, 3.3f) * o->radius);
-          looks.push_back(o->center);
+        for (const ObjectSpec* o : order) {
+          eyes.push_back(o->position + glm::vec3(-0.8f, 0.9f, 3.3f) * o->radius);
+          looks.push_back(o->position);
         }
         eyes.push_back(mid + glm::vec3(0.3f * extent, 1.2f * extent, 3.6f * extent));
         looks.push_back(mid);
@@ -450,9 +403,35 @@ int run(int argc, char** argv) {
           }
         }
       };
+      // The depth range: 0.02-200 m for the sample scene, farther for a
+      // larger one (issue 27's 1 km ground), 1 : 10^4 either way.
+      float scene_size = 1.0f;
+      for (const ObjectSpec& o : scene.objects) scene_size = std::max(scene_size, glm::length(o.position) + o.radius);
+      const float z_far = std::max(200.0f, 3.0f * scene_size), z_near = z_far / 10000.0f;
       DrawParams params;
       params.wireframe = wireframe;
       params.light_dir = {-0.4f, -0.7f, -0.6f};
+      // One frame: the instances (update() of each, then their draws), and
+      // with --lod-mode the LOD objects' draws for this eye.
+      double lod_triangles = 0;
+      auto draw_frame = [&](OffscreenTarget& target, const glm::vec3& eye) {
+        if (!lods) return draw_instances(ren, target, raw, params);
+        if (*lod_mode == LodMode::rt && !lods->has_caches()) {
+          RtLodCacheCreateInfo ci;
+          lods->make_caches(scheduler, ci);
+          lods->prepare(scene.pixel_error, eye, fovy, target.height());
+        }
+        lods->update();
+        LodFrame fr = lods->frame(*lod_mode, scene.pixel_error, eye, fovy, target.height());
+        for (RtMeshInstance* inst : raw) {
+          if (auto u = inst->update(); !u) return Result<DrawResult>(u.error());
+          fr.draws.push_back(inst->draw_view());
+          fr.triangles += double(inst->shown().index_count / 3);
+        }
+        lod_triangles = fr.triangles;
+        frame_triangles.push_back(fr.triangles);
+        return ren.draw(target, fr.draws, params);
+      };
 
       if (!windowed) {
         // ---------------------------------------------------------- headless
@@ -465,8 +444,8 @@ int run(int argc, char** argv) {
           const float u = frames > 1 ? float(f) / float(frames - 1) : 0.0f;
           const glm::vec3 eye = spline(eyes, u), look = spline(looks, u);
           post_all(eye, height, lod_bias, std::nullopt, double(f));
-          params.view_proj = view_projection(eye, look, {0, 1, 0}, fovy, aspect, 0.02f, 200.0f);
-          auto drawn = draw_instances(ren, target, raw, params);  // update() of each, then the frame
+          params.view_proj = view_projection(eye, look, {0, 1, 0}, fovy, aspect, z_near, z_far);
+          auto drawn = draw_frame(target, eye);
           if (!drawn) fail(one_line(drawn.error().message));
           ++frames_drawn;
           auto img = ren.read_back(target);
@@ -489,11 +468,9 @@ int run(int argc, char** argv) {
         auto target_r = ren.create_target(std::max(ext.width, 16u), std::max(ext.height, 16u));
         if (!target_r) fail(target_r.error().message);
         OffscreenTarget target = std::move(target_r).value();
-        glm::vec3 eye = spline(eyes, 0.0f);
-        const glm::vec3 dir0 = glm::normalize(spline(looks, 0.0f) - eye);
-        float yaw = std::atan2(dir0.x, -dir0.z), pitch = std::asin(std::clamp(dir0.y, -1.0f, 1.0f));
-        float scene_size = 1.0f;
-        for (const Object& o : objects) scene_size = std::max(scene_size, glm::length(o.center) + o.radius);
+        FlyCamera fly;
+        fly.start(spline(eyes, 0.0f), spline(looks, 0.0f));
+        fly.speed_scale = scene_size;
         float user_t = 0.0f;
         bool animate = true;
         double anim_f = 0.0;
@@ -525,21 +502,12 @@ int run(int argc, char** argv) {
               user_t = std::clamp(user_t + (k == Key::Comma ? -0.05f : 0.05f), 0.0f, 1.0f);
               user_t = std::round(user_t * 100.0f) / 100.0f;
             } else if (k == Key::Space) animate = !animate;
+            else if (k == Key::M && lods)  // full -> rt -> chain (if built) -> full
+              lod_mode = *lod_mode == LodMode::full ? LodMode::rt
+                         : *lod_mode == LodMode::rt && chain_available() ? LodMode::chain : LodMode::full;
           }
-          const glm::vec2 drag = window.take_mouse_drag();
-          const float turn = 1.5f * dt;
-          yaw += drag.x * 0.005f + (window.key_down(Key::Right) ? turn : 0.0f) - (window.key_down(Key::Left) ? turn : 0.0f);
-          pitch += -drag.y * 0.005f + (window.key_down(Key::Up) ? turn : 0.0f) - (window.key_down(Key::Down) ? turn : 0.0f);
-          pitch = std::clamp(pitch, -1.5f, 1.5f);
-          const glm::vec3 fwd(std::cos(pitch) * std::sin(yaw), std::sin(pitch), -std::cos(pitch) * std::cos(yaw));
-          const glm::vec3 right = glm::normalize(glm::cross(fwd, glm::vec3(0, 1, 0)));
-          const float speed = 0.4f * scene_size * dt * (window.key_down(Key::LeftShift) ? 4.0f : 1.0f);
-          if (window.key_down(Key::W)) eye += fwd * speed;
-          if (window.key_down(Key::S)) eye -= fwd * speed;
-          if (window.key_down(Key::D)) eye += right * speed;
-          if (window.key_down(Key::A)) eye -= right * speed;
-          if (window.key_down(Key::E)) eye.y += speed;
-          if (window.key_down(Key::Q)) eye.y -= speed;
+          fly.step(window, dt);
+          const glm::vec3 fwd = fly.forward();
           if (animate) anim_f += double(dt) * 60.0 * 120.0 / double(std::max(frames - 1, 1));  // one ping-pong per ~2 s at 120 frames
 
           ext = window.extent();
@@ -550,10 +518,10 @@ int run(int argc, char** argv) {
             target = std::move(t).value();
           }
           const auto t0 = std::chrono::steady_clock::now();
-          post_all(eye, target.height(), lod_bias, animate ? std::nullopt : std::optional<float>(user_t), anim_f);
-          params.view_proj = view_projection(eye, eye + fwd, {0, 1, 0}, fovy,
-                                             float(target.width()) / float(target.height()), 0.02f, 200.0f);
-          auto drawn = draw_instances(ren, target, raw, params);
+          post_all(fly.eye, target.height(), lod_bias, animate ? std::nullopt : std::optional<float>(user_t), anim_f);
+          params.view_proj = view_projection(fly.eye, fly.eye + fwd, {0, 1, 0}, fovy,
+                                             float(target.width()) / float(target.height()), z_near, z_far);
+          auto drawn = draw_frame(target, fly.eye);
           if (!drawn) fail(one_line(drawn.error().message));
           ++frames_drawn;
           note_shown();
@@ -567,7 +535,9 @@ int run(int argc, char** argv) {
             last_title = now;
             std::ostringstream title;
             title.precision(3);
-            title << "walkthrough  " << scene.pixel_error << " px  LOD bias " << lod_bias << "  t ";
+            title << "walkthrough  " << scene.pixel_error << " px  LOD bias " << lod_bias;
+            if (lods) title << "  " << lod_mode_name(*lod_mode) << " (M) " << lod_triangles << " tris";
+            title << "  t ";
             if (animate) title << "animated";
             else title << user_t;
             for (const Object& o : objects)
@@ -580,6 +550,14 @@ int run(int argc, char** argv) {
         if (Status s = window.wait_idle(); !s) fail(s.error().message);
       }
       sum.pending_at_end = pending.size();
+      if (lods) {
+        lod_placements = lods->placements().size();
+        lod_index_bytes = lods->index_bytes(*lod_mode);
+        for (const LodAsset& as : lods->assets())
+          for (const LodPart& pt : as.parts)
+            if (pt.cache) lod_builds += pt.cache->stats().builds, lod_build_cpu += pt.cache->stats().build_cpu_seconds;
+        lods.reset();
+      }
       for (const Object& o : objects)
         for (const auto& p : o.prims) {
           const RebuildStats s = p->stats();
@@ -623,6 +601,12 @@ int run(int argc, char** argv) {
                         {"frames", frames_drawn},
                         {"objects", scene.objects.size()},
                         {"instances", instance_count},
+                        {"lod_mode", lod_mode ? lod_mode_name(*lod_mode) : "instances"},
+                        {"lod_placements", lod_placements},
+                        {"triangles_mean", mean(frame_triangles)},
+                        {"lod_index_bytes", lod_index_bytes},
+                        {"lod_bucket_builds", lod_builds},
+                        {"lod_build_cpu_ms_per_frame", frames_drawn ? 1000.0 * lod_build_cpu / double(frames_drawn) : 0.0},
                         {"frame_ms_mean", mean(sum.frame_ms)},
                         {"frame_ms_p95", percentile(sum.frame_ms, 0.95)},
                         {"frame_ms_max", max_of(sum.frame_ms)},
@@ -646,6 +630,12 @@ int run(int argc, char** argv) {
                 width, height, scene.objects.size(), instance_count);
     std::printf("  frame time:        mean %.2f ms, p95 %.2f ms, max %.2f ms (post + update + draw + readback)\n",
                 mean(sum.frame_ms), percentile(sum.frame_ms, 0.95), max_of(sum.frame_ms));
+    if (lod_mode)
+      std::printf("  --lod-mode %s:    %zu placements from shared assets, %.0f triangles a frame, index memory %.2f MB, "
+                  "%llu bucket builds (%.2f CPU ms a frame)\n",
+                  lod_mode_name(*lod_mode), lod_placements, mean(frame_triangles), double(lod_index_bytes) / 1e6,
+                  static_cast<unsigned long long>(lod_builds),
+                  frames_drawn ? 1000.0 * lod_build_cpu / double(frames_drawn) : 0.0);
     std::printf("  selection changes: %llu posted, %llu rebuilds (coalesced: %lld), %llu swaps, %llu charts, "
                 "%.2f ms per rebuild\n",
                 static_cast<unsigned long long>(sum.changes), static_cast<unsigned long long>(rebuilds),

@@ -32,10 +32,13 @@ if(TARGET meshoptimizer::meshoptimizer)
     RTMESH_MESHOPT_JS_ATTR="${CMAKE_CURRENT_SOURCE_DIR}/meshopt_js/simplify_attributes.mjs")
   # scene_bench: a scene of many instances drawn at full detail, with RT
   # screen-space LOD (the engine's RtLodCache) and with a meshopt LOD chain (issue 27).
-  # The walkthrough's scene file, node placement and camera spline are compiled in.
+  # The walkthrough's scene file, node placement, camera spline and three LOD
+  # modes (lod_scene.cpp) are compiled in.
   set(_wt ${PROJECT_SOURCE_DIR}/samples/walkthrough)
-  add_executable(scene_bench scene_bench.cpp ${_wt}/scene.cpp ${_wt}/placement.cpp ${_wt}/camera.cpp)
+  add_executable(scene_bench scene_bench.cpp ${_wt}/scene.cpp ${_wt}/placement.cpp ${_wt}/camera.cpp
+                             ${_wt}/lod_scene.cpp)
   target_include_directories(scene_bench PRIVATE ${_wt})
+  target_compile_definitions(scene_bench PRIVATE RTMESH_WALKTHROUGH_MESHOPT=1)
   target_link_libraries(scene_bench PRIVATE rtmesh::engine meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json
                                             rtmesh_warnings)
 else()

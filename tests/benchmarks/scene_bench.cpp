@@ -1,5 +1,6 @@
 // scene_bench: what LOD buys in a scene (issue 27) — the same scene and
-// camera path drawn three ways on the headless device (lavapipe):
+// camera path drawn three ways on the headless device (lavapipe), through
+// samples/walkthrough/lod_scene.h (what the walkthrough's --lod-mode draws):
 //   full   every placement at full detail;
 //   rt     screen-space RT LOD at pixel error P through the engine's
 //          RtLodCache (engine/rt/rt_lod_cache.h): one cache per asset
@@ -15,7 +16,8 @@
 // Per mode and P: triangles drawn per frame (mean, p95), frame time (mean,
 // p95: record, submit and wait of the draw, read back included), CPU ms per
 // frame spent on LOD (rt: the render thread's cache calls plus the build
-// jobs' time over the frames; chain: the selection), index memory (rt: the
+// jobs' CPU time, on every thread they ran on, over the frames; their wall
+// clock is reported beside it; chain: the selection), index memory (rt: the
 // most the caches' buckets held at once; chain: every level), popping
 // (fraction of pixels that change by more than 8/255 in a channel between
 // consecutive frames; full's is the motion's own) and accuracy (mean absolute
@@ -37,8 +39,6 @@
 //   path, full | rt | chain, the LOD modes' x8 difference from full below;
 //   --per-frame F.csv: triangles, frame ms and LOD ms per mode, P and frame
 //   (tests/benchmarks/plot_scene.py F.csv OUT.png plots them).
-#include <meshoptimizer.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -51,21 +51,16 @@
 #include <vector>
 
 #include <glm/glm.hpp>
-#include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
 #include "bench_mesh.h"
 #include "camera.h"
 #include "engine/gpu/context.h"
 #include "engine/gpu/device.h"
-#include "engine/render/materials.h"
 #include "engine/render/mesh.h"
 #include "engine/render/renderer.h"
 #include "engine/rt/rt_lod_cache.h"
-#include "engine/rt/rt_mesh_instance.h"
-#include "placement.h"
-#include "rt_mesh/asset/gltf.h"
-#include "rt_mesh/runtime/vertex_data.h"
+#include "lod_scene.h"
 #include "scene.h"
 
 using namespace rtm::engine;
@@ -85,39 +80,6 @@ T check(rtm::Result<T> r, const std::string& what) {
   if (!r) die(what + ": " + r.error().message);
   return std::move(r).value();
 }
-
-/// One primitive of an asset as its node places it: one vertex buffer for
-/// full detail and every chain level.
-struct Part {
-  rtm::AssetPrimitive prim;
-  glm::mat4 node{1.0f};
-  float node_scale = 1.0f;  // the node's largest axis scale
-  Buffer vertices;
-  std::vector<Buffer> chain;  // level 0 = full detail
-  std::vector<std::uint32_t> chain_count;
-  std::vector<float> chain_error;  // model units
-  std::size_t chain_index_bytes = 0;
-  const Material* material = nullptr;
-  bool flat = false;
-};
-
-struct Asset {
-  std::string file;
-  std::vector<Part> parts;
-  std::vector<std::unique_ptr<Material>> materials;
-  glm::dvec3 center{0.0};
-  double radius = 1;
-};
-
-struct Placement {
-  std::size_t asset = 0;
-  glm::mat4 model{1.0f};   // world from the asset's node space
-  glm::vec3 center{0.0f};  // world
-  float radius = 1.0f, scale = 1.0f;
-  double distance_to(const glm::vec3& eye) const {
-    return std::max(0.5, double(glm::length(center - eye)) - double(radius));
-  }
-};
 
 double mean(const std::vector<double>& v) {
   double s = 0;
@@ -146,10 +108,6 @@ std::pair<double, double> compare(const CpuImage& a, const CpuImage& b) {
     changed += worst > 8;
   }
   return {double(changed) / double(n), sum / double(3 * n)};
-}
-
-Buffer upload(Device& device, const void* data, std::size_t bytes, VkBufferUsageFlags usage, const char* what) {
-  return check(device.create_buffer({std::max<std::size_t>(bytes, 16), usage, MemoryUsage::upload, data}), what);
 }
 
 }  // namespace
@@ -222,103 +180,48 @@ int main(int argc, char** argv) {
   auto target = check(renderer->create_target(width, height), "target");
   rtm::RebuildScheduler scheduler;
 
-  // Assets (one per distinct file), their parts and chains.
-  std::vector<Asset> assets;
-  std::map<std::string, std::size_t> asset_of;
-  std::size_t skipped_morphs = 0;
-  auto load = [&](const std::string& file) -> std::size_t {
-    if (auto it = asset_of.find(file); it != asset_of.end()) return it->second;
-    rtm::Asset a = check(rtm::load_asset(file), file);
-    if (a.primitives.empty()) die(file + ": no primitive");
-    Asset& as = assets.emplace_back();
-    as.file = file;
-    walkthrough::asset_bounds(a, as.center, as.radius);
-    as.materials = check(create_scene_materials(*renderer, a.graph, file,
-                                                [&](const std::string& w) { std::fprintf(stderr, "scene_bench: %s\n", w.c_str()); }),
-                         file + ": materials");
-    std::size_t tris = 0, chain_tris = 0;
-    for (const walkthrough::NodePlacement& np : walkthrough::node_placements(a)) {
-      const rtm::AssetPrimitive& prim = a.primitives[np.primitive];
-      if (prim.morph) {
-        ++skipped_morphs;
-        continue;
+  // Assets (one per distinct file), their parts and chains; placements
+  // (samples/walkthrough/lod_scene.h, shared with the walkthrough's --lod-mode).
+  walkthrough::LodSceneOptions lopt;
+  lopt.chain_ratio = chain_ratio;
+  lopt.log = [](const std::string& m) { std::fprintf(stderr, "scene_bench: %s\n", m.c_str()); };
+  std::unique_ptr<walkthrough::LodScene> lod_scene;
+  try {
+    lod_scene = std::make_unique<walkthrough::LodScene>(device, *renderer, lopt);
+    auto load = [&](const std::string& file) {
+      const std::size_t before = lod_scene->assets().size();
+      const std::size_t a = lod_scene->add_asset(file);
+      if (a == walkthrough::LodScene::kNoLod || lod_scene->assets().size() == before) return a;
+      const walkthrough::LodAsset& as = lod_scene->assets()[a];
+      std::size_t tris = 0, chain_tris = 0;
+      for (const walkthrough::LodPart& pt : as.parts) tris += pt.chain_count[0] / 3, chain_tris += pt.chain_count.back() / 3;
+      std::fprintf(stderr, "scene_bench: %s: %zu primitives, %zu triangles, chain down to %zu\n", file.c_str(),
+                   as.parts.size(), tris, chain_tris);
+      return a;
+    };
+    if (!scene_file.empty()) {
+      for (const walkthrough::ObjectSpec& o : objects)
+        if (const std::size_t a = load(o.asset.string()); a != walkthrough::LodScene::kNoLod) lod_scene->place(a, o);
+    } else {
+      std::vector<std::size_t> ids;
+      for (const std::string& p : paths)
+        if (const std::size_t a = load(p); a != walkthrough::LodScene::kNoLod) ids.push_back(a);
+      if (ids.empty()) die("no LOD asset (morph assets are left out)");
+      std::mt19937 rng(27);
+      std::uniform_real_distribution<float> u(0.0f, 1.0f);
+      for (int i = 0; i < instances; ++i) {
+        walkthrough::ObjectSpec o;
+        o.radius = 1.0f + 3.0f * u(rng);
+        o.position = glm::vec3(float(ground) * u(rng), o.radius, float(ground) * u(rng));
+        o.yaw_degrees = 360.0f * u(rng);
+        lod_scene->place(ids[std::size_t(i) % ids.size()], o);
       }
-      Part& pt = as.parts.emplace_back();
-      pt.prim = prim;
-      pt.node = glm::mat4(np.world);
-      pt.node_scale = float(std::max({glm::length(glm::dvec3(np.world[0])), glm::length(glm::dvec3(np.world[1])),
-                                      glm::length(glm::dvec3(np.world[2]))}));
-      const int mat = pt.prim.source.material;
-      pt.material = mat >= 0 && std::size_t(mat) < as.materials.size() ? as.materials[std::size_t(mat)].get() : nullptr;
-      pt.flat = rtm::draws_flat_normals(pt.prim);
-      const std::vector<MeshVertex> verts = rt_mesh_vertices(pt.prim);
-      pt.vertices = upload(device, verts.data(), verts.size() * sizeof(MeshVertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
-                           "vertices");
-      std::vector<float> pos;
-      pos.reserve(3 * verts.size());
-      for (const MeshVertex& v : verts) pos.insert(pos.end(), {v.position.x, v.position.y, v.position.z});
-      std::vector<std::uint32_t> full, welded;
-      for (const rtm::Tri& t : pt.prim.source.mesh.triangles) full.insert(full.end(), {t[0], t[1], t[2]});
-      // The chain simplifies the attribute-welded triangles (same position,
-      // uv, normal, colour: one vertex), as an engine's import would: an
-      // unindexed primitive (the Fox) would not simplify at all.
-      const std::vector<std::uint32_t> weld = rtm::attribute_weld(pt.prim.source);
-      for (std::uint32_t v : full) welded.push_back(v < weld.size() ? weld[v] : v);
-      const float scale = meshopt_simplifyScale(pos.data(), verts.size(), 12);
-      for (int level = 0; level < 6; ++level) {
-        std::vector<std::uint32_t> idx = level == 0 ? full : welded;
-        float err = 0;
-        if (level > 0) {
-          const std::size_t want =
-              std::max<std::size_t>(3, std::size_t(double(full.size() / 3) * std::pow(chain_ratio, level)) * 3);
-          idx.resize(meshopt_simplify(idx.data(), welded.data(), welded.size(), pos.data(), verts.size(), 12, want, 1.0f,
-                                      0, &err));
-        }
-        pt.chain.push_back(upload(device, idx.data(), idx.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, "chain"));
-        pt.chain_count.push_back(std::uint32_t(idx.size()));
-        pt.chain_error.push_back(err * scale);
-        pt.chain_index_bytes += idx.size() * sizeof(std::uint32_t);
-      }
-      tris += full.size() / 3, chain_tris += pt.chain_count.back() / 3;
     }
-    if (as.parts.empty()) die(file + ": no LOD primitive (morph assets are left out)");
-    std::fprintf(stderr, "scene_bench: %s: %zu primitives, %zu triangles, chain down to %zu\n", file.c_str(),
-                 as.parts.size(), tris, chain_tris);
-    asset_of.emplace(file, assets.size() - 1);
-    return assets.size() - 1;
-  };
-
-  std::vector<Placement> scene;
-  auto place = [&](std::size_t a, const walkthrough::ObjectSpec& o) {
-    const Asset& as = assets[a];
-    Placement& pl = scene.emplace_back();
-    pl.asset = a;
-    pl.scale = float(double(o.radius) / std::max(as.radius, 1e-12));
-    pl.radius = o.radius, pl.center = o.position;
-    // The walkthrough's placement (placement.h): recentred, scaled, squashed, turned, moved.
-    glm::mat4 m = glm::translate(glm::mat4(1.0f), o.position);
-    m = glm::rotate(m, glm::radians(o.yaw_degrees), glm::vec3(0, 1, 0));
-    m = glm::scale(m, glm::vec3(1.0f, o.squash_y, 1.0f));
-    m = glm::scale(m, glm::vec3(pl.scale));
-    pl.model = glm::translate(m, -glm::vec3(as.center));
-  };
-  if (!scene_file.empty()) {
-    for (const walkthrough::ObjectSpec& o : objects) {
-      const std::string file = o.asset.string();
-      const std::size_t a = load(file);
-      place(a, o);
-    }
-  } else {
-    for (const std::string& p : paths) load(p);
-    std::mt19937 rng(27);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    for (int i = 0; i < instances; ++i) {
-      walkthrough::ObjectSpec o;
-      o.radius = 1.0f + 3.0f * u(rng);
-      o.position = glm::vec3(float(ground) * u(rng), o.radius, float(ground) * u(rng));
-      o.yaw_degrees = 360.0f * u(rng);
-      place(std::size_t(i) % assets.size(), o);
-    }
+  } catch (const walkthrough::Failure& f) {
+    die(f.message);
+  }
+  walkthrough::LodScene& ls = *lod_scene;
+  if (scene_file.empty()) {
     // From (0.05, 0.05) of the ground towards (0.95, 0.65), at 2 m, looking ahead.
     const glm::vec3 from(float(ground) * 0.05f, 2.0f, float(ground) * 0.05f);
     const glm::vec3 to(float(ground) * 0.95f, 2.0f, float(ground) * 0.65f);
@@ -328,11 +231,8 @@ int main(int argc, char** argv) {
     eye_keys = {from, end};
     look_keys = {from + ahead, end + ahead};
   }
-  std::size_t parts = 0;
-  for (const Placement& pl : scene) parts += assets[pl.asset].parts.size();
-  std::fprintf(stderr, "scene_bench: %zu placements (%zu draws) of %zu assets, %d frames at %ux%u%s\n", scene.size(),
-               parts, assets.size(), frames, width, height,
-               skipped_morphs ? " (morph primitives left out)" : "");
+  std::fprintf(stderr, "scene_bench: %zu placements (%zu draws) of %zu assets, %d frames at %ux%u\n",
+               ls.placements().size(), ls.draw_count(), ls.assets().size(), frames, width, height);
   // Two keyframes: a straight line (the spline through two keys is one).
   auto u_at = [&](int f) { return float(path_from + (path_to - path_from) * double(f) / double(frames - 1)); };
   auto eye_at = [&](int f) { return walkthrough::spline(eye_keys, u_at(f)); };
@@ -354,7 +254,8 @@ int main(int argc, char** argv) {
     double pixel_error = 0;
     std::vector<double> tris, frame_ms, lod_ms, popping, accuracy;
     std::size_t index_bytes = 0;
-    std::uint64_t builds = 0, evictions = 0, buckets = 0;
+    std::uint64_t builds = 0, evictions = 0, buckets = 0, dropped = 0;
+    double jobs_wall_ms = 0;  // rt: the build jobs' wall clock a frame (their CPU time is in lod_ms)
   };
   std::vector<Row> rows;
   std::vector<CpuImage> full_frames;  // every full-detail frame, for the other modes' accuracy
@@ -364,12 +265,6 @@ int main(int argc, char** argv) {
     char b[96];
     std::snprintf(b, sizeof b, "f%d %s %.2f", f, mode.c_str(), P);
     return std::string(b);
-  };
-  auto draw_part = [](const Part& pt, const Placement& pl, std::size_t level) {
-    MeshDraw d{};
-    d.vertices = pt.vertices.vk(), d.indices = pt.chain[level].vk(), d.index_count = pt.chain_count[level];
-    d.model = pl.model * pt.node, d.material = pt.material, d.flat_normals = pt.flat;
-    return d;
   };
   // One measured frame of a mode (its clock started at t0): draw, read back,
   // and the row's per-frame figures; full's frames are kept for the others.
@@ -387,131 +282,88 @@ int main(int argc, char** argv) {
     if (!pictures.empty() && (f == picture_frames[0] || f == picture_frames[1])) shots[shot_key(f, r.mode, r.pixel_error)] = img;
     prev = std::move(img);
   };
-  if (runs("full")) {
-    Row r{"full", 0, {}, {}, {}, {}, {}, 0};
-    for (const Asset& as : assets)
-      for (const Part& pt : as.parts) r.index_bytes += std::size_t(pt.chain_count[0]) * 4;
+  using walkthrough::LodMode;
+  // Each mode's frames through LodScene::frame (the walkthrough's --lod-mode
+  // draws the same); the chain's and full's CPU is the selection.
+  auto run_frames = [&](Row& r, LodMode mode, float P) {
     CpuImage prev;
     for (int f = 0; f < frames; ++f) {
+      const glm::vec3 eye = eye_at(f);
+      const auto ts = Clock::now();
+      walkthrough::LodFrame fr;
+      try {
+        if (mode == LodMode::rt) ls.update();
+        fr = ls.frame(mode, P, eye, fov, height);
+      } catch (const walkthrough::Failure& e) {
+        die(e.message);
+      }
+      r.lod_ms.push_back(mode == LodMode::full ? 0.0 : ms_since(ts));
       const auto t0 = Clock::now();
-      std::vector<MeshDraw> draws;
-      double tris = 0;
-      for (const Placement& pl : scene)
-        for (const Part& pt : assets[pl.asset].parts) draws.push_back(draw_part(pt, pl, 0)), tris += pt.chain_count[0] / 3;
-      r.lod_ms.push_back(0);
-      record(r, f, draws, tris, t0, prev);
+      record(r, f, fr.draws, fr.triangles, t0, prev);
+      if (mode == LodMode::rt) r.index_bytes = std::max(r.index_bytes, ls.index_bytes(LodMode::rt));
     }
+  };
+  if (runs("full")) {
+    Row r{"full", 0, {}, {}, {}, {}, {}, ls.index_bytes(LodMode::full)};
+    run_frames(r, LodMode::full, 0);
     rows.push_back(std::move(r));
   }
   for (double P : pixel_errors) {
     // rt: one RtLodCache per part, made for this P's row (its builds and
-    // memory are the row's).
+    // memory are the row's), starting from its first frame built everywhere.
     if (runs("rt")) {
       Row r{"rt", P, {}, {}, {}, {}, {}, 0};
-      std::vector<std::vector<std::unique_ptr<RtLodCache>>> caches(assets.size());
       RtLodCacheCreateInfo info;
-      info.scheduler = &scheduler, info.bucket_octaves = bucket_octaves, info.evict_frames = std::uint32_t(evict_frames);
+      info.bucket_octaves = bucket_octaves, info.evict_frames = std::uint32_t(evict_frames);
       info.index_budget = index_budget;
-      for (std::size_t a = 0; a < assets.size(); ++a)
-        for (const Part& pt : assets[a].parts) {
-          caches[a].push_back(check(RtLodCache::create(device, pt.prim, info), assets[a].file + ": RtLodCache"));
-          caches[a].back()->set_material(pt.material);
-        }
-      auto error_of = [&](const Placement& pl, const Part& pt, const glm::vec3& eye) {
-        return RtLodCache::screen_error(pl.distance_to(eye), float(P), fov, float(height), double(pl.scale * pt.node_scale));
-      };
-      // Start from this P's first frame built everywhere.
-      {
-        std::vector<std::vector<std::vector<double>>> first(assets.size());
-        for (std::size_t a = 0; a < assets.size(); ++a) first[a].resize(assets[a].parts.size());
-        for (const Placement& pl : scene)
-          for (std::size_t k = 0; k < assets[pl.asset].parts.size(); ++k)
-            first[pl.asset][k].push_back(error_of(pl, assets[pl.asset].parts[k], eye_at(0)));
-        for (std::size_t a = 0; a < assets.size(); ++a)
-          for (std::size_t k = 0; k < caches[a].size(); ++k)
-            if (rtm::Status st = caches[a][k]->prepare(first[a][k], std::chrono::seconds(20)); !st) die(st.error().message);
+      try {
+        ls.make_caches(scheduler, info);
+        ls.prepare(float(P), eye_at(0), fov, height, std::chrono::seconds(20));
+      } catch (const walkthrough::Failure& e) {
+        die(e.message);
       }
-      double build_start = 0;
-      std::uint64_t builds_start = 0, evictions_start = 0;
-      for (const auto& v : caches)
-        for (const auto& c : v) {
-          const RtLodCacheStats st = c->stats();
-          build_start += st.build_seconds, builds_start += st.builds, evictions_start += st.evictions;
-        }
-      std::size_t held_peak = 0;
-      CpuImage prev;
-      for (int f = 0; f < frames; ++f) {
-        const glm::vec3 eye = eye_at(f);
-        const auto ts = Clock::now();
-        for (auto& v : caches)
-          for (auto& c : v)
-            if (!c->update()) die("RtLodCache::update");
-        std::vector<MeshDraw> draws;
-        double tris = 0;
-        for (const Placement& pl : scene)
-          for (std::size_t k = 0; k < assets[pl.asset].parts.size(); ++k) {
-            const Part& pt = assets[pl.asset].parts[k];
-            MeshDraw d = caches[pl.asset][k]->draw(error_of(pl, pt, eye), pl.model * pt.node);
-            tris += d.index_count / 3;
-            draws.push_back(d);
+      auto totals = [&](RtLodCacheStats& t) {
+        t = {};
+        for (const walkthrough::LodAsset& as : ls.assets())
+          for (const walkthrough::LodPart& pt : as.parts) {
+            const RtLodCacheStats st = pt.cache->stats();
+            t.build_cpu_seconds += st.build_cpu_seconds, t.build_seconds += st.build_seconds, t.builds += st.builds;
+            t.evictions += st.evictions, t.dropped += st.dropped, t.buckets += st.buckets;
           }
-        r.lod_ms.push_back(ms_since(ts));
-        const auto t0 = Clock::now();
-        record(r, f, draws, tris, t0, prev);
-        std::size_t held = 0;
-        for (const auto& v : caches)
-          for (const auto& c : v) held += c->stats().index_bytes;
-        held_peak = std::max(held_peak, held);
-      }
-      double build_end = 0;
-      for (std::size_t a = 0; a < assets.size(); ++a) {
-        double asset_seconds = 0;
-        std::uint64_t asset_builds = 0;
-        std::size_t asset_peak = 0;
-        for (const auto& c : caches[a]) {
-          const RtLodCacheStats st = c->stats();
-          build_end += st.build_seconds, r.builds += st.builds, r.evictions += st.evictions, r.buckets += st.buckets;
-          asset_seconds += st.build_seconds, asset_builds += st.builds, asset_peak += st.index_bytes_peak;
+      };
+      RtLodCacheStats before, after;
+      totals(before);
+      run_frames(r, LodMode::rt, float(P));
+      totals(after);
+      for (const walkthrough::LodAsset& as : ls.assets()) {
+        double cpu = 0;
+        std::uint64_t builds = 0;
+        std::size_t peak = 0;
+        for (const walkthrough::LodPart& pt : as.parts) {
+          const RtLodCacheStats st = pt.cache->stats();
+          cpu += st.build_cpu_seconds, builds += st.builds, peak += st.index_bytes_peak;
         }
-        std::fprintf(stderr, "scene_bench: rt at P %.2f: %s: %llu builds, %.3f s, index peak %.2f MB\n", P,
-                     assets[a].file.c_str(), (unsigned long long)asset_builds, asset_seconds, double(asset_peak) / 1e6);
+        std::fprintf(stderr, "scene_bench: rt at P %.2f: %s: %llu builds, %.3f CPU s, index peak %.2f MB\n", P,
+                     as.file.c_str(), (unsigned long long)builds, cpu, double(peak) / 1e6);
       }
-      r.builds -= builds_start, r.evictions -= evictions_start, r.index_bytes = held_peak;
-      // LOD CPU per frame: the render thread's cache calls plus the jobs' builds.
-      const double per_frame_jobs = 1000.0 * (build_end - build_start) / frames;
+      r.builds = after.builds - before.builds, r.evictions = after.evictions - before.evictions;
+      r.dropped = after.dropped - before.dropped, r.buckets = after.buckets;
+      r.jobs_wall_ms = 1000.0 * (after.build_seconds - before.build_seconds) / frames;
+      // LOD CPU per frame: the render thread's cache calls plus the jobs'
+      // builds (their CPU time on every thread they ran on).
+      const double per_frame_jobs = 1000.0 * (after.build_cpu_seconds - before.build_cpu_seconds) / frames;
       for (double& x : r.lod_ms) x += per_frame_jobs;
       std::fprintf(stderr, "scene_bench: rt at P %.2f: %llu bucket builds, %llu evictions, %llu buckets at the end, "
-                   "index bytes peak %zu, builds %.2f ms a frame\n", P, (unsigned long long)r.builds,
-                   (unsigned long long)r.evictions, (unsigned long long)r.buckets, held_peak, per_frame_jobs);
+                   "index bytes peak %zu, builds %.2f CPU ms a frame (%.2f ms wall), %llu requests dropped\n", P,
+                   (unsigned long long)r.builds, (unsigned long long)r.evictions, (unsigned long long)r.buckets,
+                   r.index_bytes, per_frame_jobs, r.jobs_wall_ms, (unsigned long long)r.dropped);
       if (!device.wait_idle().ok()) die("wait_idle");
+      ls.drop_caches();
       rows.push_back(std::move(r));
     }
     if (runs("chain")) {
-      Row r{"chain", P, {}, {}, {}, {}, {}, 0};
-      for (const Asset& as : assets)
-        for (const Part& pt : as.parts) r.index_bytes += pt.chain_index_bytes;
-      CpuImage prev;
-      for (int f = 0; f < frames; ++f) {
-        const glm::vec3 eye = eye_at(f);
-        const auto ts = Clock::now();
-        std::vector<MeshDraw> draws;
-        double tris = 0;
-        for (const Placement& pl : scene) {
-          const double d = pl.distance_to(eye);
-          for (const Part& pt : assets[pl.asset].parts) {
-            // The same rule as rt: the coarsest level whose error is within the screen-space error.
-            const double allowed = RtLodCache::screen_error(d, float(P), fov, float(height), double(pl.scale * pt.node_scale));
-            std::size_t level = 0;
-            for (std::size_t k = 1; k < pt.chain.size(); ++k)
-              if (double(pt.chain_error[k]) <= allowed) level = k;
-            draws.push_back(draw_part(pt, pl, level));
-            tris += pt.chain_count[level] / 3;
-          }
-        }
-        r.lod_ms.push_back(ms_since(ts));
-        const auto t0 = Clock::now();
-        record(r, f, draws, tris, t0, prev);
-      }
+      Row r{"chain", P, {}, {}, {}, {}, {}, ls.index_bytes(LodMode::chain)};
+      run_frames(r, LodMode::chain, float(P));
       rows.push_back(std::move(r));
     }
   }
@@ -528,7 +380,8 @@ int main(int argc, char** argv) {
                      {"triangles_p95", p95(r.tris)}, {"frame_ms_mean", mean(r.frame_ms)}, {"frame_ms_p95", p95(r.frame_ms)},
                      {"lod_cpu_ms_mean", mean(r.lod_ms)}, {"index_bytes", r.index_bytes},
                      {"popping_mean", mean(r.popping)}, {"popping_max", pop_max}, {"accuracy_mean", mean(r.accuracy)},
-                     {"bucket_builds", r.builds}, {"evictions", r.evictions}, {"buckets_at_end", r.buckets}});
+                     {"bucket_builds", r.builds}, {"evictions", r.evictions}, {"buckets_at_end", r.buckets},
+                     {"requests_dropped", r.dropped}, {"lod_jobs_wall_ms_mean", r.jobs_wall_ms}});
     } else {
       std::printf("%-6s %5.2f | %10.0f %10.0f | %9.1f %9.1f | %8.2f | %12zu | %8.4f %8.4f | %8.3f\n", r.mode.c_str(),
                   r.pixel_error, mean(r.tris), p95(r.tris), mean(r.frame_ms), p95(r.frame_ms), mean(r.lod_ms),

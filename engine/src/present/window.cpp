@@ -106,12 +106,13 @@ int glfw_key(Key k) {
     case Key::RightBracket: return GLFW_KEY_RIGHT_BRACKET;
     case Key::Comma: return GLFW_KEY_COMMA;
     case Key::Period: return GLFW_KEY_PERIOD;
+    case Key::M: return GLFW_KEY_M;
   }
   return GLFW_KEY_UNKNOWN;
 }
 
 std::optional<Key> from_glfw_key(int key) {
-  for (int i = 0; i <= static_cast<int>(Key::Period); ++i)
+  for (int i = 0; i <= static_cast<int>(Key::M); ++i)
     if (glfw_key(static_cast<Key>(i)) == key) return static_cast<Key>(i);
   return std::nullopt;
 }

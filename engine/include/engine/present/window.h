@@ -76,7 +76,7 @@ struct WindowOptions {
 /// need no GLFW header).
 enum class Key {
   W, A, S, D, Q, E, R, F, P, Space, LeftShift, Escape,
-  Up, Down, Left, Right, LeftBracket, RightBracket, Comma, Period,
+  Up, Down, Left, Right, LeftBracket, RightBracket, Comma, Period, M,
 };
 
 struct PresentResult {
