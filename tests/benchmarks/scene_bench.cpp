@@ -120,7 +120,7 @@ int main(int argc, char** argv) {
   double ground = 1000, chain_ratio = 0.5, path_length = 0, bucket_octaves = 0.5;
   double path_from = 0, path_to = 1;  // --path-part: the part of the camera path run
   double index_budget = RtLodCacheCreateInfo{}.index_budget;
-  int evict_frames = 30;
+  int evict_frames = int(RtLodCacheCreateInfo{}.evict_frames);
   std::vector<double> pixel_errors = {0.5, 1, 2};
   bool json = false;
   std::string pictures, per_frame, modes = "full,rt,chain";

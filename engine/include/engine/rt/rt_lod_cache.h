@@ -73,8 +73,13 @@ struct RtLodCacheCreateInfo {
   /// sqrt(2) apart. Smaller: closer to the asked error (fewer triangles),
   /// more buckets to build and hold.
   double bucket_octaves = 0.5;
-  /// update() calls a bucket may go undrawn before it is freed (> 0).
-  std::uint32_t evict_frames = 30;
+  /// update() calls a bucket may go undrawn before it is freed (> 0), even
+  /// under index_budget: a minute at 60 frames a second. The budget is what
+  /// frees buckets while a scene is in use; a short time limit only made the
+  /// cache build again what a moving camera asked for a moment later
+  /// (scene_bench's path at 0.79 m a frame: 30 frames, 1802 builds and
+  /// 4.1 ms a frame; 3000, 291 builds and 1.9 ms, 36 -> 40 MB of indices).
+  std::uint32_t evict_frames = 3600;
   /// A soft cap on the buckets' index memory, as a multiple of the
   /// full-detail index list (0: none). Above it update() frees the buckets
   /// not drawn in the last frame, least recently drawn first, before their
