@@ -214,7 +214,7 @@ int run(int argc, char** argv) {
   RebuildStats rs_total;
   // --lod-mode: triangles drawn per frame, and the RtLodCaches' work.
   std::vector<double> frame_triangles;
-  std::size_t lod_placements = 0, lod_index_bytes = 0;
+  std::size_t lod_placements = 0, lod_index_bytes = 0;  // index memory: the most any frame's mode held
   std::uint64_t lod_builds = 0;
   double lod_build_cpu = 0;
   std::string device_name = context.properties().deviceName;
@@ -430,6 +430,7 @@ int run(int argc, char** argv) {
         }
         lod_triangles = fr.triangles;
         frame_triangles.push_back(fr.triangles);
+        lod_index_bytes = std::max(lod_index_bytes, lods->index_bytes(*lod_mode));  // the most held at once
         return ren.draw(target, fr.draws, params);
       };
 
@@ -552,7 +553,6 @@ int run(int argc, char** argv) {
       sum.pending_at_end = pending.size();
       if (lods) {
         lod_placements = lods->placements().size();
-        lod_index_bytes = lods->index_bytes(*lod_mode);
         for (const LodAsset& as : lods->assets())
           for (const LodPart& pt : as.parts)
             if (pt.cache) lod_builds += pt.cache->stats().builds, lod_build_cpu += pt.cache->stats().build_cpu_seconds;
