@@ -85,6 +85,7 @@ RtLodCache::RtLodCache(Device& device, AssetPrimitive primitive, RebuildSchedule
       primitive_(std::move(primitive)),
       keys_(primitive_keys(primitive_)),
       octaves_(info.bucket_octaves),
+      reuse_finer_(int(info.reuse_finer)),
       evict_frames_(info.evict_frames),
       scheduler_(scheduler),
       log_(info.log),
@@ -99,6 +100,7 @@ Result<std::unique_ptr<RtLodCache>> RtLodCache::create(Device& device, AssetPrim
   if (!(info.bucket_octaves > 0) || !std::isfinite(info.bucket_octaves))
     return make_error(who + ": bucket_octaves must be > 0");
   if (info.evict_frames == 0) return make_error(who + ": evict_frames must be > 0");
+  if (info.reuse_finer > 16) return make_error(who + ": reuse_finer must be at most 16");
   if (!(info.index_budget >= 0) || !std::isfinite(info.index_budget))
     return make_error(who + ": index_budget must be >= 0");
   if (Status s = check_rt_primitive(primitive, who); !s) return s.error();
@@ -297,14 +299,24 @@ std::map<int, RtLodCache::Bucket>::const_iterator RtLodCache::pick(int b) const 
 }
 
 std::pair<int, bool> RtLodCache::shown_bucket(double error) const {
-  const int b = bucket_of(error);
+  const int b = wanted(error);
   const auto it = pick(b);
   const int picked = it == buckets_.end() ? b : it->first;
   return {picked, picked == b};
 }
 
-MeshDraw RtLodCache::draw(double error, const glm::mat4& model) {
+int RtLodCache::wanted(double error) const {
+  // A built bucket up to reuse_finer steps finer is drawn as it is (less
+  // error than asked): a placement moving away, or two placements a step
+  // apart, do not make the job build the exact one.
   const int b = bucket_of(error);
+  for (int k = 1; k <= reuse_finer_; ++k)
+    if (const auto f = buckets_.find(b - k); f != buckets_.end() && f->second.ready) return b - k;
+  return b;
+}
+
+MeshDraw RtLodCache::draw(double error, const glm::mat4& model) {
+  const int b = wanted(error);
   ask(b);
   const auto it = pick(b);
   const Bucket* use = it == buckets_.end() ? nullptr : &it->second;

@@ -1,7 +1,8 @@
 // RtLodCache: buckets are fresh rebuilds at their error, placements in one
 // bucket share one build, a placement whose bucket is not built draws a finer
-// one (never more error), unused buckets are freed, requests no draw repeats
-// are dropped unbuilt, bad input is refused.
+// one (never more error) and a built bucket one step finer is used as it is,
+// unused buckets are freed, requests no draw repeats are dropped unbuilt, bad
+// input is refused.
 // The fixture name starts with RtMesh: the ThreadSanitizer stage runs it.
 #include <gtest/gtest.h>
 
@@ -215,6 +216,36 @@ TEST_F(RtMeshLodCacheTest, RequestsNoDrawRepeatsAreDroppedUnbuilt) {
   EXPECT_EQ(cache->stats().builds, 3u);
 }
 
+TEST_F(RtMeshLodCacheTest, ABuiltBucketOneStepFinerIsDrawnWithoutAskingForItsOwn) {
+  for (std::uint32_t reuse : {1u, 0u}) {
+    RtLodCacheCreateInfo info;
+    info.reuse_finer = reuse;
+    make("bunny.obj", info);
+    const double r = cache_->radius();
+    const int b = cache_->bucket_of(0.05 * r);
+    ASSERT_LT(cache_->bucket_of(0.01 * r), b - 1) << "the pinned bucket is not in reach";
+    const double finer = cache_->bucket_error(b - 1) * 1.01, own = cache_->bucket_error(b) * 1.01;
+    ASSERT_TRUE(cache_->prepare(std::span<const double>(&finer, 1)).ok());
+    const std::uint64_t builds = cache_->stats().builds;
+    const MeshDraw d = cache_->draw(own, glm::mat4(1.0f));
+    ASSERT_TRUE(cache_->update().ok());
+    const auto [shown, exact] = cache_->shown_bucket(own);
+    if (reuse) {
+      EXPECT_EQ(d.index_count, cache_->bucket_indices(b - 1).size()) << "the finer bucket, as it is";
+      EXPECT_EQ(shown, b - 1);
+      EXPECT_TRUE(exact) << "what draw() asks for";
+      EXPECT_EQ(cache_->stats().queued, 0u);
+      ASSERT_TRUE(cache_->prepare(std::span<const double>(&finer, 1)).ok());
+      EXPECT_EQ(cache_->stats().builds, builds) << "no build for the coarser bucket";
+    } else {
+      ASSERT_TRUE(cache_->prepare(std::span<const double>(&own, 1)).ok());
+      EXPECT_EQ(cache_->stats().builds, builds + 1) << "reuse_finer 0: its own bucket is built";
+      EXPECT_EQ(cache_->shown_bucket(own).first, b);
+    }
+    cache_.reset();
+  }
+}
+
 TEST_F(RtMeshLodCacheTest, RefusesMorphsAndBadOptions) {
   auto prim = test::baked_primitive("spot.obj");
   ASSERT_TRUE(prim.ok());
@@ -228,7 +259,11 @@ TEST_F(RtMeshLodCacheTest, RefusesMorphsAndBadOptions) {
   c = RtLodCache::create(*device_, *prim, bad);
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.error().message.find("evict_frames"), std::string::npos) << c.error().message;
-  bad.evict_frames = 30, bad.index_budget = -1;
+  bad.evict_frames = 30, bad.reuse_finer = 17;
+  c = RtLodCache::create(*device_, *prim, bad);
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.error().message.find("reuse_finer"), std::string::npos) << c.error().message;
+  bad.reuse_finer = 1, bad.index_budget = -1;
   c = RtLodCache::create(*device_, *prim, bad);
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.error().message.find("index_budget"), std::string::npos) << c.error().message;

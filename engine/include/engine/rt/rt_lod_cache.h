@@ -26,7 +26,9 @@
 // sooner while the buckets hold more than index_budget (their buffers retire
 // through the Device's frame fences). Until its bucket is
 // built a placement draws the nearest built bucket finer than it (more
-// detail, never more error), else the nearest coarser one; the bucket of
+// detail, never more error), else the nearest coarser one; a built bucket up
+// to reuse_finer steps finer than the one asked is drawn without asking for
+// it (hysteresis: less error, a few more triangles); the bucket of
 // RtLodCacheCreateInfo::initial_error is built in create() and never
 // evicted, so there is always one to draw.
 //
@@ -73,6 +75,12 @@ struct RtLodCacheCreateInfo {
   /// sqrt(2) apart. Smaller: closer to the asked error (fewer triangles),
   /// more buckets to build and hold.
   double bucket_octaves = 0.5;
+  /// A placement whose bucket is not built draws a built bucket up to this
+  /// many steps finer (less error than asked) without asking for its own
+  /// (0: always its own). 1: on scene_bench's six 933k-vertex statues the
+  /// builds went 24-32 -> 12 and the build CPU 13-16 -> 8.3-8.6 ms a frame
+  /// for 10-17 % more triangles drawn.
+  std::uint32_t reuse_finer = 1;
   /// update() calls a bucket may go undrawn before it is freed (> 0), even
   /// under index_budget: a minute at 60 frames a second. The budget is what
   /// frees buckets while a scene is in use; a short time limit only made the
@@ -147,12 +155,12 @@ class RtLodCache {
   /// error. Render thread, outside a Device frame.
   Result<bool> update();
   /// The draw of a placement that may show `error` (screen_error) with world
-  /// matrix `model`: its bucket if built (asked for otherwise), else the
-  /// nearest built one finer than it, else the nearest coarser one. Render
-  /// thread; valid until the next update().
+  /// matrix `model`: its bucket, or a built one up to reuse_finer steps finer,
+  /// if built (asked for otherwise), else the nearest built one finer than it,
+  /// else the nearest coarser one. Render thread; valid until the next update().
   MeshDraw draw(double error, const glm::mat4& model);
   /// The bucket draw() would use for `error` now (without asking), and
-  /// whether it is the one asked.
+  /// whether it is the one it asks for (its own, or one reuse_finer allows).
   std::pair<int, bool> shown_bucket(double error) const;
   /// A built bucket's index list as the GPU reads it (empty: not built):
   /// for CPU-side use (picking, checks). Render thread; valid until update().
@@ -188,6 +196,7 @@ class RtLodCache {
   RtLodCache(Device& device, AssetPrimitive primitive, RebuildScheduler& scheduler, const RtLodCacheCreateInfo& info);
   void step();                        // the build job (SerialTask)
   void ask(int bucket);               // render thread
+  int wanted(double error) const;     // the bucket a draw asks for (reuse_finer applied); render thread
   /// The bucket a draw at `bucket` shows (end(): none built). Render thread.
   std::map<int, Bucket>::const_iterator pick(int bucket) const;
   Status upload(Built& built);        // render thread
@@ -197,6 +206,7 @@ class RtLodCache {
   const AssetPrimitive primitive_;
   const LodKeys keys_;
   const double octaves_;
+  const int reuse_finer_;
   const std::uint32_t evict_frames_;
   std::size_t budget_bytes_ = 0;  // index_budget in bytes (0: none)
   std::uint32_t vertex_count_ = 0;
