@@ -228,7 +228,6 @@ class RtLodCache {
   /// CPU time of the executor's helpers on the builds' charts (shared with
   /// the helper jobs, which may outlive a build).
   std::shared_ptr<std::atomic<std::int64_t>> helper_cpu_ns_ = std::make_shared<std::atomic<std::int64_t>>(0);
-  bool told_fallback_ = false;
   std::function<void(const std::string&)> log_;
 
   // Shared, under mutex_.
