@@ -47,6 +47,7 @@
 #include "rt_mesh/cgal/mesh_metrics.h"
 #include "bench_mesh.h"
 #include "rt_mesh/asset/gltf.h"
+#include "rt_mesh/bake/lod_error.h"
 #include "rt_mesh/bake/primitive.h"
 #include "rt_mesh/core/topology.h"
 #include "rt_mesh/runtime/kept.h"
@@ -69,6 +70,7 @@ struct Prepared {
   std::vector<unsigned> compact_indices;
   std::vector<std::uint32_t> compact_original;
   std::vector<std::uint32_t> weld;  // attribute vertex -> welded representative
+  std::vector<float> cost;          // --where: each vertex's own removal cost (RemovalOrder::cost)
   double diagonal = 1, bake_seconds = 0, greedy_seconds = 0;
 };
 
@@ -78,6 +80,7 @@ bool g_cotan = false, g_param_auto = false;
 double g_crease = 0;  // --crease DEG
 double g_uv_weight = -1, g_normal_weight = -1;  // --uv-weight, --normal-weight; < 0: the bake's defaults
 std::string g_meshopt_js;  // install.sh's DIR; empty: 0.18 only
+std::size_t g_where = 0;   // --where N: the N input vertices farthest from each greedy level
 
 Prepared prepare(const std::string& arg) {
   Prepared p;
@@ -131,7 +134,71 @@ Prepared prepare(const std::string& arg) {
     p.compact_indices.push_back(compact[v]);
   }
   p.weld = prim.weld;
+  if (g_where) {
+    auto order = rtm::removal_order(p.mesh, p.baked);
+    if (order) p.cost = order->cost;
+    if (p.cost.size() != p.mesh.positions.size()) p.cost.assign(p.mesh.positions.size(), 0.f);
+  }
   return p;
+}
+
+double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  return rtm::distance(p, rtm::closest_on_triangle(p, a, b, c));
+}
+
+/// --where: the input vertices farthest from a level (brute force: a
+/// diagnostic for small meshes), with what the bake says of them.
+void print_where(const Prepared& p, const std::vector<Tri>& lod, const std::vector<std::uint8_t>& kept) {
+  std::vector<std::uint8_t> boundary(p.mesh.positions.size(), 0), corner(p.mesh.positions.size(), 0);
+  for (const rtm::BakedChart& c : p.baked.charts)
+    for (std::uint32_t i : c.boundary) boundary[c.vertices[i]] = 1;
+  for (std::uint32_t v : p.baked.corners) corner[v] = 1;
+  std::vector<std::pair<double, std::uint32_t>> far;
+  for (std::uint32_t v = 0; v < p.mesh.positions.size(); ++v) {
+    double best = 1e300;
+    for (const Tri& t : lod)
+      best = std::min(best, point_triangle_distance(p.mesh.positions[v], p.mesh.positions[t[0]], p.mesh.positions[t[1]],
+                                                    p.mesh.positions[t[2]]));
+    if (best < 1e300) far.push_back({best, v});
+  }
+  std::sort(far.rbegin(), far.rend());
+  for (std::size_t i = 0; i < std::min(g_where, far.size()); ++i) {
+    const std::uint32_t v = far[i].second;
+    const Vec3& x = p.mesh.positions[v];
+    std::printf("    where: vertex %u (%.4g %.4g %.4g) %.4f %% from the level; %s%s%s; error %.4f %%, cost %.4f %%, key %.4f\n",
+                v, x.x, x.y, x.z, 100 * far[i].first / p.diagonal, kept[v] ? "kept" : "removed",
+                boundary[v] ? ", chart boundary" : "", corner[v] ? ", corner" : "",
+                100 * double(p.baked.lod_error[v]) / p.diagonal, 100 * double(p.cost[v]) / p.diagonal,
+                double(p.baked.lod_greedy[v]));
+  }
+  // The other side: points of the level's triangles (centroid, edge
+  // midpoints) farthest from the input.
+  std::vector<std::pair<double, std::size_t>> off;
+  for (std::size_t f = 0; f < lod.size(); ++f) {
+    const Vec3 &a = p.mesh.positions[lod[f][0]], &b = p.mesh.positions[lod[f][1]], &c = p.mesh.positions[lod[f][2]];
+    double worst = 0;
+    for (const Vec3& q : {(a + b + c) * (1 / 3.0), (a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5}) {
+      double best = 1e300;
+      for (const Tri& t : p.mesh.triangles)
+        best = std::min(best, point_triangle_distance(q, p.mesh.positions[t[0]], p.mesh.positions[t[1]], p.mesh.positions[t[2]]));
+      worst = std::max(worst, best);
+    }
+    off.push_back({worst, f});
+  }
+  std::sort(off.rbegin(), off.rend());
+  for (std::size_t i = 0; i < std::min(g_where, off.size()); ++i) {
+    const Tri& t = lod[off[i].second];
+    std::printf("    where: level face (%u %u %u) %.4f %% from the input; charts", t[0], t[1], t[2],
+                100 * off[i].first / p.diagonal);
+    for (std::size_t c = 0; c < p.baked.charts.size(); ++c) {
+      const auto& cv = p.baked.charts[c].vertices;
+      if (std::find(cv.begin(), cv.end(), t[0]) != cv.end() && std::find(cv.begin(), cv.end(), t[1]) != cv.end() &&
+          std::find(cv.begin(), cv.end(), t[2]) != cv.end())
+        std::printf(" %zu", c);
+    }
+    std::printf("; keys %.3f %.3f %.3f; boundary %d%d%d\n", double(p.baked.lod_greedy[t[0]]), double(p.baked.lod_greedy[t[1]]),
+                double(p.baked.lod_greedy[t[2]]), int(boundary[t[0]]), int(boundary[t[1]]), int(boundary[t[2]]));
+  }
 }
 
 const rtm::LodKeys& keys_of(const Prepared& p, const std::string& key) {
@@ -227,12 +294,14 @@ void table(const std::vector<double>& fractions) {
       std::vector<Tri> lod;
     };
     std::vector<Row> rows;
+    std::vector<float> levels;
     for (double f : fractions)
       for (const std::string& key : kKeys) {
         const rtm::LodKeys& keys = keys_of(p, key);
         if (keys.size() != p.mesh.positions.size()) continue;
         const std::size_t target = std::size_t(std::llround(f * double(p.vertices)));
         const float level = rtm::level_for_position_count(p.baked, keys, p.weld, target);
+        levels.push_back(level);
         rows.push_back({f, key, rtm::kept_count(p.baked, rtm::kept_vertices(p.baked, keys, level)), rebuild_level(p, keys, level)});
       }
     std::vector<std::vector<Tri>> mo13;
@@ -262,6 +331,7 @@ void table(const std::vector<double>& fractions) {
                     100 * c.rms / p.diagonal, bhx, brx);
       }
       std::printf("\n");
+      if (g_where && r.key == "greedy") print_where(p, r.lod, rtm::kept_vertices(p.baked, keys_of(p, r.key), levels[i]));
       std::fflush(stdout);
     }
   }
@@ -318,6 +388,7 @@ int main(int argc, char** argv) {
     else if (std::strcmp(argv[i], "--normal-weight") == 0 && i + 1 < argc) g_normal_weight = std::atof(argv[++i]);
     else if (std::strcmp(argv[i], "--meshopt-js") == 0 && i + 1 < argc) g_meshopt_js = std::filesystem::absolute(argv[++i]).string();
     else if (std::strcmp(argv[i], "--chart-faces") == 0 && i + 1 < argc) g_chart_faces = std::uint32_t(std::atoi(argv[++i]));
+    else if (std::strcmp(argv[i], "--where") == 0 && i + 1 < argc) g_where = std::size_t(std::atoi(argv[++i]));
     else if (std::strcmp(argv[i], "--fractions") == 0 && i + 1 < argc) fractions = bench::parse_list(argv[++i]);
     else if (std::strncmp(argv[i], "--benchmark", 11) == 0) args.push_back(argv[i]);
     else meshes.push_back(argv[i]);

@@ -21,6 +21,7 @@
 
 #include "rt_mesh/asset/gltf.h"
 #include "rt_mesh/bake/bake.h"
+#include "rt_mesh/cgal/mesh_metrics.h"
 #include "rt_mesh/bake/lod_error.h"
 #include "rt_mesh/bake/primitive.h"
 #include "rt_mesh/core/predicates.h"
@@ -301,6 +302,42 @@ INSTANTIATE_TEST_SUITE_P(SharedData, RemovalOrderMesh,
                          ::testing::Values("spot.obj", "bunny.obj", "torusknot.gltf", "hand_lowres.obj",
                                            "plane_holes.obj"),
                          [](const auto& info) { return fs::path(info.param).stem().string(); });
+
+// The other side of the error (issue 26): the level's triangles against the
+// input. On the PR2 wheel (a CAD part: a knurled hub on a flat annulus) the
+// greedy, measuring only samples of the input against the new surface,
+// made triangles with corners and edges on the hub and on the annulus and
+// their middle in the air (2.7 % of the diagonal off at L = 0.5, 8.5x the
+// recorded error), which no sample saw. With the new surface priced against
+// the planes of the faces it replaces, the symmetric Hausdorff distance of
+// each level is within 3x its recorded error (measured: 0.80 / 2.08 / 2.35x
+// at L = 0.1 / 0.25 / 0.5; 0.75 / 2.21 / 8.50x without).
+TEST(RemovalOrderReverse, TrianglesBentAcrossCreasesArePriced) {
+  const Baked b = bake("pr2_wheel.obj");
+  ASSERT_FALSE(b.baked.charts.empty());
+  const std::size_t n = b.mesh.positions.size();
+  rtm::Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (const rtm::Vec3& p : b.mesh.positions)
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)},
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  const double diagonal = rtm::distance(hi, lo);
+  const auto always = rtm::always_kept(b.baked, n);
+  rtm::ChartRebuilder rebuilder(b.baked);
+  for (float level : {0.1f, 0.25f, 0.5f}) {
+    std::vector<std::uint8_t> kept(n, 0);
+    double recorded = 0;
+    for (std::uint32_t v = 0; v < n; ++v) {
+      kept[v] = b.order.keys[v] >= 1.0f - level || always[v];
+      if (!kept[v] && b.order.error[v] < FLT_MAX) recorded = std::max(recorded, double(b.order.error[v]));
+    }
+    const std::vector<rtm::Tri> tris = rebuilder.rebuild(kept);
+    const double hausdorff =
+        rtm::cgal::surface_distance(b.mesh.positions, b.mesh.triangles, tris, 1e-4 * diagonal, 2000).hausdorff;
+    std::printf("pr2_wheel L = %.2f: %zu triangles, Hausdorff %.3f %%, recorded error %.3f %% (%.2fx)\n", level,
+                tris.size(), 100 * hausdorff / diagonal, 100 * recorded / diagonal, hausdorff / recorded);
+    EXPECT_LE(hausdorff, 3 * recorded) << "L = " << level;
+  }
+}
 
 // A camera path of 200 steps (a spiral from far to close, around and over
 // the mesh): the screen-space selection keeps the surface closed at every
