@@ -207,7 +207,12 @@ const rtm::LodKeys& keys_of(const Prepared& p, const std::string& key) {
 
 std::vector<Tri> rebuild_level(const Prepared& p, const rtm::LodKeys& keys, float level) {
   rtm::ChartRebuilder r(p.baked);
-  return r.rebuild(rtm::kept_vertices(p.baked, keys, level));
+  std::vector<Tri> tris = r.rebuild(rtm::kept_vertices(p.baked, keys, level));
+  // The checks a renderer's rebuild makes (rtmesh lod falls back to full detail on them).
+  if (!r.overlap().empty() || r.first_bad_chart() != SIZE_MAX)
+    std::fprintf(stderr, "lod_bench: %s at level %.4f: %s\n", p.name.c_str(), double(level),
+                 !r.overlap().empty() ? r.overlap().c_str() : r.chart_problem(r.first_bad_chart()).c_str());
+  return tris;
 }
 
 /// meshopt_simplify of the welded input, in its vertex ids. meshopt is given

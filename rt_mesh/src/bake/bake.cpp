@@ -92,7 +92,8 @@ std::vector<std::uint32_t> find_corners(const Mesh& mesh, const std::vector<std:
   // between the same two corners and no curve from a corner back to itself:
   // at coarse levels every curve becomes the chord between its end corners,
   // and two such chords coincide (an edge in four faces; the charts between
-  // them collapse). Uv seams make such pairs common. Each curve of such a
+  // them collapse). Uv seams make such pairs common; so does a mesh edge
+  // between a curve's end corners. Each curve of such a
   // pair gets a corner at its middle (a loop: two, at its thirds); repeated
   // until none is left.
   for (int round = 0; round < 8; ++round) {
@@ -118,7 +119,11 @@ std::vector<std::uint32_t> find_corners(const Mesh& mesh, const std::vector<std:
     }
     bool added = false;
     for (const auto& [ends, list] : curves) {
-      if (ends.first != ends.second && list.size() < 2) continue;
+      // One curve whose end corners a mesh edge off the curve joins (an
+      // interior edge of some chart) is such a pair too: its chord would be
+      // that edge, built by that chart as well (42400-IDGH, lod_error_test).
+      const bool joined = ends.first != ends.second && edges.find(ends.first, ends.second) != UINT32_MAX;
+      if (ends.first != ends.second && list.size() < 2 && !joined) continue;
       for (const auto& chain : list) {
         const std::size_t inner = chain.size() - 2;  // vertices between the end corners
         if (inner == 0) continue;

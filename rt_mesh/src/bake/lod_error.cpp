@@ -7,7 +7,7 @@
 #include "rt_mesh/bake/lod_error.h"
 
 #include "lod_attributes.h"
-#include "lod_planes.h"
+#include "lod_faces.h"
 
 #include <algorithm>
 #include <cfloat>
@@ -45,7 +45,7 @@ struct Chart {
   std::size_t hull_size = 0;  // kept boundary vertices
   std::vector<std::vector<std::uint32_t>> chord_owned;  // per boundary vertex a: removed points on hull edge a -> next
   std::vector<EdgeKey> full_edges;                       // sorted: the chart's full triangulation
-  OriginalPlanes planes;  // the other side of the error (lod_planes.h)
+  OriginalFaces faces;  // the other side of the error (lod_faces.h)
 
   // The chart's own greedy (vertices in this chart only), run on one thread
   // at a time: its queue, the vertices in two charts it touched (priced
@@ -197,7 +197,7 @@ void Greedy::build_chart(std::uint32_t c) {
     // edge, or on the hull edge it halves. (Float uv averaged in double: exact.)
     ch.p3.resize(m);
     for (std::size_t i = 0; i < m; ++i) ch.p3[i] = mesh_.positions[ch.global[i]];
-    ch.planes.build(ch.tris, ch.p3, m, ch.vtris);
+    ch.faces.build(ch.tris, ch.p3, m, ch.vtris);
     const std::size_t S = attributes_ ? attributes_->stride : 0;
     if (S) {
       const std::vector<std::uint32_t>& av = attributes_->chart_vertices[c];
@@ -350,19 +350,11 @@ bool Greedy::plan(std::uint32_t c, std::uint32_t l, Plan& out, std::vector<std::
     out.worst = attributes_ ? std::max(out.worst, std::sqrt(e * e + ea)) : out.cost;  // off: exactly as before
   }
   // The other side: each fresh triangle against the original faces it replaces.
-  for (std::uint32_t f = 0; f < out.fresh.size(); ++f) {
-    const Tri& t = out.fresh[f];
-    const double e = ch.planes.triangle_error(pos(t[0]), pos(t[1]), pos(t[2]), std::span<const Vec3>(ch.p3),
-                                              [&](auto&& anchor) {
-                                                for (std::uint32_t q : t) anchor(q);
-                                                for (const auto& [q, at] : out.placed)
-                                                  if (at == f) anchor(q);
-                                              });
-    if (!(e < DBL_MAX)) continue;
-    out.cost = std::max(out.cost, e);
-    out.sq_sum += e * e;
-    out.worst = std::max(out.worst, e);
-  }
+  const std::uint32_t ca = a, cb = b;
+  const bool boundary = out.boundary;
+  ch.faces.price_fresh(out.fresh, out.placed, std::span<const Vec3>(ch.p3), [&](std::uint32_t x, std::uint32_t y) {
+    return boundary && ((x == ca && y == cb) || (x == cb && y == ca)) ? 2 : is_polygon_edge(x, y) ? 0 : 1;
+  }, out.cost, out.sq_sum, out.worst);
   return true;
 }
 

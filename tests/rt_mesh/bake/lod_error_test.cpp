@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cfloat>
 #include <cmath>
 #include <filesystem>
@@ -300,8 +301,12 @@ TEST(ChooseParameterization, TorusKnotTakesCotangentChartsAndStaysExact) {
 
 INSTANTIATE_TEST_SUITE_P(SharedData, RemovalOrderMesh,
                          ::testing::Values("spot.obj", "bunny.obj", "torusknot.gltf", "hand_lowres.obj",
-                                           "plane_holes.obj"),
-                         [](const auto& info) { return fs::path(info.param).stem().string(); });
+                                           "plane_holes.obj", "42400-IDGH.obj"),
+                         [](const auto& info) {
+                           std::string name = fs::path(info.param).stem().string();
+                           std::replace_if(name.begin(), name.end(), [](char c) { return !std::isalnum(c); }, '_');
+                           return std::isdigit(name[0]) ? "m" + name : name;
+                         });
 
 // The other side of the error (issue 26): the level's triangles against the
 // input. On the PR2 wheel (a CAD part: a knurled hub on a flat annulus) the
@@ -309,9 +314,10 @@ INSTANTIATE_TEST_SUITE_P(SharedData, RemovalOrderMesh,
 // made triangles with corners and edges on the hub and on the annulus and
 // their middle in the air (2.7 % of the diagonal off at L = 0.5, 8.5x the
 // recorded error), which no sample saw. With the new surface priced against
-// the planes of the faces it replaces, the symmetric Hausdorff distance of
-// each level is within 3x its recorded error (measured: 0.80 / 2.08 / 2.35x
-// at L = 0.1 / 0.25 / 0.5; 0.75 / 2.21 / 8.50x without).
+// the original faces it replaces (src/bake/lod_faces.h), the symmetric
+// Hausdorff distance of each level is within 3x its recorded error
+// (measured: 0.75 / 1.04 / 1.24x at L = 0.1 / 0.25 / 0.5; 0.75 / 2.21 /
+// 8.50x without).
 TEST(RemovalOrderReverse, TrianglesBentAcrossCreasesArePriced) {
   const Baked b = bake("pr2_wheel.obj");
   ASSERT_FALSE(b.baked.charts.empty());
@@ -344,7 +350,7 @@ TEST(RemovalOrderReverse, TrianglesBentAcrossCreasesArePriced) {
 // step, keeps more vertices when the camera is near, and everything at a
 // tolerance of zero.
 TEST(ScreenSpaceLod, CameraPathKeepsTheSurfaceClosed) {
-  for (const char* name : {"spot.obj", "torusknot.gltf"}) {
+  for (const char* name : {"spot.obj", "torusknot.gltf", "42400-IDGH.obj"}) {
     SCOPED_TRACE(name);
     const Baked b = bake(name);
     ASSERT_FALSE(b.baked.charts.empty());

@@ -9,10 +9,10 @@
 // original surface, sampled at its vertices and edge midpoints: every sample
 // of the affected region is measured to the new surface over it (the 3D
 // triangle whose uv triangle holds its uv, or the 3D chord of a boundary
-// run), and each new triangle's centroid and edge midpoints are measured
-// to the planes of the original faces around its nearest anchor (a lower
-// bound of the new surface's distance to the original: a triangle bent
-// across a crease, which no sample of the original sees, is priced too).
+// run), and each new triangle's centroid and new edges' midpoints are
+// measured to the original faces around its anchors (an upper bound of the
+// new surface's distance to the original: a triangle bent across a crease,
+// which no sample of the original sees, is priced too; src/bake/lod_faces.h).
 // The greedy takes the removal with the least price first — the
 // integrated error (root of the summed squared distances) plus twice the
 // largest distance — and records its largest distance.
