@@ -163,6 +163,71 @@ struct Splitter {
     }
   }
 
+  /// Merges adjacent charts while their union is a disk (no seam inside) of
+  /// at most `cap` faces, smallest chart first, its longest shared border
+  /// first; then renumbers the charts in their old order. Splitting a chart
+  /// until its pieces are disks leaves slivers where a mesh has handles and
+  /// long fan triangles (a genus-10 CAD part: 161 charts for 11k faces), and
+  /// every vertex in three charts is a corner that every LOD level keeps.
+  void merge(std::size_t cap) {
+    for (bool any = true; any;) {
+      any = false;
+      // Chart pairs across uncut edges that could merge (each edge once: from its face in the smaller chart id).
+      std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+      std::vector<std::size_t> small(charting.count, 0);
+      for (std::uint32_t c = 0; c < charting.count; ++c) small[c] = faces_of[c].size();
+      for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f)
+        for (std::uint32_t g : adj[f]) {
+          if (g == UINT32_MAX) continue;
+          const std::uint32_t ca = charting.face_chart[f], cb = charting.face_chart[g];
+          if (ca < cb && small[ca] + small[cb] <= cap) pairs.push_back({ca, cb});
+        }
+      if (pairs.empty()) break;
+      std::sort(pairs.begin(), pairs.end());
+      std::vector<std::pair<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t>> shared;
+      for (std::size_t i = 0; i < pairs.size();) {
+        std::size_t j = i;
+        while (j < pairs.size() && pairs[j] == pairs[i]) ++j;
+        shared.push_back({pairs[i], std::uint32_t(j - i)});
+        i = j;
+      }
+      std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> next(charting.count);  // (shared, chart)
+      for (const auto& [ab, n] : shared) next[ab.first].push_back({n, ab.second}), next[ab.second].push_back({n, ab.first});
+      std::vector<std::uint32_t> order(charting.count);
+      std::iota(order.begin(), order.end(), 0u);
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::uint32_t x, std::uint32_t y) { return faces_of[x].size() < faces_of[y].size(); });
+      std::vector<std::uint8_t> touched(charting.count, 0);
+      for (const std::uint32_t c : order) {
+        if (touched[c] || faces_of[c].empty()) continue;
+        auto& cand = next[c];
+        std::stable_sort(cand.begin(), cand.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+        for (const auto& [n_shared, o] : cand) {
+          if (touched[o] || faces_of[c].size() + faces_of[o].size() > cap) continue;
+          const std::size_t keep = faces_of[c].size();
+          for (std::uint32_t f : faces_of[o]) charting.face_chart[f] = c, faces_of[c].push_back(f);
+          if (chart_disk_problem(extract_faces(mesh, faces_of[c])).empty() && seam_inside(c).empty()) {
+            faces_of[o].clear();
+            touched[c] = touched[o] = 1, any = true;
+            break;
+          }
+          faces_of[c].resize(keep);
+          for (std::uint32_t f : faces_of[o]) charting.face_chart[f] = o;
+        }
+      }
+    }
+    std::vector<std::uint32_t> id(charting.count, UINT32_MAX);
+    std::uint32_t count = 0;
+    for (std::uint32_t c = 0; c < charting.count; ++c)
+      if (!faces_of[c].empty()) id[c] = count++;
+    for (std::uint32_t& c : charting.face_chart) c = id[c];
+    std::vector<std::vector<std::uint32_t>> kept(count);
+    for (std::uint32_t c = 0; c < charting.count; ++c)
+      if (id[c] != UINT32_MAX) kept[id[c]] = std::move(faces_of[c]);
+    faces_of = std::move(kept);
+    charting.count = count;
+  }
+
   /// Splits `chart` until it and every piece split off are disks; returns
   /// the new chart ids.
   Result<std::vector<std::uint32_t>> make_disk(std::uint32_t chart, bool split_first) {
@@ -283,6 +348,7 @@ Result<Charting> grow_charts(const Mesh& mesh, const ChartOptions& options) {
     auto fresh = splitter.make_disk(c, false);
     if (!fresh) return fresh.error();
   }
+  if (options.merge && options.seeds.empty() && options.charts == 0) splitter.merge(std::max<std::uint32_t>(options.target_faces, 1));
   return charting;
 }
 

@@ -277,6 +277,9 @@ TEST(ChooseParameterization, TorusKnotTakesCotangentChartsAndStaysExact) {
   rtm::SourcePrimitive prim = s->primitives[0];
   rtm::PrimitiveBakeOptions options;
   options.choose_parameterization = true;
+  // Its charts as split (26; merged, the 8 larger charts measure better
+  // uniform, and the choice keeps uniform everywhere).
+  options.bake.charts.merge = false;
   rtm::PrimitiveBakeReport report;
   auto b = rtm::bake_primitive(prim, options, &report);
   ASSERT_TRUE(b.ok()) << b.error().message;

@@ -3,7 +3,8 @@
 // Charts are grown from seeds over the faces (multi-source Dijkstra on face
 // centroids), so they are compact; every chart is then checked to be a
 // topological disk (one boundary loop, Euler characteristic 1, at least three
-// boundary vertices, every vertex a single fan) and split until it is.
+// boundary vertices, every vertex a single fan) and split until it is;
+// then adjacent small charts are merged while their union stays a disk.
 #pragma once
 
 #include <cstdint>
@@ -33,6 +34,10 @@ struct ChartOptions {
   /// chart may cross — uv seams and other attribute discontinuities. A chart
   /// never holds both faces of a cut edge; such edges are chart boundaries.
   std::vector<std::uint8_t> cut_sides;
+  /// After splitting (not with `seeds` or `charts`): adjacent charts whose union is a
+  /// disk of at most target_faces faces are merged, smallest first — fewer
+  /// charts, fewer corners kept at every LOD level (issue 26).
+  bool merge = true;
 };
 
 /// Result: one chart id per face, ids 0..count-1, each chart a topological disk.
