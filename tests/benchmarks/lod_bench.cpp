@@ -70,7 +70,7 @@ struct Prepared {
   std::vector<unsigned> compact_indices;
   std::vector<std::uint32_t> compact_original;
   std::vector<std::uint32_t> weld;  // attribute vertex -> welded representative
-  std::vector<float> cost;          // --where: each vertex's own removal cost (RemovalOrder::cost)
+  std::vector<float> cost;          // --where: each vertex's own removal cost (RemovalOrder::cost, positions only)
   double diagonal = 1, bake_seconds = 0, greedy_seconds = 0;
 };
 
