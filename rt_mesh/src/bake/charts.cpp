@@ -174,13 +174,11 @@ struct Splitter {
       any = false;
       // Chart pairs across uncut edges that could merge (each edge once: from its face in the smaller chart id).
       std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-      std::vector<std::size_t> small(charting.count, 0);
-      for (std::uint32_t c = 0; c < charting.count; ++c) small[c] = faces_of[c].size();
       for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f)
         for (std::uint32_t g : adj[f]) {
           if (g == UINT32_MAX) continue;
           const std::uint32_t ca = charting.face_chart[f], cb = charting.face_chart[g];
-          if (ca < cb && small[ca] + small[cb] <= cap) pairs.push_back({ca, cb});
+          if (ca < cb && faces_of[ca].size() + faces_of[cb].size() <= cap) pairs.push_back({ca, cb});
         }
       if (pairs.empty()) break;
       std::sort(pairs.begin(), pairs.end());

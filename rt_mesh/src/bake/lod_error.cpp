@@ -350,10 +350,8 @@ bool Greedy::plan(std::uint32_t c, std::uint32_t l, Plan& out, std::vector<std::
     out.worst = attributes_ ? std::max(out.worst, std::sqrt(e * e + ea)) : out.cost;  // off: exactly as before
   }
   // The other side: each fresh triangle against the original faces it replaces.
-  const std::uint32_t ca = a, cb = b;
-  const bool boundary = out.boundary;
   ch.faces.price_fresh(out.fresh, out.placed, std::span<const Vec3>(ch.p3), [&](std::uint32_t x, std::uint32_t y) {
-    return boundary && ((x == ca && y == cb) || (x == cb && y == ca)) ? 2 : is_polygon_edge(x, y) ? 0 : 1;
+    return out.boundary && ((x == a && y == b) || (x == b && y == a)) ? 2 : is_polygon_edge(x, y) ? 0 : 1;
   }, out.cost, out.sq_sum, out.worst);
   return true;
 }
